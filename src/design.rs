@@ -1,0 +1,796 @@
+//! The design input: `design.toml` as the user writes it, and the validated design.
+//!
+//! Two stages, as in SPEC §4:
+//! - [`DesignFile`] mirrors `design.toml` one to one (millimetres, degrees, grams),
+//!   with every value's place in the file kept for error messages;
+//! - [`Design`] is the validated design in SI units (metres, radians, kilograms).
+//!
+//! Entry points: [`Design::load`] (read a file), [`Design::from_toml_str`] (parse text
+//! that came from a named source). Every problem is a [`DesignError`] that names the
+//! file, the line and column, and the key.
+
+use crate::leg::{GearModel, Posture, Segments};
+use serde::Deserialize;
+use std::fmt;
+use std::path::Path;
+use toml::Spanned;
+
+/// Tolerance on a stand posture's distance from the gear line before it is reported (SPEC §4).
+pub const STAND_OFF_GEAR_TOLERANCE_DEG: f64 = 0.5;
+/// Largest disagreement, in degrees, between a given extended posture and the one the
+/// `[gear]` ratios imply, when both forms are given.
+pub const FORMS_AGREE_TOLERANCE_DEG: f64 = 0.01;
+
+// ---------------------------------------------------------------------------------------
+// Raw file, one to one with design.toml.
+// ---------------------------------------------------------------------------------------
+
+type Num = Spanned<f64>;
+
+/// `design.toml` exactly as written (SPEC §4). Lengths in mm, angles in degrees, masses in g.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignFile {
+    /// Names the output files.
+    pub name: Spanned<String>,
+    /// `[segments]`, mm.
+    pub segments: SegmentsFile,
+    /// `[postures]`, degrees.
+    pub postures: PosturesFile,
+    /// `[gear]`: ratios and the extended hip angle, instead of (or beside) the extended posture.
+    pub gear: Option<GearFile>,
+    /// `[mass]`.
+    pub mass: MassFile,
+    /// `[actuator]`.
+    pub actuator: Option<ActuatorFile>,
+    /// `[linkage]`, synthesis settings.
+    pub linkage: Option<LinkageFile>,
+    /// `[fabrication]`.
+    pub fabrication: Option<FabricationFile>,
+    /// `[body]`: the body's outline for the interference check and drawings.
+    pub body: Option<BodyFile>,
+}
+
+/// `[segments]`, mm.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct SegmentsFile {
+    pub toe: Num,
+    pub foot: Num,
+    pub shin: Num,
+    pub thigh: Num,
+    pub hip_cg: Num,
+    pub heel: Option<Num>,
+}
+
+/// One posture's four joint angles, degrees.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PostureFile {
+    pub hip: Num,
+    pub knee: Num,
+    pub ankle: Num,
+    pub tmt: Num,
+}
+
+/// `[postures]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PosturesFile {
+    pub crouch: Spanned<PostureFile>,
+    pub stand: Option<Spanned<PostureFile>>,
+    pub extended: Option<Spanned<PostureFile>>,
+}
+
+/// `[gear]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct GearFile {
+    pub ratios: RatiosFile,
+    pub hip_extended: Num,
+}
+
+/// `[gear] ratios`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RatiosFile {
+    pub knee: Num,
+    pub ankle: Num,
+    pub tmt: Num,
+}
+
+/// `[mass]`, grams (inertia kg·m²).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct MassFile {
+    pub body: Num,
+    pub leg: Num,
+    pub body_inertia: Num,
+    /// Optional per-part masses (g) of the segments; the rest of `leg` goes to the linkage.
+    pub parts: Option<PartMassesFile>,
+}
+
+/// `[mass.parts]`, grams.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PartMassesFile {
+    pub toe: Option<Num>,
+    pub foot: Option<Num>,
+    pub shin: Option<Num>,
+    pub thigh: Option<Num>,
+}
+
+/// `[actuator]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct ActuatorFile {
+    /// N·m/rad at the hip.
+    pub spring: Option<Num>,
+    /// m/s, take-off speed V⁺ the spring is sized for.
+    pub target_takeoff_speed: Option<Num>,
+}
+
+/// `[linkage]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct LinkageFile {
+    pub min_transmission: Option<Num>,
+    pub max_link: Option<Num>,
+    pub max_error: Option<Num>,
+    pub interference: Option<bool>,
+    pub knee: Option<FourBarFile>,
+    pub ankle: Option<FourBarFile>,
+    pub tmt: Option<FourBarFile>,
+}
+
+/// `[linkage.knee]` and its siblings.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct FourBarFile {
+    pub layer: Option<Spanned<i64>>,
+}
+
+/// `[fabrication]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct FabricationFile {
+    pub link_width: Option<Num>,
+    pub pin_diameter: Option<Num>,
+    pub clearance: Option<Num>,
+    pub thickness: Option<Num>,
+    pub density: Option<Num>,
+}
+
+/// `[body]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct BodyFile {
+    pub shape: Option<Spanned<String>>,
+    pub length: Option<Num>,
+    pub height: Option<Num>,
+}
+
+// ---------------------------------------------------------------------------------------
+// Errors.
+// ---------------------------------------------------------------------------------------
+
+/// A design that cannot be used, with the place in the file that makes it so.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignError {
+    /// The file (or the name given for the source text).
+    pub file: String,
+    /// 1-based line, when the place is known.
+    pub line: Option<usize>,
+    /// 1-based column, when the place is known.
+    pub column: Option<usize>,
+    /// The dotted key, when one is to blame (`segments.toe`).
+    pub key: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for DesignError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let (Some(l), Some(c)) = (self.line, self.column) {
+            write!(f, ":{l}:{c}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(k) = &self.key {
+            write!(f, "key `{k}`: ")?;
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for DesignError {}
+
+/// Turns byte offsets into line and column for error messages.
+struct Source<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn line_col(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let col = before.rfind('\n').map_or(offset, |i| offset - i - 1) + 1;
+        (line, col)
+    }
+
+    fn error_at(&self, span: std::ops::Range<usize>, key: &str, message: String) -> DesignError {
+        let (l, c) = self.line_col(span.start);
+        DesignError {
+            file: self.file.to_string(),
+            line: Some(l),
+            column: Some(c),
+            key: Some(key.to_string()),
+            message,
+        }
+    }
+
+    fn error_for<T>(&self, v: &Spanned<T>, key: &str, message: impl Into<String>) -> DesignError {
+        self.error_at(v.span(), key, message.into())
+    }
+
+    /// A finite number.
+    fn finite(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.error_for(v, key, format!("must be a finite number, not {x}")))
+        }
+    }
+
+    /// A positive finite number.
+    fn positive(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
+        let x = self.finite(v, key)?;
+        if x > 0.0 { Ok(x) } else { Err(self.error_for(v, key, format!("must be positive, not {x}"))) }
+    }
+
+    fn nonnegative(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
+        let x = self.finite(v, key)?;
+        if x >= 0.0 { Ok(x) } else { Err(self.error_for(v, key, format!("must not be negative, not {x}"))) }
+    }
+}
+
+/// Maps a TOML or serde error onto the file, line, column and key.
+fn toml_error(src: &Source, e: &toml::de::Error) -> DesignError {
+    let msg = e.message().trim().to_string();
+    let (line, column) = match e.span() {
+        Some(s) => {
+            let (l, c) = src.line_col(s.start);
+            (Some(l), Some(c))
+        }
+        None => (None, None),
+    };
+    // serde names the field in backticks: "unknown field `x`, expected …", "missing field `x`".
+    let key = msg.split('`').nth(1).filter(|_| msg.contains("field")).map(str::to_string);
+    let key = match (&key, e.span()) {
+        (Some(k), Some(s)) if msg.starts_with("missing field") => {
+            // The span is the table the key is missing from, starting at its header:
+            // read the table name up to the end of that line.
+            let end = src.text[s.start..].find('\n').map_or(src.text.len(), |i| s.start + i);
+            let table = enclosing_table(src.text, end);
+            Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
+        }
+        (Some(k), Some(s)) => {
+            let table = enclosing_table(src.text, s.start);
+            Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
+        }
+        _ => key,
+    };
+    DesignError { file: src.file.to_string(), line, column, key, message: msg }
+}
+
+/// The `[table]` header in force at a byte offset, plus an inline-table key when the
+/// offset sits inside `key = { … }` on its line.
+fn enclosing_table(text: &str, offset: usize) -> String {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let mut table = String::new();
+    for line in before.lines() {
+        let t = line.trim();
+        if t.starts_with('[')
+            && !t.starts_with("[[")
+            && let Some(end) = t.find(']')
+        {
+            table = t[1..end].trim().to_string();
+        }
+    }
+    // Inline table: `crouch = { … }` on the offset's line.
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or("");
+    let col = offset - line_start;
+    if let Some(brace) = line.find('{')
+        && brace <= col
+        && let Some(eq) = line[..brace].find('=')
+    {
+        let k = line[..eq].trim();
+        if !k.is_empty() {
+            return if table.is_empty() { k.to_string() } else { format!("{table}.{k}") };
+        }
+    }
+    table
+}
+
+// ---------------------------------------------------------------------------------------
+// The validated design, SI units.
+// ---------------------------------------------------------------------------------------
+
+/// Mass layout of the design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Masses {
+    /// Body mass m_B, kg.
+    pub body_kg: f64,
+    /// Leg mass m_L, kg.
+    pub leg_kg: f64,
+    /// Body inertia about the pitch axis, kg·m².
+    pub body_inertia_kgm2: f64,
+    /// Per-segment masses (toe, foot, shin, thigh), kg, when the design gives them.
+    pub parts_kg: [Option<f64>; 4],
+}
+
+/// Hip actuator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuator {
+    /// Torsional spring at the hip, N·m/rad, unstretched at the extended hip angle.
+    pub spring_nm_per_rad: Option<f64>,
+    /// Take-off speed V⁺ the spring is to be sized for, m/s.
+    pub target_takeoff_speed_mps: Option<f64>,
+}
+
+/// Synthesis settings (`[linkage]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkageSettings {
+    /// Every four-bar keeps μ in [min, π − min], rad.
+    pub min_transmission_rad: f64,
+    /// Longest horn or coupler as a multiple of its ground segment.
+    pub max_link_ratio: f64,
+    /// Acceptance bound on any joint vs the gear model, rad.
+    pub max_error_rad: f64,
+    /// Whether the synthesis search rejects interfering candidates.
+    pub interference_in_search: bool,
+    /// Layer of each four-bar's horns and coupler: knee, ankle, tmt.
+    pub layers: [i64; 3],
+}
+
+/// Fabrication settings (`[fabrication]`), SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fabrication {
+    /// Width of every link, m.
+    pub link_width_m: f64,
+    /// Pin (and hole) diameter, m.
+    pub pin_diameter_m: f64,
+    /// Clearance between parts that share a layer, m.
+    pub clearance_m: f64,
+    /// Plate thickness, m.
+    pub thickness_m: f64,
+    /// Plate density, kg/m³.
+    pub density_kg_m3: f64,
+}
+
+/// The body's outline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyShape {
+    /// An ellipse with the given length and height as its axes.
+    Ellipse,
+    /// A box.
+    Box,
+}
+
+/// The body outline, centred on the Cg, its length along the hip→Cg line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Ellipse or box.
+    pub shape: BodyShape,
+    /// Along the hip→Cg line, m.
+    pub length_m: f64,
+    /// Across it, m.
+    pub height_m: f64,
+}
+
+/// A validated design in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// Names the output files.
+    pub name: String,
+    /// Segment lengths.
+    pub segments: Segments,
+    /// The gear model: crouch and extended postures and the ratios.
+    pub gear: GearModel,
+    /// The stand posture, when given.
+    pub stand: Option<Posture>,
+    /// Masses.
+    pub masses: Masses,
+    /// Hip actuator.
+    pub actuator: Actuator,
+    /// Synthesis settings.
+    pub linkage: LinkageSettings,
+    /// Fabrication settings.
+    pub fabrication: Fabrication,
+    /// The body outline.
+    pub body: Body,
+    /// Things worth telling the user that do not stop the run.
+    pub warnings: Vec<String>,
+}
+
+const MM: f64 = 1e-3;
+const G: f64 = 1e-3;
+
+fn posture_deg(src: &Source, p: &PostureFile, key: &str) -> Result<[f64; 4], DesignError> {
+    Ok([
+        src.finite(&p.hip, &format!("{key}.hip"))?,
+        src.finite(&p.knee, &format!("{key}.knee"))?,
+        src.finite(&p.ankle, &format!("{key}.ankle"))?,
+        src.finite(&p.tmt, &format!("{key}.tmt"))?,
+    ])
+}
+
+fn posture_from_deg(p: [f64; 4]) -> Posture {
+    Posture {
+        hip_rad: p[0].to_radians(),
+        knee_rad: p[1].to_radians(),
+        ankle_rad: p[2].to_radians(),
+        tmt_rad: p[3].to_radians(),
+    }
+}
+
+impl Design {
+    /// Reads and validates a design file.
+    pub fn load(path: &Path) -> Result<Design, DesignError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DesignError {
+            file: file.clone(),
+            line: None,
+            column: None,
+            key: None,
+            message: format!("cannot read the design: {e}"),
+        })?;
+        Design::from_toml_str(&text, &file)
+    }
+
+    /// Parses and validates design text; `file` names its source in messages.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Design, DesignError> {
+        let src = Source { file, text };
+        let raw: DesignFile = toml::from_str(text).map_err(|e| toml_error(&src, &e))?;
+        Design::validate(&src, &raw)
+    }
+
+    fn validate(src: &Source, raw: &DesignFile) -> Result<Design, DesignError> {
+        let mut warnings = Vec::new();
+        let name = raw.name.get_ref().trim().to_string();
+        if name.is_empty()
+            || !name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+            || name.starts_with('.')
+        {
+            return Err(src.error_for(
+                &raw.name,
+                "name",
+                format!(
+                    "`{}` cannot name output files: use letters, digits, `-`, `_` or `.`",
+                    raw.name.get_ref()
+                ),
+            ));
+        }
+
+        let s = &raw.segments;
+        let segments = Segments {
+            toe_m: src.positive(&s.toe, "segments.toe")? * MM,
+            foot_m: src.positive(&s.foot, "segments.foot")? * MM,
+            shin_m: src.positive(&s.shin, "segments.shin")? * MM,
+            thigh_m: src.positive(&s.thigh, "segments.thigh")? * MM,
+            hip_cg_m: src.positive(&s.hip_cg, "segments.hip_cg")? * MM,
+            heel_m: match &s.heel {
+                Some(h) => src.nonnegative(h, "segments.heel")? * MM,
+                None => 0.0,
+            },
+        };
+
+        let crouch = posture_deg(src, raw.postures.crouch.get_ref(), "postures.crouch")?;
+        let names = ["hip", "knee", "ankle", "tmt"];
+
+        // Extended posture from either form.
+        let from_gear = match &raw.gear {
+            Some(g) => {
+                let hip_ext = src.finite(&g.hip_extended, "gear.hip_extended")?;
+                let dh = hip_ext - crouch[0];
+                if dh == 0.0 {
+                    return Err(src.error_for(
+                        &g.hip_extended,
+                        "gear.hip_extended",
+                        "the hip does not move: it equals the crouch hip angle",
+                    ));
+                }
+                let r = [
+                    src.finite(&g.ratios.knee, "gear.ratios.knee")?,
+                    src.finite(&g.ratios.ankle, "gear.ratios.ankle")?,
+                    src.finite(&g.ratios.tmt, "gear.ratios.tmt")?,
+                ];
+                let spans = [&g.ratios.knee, &g.ratios.ankle, &g.ratios.tmt];
+                for (i, ri) in r.iter().enumerate() {
+                    if *ri == 0.0 {
+                        return Err(src.error_for(
+                            spans[i],
+                            &format!("gear.ratios.{}", names[i + 1]),
+                            "a ratio of 0 leaves the joint still: every joint must move",
+                        ));
+                    }
+                }
+                Some([hip_ext, crouch[1] + r[0] * dh, crouch[2] + r[1] * dh, crouch[3] + r[2] * dh])
+            }
+            None => None,
+        };
+        let extended = match (&raw.postures.extended, from_gear) {
+            (Some(e), g) => {
+                let ext = posture_deg(src, e.get_ref(), "postures.extended")?;
+                if let Some(g) = g {
+                    for i in 0..4 {
+                        if (g[i] - ext[i]).abs() > FORMS_AGREE_TOLERANCE_DEG {
+                            let key = format!("postures.extended.{}", names[i]);
+                            let span =
+                                [&e.get_ref().hip, &e.get_ref().knee, &e.get_ref().ankle, &e.get_ref().tmt]
+                                    [i];
+                            return Err(src.error_for(
+                                span,
+                                &key,
+                                format!(
+                                    "disagrees with [gear]: the extended posture says {:.4}°, the ratios and hip_extended give {:.4}°",
+                                    ext[i], g[i]
+                                ),
+                            ));
+                        }
+                    }
+                }
+                ext
+            }
+            (None, Some(g)) => g,
+            (None, None) => {
+                return Err(src.error_at(
+                    raw.postures.crouch.span(),
+                    "postures.extended",
+                    "missing: give the extended posture, or [gear] ratios with hip_extended".into(),
+                ));
+            }
+        };
+        if extended[0] == crouch[0] {
+            let span =
+                raw.postures.extended.as_ref().map_or(raw.postures.crouch.span(), |e| e.get_ref().hip.span());
+            return Err(src.error_at(
+                span,
+                "postures.extended.hip",
+                "the hip does not move: crouch and extended hip angles are equal".into(),
+            ));
+        }
+        for i in 1..4 {
+            if extended[i] == crouch[i] {
+                let span = raw.postures.extended.as_ref().map_or(raw.postures.crouch.span(), |e| {
+                    [&e.get_ref().hip, &e.get_ref().knee, &e.get_ref().ankle, &e.get_ref().tmt][i].span()
+                });
+                return Err(src.error_at(
+                    span,
+                    &format!("postures.extended.{}", names[i]),
+                    format!(
+                        "the {} does not move: crouch and extended angles are equal; every joint must be driven",
+                        names[i]
+                    ),
+                ));
+            }
+        }
+        let gear = GearModel::new(posture_from_deg(crouch), posture_from_deg(extended));
+
+        let stand = match &raw.postures.stand {
+            Some(st) => {
+                let p = posture_deg(src, st.get_ref(), "postures.stand")?;
+                let p = posture_from_deg(p);
+                let on_line = gear.posture_at(p.hip_rad);
+                let off = [
+                    p.knee_rad - on_line.knee_rad,
+                    p.ankle_rad - on_line.ankle_rad,
+                    p.tmt_rad - on_line.tmt_rad,
+                ];
+                for (i, o) in off.iter().enumerate() {
+                    if o.to_degrees().abs() > STAND_OFF_GEAR_TOLERANCE_DEG {
+                        warnings.push(format!(
+                            "stand posture: the {} is {:+.2}° off the gear line (tolerance {STAND_OFF_GEAR_TOLERANCE_DEG}°)",
+                            names[i + 1],
+                            o.to_degrees()
+                        ));
+                    }
+                }
+                Some(p)
+            }
+            None => None,
+        };
+
+        let m = &raw.mass;
+        let mut parts_kg = [None; 4];
+        if let Some(p) = &m.parts {
+            for (i, (v, k)) in [(&p.toe, "toe"), (&p.foot, "foot"), (&p.shin, "shin"), (&p.thigh, "thigh")]
+                .into_iter()
+                .enumerate()
+            {
+                if let Some(v) = v {
+                    parts_kg[i] = Some(src.positive(v, &format!("mass.parts.{k}"))? * G);
+                }
+            }
+        }
+        let masses = Masses {
+            body_kg: src.positive(&m.body, "mass.body")? * G,
+            leg_kg: src.positive(&m.leg, "mass.leg")? * G,
+            body_inertia_kgm2: src.positive(&m.body_inertia, "mass.body_inertia")?,
+            parts_kg,
+        };
+        let given: f64 = parts_kg.iter().flatten().sum();
+        if given > masses.leg_kg {
+            let p = m.parts.as_ref().expect("parts given");
+            let first = [&p.toe, &p.foot, &p.shin, &p.thigh].into_iter().flatten().next().expect("one given");
+            return Err(src.error_for(
+                first,
+                "mass.parts",
+                format!(
+                    "the parts weigh {:.1} g, more than mass.leg = {:.1} g",
+                    given / G,
+                    masses.leg_kg / G
+                ),
+            ));
+        }
+
+        let actuator = match &raw.actuator {
+            Some(a) => Actuator {
+                spring_nm_per_rad: a
+                    .spring
+                    .as_ref()
+                    .map(|v| src.positive(v, "actuator.spring"))
+                    .transpose()?,
+                target_takeoff_speed_mps: a
+                    .target_takeoff_speed
+                    .as_ref()
+                    .map(|v| src.positive(v, "actuator.target_takeoff_speed"))
+                    .transpose()?,
+            },
+            None => Actuator { spring_nm_per_rad: None, target_takeoff_speed_mps: None },
+        };
+
+        let l = raw.linkage.as_ref();
+        let min_transmission_deg = match l.and_then(|l| l.min_transmission.as_ref()) {
+            Some(v) => {
+                let x = src.nonnegative(v, "linkage.min_transmission")?;
+                if x >= 90.0 {
+                    return Err(src.error_for(v, "linkage.min_transmission", "must be below 90°"));
+                }
+                x
+            }
+            None => 40.0,
+        };
+        let max_link_ratio = match l.and_then(|l| l.max_link.as_ref()) {
+            Some(v) => src.positive(v, "linkage.max_link")?,
+            None => 1.5,
+        };
+        let max_error_deg = match l.and_then(|l| l.max_error.as_ref()) {
+            Some(v) => src.positive(v, "linkage.max_error")?,
+            None => 4.0,
+        };
+        let mut layers = [1, -1, 1];
+        if let Some(l) = l {
+            for (i, (f, k)) in
+                [(&l.knee, "knee"), (&l.ankle, "ankle"), (&l.tmt, "tmt")].into_iter().enumerate()
+            {
+                if let Some(layer) = f.as_ref().and_then(|f| f.layer.as_ref()) {
+                    if *layer.get_ref() == 0 {
+                        return Err(src.error_for(
+                            layer,
+                            &format!("linkage.{k}.layer"),
+                            "layer 0 belongs to the segments: give the four-bar a layer of its own",
+                        ));
+                    }
+                    layers[i] = *layer.get_ref();
+                }
+            }
+        }
+        let linkage = LinkageSettings {
+            min_transmission_rad: min_transmission_deg.to_radians(),
+            max_link_ratio,
+            max_error_rad: max_error_deg.to_radians(),
+            interference_in_search: l.and_then(|l| l.interference).unwrap_or(true),
+            layers,
+        };
+
+        let f = raw.fabrication.as_ref();
+        let get = |v: Option<&Num>, key: &str, default: f64, positive: bool| -> Result<f64, DesignError> {
+            match v {
+                Some(v) if positive => src.positive(v, key),
+                Some(v) => src.nonnegative(v, key),
+                None => Ok(default),
+            }
+        };
+        let fabrication = Fabrication {
+            link_width_m: get(f.and_then(|f| f.link_width.as_ref()), "fabrication.link_width", 6.0, true)?
+                * MM,
+            pin_diameter_m: get(
+                f.and_then(|f| f.pin_diameter.as_ref()),
+                "fabrication.pin_diameter",
+                3.0,
+                true,
+            )? * MM,
+            clearance_m: get(f.and_then(|f| f.clearance.as_ref()), "fabrication.clearance", 1.0, false)? * MM,
+            thickness_m: get(f.and_then(|f| f.thickness.as_ref()), "fabrication.thickness", 3.0, true)? * MM,
+            density_kg_m3: get(f.and_then(|f| f.density.as_ref()), "fabrication.density", 1600.0, true)?,
+        };
+        if fabrication.pin_diameter_m >= fabrication.link_width_m {
+            let v = f.and_then(|f| f.pin_diameter.as_ref()).or(f.and_then(|f| f.link_width.as_ref()));
+            let e = DesignError {
+                file: src.file.to_string(),
+                line: None,
+                column: None,
+                key: Some("fabrication.pin_diameter".into()),
+                message: "the pin hole must be narrower than the link".into(),
+            };
+            return Err(match v {
+                Some(v) => src.error_for(v, "fabrication.pin_diameter", e.message),
+                None => e,
+            });
+        }
+
+        // Thesis §5.4.2: the rook's body is about 10 × 5 cm.
+        let b = raw.body.as_ref();
+        let shape = match b.and_then(|b| b.shape.as_ref()) {
+            None => BodyShape::Ellipse,
+            Some(s) => match s.get_ref().as_str() {
+                "ellipse" => BodyShape::Ellipse,
+                "box" => BodyShape::Box,
+                other => {
+                    return Err(src.error_for(
+                        s,
+                        "body.shape",
+                        format!("`{other}` is not a body shape: use \"ellipse\" or \"box\""),
+                    ));
+                }
+            },
+        };
+        let body = Body {
+            shape,
+            length_m: get(b.and_then(|b| b.length.as_ref()), "body.length", 100.0, true)? * MM,
+            height_m: get(b.and_then(|b| b.height.as_ref()), "body.height", 50.0, true)? * MM,
+        };
+
+        Ok(Design { name, segments, gear, stand, masses, actuator, linkage, fabrication, body, warnings })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ROOK: &str = include_str!("../templates/rook.toml");
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        let src = Source { file: "x", text: "ab\ncd\n" };
+        assert_eq!(src.line_col(0), (1, 1));
+        assert_eq!(src.line_col(4), (2, 2));
+    }
+
+    #[test]
+    fn rook_template_validates() {
+        let d = Design::from_toml_str(ROOK, "rook.toml").unwrap();
+        assert_eq!(d.name, "rook");
+        assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+        assert!((d.segments.toe_m - 0.054).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,312 @@
+//! Planar four-bar position and velocity analysis in the four-bar's own frame.
+//!
+//! Frame: origin at the input pivot O_in, x toward the output pivot O_out = (d, 0),
+//! angles CCW positive in the sagittal view. The input rocker (horn) of length `a`
+//! at angle φ carries pin A = a·u(φ); the output rocker of length `b` at angle ψ
+//! carries pin B = O_out + b·u(ψ); the coupler of length `c` joins A and B.
+//!
+//! Loop closure: a·u(φ) + c·u(θ_c) = d·u(0) + b·u(ψ).
+//!
+//! Given φ, the output is closed form: with v = A − O_out and r = |v|,
+//! ψ = ∠v + σ·β, cos β = (b² + r² − c²)/(2 b r), where σ = ±1 is the assembly
+//! branch ([`Branch`]). The transmission angle μ (between coupler and output
+//! rocker) obeys cos μ = (b² + c² − r²)/(2 b c); it depends on φ only through r,
+//! so its range over a stroke is exact ([`FourBar::transmission_range`]). The
+//! linkage toggles (the branches meet) where μ reaches 0 or π.
+//!
+//! Velocity: dψ/dφ = a·sin(θ_c − φ) / (b·sin(θ_c − ψ)) ([`FourBar::ratio`]).
+//!
+//! Degenerate geometry (no assembly, zero lengths, toggle) is `None`, never a panic.
+
+use nalgebra::{Point2, Vector2};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Assembly branch: the sign σ in ψ = ∠(A − O_out) + σ·β.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Branch {
+    /// σ = +1: B lies CCW of A as seen from O_out.
+    Plus,
+    /// σ = −1.
+    Minus,
+}
+
+impl Branch {
+    /// σ as a number.
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            Branch::Plus => 1.0,
+            Branch::Minus => -1.0,
+        }
+    }
+}
+
+/// Grashof classification of a four-bar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Grashof {
+    /// Shortest link is the input rocker: it can turn fully.
+    CrankRocker,
+    /// Shortest link is the output rocker.
+    RockerCrank,
+    /// Shortest link is the ground: both rockers can turn fully.
+    DoubleCrank,
+    /// Grashof, shortest link is the coupler: both rockers rock.
+    DoubleRocker,
+    /// s + l = p + q: the links can line up (a change point).
+    ChangePoint,
+    /// Non-Grashof: no link turns fully.
+    TripleRocker,
+}
+
+impl Grashof {
+    /// The class as words for reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            Grashof::CrankRocker => "Grashof crank-rocker",
+            Grashof::RockerCrank => "Grashof rocker-crank",
+            Grashof::DoubleCrank => "Grashof double-crank",
+            Grashof::DoubleRocker => "Grashof double-rocker",
+            Grashof::ChangePoint => "change point",
+            Grashof::TripleRocker => "non-Grashof triple-rocker",
+        }
+    }
+}
+
+/// Link lengths of a four-bar, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FourBar {
+    /// Input rocker (horn at O_in), m.
+    pub a_m: f64,
+    /// Output rocker (horn at O_out), m.
+    pub b_m: f64,
+    /// Coupler, m.
+    pub c_m: f64,
+    /// Ground (O_in to O_out), m.
+    pub d_m: f64,
+}
+
+/// One solved position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FourBarPose {
+    /// Input angle φ, rad.
+    pub phi_rad: f64,
+    /// Output angle ψ, rad (continuous near the angle it was asked near).
+    pub psi_rad: f64,
+    /// Coupler angle θ_c, rad.
+    pub coupler_rad: f64,
+    /// Input pin A.
+    pub a_pin: Point2<f64>,
+    /// Output pin B.
+    pub b_pin: Point2<f64>,
+    /// Transmission angle μ ∈ [0, π], rad.
+    pub mu_rad: f64,
+}
+
+impl FourBar {
+    /// Whether every length is positive and finite.
+    pub fn is_valid(&self) -> bool {
+        [self.a_m, self.b_m, self.c_m, self.d_m].iter().all(|x| x.is_finite() && *x > 0.0)
+    }
+
+    /// Output pivot O_out = (d, 0).
+    pub fn o_out(&self) -> Point2<f64> {
+        Point2::new(self.d_m, 0.0)
+    }
+
+    /// Distance² from A to O_out at input angle φ.
+    #[inline]
+    fn r_sq(&self, phi_rad: f64) -> f64 {
+        self.a_m * self.a_m + self.d_m * self.d_m - 2.0 * self.a_m * self.d_m * phi_rad.cos()
+    }
+
+    /// cos μ for a given r².
+    #[inline]
+    fn cos_mu(&self, r_sq: f64) -> f64 {
+        (self.b_m * self.b_m + self.c_m * self.c_m - r_sq) / (2.0 * self.b_m * self.c_m)
+    }
+
+    /// Output angle ψ at input φ on a branch, or `None` where the linkage does not assemble.
+    /// The result lies in (−π, π] + 2πk: compare angles with [`crate::leg::wrap_pi`].
+    #[inline]
+    pub fn output_angle(&self, phi_rad: f64, branch: Branch) -> Option<f64> {
+        let (s, c) = phi_rad.sin_cos();
+        let vx = self.a_m * c - self.d_m;
+        let vy = self.a_m * s;
+        let r_sq = vx * vx + vy * vy;
+        let r = r_sq.sqrt();
+        if !(r > 0.0) {
+            return None;
+        }
+        let cos_beta = (self.b_m * self.b_m + r_sq - self.c_m * self.c_m) / (2.0 * self.b_m * r);
+        if !(cos_beta.abs() <= 1.0) {
+            return None;
+        }
+        Some(vy.atan2(vx) + branch.sign() * cos_beta.acos())
+    }
+
+    /// The full position at input φ on a branch.
+    pub fn solve(&self, phi_rad: f64, branch: Branch) -> Option<FourBarPose> {
+        if !self.is_valid() {
+            return None;
+        }
+        let psi = self.output_angle(phi_rad, branch)?;
+        let a_pin = Point2::new(self.a_m * phi_rad.cos(), self.a_m * phi_rad.sin());
+        let b_pin = self.o_out() + self.b_m * Vector2::new(psi.cos(), psi.sin());
+        let cv = b_pin - a_pin;
+        let mu = self.transmission_angle(phi_rad)?;
+        Some(FourBarPose { phi_rad, psi_rad: psi, coupler_rad: cv.y.atan2(cv.x), a_pin, b_pin, mu_rad: mu })
+    }
+
+    /// Transmission angle μ ∈ [0, π] at input φ, or `None` where it does not assemble.
+    pub fn transmission_angle(&self, phi_rad: f64) -> Option<f64> {
+        let cm = self.cos_mu(self.r_sq(phi_rad));
+        (cm.abs() <= 1.0).then(|| cm.acos())
+    }
+
+    /// The exact range (μ_min, μ_max) of the transmission angle as φ runs from `phi_from`
+    /// to `phi_to` (either order), or `None` if the linkage fails to assemble anywhere in it.
+    ///
+    /// r² = a² + d² − 2ad·cos φ is extreme only at the ends and where φ ≡ 0 or π, so
+    /// those are the only candidates.
+    pub fn transmission_range(&self, phi_from: f64, phi_to: f64) -> Option<(f64, f64)> {
+        let (lo, hi) = if phi_from <= phi_to { (phi_from, phi_to) } else { (phi_to, phi_from) };
+        let mut r_min = self.r_sq(lo).min(self.r_sq(hi));
+        let mut r_max = self.r_sq(lo).max(self.r_sq(hi));
+        // Multiples of π inside (lo, hi).
+        let k0 = (lo / PI).floor() as i64 + 1;
+        let k1 = (hi / PI).ceil() as i64 - 1;
+        for k in k0..=k1.min(k0 + 4) {
+            let r = self.r_sq(k as f64 * PI);
+            r_min = r_min.min(r);
+            r_max = r_max.max(r);
+        }
+        // μ grows with r.
+        let cmin = self.cos_mu(r_min);
+        let cmax = self.cos_mu(r_max);
+        if cmin.abs() > 1.0 || cmax.abs() > 1.0 {
+            return None;
+        }
+        Some((cmin.acos(), cmax.acos()))
+    }
+
+    /// Instantaneous ratio dψ/dφ from the velocity equations, or `None` at a toggle.
+    pub fn ratio(&self, phi_rad: f64, branch: Branch) -> Option<f64> {
+        let p = self.solve(phi_rad, branch)?;
+        self.ratio_at(&p)
+    }
+
+    /// dψ/dφ at a solved position: a·sin(θ_c − φ) / (b·sin(θ_c − ψ)).
+    pub fn ratio_at(&self, p: &FourBarPose) -> Option<f64> {
+        let den = self.b_m * (p.coupler_rad - p.psi_rad).sin();
+        let num = self.a_m * (p.coupler_rad - p.phi_rad).sin();
+        (den.abs() > 1e-12 * self.b_m).then(|| num / den)
+    }
+
+    /// The branch on which pin B sits, given A and B (σ = sign of (A − O_out) × (B − O_out)).
+    pub fn branch_of(o_out: Point2<f64>, a_pin: Point2<f64>, b_pin: Point2<f64>) -> Option<Branch> {
+        let u = a_pin - o_out;
+        let v = b_pin - o_out;
+        let cross = u.x * v.y - u.y * v.x;
+        if cross > 0.0 {
+            Some(Branch::Plus)
+        } else if cross < 0.0 {
+            Some(Branch::Minus)
+        } else {
+            None
+        }
+    }
+
+    /// Grashof class, with a relative tolerance for the change point.
+    pub fn grashof(&self, rel_tol: f64) -> Grashof {
+        let mut l = [self.a_m, self.b_m, self.c_m, self.d_m];
+        l.sort_by(f64::total_cmp);
+        let lhs = l[0] + l[3];
+        let rhs = l[1] + l[2];
+        if (lhs - rhs).abs() <= rel_tol * rhs {
+            return Grashof::ChangePoint;
+        }
+        if lhs > rhs {
+            return Grashof::TripleRocker;
+        }
+        let s = l[0];
+        if s == self.d_m {
+            Grashof::DoubleCrank
+        } else if s == self.a_m {
+            Grashof::CrankRocker
+        } else if s == self.b_m {
+            Grashof::RockerCrank
+        } else {
+            Grashof::DoubleRocker
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closes_the_loop() {
+        let f = FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 };
+        for k in 0..50 {
+            let phi = -1.0 + 0.04 * k as f64;
+            for br in [Branch::Plus, Branch::Minus] {
+                if let Some(p) = f.solve(phi, br) {
+                    assert!(((p.b_pin - p.a_pin).norm() - f.c_m).abs() < 1e-12);
+                    assert!(((p.b_pin - f.o_out()).norm() - f.b_m).abs() < 1e-12);
+                    assert_eq!(FourBar::branch_of(f.o_out(), p.a_pin, p.b_pin), Some(br));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ratio_matches_finite_difference() {
+        let f = FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 };
+        let h = 1e-6;
+        for br in [Branch::Plus, Branch::Minus] {
+            let phi = 1.2;
+            let fd = crate::leg::wrap_pi(
+                f.output_angle(phi + h, br).unwrap() - f.output_angle(phi - h, br).unwrap(),
+            ) / (2.0 * h);
+            assert!((fd - f.ratio(phi, br).unwrap()).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn parallelogram_has_ratio_one() {
+        // A parallelogram (a = b, c = d) on the open branch turns its output with its input.
+        let f = FourBar { a_m: 0.02, b_m: 0.02, c_m: 0.05, d_m: 0.05 };
+        // The parallelogram's pin B = A + (d, 0) fixes its branch (the other is the
+        // anti-parallelogram).
+        let a = Point2::new(f.a_m * 1.0f64.cos(), f.a_m * 1.0f64.sin());
+        let br = FourBar::branch_of(f.o_out(), a, a + Vector2::new(f.d_m, 0.0)).unwrap();
+        for k in 0..20 {
+            let phi = 0.3 + 0.1 * k as f64;
+            let psi = f.output_angle(phi, br).unwrap();
+            let d = crate::leg::wrap_pi(psi - phi);
+            assert!(d.abs() < 1e-9 || (d.abs() - PI).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn degenerate_is_none() {
+        let f = FourBar { a_m: 0.01, b_m: 0.01, c_m: 0.01, d_m: 0.5 };
+        assert!(f.solve(0.0, Branch::Plus).is_none());
+        assert!(f.transmission_range(0.0, 1.0).is_none());
+        let z = FourBar { a_m: 0.0, b_m: 0.01, c_m: 0.01, d_m: 0.5 };
+        assert!(z.solve(0.0, Branch::Plus).is_none());
+    }
+
+    #[test]
+    fn grashof_classes() {
+        // Norton, Design of Machinery, §2.12: s + l vs p + q.
+        assert_eq!(FourBar { a_m: 1.0, b_m: 3.0, c_m: 3.5, d_m: 4.0 }.grashof(1e-9), Grashof::CrankRocker);
+        assert_eq!(FourBar { a_m: 3.0, b_m: 3.5, c_m: 4.0, d_m: 1.0 }.grashof(1e-9), Grashof::DoubleCrank);
+        assert_eq!(FourBar { a_m: 3.0, b_m: 3.5, c_m: 1.0, d_m: 4.0 }.grashof(1e-9), Grashof::DoubleRocker);
+        assert_eq!(FourBar { a_m: 2.0, b_m: 2.0, c_m: 3.0, d_m: 3.0 }.grashof(1e-9), Grashof::ChangePoint);
+        assert_eq!(FourBar { a_m: 3.0, b_m: 3.0, c_m: 3.0, d_m: 8.0 }.grashof(1e-9), Grashof::TripleRocker);
+    }
+}

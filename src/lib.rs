@@ -1,0 +1,39 @@
+//! synth: mechanism synthesis for a singly actuated, four-segment jumping leg.
+//!
+//! A designer writes the leg's gear model in `design.toml`; synth synthesises the three
+//! serial four-bars that drive knee, ankle and Tmt from the hip by two-position
+//! graphical synthesis, verifies them against the gear model over the whole stroke,
+//! and writes the report and drawings.
+//!
+//! # Brief overview
+//! - [`design`]: `design.toml` as written ([`design::DesignFile`]) and validated, in SI
+//!   units ([`design::Design`]).
+//! - [`leg`]: the gear model and the leg's kinematics and Jacobians (SPEC §2).
+//! - [`fourbar`]: four-bar position and velocity analysis, transmission angle, Grashof.
+//! - [`synthesis`]: the two-position construction and the search over its choices.
+//! - [`linkage`]: the three four-bars in series on the leg.
+//! - [`verify`]: the leg against the gear model.
+//! - [`pipeline`]: the whole job on one design.
+//! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
+//!
+//! # Example
+//! ```
+//! let text = synth::templates::template("rook").unwrap();
+//! let design = synth::design::Design::from_toml_str(text, "rook.toml").unwrap();
+//! let ratios = design.gear.ratios();
+//! assert!((ratios[2] - 50.0 / 110.0).abs() < 1e-12); // thesis Table 5.3
+//! ```
+#![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate says "not positive, or NaN": degenerate geometry is a value.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod design;
+pub mod fourbar;
+pub mod leg;
+pub mod linkage;
+pub mod output;
+pub mod pipeline;
+pub mod report;
+pub mod synthesis;
+pub mod templates;
+pub mod verify;

@@ -1,0 +1,204 @@
+//! The `synth` command: parses arguments, runs the library, maps outcomes to exit codes
+//! (0 every check passes, 1 the design breaks a check, 2 the input is unusable).
+
+use anyhow::Context as _;
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use synth::design::{Design, DesignError};
+use synth::leg::pose;
+use synth::output::{OutputFile, write_files};
+use synth::pipeline::{Options, analyse};
+use synth::report::Report;
+
+const EXAMPLES: &str = "\
+Examples:
+  synth templates/rook.toml                 synthesise, verify, write out/rook/
+  synth templates/rook.toml --out /tmp/r    write the outputs to /tmp/r
+  synth templates/rook.toml --json          the report as JSON on stdout
+  synth check my-leg.toml                   validate and print the gear model only
+  synth init --template rook-initial leg.toml   start a design from a shipped template
+
+Exit status: 0 all checks pass, 1 the design breaks a check (outputs are still
+written and the report says what failed), 2 the input is unusable.";
+
+#[derive(Parser)]
+#[command(
+    name = "synth",
+    version,
+    about = "Synthesise the four-bar linkages of a singly actuated jumping leg from its gear model",
+    args_conflicts_with_subcommands = true,
+    after_help = EXAMPLES
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The design file (design.toml).
+    design: Option<PathBuf>,
+    /// Output folder [default: out/<name>/].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Print the report as JSON on stdout instead of the readable table.
+    #[arg(long)]
+    json: bool,
+    /// Print nothing on stdout.
+    #[arg(long, short, conflicts_with = "json")]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a design and print its gear model; writes nothing.
+    Check {
+        /// The design file.
+        design: PathBuf,
+        /// Print the gear model as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write a commented starting design.
+    Init {
+        /// Where to write it.
+        #[arg(default_value = "design.toml")]
+        path: PathBuf,
+        /// Which shipped template to start from.
+        #[arg(long, short, default_value = "rook")]
+        template: String,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// An error with the exit code it maps to.
+struct Failure {
+    code: u8,
+    err: anyhow::Error,
+}
+
+impl From<DesignError> for Failure {
+    fn from(e: DesignError) -> Self {
+        Failure { code: 2, err: e.into() }
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure { code: 2, err: e }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Check { design, json }) => check(&design, json),
+        Some(Command::Init { path, template, force }) => init(&path, &template, force),
+        None => match cli.run.design {
+            Some(ref d) => run(d, &cli.run),
+            None => Err(Failure {
+                code: 2,
+                err: anyhow::anyhow!("no design given: try `synth templates/rook.toml`, or `synth --help`"),
+            }),
+        },
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {:#}", f.err);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
+    let design = Design::load(path)?;
+    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure { code: 1, err: e.into() })?;
+    let report = Report::new(&analysis);
+    let markdown = report.to_markdown();
+    let json = report.to_json();
+    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&design.name));
+    let files =
+        vec![OutputFile::text("report.json", json.clone()), OutputFile::text("report.md", markdown.clone())];
+    write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    if args.json {
+        print!("{json}");
+    } else if !args.quiet {
+        print!("{markdown}");
+        println!("\nWrote {} files to {}", files.len(), out.display());
+    }
+    Ok(if analysis.passed() { 0 } else { 1 })
+}
+
+fn check(path: &Path, json: bool) -> Result<u8, Failure> {
+    let d = Design::load(path)?;
+    let r = d.gear.ratios();
+    let mut postures = vec![("crouch", d.gear.crouch)];
+    if let Some(s) = d.stand {
+        postures.push(("stand", s));
+    }
+    postures.push(("extended", d.gear.extended));
+    if json {
+        let ps: Vec<_> = postures
+            .iter()
+            .map(|(n, p)| {
+                let lp = pose(&d.segments, p);
+                serde_json::json!({
+                    "posture": n,
+                    "hip_deg": p.hip_rad.to_degrees(), "knee_deg": p.knee_rad.to_degrees(),
+                    "ankle_deg": p.ankle_rad.to_degrees(), "tmt_deg": p.tmt_rad.to_degrees(),
+                    "cg_mm": [lp.cg.x * 1e3, lp.cg.y * 1e3],
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "name": d.name,
+            "ratios": { "knee": r[0], "ankle": r[1], "tmt": r[2] },
+            "postures": ps,
+            "warnings": d.warnings,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        return Ok(0);
+    }
+    println!("{}: design `{}` is valid", path.display(), d.name);
+    println!("gear ratios: knee {:.4}, ankle {:.4}, tmt {:.4}", r[0], r[1], r[2]);
+    println!("| posture | hip ° | knee ° | ankle ° | tmt ° | Cg x mm | Cg z mm |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for (n, p) in &postures {
+        let lp = pose(&d.segments, p);
+        println!(
+            "| {n} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            p.hip_rad.to_degrees(),
+            p.knee_rad.to_degrees(),
+            p.ankle_rad.to_degrees(),
+            p.tmt_rad.to_degrees(),
+            lp.cg.x * 1e3,
+            lp.cg.y * 1e3
+        );
+    }
+    for w in &d.warnings {
+        println!("warning: {w}");
+    }
+    Ok(0)
+}
+
+fn init(path: &Path, template: &str, force: bool) -> Result<u8, Failure> {
+    let Some(text) = synth::templates::template(template) else {
+        let names: Vec<_> = synth::templates::TEMPLATES.iter().map(|(n, _)| *n).collect();
+        return Err(anyhow::anyhow!("no template `{template}`: choose one of {}", names.join(", ")).into());
+    };
+    if path.exists() && !force {
+        return Err(anyhow::anyhow!("{} exists already: pass --force to overwrite it", path.display()).into());
+    }
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().context("the path names no file")?.to_string_lossy().into_owned();
+    write_files(dir, &[OutputFile::text(name, text)])
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!("Wrote {} (from template `{template}`); run `synth {}`", path.display(), path.display());
+    Ok(0)
+}

@@ -1,0 +1,302 @@
+//! The report: `report.json` (the machine-readable contract) and the readable report
+//! printed on stdout and written as `report.md`.
+//!
+//! Entry points: [`Report::new`], [`Report::to_json`], [`Report::to_markdown`].
+//! Angles of the four-bars are in each four-bar's own frame (origin at the input
+//! pivot, x toward the output pivot, CCW positive in the sagittal view), at the crouch.
+
+use crate::pipeline::Analysis;
+use crate::verify::JointCheck;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// knee, ankle, tmt ratios.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct Ratios {
+    pub knee: f64,
+    pub ankle: f64,
+    pub tmt: f64,
+}
+
+/// A point in mm.
+pub type PointMm = [f64; 2];
+
+/// Pin positions of one four-bar in its frame, mm.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct Pins {
+    pub o_in: PointMm,
+    pub o_out: PointMm,
+    pub a1: PointMm,
+    pub b1: PointMm,
+    pub a2: PointMm,
+    pub b2: PointMm,
+    pub a2_inverted: PointMm,
+}
+
+/// One four-bar in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FourBarReport {
+    /// `knee`, `ankle`, `tmt`.
+    pub name: &'static str,
+    /// The ground segment.
+    pub ground: &'static str,
+    /// Ground link, mm.
+    pub d_mm: f64,
+    /// Input horn, mm.
+    pub a_mm: f64,
+    /// Output horn, mm.
+    pub b_mm: f64,
+    /// Coupler, mm.
+    pub c_mm: f64,
+    /// Input horn angle at the crouch, degrees.
+    pub phi1_deg: f64,
+    /// Output horn angle at the crouch, degrees.
+    pub psi1_deg: f64,
+    /// Signed input stroke, crouch → extended, degrees.
+    pub dphi_deg: f64,
+    /// Signed output stroke, degrees.
+    pub dpsi_deg: f64,
+    /// Δψ/Δφ.
+    pub ratio: f64,
+    /// Worst structural error of the four-bar alone (its input ideal), degrees.
+    pub worst_error_deg: f64,
+    /// Where, as a fraction of the stroke from the crouch.
+    pub worst_at_stroke: f64,
+    /// Exact transmission angle range, degrees.
+    pub mu_min_deg: f64,
+    /// Exact transmission angle range, degrees.
+    pub mu_max_deg: f64,
+    /// Grashof class.
+    pub grashof: &'static str,
+    /// Assembly branch.
+    pub branch: crate::fourbar::Branch,
+    /// Whether the search met every limit.
+    pub feasible: bool,
+    /// Pin positions in the four-bar's frame, mm.
+    pub pins_mm: Pins,
+}
+
+/// One joint in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct JointReport {
+    pub name: &'static str,
+    pub ideal_ratio: f64,
+    pub worst_error_deg: f64,
+    pub worst_at_hip_deg: f64,
+    pub rms_error_deg: f64,
+    pub stand_error_deg: Option<f64>,
+    pub ratio_min: f64,
+    pub ratio_max: f64,
+}
+
+/// report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Report {
+    /// The tool's version.
+    pub synth_version: &'static str,
+    /// The design's name.
+    pub name: String,
+    /// Gear-model ratios.
+    pub ratios: Ratios,
+    /// Things worth knowing that broke nothing.
+    pub warnings: Vec<String>,
+    /// knee, ankle, tmt.
+    pub fourbars: Vec<FourBarReport>,
+    /// knee, ankle, tmt against the gear model.
+    pub joints: Vec<JointReport>,
+    /// Largest Cg distance between linkage and gear model, mm.
+    pub cg_deviation_mm: f64,
+    /// Where, hip degrees.
+    pub cg_deviation_at_hip_deg: f64,
+    /// Hip samples of the verification (plus the stand posture).
+    pub samples: usize,
+    /// Whether every check passed.
+    pub passed: bool,
+    /// What failed.
+    pub failures: Vec<String>,
+}
+
+fn mm(p: nalgebra::Point2<f64>) -> PointMm {
+    [p.x * 1e3, p.y * 1e3]
+}
+
+impl Report {
+    /// The report of an analysis.
+    pub fn new(an: &Analysis) -> Report {
+        let r = an.design.gear.ratios();
+        let fourbars = an
+            .outcomes
+            .iter()
+            .zip(an.verification.fourbars.iter())
+            .map(|(o, chk)| {
+                let s = &o.best;
+                let (lo, hi) = chk.mu_range_rad.unwrap_or((f64::NAN, f64::NAN));
+                let c = &s.construction;
+                FourBarReport {
+                    name: chk.name.name(),
+                    ground: chk.name.ground(),
+                    d_mm: s.fourbar.d_m * 1e3,
+                    a_mm: s.fourbar.a_m * 1e3,
+                    b_mm: s.fourbar.b_m * 1e3,
+                    c_mm: s.fourbar.c_m * 1e3,
+                    phi1_deg: s.phi1_rad.to_degrees(),
+                    psi1_deg: s.psi1_rad.to_degrees(),
+                    dphi_deg: s.task.dphi_rad.to_degrees(),
+                    dpsi_deg: s.task.dpsi_rad.to_degrees(),
+                    ratio: s.task.ratio(),
+                    worst_error_deg: o.worst_error_rad.to_degrees(),
+                    worst_at_stroke: o.worst_at_fraction,
+                    mu_min_deg: lo.to_degrees(),
+                    mu_max_deg: hi.to_degrees(),
+                    grashof: s.fourbar.grashof(1e-9).label(),
+                    branch: s.branch,
+                    feasible: o.feasible,
+                    pins_mm: Pins {
+                        o_in: [0.0, 0.0],
+                        o_out: [s.fourbar.d_m * 1e3, 0.0],
+                        a1: mm(c.a1),
+                        b1: mm(c.b1),
+                        a2: mm(c.a2),
+                        b2: mm(c.b2),
+                        a2_inverted: mm(c.a2_inv),
+                    },
+                }
+            })
+            .collect();
+        let joints = an.verification.joints.iter().map(joint_report).collect();
+        Report {
+            synth_version: env!("CARGO_PKG_VERSION"),
+            name: an.design.name.clone(),
+            ratios: Ratios { knee: r[0], ankle: r[1], tmt: r[2] },
+            warnings: an.design.warnings.clone(),
+            fourbars,
+            joints,
+            cg_deviation_mm: an.verification.cg_deviation_m * 1e3,
+            cg_deviation_at_hip_deg: an.verification.cg_deviation_at_hip_rad.to_degrees(),
+            samples: an.verification.samples,
+            passed: an.passed(),
+            failures: an.failures(),
+        }
+    }
+
+    /// report.json text.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a report always serialises");
+        s.push('\n');
+        s
+    }
+
+    /// The readable report (Markdown, also fine in a terminal).
+    pub fn to_markdown(&self) -> String {
+        let mut o = String::new();
+        let _ = writeln!(o, "# synth report: {}\n", self.name);
+        let _ = writeln!(
+            o,
+            "Gear model ratios: knee {:.4}, ankle {:.4}, tmt {:.4}\n",
+            self.ratios.knee, self.ratios.ankle, self.ratios.tmt
+        );
+        for w in &self.warnings {
+            let _ = writeln!(o, "warning: {w}");
+        }
+        if !self.warnings.is_empty() {
+            o.push('\n');
+        }
+        let _ = writeln!(
+            o,
+            "## Four-bars (own frame: origin at input pivot, x toward output pivot; at crouch)\n"
+        );
+        let _ = writeln!(
+            o,
+            "| four-bar | ground | d mm | a mm | b mm | c mm | φ₁ ° | ψ₁ ° | Δφ ° | Δψ ° | worst err ° | μ range ° | class |"
+        );
+        let _ = writeln!(o, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|");
+        for f in &self.fourbars {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.1}–{:.1} | {} |",
+                f.name,
+                f.ground,
+                f.d_mm,
+                f.a_mm,
+                f.b_mm,
+                f.c_mm,
+                f.phi1_deg,
+                f.psi1_deg,
+                f.dphi_deg,
+                f.dpsi_deg,
+                f.worst_error_deg,
+                f.mu_min_deg,
+                f.mu_max_deg,
+                f.grashof
+            );
+        }
+        let _ = writeln!(o, "\nPins at the crouch (mm, four-bar frame):\n");
+        let _ = writeln!(o, "| four-bar | A₁ | B₁ | A₂ | B₂ | A₂′ |");
+        let _ = writeln!(o, "|---|---|---|---|---|---|");
+        let p = |x: PointMm| format!("({:.2}, {:.2})", x[0], x[1]);
+        for f in &self.fourbars {
+            let q = &f.pins_mm;
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} |",
+                f.name,
+                p(q.a1),
+                p(q.b1),
+                p(q.a2),
+                p(q.b2),
+                p(q.a2_inverted)
+            );
+        }
+        let _ = writeln!(o, "\n## Joints against the gear model ({} hip samples + stand)\n", self.samples);
+        let _ = writeln!(
+            o,
+            "| joint | ideal ratio | worst err ° | at hip ° | RMS ° | stand err ° | dθ/dθ_hip range |"
+        );
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---|");
+        for j in &self.joints {
+            let stand = j.stand_error_deg.map_or("–".to_string(), |x| format!("{x:+.3}"));
+            let _ = writeln!(
+                o,
+                "| {} | {:.4} | {:.3} | {:.2} | {:.3} | {} | {:.4}–{:.4} |",
+                j.name,
+                j.ideal_ratio,
+                j.worst_error_deg,
+                j.worst_at_hip_deg,
+                j.rms_error_deg,
+                stand,
+                j.ratio_min,
+                j.ratio_max
+            );
+        }
+        let _ = writeln!(
+            o,
+            "\nCg path deviation, linkage vs gear model: {:.3} mm (at hip {:.2}°)\n",
+            self.cg_deviation_mm, self.cg_deviation_at_hip_deg
+        );
+        if self.passed {
+            let _ = writeln!(o, "Result: PASS");
+        } else {
+            let _ = writeln!(o, "Result: FAIL");
+            for f in &self.failures {
+                let _ = writeln!(o, "- {f}");
+            }
+        }
+        o
+    }
+}
+
+fn joint_report(j: &JointCheck) -> JointReport {
+    JointReport {
+        name: j.joint.name(),
+        ideal_ratio: j.ideal_ratio,
+        worst_error_deg: j.worst_error_rad.to_degrees(),
+        worst_at_hip_deg: j.worst_at_hip_rad.to_degrees(),
+        rms_error_deg: j.rms_error_rad.to_degrees(),
+        stand_error_deg: j.stand_error_rad.map(f64::to_degrees),
+        ratio_min: j.ratio_min,
+        ratio_max: j.ratio_max,
+    }
+}

@@ -1,0 +1,546 @@
+//! Two-position graphical synthesis of one four-bar, and the search over its free choices.
+//!
+//! The construction (SPEC §5), in the four-bar's frame (O_in at the origin, O_out = (d, 0)):
+//!
+//! 1. A₁ = a·u(φ₁), A₂ = a·u(φ₁ + Δφ);
+//! 2. invert about the output pivot: A₂′ = rotate A₂ about O_out by −Δψ;
+//! 3. B₁ = M + t·n on the perpendicular bisector of A₁A₂′ (M its midpoint, n its unit normal);
+//! 4. b = |O_out B₁|, ψ₁ = ∠(B₁ − O_out), c = |A₁B₁|.
+//!
+//! Both postures are then exact: B₂ = rotate B₁ about O_out by Δψ is at distance c from A₂.
+//!
+//! The free choices (a, φ₁, t) are searched ([`synthesise`]): a coarse grid, then
+//! Nelder–Mead from the best starts, then a refinement with more samples. The objective
+//! is the worst structural error |ψ(φ) − ψ_ideal(φ)| over the stroke, ψ_ideal linear in φ;
+//! the constraints (assembly over the whole stroke, no branch defect, transmission angle,
+//! makeable link lengths, and any extra check such as interference) enter as an exact
+//! penalty, and only a candidate that meets all of them strictly is returned as feasible.
+//! The search is deterministic: the same task gives the same bits.
+//!
+//! Entry points: [`construct`], [`structural_error`], [`synthesise`].
+
+use crate::fourbar::{Branch, FourBar};
+use crate::leg::wrap_pi;
+use nalgebra::{Point2, Rotation2, Vector2};
+use std::f64::consts::PI;
+
+/// What one four-bar must do: its ground length and the signed rocker strokes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Task {
+    /// Ground link d (the segment), m.
+    pub d_m: f64,
+    /// Input rocker stroke Δφ, crouch → extended, rad (signed).
+    pub dphi_rad: f64,
+    /// Output rocker stroke Δψ, crouch → extended, rad (signed).
+    pub dpsi_rad: f64,
+}
+
+impl Task {
+    /// The ratio the four-bar must make, Δψ/Δφ.
+    pub fn ratio(&self) -> f64 {
+        self.dpsi_rad / self.dphi_rad
+    }
+}
+
+/// Bounds the synthesis must respect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Shortest makeable horn or coupler, m.
+    pub min_link_m: f64,
+    /// Longest allowed horn or coupler, m.
+    pub max_link_m: f64,
+    /// μ must stay in [min, π − min], rad.
+    pub min_transmission_rad: f64,
+}
+
+/// The free choices of the construction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Choice {
+    /// Input rocker length a, m.
+    pub a_m: f64,
+    /// Input rocker angle at the crouch φ₁, rad.
+    pub phi1_rad: f64,
+    /// Place of B₁ along the perpendicular bisector of A₁A₂′, m from its midpoint.
+    pub t_m: f64,
+}
+
+/// The points of the graphical construction, four-bar frame, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Construction {
+    /// Input pin at the crouch.
+    pub a1: Point2<f64>,
+    /// Input pin at the extended posture.
+    pub a2: Point2<f64>,
+    /// A₂ inverted about O_out by −Δψ.
+    pub a2_inv: Point2<f64>,
+    /// Midpoint of A₁A₂′ (on the bisector).
+    pub mid: Point2<f64>,
+    /// Unit direction of the perpendicular bisector.
+    pub bisector: Vector2<f64>,
+    /// Output pin at the crouch.
+    pub b1: Point2<f64>,
+    /// Output pin at the extended posture.
+    pub b2: Point2<f64>,
+}
+
+/// A four-bar made by the construction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Synthesised {
+    /// The task it was made for.
+    pub task: Task,
+    /// The choices that made it.
+    pub choice: Choice,
+    /// Link lengths.
+    pub fourbar: FourBar,
+    /// φ₁, rad.
+    pub phi1_rad: f64,
+    /// ψ₁, rad.
+    pub psi1_rad: f64,
+    /// Assembly branch at the crouch.
+    pub branch: Branch,
+    /// Whether the extended posture lies on the other branch (a branch defect).
+    pub branch_defect: bool,
+    /// The construction's points.
+    pub construction: Construction,
+}
+
+/// Builds the four-bar for a choice, or `None` for degenerate geometry
+/// (A₁ = A₂′, B₁ on a pivot, non-finite numbers).
+pub fn construct(task: &Task, ch: &Choice) -> Option<Synthesised> {
+    let o_out = Point2::new(task.d_m, 0.0);
+    let u = |a: f64| Vector2::new(a.cos(), a.sin());
+    let a1 = Point2::origin() + ch.a_m * u(ch.phi1_rad);
+    let a2 = Point2::origin() + ch.a_m * u(ch.phi1_rad + task.dphi_rad);
+    let a2_inv = o_out + Rotation2::new(-task.dpsi_rad) * (a2 - o_out);
+    let chord = a2_inv - a1;
+    let len = chord.norm();
+    if !(len > 1e-12 * task.d_m) {
+        return None;
+    }
+    let mid = Point2::from((a1.coords + a2_inv.coords) * 0.5);
+    let bisector = Vector2::new(-chord.y, chord.x) / len;
+    let b1 = mid + ch.t_m * bisector;
+    let rb = b1 - o_out;
+    let b_m = rb.norm();
+    let c_m = (b1 - a1).norm();
+    if !(b_m > 0.0 && c_m > 0.0 && ch.a_m > 0.0) {
+        return None;
+    }
+    let b2 = o_out + Rotation2::new(task.dpsi_rad) * rb;
+    let branch = FourBar::branch_of(o_out, a1, b1)?;
+    let branch_ext = FourBar::branch_of(o_out, a2, b2);
+    let fourbar = FourBar { a_m: ch.a_m, b_m, c_m, d_m: task.d_m };
+    if !fourbar.is_valid() {
+        return None;
+    }
+    Some(Synthesised {
+        task: *task,
+        choice: *ch,
+        fourbar,
+        phi1_rad: ch.phi1_rad,
+        psi1_rad: rb.y.atan2(rb.x),
+        branch,
+        branch_defect: branch_ext != Some(branch),
+        construction: Construction { a1, a2, a2_inv, mid, bisector, b1, b2 },
+    })
+}
+
+impl Synthesised {
+    /// The ideal output angle (linear in the input) at input φ.
+    #[inline]
+    pub fn ideal_psi(&self, phi_rad: f64) -> f64 {
+        self.psi1_rad + self.task.ratio() * (phi_rad - self.phi1_rad)
+    }
+
+    /// Input angle at a fraction of the stroke.
+    #[inline]
+    pub fn phi_at(&self, f: f64) -> f64 {
+        self.phi1_rad + f * self.task.dphi_rad
+    }
+
+    /// Output angle ψ on the tracked branch, unwrapped next to the ideal, or `None`.
+    #[inline]
+    pub fn psi(&self, phi_rad: f64) -> Option<f64> {
+        let ideal = self.ideal_psi(phi_rad);
+        self.fourbar.output_angle(phi_rad, self.branch).map(|p| ideal + wrap_pi(p - ideal))
+    }
+
+    /// Structural error ψ − ψ_ideal at input φ, rad.
+    #[inline]
+    pub fn error(&self, phi_rad: f64) -> Option<f64> {
+        let ideal = self.ideal_psi(phi_rad);
+        self.fourbar.output_angle(phi_rad, self.branch).map(|p| wrap_pi(p - ideal))
+    }
+
+    /// The exact transmission-angle range over the stroke.
+    pub fn transmission_range(&self) -> Option<(f64, f64)> {
+        self.fourbar.transmission_range(self.phi1_rad, self.phi1_rad + self.task.dphi_rad)
+    }
+}
+
+/// The worst structural error over the stroke and where it is (stroke fraction in [0, 1]),
+/// from `samples` even samples refined by golden-section search about the worst; `None`
+/// where the linkage fails to assemble at a sample.
+pub fn structural_error(s: &Synthesised, samples: usize) -> Option<(f64, f64)> {
+    let n = samples.max(2);
+    let mut worst = 0.0_f64;
+    let mut at = 0usize;
+    for k in 0..=n {
+        let e = s.error(s.phi_at(k as f64 / n as f64))?.abs();
+        if e > worst {
+            worst = e;
+            at = k;
+        }
+    }
+    if worst == 0.0 {
+        return Some((0.0, 0.0));
+    }
+    // Golden-section maximisation of |e| in the bracket around the worst sample.
+    let h = 1.0 / n as f64;
+    let (mut lo, mut hi) = (((at as f64) - 1.0) * h, ((at as f64) + 1.0) * h);
+    lo = lo.max(0.0);
+    hi = hi.min(1.0);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let f = |x: f64| s.error(s.phi_at(x)).map_or(0.0, f64::abs);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..60 {
+        if f1 > f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    let (xb, fb) = if f1 > f2 { (x1, f1) } else { (x2, f2) };
+    Some(if fb > worst { (fb, xb) } else { (worst, at as f64 * h) })
+}
+
+/// How far a four-bar is from meeting the limits: 0 when it meets them all.
+/// Lengths count relative to d, angles in radians.
+pub fn violation(s: &Synthesised, limits: &Limits) -> Option<f64> {
+    if s.branch_defect {
+        return None;
+    }
+    let (mu_min, mu_max) = s.transmission_range()?;
+    let m = limits.min_transmission_rad;
+    let mut v = (m - mu_min).max(0.0) + (mu_max - (PI - m)).max(0.0);
+    let d = s.task.d_m;
+    for x in [s.fourbar.a_m, s.fourbar.b_m, s.fourbar.c_m] {
+        v += ((limits.min_link_m - x).max(0.0) + (x - limits.max_link_m).max(0.0)) / d;
+    }
+    Some(v)
+}
+
+/// The outcome of a search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The best four-bar found.
+    pub best: Synthesised,
+    /// Its worst structural error, rad (dense samples, refined).
+    pub worst_error_rad: f64,
+    /// Where (stroke fraction).
+    pub worst_at_fraction: f64,
+    /// Whether it meets every limit and the extra check.
+    pub feasible: bool,
+    /// Objective evaluations spent.
+    pub evaluations: usize,
+}
+
+/// Search settings; the defaults suit the thesis designs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchSettings {
+    /// Grid points in a, φ₁ and t.
+    pub grid: [usize; 3],
+    /// Starts taken from the grid into Nelder–Mead.
+    pub starts: usize,
+    /// Error samples over the stroke during the coarse stages.
+    pub coarse_samples: usize,
+    /// Error samples during the refinement.
+    pub fine_samples: usize,
+    /// Samples for the reported worst error.
+    pub final_samples: usize,
+}
+
+impl Default for SearchSettings {
+    fn default() -> Self {
+        SearchSettings {
+            grid: [7, 24, 14],
+            starts: 12,
+            coarse_samples: 24,
+            fine_samples: 96,
+            final_samples: 4000,
+        }
+    }
+}
+
+/// Weight of the exact penalty on the limits, per radian (or per unit of length/d).
+const PENALTY: f64 = 50.0;
+
+/// Objective: worst error (rad) over `samples`, plus the penalty on the limits and on
+/// the extra check. Non-assembly or a branch defect costs a large constant plus how far
+/// out of range the lengths are, so the search can still climb out.
+fn objective(
+    task: &Task,
+    limits: &Limits,
+    ch: &Choice,
+    samples: usize,
+    smooth: Option<i32>,
+    extra: &dyn Fn(&Synthesised) -> f64,
+) -> f64 {
+    const INFEASIBLE: f64 = 1e3;
+    if !(ch.a_m > 0.0) {
+        return INFEASIBLE * 10.0;
+    }
+    let Some(s) = construct(task, ch) else { return INFEASIBLE * 10.0 };
+    let Some(v) = violation(&s, limits) else { return INFEASIBLE };
+    let mut worst = 0.0_f64;
+    let mut sum_p = 0.0_f64;
+    for k in 1..samples {
+        match s.error(s.phi_at(k as f64 / samples as f64)) {
+            Some(e) => {
+                worst = worst.max(e.abs());
+                if let Some(p) = smooth {
+                    sum_p += e.abs().powi(p);
+                }
+            }
+            None => return INFEASIBLE,
+        }
+    }
+    if let Some(p) = smooth {
+        // The p-norm of the error: a smooth stand-in for the maximum that lets the
+        // simplex travel along the valleys the kinks of the maximum would stop it in.
+        worst = (sum_p / (samples - 1) as f64).powf(1.0 / p as f64);
+    }
+    let mut cost = worst + PENALTY * v;
+    if v == 0.0 {
+        cost += PENALTY * extra(&s);
+    }
+    cost
+}
+
+/// Nelder–Mead minimisation in three dimensions; returns the best point and its value.
+fn nelder_mead(
+    f: &mut dyn FnMut(&[f64; 3]) -> f64,
+    x0: [f64; 3],
+    step: [f64; 3],
+    max_evals: usize,
+) -> ([f64; 3], f64, usize) {
+    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
+    let mut evals = 0;
+    let mut eval = |x: &[f64; 3], evals: &mut usize| {
+        *evals += 1;
+        f(x)
+    };
+    pts.push((x0, eval(&x0, &mut evals)));
+    for i in 0..3 {
+        let mut x = x0;
+        x[i] += step[i];
+        let v = eval(&x, &mut evals);
+        pts.push((x, v));
+    }
+    let lerp = |a: &[f64; 3], b: &[f64; 3], t: f64| {
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
+    };
+    while evals < max_evals {
+        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let spread = (pts[3].1 - pts[0].1).abs();
+        let size: f64 =
+            (0..3).map(|i| (pts[3].0[i] - pts[0].0[i]).abs() / step[i].abs().max(1e-300)).fold(0.0, f64::max);
+        if spread < 1e-13 && size < 1e-9 {
+            break;
+        }
+        let mut c = [0.0; 3];
+        for p in &pts[..3] {
+            for (ci, xi) in c.iter_mut().zip(p.0) {
+                *ci += xi / 3.0;
+            }
+        }
+        let worst = pts[3];
+        let xr = lerp(&c, &worst.0, -1.0);
+        let fr = eval(&xr, &mut evals);
+        if fr < pts[0].1 {
+            let xe = lerp(&c, &worst.0, -2.0);
+            let fe = eval(&xe, &mut evals);
+            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < pts[2].1 {
+            pts[3] = (xr, fr);
+        } else {
+            let (xc, fc) = if fr < worst.1 {
+                let x = lerp(&c, &worst.0, -0.5);
+                (x, eval(&x, &mut evals))
+            } else {
+                let x = lerp(&c, &worst.0, 0.5);
+                (x, eval(&x, &mut evals))
+            };
+            if fc < worst.1.min(fr) {
+                pts[3] = (xc, fc);
+            } else {
+                let best = pts[0].0;
+                for p in pts.iter_mut().skip(1) {
+                    p.0 = lerp(&best, &p.0, 0.5);
+                    p.1 = eval(&p.0, &mut evals);
+                }
+            }
+        }
+    }
+    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+    (pts[0].0, pts[0].1, evals)
+}
+
+/// Searches (a, φ₁, t) for the four-bar of least worst structural error that meets the
+/// limits and for which `extra` (a violation measure, 0 when satisfied) is 0.
+///
+/// Returns `None` only when no candidate could even be constructed.
+pub fn synthesise(
+    task: &Task,
+    limits: &Limits,
+    settings: &SearchSettings,
+    extra: &dyn Fn(&Synthesised) -> f64,
+) -> Option<Outcome> {
+    if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
+        return None;
+    }
+    let lo = limits.min_link_m.max(1e-6 * task.d_m);
+    let hi = limits.max_link_m.max(lo * 1.0001);
+    let t_span = hi + task.d_m;
+    let [na, np, nt] = settings.grid;
+    let mut evaluations = 0usize;
+
+    // Stage 1: grid. Each point: (cost, choice).
+    let mut grid: Vec<(f64, Choice)> = Vec::with_capacity(na * np * nt);
+    for ia in 0..na {
+        let a_m = lo * (hi / lo).powf((ia as f64 + 0.5) / na as f64);
+        for ip in 0..np {
+            let phi1_rad = -PI + 2.0 * PI * (ip as f64 + 0.5) / np as f64;
+            for it in 0..nt {
+                let t_m = -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64;
+                let ch = Choice { a_m, phi1_rad, t_m };
+                let c = objective(task, limits, &ch, settings.coarse_samples, None, extra);
+                evaluations += 1;
+                grid.push((c, ch));
+            }
+        }
+    }
+    grid.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let step = [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64];
+
+    // Stage 2: Nelder–Mead from the best distinct starts.
+    let mut starts: Vec<Choice> = Vec::new();
+    for (_, ch) in &grid {
+        if starts.len() >= settings.starts {
+            break;
+        }
+        let distinct = starts.iter().all(|s| {
+            (s.a_m - ch.a_m).abs() > 0.5 * step[0]
+                || wrap_pi(s.phi1_rad - ch.phi1_rad).abs() > 1.5 * step[1]
+                || (s.t_m - ch.t_m).abs() > 1.5 * step[2]
+        });
+        if distinct {
+            starts.push(*ch);
+        }
+    }
+    let mut refined: Vec<(f64, Choice)> = Vec::new();
+    for st in &starts {
+        let mut f = |x: &[f64; 3]| {
+            objective(
+                task,
+                limits,
+                &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
+                settings.coarse_samples,
+                Some(8),
+                extra,
+            )
+        };
+        let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, 600);
+        evaluations += n;
+        // Stage 3: polish with more samples.
+        let mut g = |x: &[f64; 3]| {
+            objective(
+                task,
+                limits,
+                &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
+                settings.fine_samples,
+                None,
+                extra,
+            )
+        };
+        // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
+        // simplex about the last best point moves it on.
+        let (mut x, mut v) = (x, f64::INFINITY);
+        for scale in [0.1, 0.03, 0.01, 0.003] {
+            let small = [step[0] * scale, step[1] * scale, step[2] * scale];
+            let (xn, vn, n) = nelder_mead(&mut g, x, small, 300);
+            evaluations += n;
+            if vn <= v {
+                x = xn;
+                v = vn;
+            }
+        }
+        refined.push((v, Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }));
+    }
+    refined.sort_by(|x, y| x.0.total_cmp(&y.0));
+
+    // Final: the best candidate that meets every limit strictly, by its dense error.
+    let mut best: Option<Outcome> = None;
+    for (_, ch) in refined.iter().chain(grid.iter().take(settings.starts)) {
+        let Some(s) = construct(task, ch) else { continue };
+        let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
+        let Some((err, at)) = structural_error(&s, settings.final_samples) else { continue };
+        let better = match &best {
+            None => true,
+            Some(b) => (feasible && !b.feasible) || (feasible == b.feasible && err < b.worst_error_rad),
+        };
+        if better {
+            best = Some(Outcome {
+                best: s,
+                worst_error_rad: err,
+                worst_at_fraction: at,
+                feasible,
+                evaluations: 0,
+            });
+        }
+    }
+    best.map(|mut b| {
+        b.evaluations = evaluations;
+        b
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rook_knee() -> Task {
+        Task { d_m: 0.053, dphi_rad: 110f64.to_radians(), dpsi_rad: 110f64.to_radians() }
+    }
+
+    #[test]
+    fn construction_is_exact_at_both_postures() {
+        let task = rook_knee();
+        let s = construct(&task, &Choice { a_m: 0.03, phi1_rad: 2.0, t_m: 0.01 }).unwrap();
+        assert!(((s.construction.a2 - s.construction.b2).norm() - s.fourbar.c_m).abs() < 1e-15);
+        assert!(s.error(s.phi_at(0.0)).unwrap().abs() < 1e-12);
+        if !s.branch_defect {
+            assert!(s.error(s.phi_at(1.0)).unwrap().abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn degenerate_choice_is_none() {
+        // Ratio 1 with A₂′ = A₁: a = 0 puts both pins on the pivot.
+        let task = rook_knee();
+        assert!(construct(&task, &Choice { a_m: 0.0, phi1_rad: 0.0, t_m: 0.0 }).is_none());
+    }
+}

@@ -1,0 +1,215 @@
+//! Verification of the synthesised leg against the gear model (SPEC §6).
+//!
+//! The hip is swept from crouch to extended; at each sample the three four-bars are
+//! solved in series ([`LegLinkage::solve`]) and every joint is compared with the gear
+//! model. Per joint: the ideal ratio, the worst error and where, the RMS error, the
+//! error at the stand posture and the range of the instantaneous ratio dθ_i/dθ_hip; for
+//! the leg, the largest distance between the Cg of the linkage and of the gear model.
+//! Per four-bar: the exact transmission-angle range and the link lengths, against the
+//! design's limits.
+//!
+//! Entry point: [`verify`].
+
+use crate::design::Design;
+use crate::leg::{Joint, pose};
+use crate::linkage::{FourBarName, LegLinkage};
+
+/// Default number of hip samples (SPEC §6 asks for at least 200).
+pub const DEFAULT_SAMPLES: usize = 2000;
+
+/// One driven joint against the gear model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointCheck {
+    /// The joint.
+    pub joint: Joint,
+    /// R_i of the gear model.
+    pub ideal_ratio: f64,
+    /// Largest |θ_linkage − θ_gear|, rad.
+    pub worst_error_rad: f64,
+    /// The hip angle where it occurs, rad.
+    pub worst_at_hip_rad: f64,
+    /// RMS of the error over the samples, rad.
+    pub rms_error_rad: f64,
+    /// θ_linkage − θ_design at the stand posture's hip angle, rad (against the stand
+    /// posture as given, so an off-gear stand shows here).
+    pub stand_error_rad: Option<f64>,
+    /// Smallest instantaneous ratio dθ_i/dθ_hip over the stroke.
+    pub ratio_min: f64,
+    /// Largest.
+    pub ratio_max: f64,
+}
+
+/// One four-bar against the limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourBarCheck {
+    /// Which.
+    pub name: FourBarName,
+    /// Exact μ range over the stroke, rad (`None` when it fails to assemble).
+    pub mu_range_rad: Option<(f64, f64)>,
+}
+
+/// The verification of one leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verification {
+    /// Hip samples used (plus the stand posture).
+    pub samples: usize,
+    /// knee, ankle, tmt.
+    pub joints: Vec<JointCheck>,
+    /// knee, ankle, tmt.
+    pub fourbars: Vec<FourBarCheck>,
+    /// Largest Cg distance between linkage and gear model, m.
+    pub cg_deviation_m: f64,
+    /// Where, rad of hip.
+    pub cg_deviation_at_hip_rad: f64,
+    /// Each broken bound, in words.
+    pub failures: Vec<String>,
+}
+
+impl Verification {
+    /// Whether every bound holds.
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// Sweeps the hip over `samples` intervals from crouch to extended (plus the stand
+/// posture) and checks the leg against the design's bounds.
+pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification {
+    let n = samples.max(200);
+    let g = &design.gear;
+    let lim = &design.linkage;
+    let mut failures = Vec::new();
+
+    let mut worst = [0.0_f64; 3];
+    let mut worst_at = [g.crouch.hip_rad; 3];
+    let mut sum_sq = [0.0_f64; 3];
+    let mut rmin = [f64::INFINITY; 3];
+    let mut rmax = [f64::NEG_INFINITY; 3];
+    let mut cg_dev = 0.0_f64;
+    let mut cg_at = g.crouch.hip_rad;
+    let mut failed_at: Option<f64> = None;
+    let mut count = 0usize;
+    for k in 0..=n {
+        let hip = g.hip_at_fraction(k as f64 / n as f64);
+        let Some(st) = leg.solve(hip) else {
+            failed_at.get_or_insert(hip);
+            continue;
+        };
+        count += 1;
+        let ideal = g.posture_at(hip);
+        for (i, j) in Joint::DRIVEN.into_iter().enumerate() {
+            let e = st.posture.get(j) - ideal.get(j);
+            sum_sq[i] += e * e;
+            if e.abs() > worst[i] {
+                worst[i] = e.abs();
+                worst_at[i] = hip;
+            }
+            rmin[i] = rmin[i].min(st.rates[i]);
+            rmax[i] = rmax[i].max(st.rates[i]);
+        }
+        let d = (pose(&design.segments, &st.posture).cg - pose(&design.segments, &ideal).cg).norm();
+        if d > cg_dev {
+            cg_dev = d;
+            cg_at = hip;
+        }
+    }
+    if let Some(h) = failed_at {
+        failures.push(format!(
+            "the linkage does not assemble at hip = {:.2}° (and possibly elsewhere)",
+            h.to_degrees()
+        ));
+    }
+
+    let stand = design.stand.and_then(|sp| leg.solve(sp.hip_rad).map(|st| (sp, st)));
+    let joints: Vec<JointCheck> = Joint::DRIVEN
+        .into_iter()
+        .enumerate()
+        .map(|(i, j)| JointCheck {
+            joint: j,
+            ideal_ratio: g.ratio(j),
+            worst_error_rad: worst[i],
+            worst_at_hip_rad: worst_at[i],
+            rms_error_rad: (sum_sq[i] / count.max(1) as f64).sqrt(),
+            stand_error_rad: stand.map(|(sp, st)| st.posture.get(j) - sp.get(j)),
+            ratio_min: rmin[i],
+            ratio_max: rmax[i],
+        })
+        .collect();
+    for jc in &joints {
+        if jc.worst_error_rad > lim.max_error_rad {
+            failures.push(format!(
+                "{}: worst error {:.3}° at hip {:.2}° exceeds max_error {:.3}°",
+                jc.joint.name(),
+                jc.worst_error_rad.to_degrees(),
+                jc.worst_at_hip_rad.to_degrees(),
+                lim.max_error_rad.to_degrees()
+            ));
+        }
+    }
+
+    let min_link = 3.0 * design.fabrication.pin_diameter_m;
+    let fourbars: Vec<FourBarCheck> = FourBarName::ALL
+        .into_iter()
+        .map(|fb| {
+            let s = &leg.fourbars[fb.index()];
+            let mu = s.transmission_range();
+            let m = lim.min_transmission_rad;
+            match mu {
+                None => {
+                    failures.push(format!("{} four-bar: does not assemble over the whole stroke", fb.name()))
+                }
+                Some((lo, hi)) => {
+                    // A hair of slack for the search's boundary optimum.
+                    let tol = 1e-9;
+                    if lo < m - tol || hi > std::f64::consts::PI - m + tol {
+                        failures.push(format!(
+                            "{} four-bar: transmission angle {:.2}°–{:.2}° leaves [{:.1}°, {:.1}°]",
+                            fb.name(),
+                            lo.to_degrees(),
+                            hi.to_degrees(),
+                            m.to_degrees(),
+                            180.0 - m.to_degrees()
+                        ));
+                    }
+                }
+            }
+            if s.branch_defect {
+                failures.push(format!(
+                    "{} four-bar: branch defect (the extended posture is on the other branch)",
+                    fb.name()
+                ));
+            }
+            let max_link = lim.max_link_ratio * s.task.d_m;
+            for (label, x) in
+                [("input horn", s.fourbar.a_m), ("output horn", s.fourbar.b_m), ("coupler", s.fourbar.c_m)]
+            {
+                if x < min_link * (1.0 - 1e-9) {
+                    failures.push(format!(
+                        "{} four-bar: {label} {:.2} mm is shorter than 3 × pin_diameter = {:.2} mm",
+                        fb.name(),
+                        x * 1e3,
+                        min_link * 1e3
+                    ));
+                }
+                if x > max_link * (1.0 + 1e-9) {
+                    failures.push(format!(
+                        "{} four-bar: {label} {:.2} mm is longer than max_link × d = {:.2} mm",
+                        fb.name(),
+                        x * 1e3,
+                        max_link * 1e3
+                    ));
+                }
+            }
+            FourBarCheck { name: fb, mu_range_rad: mu }
+        })
+        .collect();
+
+    Verification {
+        samples: n,
+        joints,
+        fourbars,
+        cg_deviation_m: cg_dev,
+        cg_deviation_at_hip_rad: cg_at,
+        failures,
+    }
+}
