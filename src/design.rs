@@ -178,6 +178,8 @@ pub struct FabricationFile {
 #[allow(missing_docs)]
 pub struct BodyFile {
     pub shape: Option<Spanned<String>>,
+    /// Layer of the outline; absent: beside the leg (meets only the ground).
+    pub layer: Option<Spanned<i64>>,
     pub length: Option<Num>,
     pub height: Option<Num>,
 }
@@ -403,6 +405,9 @@ pub struct Body {
     pub length_m: f64,
     /// Across it, m.
     pub height_m: f64,
+    /// Layer of the outline for the interference check; `None`: beside the leg, so it
+    /// meets only the ground.
+    pub layer: Option<i64>,
 }
 
 /// A validated design in SI units.
@@ -767,6 +772,7 @@ impl Design {
             shape,
             length_m: get(b.and_then(|b| b.length.as_ref()), "body.length", 100.0, true)? * MM,
             height_m: get(b.and_then(|b| b.height.as_ref()), "body.height", 50.0, true)? * MM,
+            layer: b.and_then(|b| b.layer.as_ref()).map(|l| *l.get_ref()),
         };
 
         Ok(Design { name, segments, gear, stand, masses, actuator, linkage, fabrication, body, warnings })

@@ -29,6 +29,7 @@
 
 pub mod design;
 pub mod fourbar;
+pub mod interference;
 pub mod leg;
 pub mod linkage;
 pub mod output;

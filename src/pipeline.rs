@@ -3,6 +3,9 @@
 //! Entry point: [`analyse`]. The exporters and the report read the [`Analysis`].
 
 use crate::design::Design;
+use crate::interference::{
+    DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, search_geometry,
+};
 use crate::linkage::{FourBarName, LegLinkage};
 use crate::synthesis::{Limits, Outcome, SearchSettings, Synthesised, synthesise};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
@@ -14,11 +17,23 @@ pub struct Options {
     pub search: SearchSettings,
     /// Hip samples of the verification.
     pub samples: usize,
+    /// Accuracy of the whole-stroke interference check, m.
+    pub interference_tolerance_m: f64,
+    /// Hip samples of the interference penalty inside the search.
+    pub search_interference_samples: usize,
+    /// Extra clearance the search keeps, m, so that its sampled check errs on the safe side.
+    pub search_interference_margin_m: f64,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { search: SearchSettings::default(), samples: DEFAULT_SAMPLES }
+        Options {
+            search: SearchSettings::default(),
+            samples: DEFAULT_SAMPLES,
+            interference_tolerance_m: DEFAULT_TOLERANCE_M,
+            search_interference_samples: 48,
+            search_interference_margin_m: 0.3e-3,
+        }
     }
 }
 
@@ -41,6 +56,10 @@ pub struct Analysis {
     pub outcomes: Vec<Outcome>,
     /// Verification against the gear model.
     pub verification: Verification,
+    /// The whole-stroke interference check.
+    pub interference: StrokeCheck,
+    /// Per four-bar: whether the search had to steer around interference.
+    pub interference_steered: [bool; 3],
 }
 
 impl Analysis {
@@ -61,6 +80,16 @@ impl Analysis {
             }
         }
         f.extend(self.verification.failures.iter().cloned());
+        for i in &self.interference.interference {
+            f.push(format!(
+                "interference: {} and {} from hip {:.2}° to {:.2}°, {:.3} mm into the clearance",
+                i.parts[0],
+                i.parts[1],
+                i.hip_from_rad.to_degrees(),
+                i.hip_to_rad.to_degrees(),
+                i.depth_m * 1e3
+            ));
+        }
         f
     }
 }
@@ -76,11 +105,38 @@ pub fn limits(design: &Design, fb: FourBarName) -> Limits {
 
 /// Synthesises and verifies a design.
 pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineError> {
+    let g = &design.gear;
+    let hips: Vec<f64> = (0..=opts.search_interference_samples)
+        .map(|k| g.hip_at_fraction(k as f64 / opts.search_interference_samples.max(1) as f64))
+        .collect();
+    let mut made: [Option<Synthesised>; 3] = [None; 3];
     let mut outcomes = Vec::with_capacity(3);
+    let mut steered = [false; 3];
     for fb in FourBarName::ALL {
-        let task = fb.task(&design.segments, &design.gear);
-        let o = synthesise(&task, &limits(design, fb), &opts.search, &|_: &Synthesised| 0.0)
+        let task = fb.task(&design.segments, g);
+        let lim = limits(design, fb);
+        let mut o = synthesise(&task, &lim, &opts.search, &|_: &Synthesised| 0.0)
             .ok_or(PipelineError::NoCandidate(fb.name()))?;
+        if design.linkage.interference_in_search {
+            let mut present = made.map(|m| m.is_some());
+            present[fb.index()] = true;
+            let base: Vec<_> = hips.iter().filter_map(|&h| search_geometry(design, &made, h)).collect();
+            let scene =
+                SearchScene::new(Layout::new(design, present), fb, base, opts.search_interference_margin_m);
+            let extra = |s: &Synthesised| scene.violation(design, s) / task.d_m;
+            if extra(&o.best) > 0.0 {
+                steered[fb.index()] = true;
+                let o2 = synthesise(&task, &lim, &opts.search, &extra)
+                    .ok_or(PipelineError::NoCandidate(fb.name()))?;
+                // Keep the steered result unless it found nothing better than the original.
+                if o2.feasible || !o.feasible {
+                    o = o2;
+                } else {
+                    o.feasible = false;
+                }
+            }
+        }
+        made[fb.index()] = Some(o.best);
         outcomes.push(o);
     }
     let linkage = LegLinkage {
@@ -89,5 +145,20 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         fourbars: [outcomes[0].best, outcomes[1].best, outcomes[2].best],
     };
     let verification = verify(design, &linkage, opts.samples);
-    Ok(Analysis { design: design.clone(), linkage, outcomes, verification })
+    let layout = Layout::new(design, [true; 3]);
+    let interference = check_stroke(
+        &layout,
+        g.crouch.hip_rad,
+        g.extended.hip_rad,
+        &|h| linkage_geometry(&linkage, h),
+        opts.interference_tolerance_m,
+    );
+    Ok(Analysis {
+        design: design.clone(),
+        linkage,
+        outcomes,
+        verification,
+        interference,
+        interference_steered: steered,
+    })
 }

@@ -92,6 +92,36 @@ pub struct JointReport {
     pub ratio_max: f64,
 }
 
+/// One interference in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct InterferenceReport {
+    pub parts: [String; 2],
+    pub hip_from_deg: f64,
+    pub hip_to_deg: f64,
+    pub depth_mm: f64,
+}
+
+/// The least distance of one checked pair in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct ClearanceReport {
+    pub parts: [String; 2],
+    pub min_mm: f64,
+    pub at_hip_deg: f64,
+}
+
+/// How the interference check ran.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct InterferenceCheckReport {
+    pub clearance_mm: f64,
+    pub grid_step_deg: f64,
+    pub placements: usize,
+    pub in_search: bool,
+    pub steered: Vec<&'static str>,
+}
+
 /// report.json.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Report {
@@ -113,6 +143,12 @@ pub struct Report {
     pub cg_deviation_at_hip_deg: f64,
     /// Hip samples of the verification (plus the stand posture).
     pub samples: usize,
+    /// Every interference over the whole stroke (empty when none).
+    pub interference: Vec<InterferenceReport>,
+    /// The least distance of every pair that shares a layer, and of every part to the ground.
+    pub clearances: Vec<ClearanceReport>,
+    /// How the interference check ran.
+    pub interference_check: InterferenceCheckReport,
     /// Whether every check passed.
     pub passed: bool,
     /// What failed.
@@ -177,6 +213,38 @@ impl Report {
             cg_deviation_mm: an.verification.cg_deviation_m * 1e3,
             cg_deviation_at_hip_deg: an.verification.cg_deviation_at_hip_rad.to_degrees(),
             samples: an.verification.samples,
+            interference: an
+                .interference
+                .interference
+                .iter()
+                .map(|i| InterferenceReport {
+                    parts: i.parts.clone(),
+                    hip_from_deg: i.hip_from_rad.to_degrees(),
+                    hip_to_deg: i.hip_to_rad.to_degrees(),
+                    depth_mm: i.depth_m * 1e3,
+                })
+                .collect(),
+            clearances: an
+                .interference
+                .clearances
+                .iter()
+                .map(|c| ClearanceReport {
+                    parts: c.parts.clone(),
+                    min_mm: c.min_m * 1e3,
+                    at_hip_deg: c.at_hip_rad.to_degrees(),
+                })
+                .collect(),
+            interference_check: InterferenceCheckReport {
+                clearance_mm: an.design.fabrication.clearance_m * 1e3,
+                grid_step_deg: an.interference.step_rad.to_degrees(),
+                placements: an.interference.placements,
+                in_search: an.design.linkage.interference_in_search,
+                steered: crate::linkage::FourBarName::ALL
+                    .into_iter()
+                    .filter(|f| an.interference_steered[f.index()])
+                    .map(|f| f.name())
+                    .collect(),
+            },
             passed: an.passed(),
             failures: an.failures(),
         }
@@ -276,6 +344,43 @@ impl Report {
             "\nCg path deviation, linkage vs gear model: {:.3} mm (at hip {:.2}°)\n",
             self.cg_deviation_mm, self.cg_deviation_at_hip_deg
         );
+        let ic = &self.interference_check;
+        let _ = writeln!(
+            o,
+            "## Interference (clearance {:.2} mm, whole stroke: grid {:.4}°, {} placements{})\n",
+            ic.clearance_mm,
+            ic.grid_step_deg,
+            ic.placements,
+            if ic.steered.is_empty() {
+                String::new()
+            } else {
+                format!("; the search steered {} clear", ic.steered.join(", "))
+            }
+        );
+        if self.interference.is_empty() {
+            let _ = writeln!(o, "No interference.\n");
+        } else {
+            let _ = writeln!(o, "| parts | hip from ° | hip to ° | depth mm |");
+            let _ = writeln!(o, "|---|---:|---:|---:|");
+            for i in &self.interference {
+                let _ = writeln!(
+                    o,
+                    "| {} × {} | {:.2} | {:.2} | {:.3} |",
+                    i.parts[0], i.parts[1], i.hip_from_deg, i.hip_to_deg, i.depth_mm
+                );
+            }
+            o.push('\n');
+        }
+        let mut cl = self.clearances.clone();
+        cl.sort_by(|a, b| a.min_mm.total_cmp(&b.min_mm));
+        let _ = writeln!(o, "Least distances (closest first):\n");
+        let _ = writeln!(o, "| parts | min mm | at hip ° |");
+        let _ = writeln!(o, "|---|---:|---:|");
+        for c in &cl {
+            let _ =
+                writeln!(o, "| {} × {} | {:.3} | {:.2} |", c.parts[0], c.parts[1], c.min_mm, c.at_hip_deg);
+        }
+        o.push('\n');
         if self.passed {
             let _ = writeln!(o, "Result: PASS");
         } else {

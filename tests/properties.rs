@@ -94,11 +94,15 @@ proptest! {
             "name = \"p\"\n[segments]\ntoe = 54\nfoot = {foot}\nshin = {shin}\nthigh = {thigh}\nhip_cg = 75\n\
              [postures]\ncrouch = {{ hip = {hip_c}, knee = 150, ankle = 140, tmt = 160 }}\n\
              [gear]\nratios = {{ knee = {rk}, ankle = {ra}, tmt = {rt} }}\nhip_extended = {}\n\
-             [mass]\nbody = 500\nleg = 50\nbody_inertia = 0.001125\n[linkage]\nmax_link = 3\n",
+             [mass]\nbody = 500\nleg = 50\nbody_inertia = 0.001125\n[linkage]\nmax_link = 3\ninterference = false\n",
             hip_c - hip_stroke
         );
         let d = Design::from_toml_str(&text, "p.toml").unwrap();
-        let opts = Options { search: SearchSettings { grid: [4, 12, 8], starts: 3, ..SearchSettings::default() }, samples: 200 };
+        let opts = Options {
+            search: SearchSettings { grid: [4, 12, 8], starts: 3, ..SearchSettings::default() },
+            samples: 200,
+            ..Options::default()
+        };
         let an = analyse(&d, &opts).unwrap();
         prop_assume!(an.linkage.fourbars.iter().all(|s| !s.branch_defect));
         for target in [d.gear.crouch, d.gear.extended] {

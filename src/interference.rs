@@ -1,0 +1,768 @@
+//! Interference of the leg's parts over the whole stroke, with parry2d (SPEC §7).
+//!
+//! Every part is a 2-D shape in its layer. Links are capsules of `link_width` between
+//! their pin centres, and the body outline is a convex polygon (its ellipse or box).
+//! The ground is the half-plane under the toe, z < −link_width/2 in the leg frame.
+//!
+//! | part | layer | rigid with |
+//! |---|---|---|
+//! | `toe`, `foot`, `shin`, `thigh`, `body` (hip→Cg strut and outline) | 0 | itself |
+//! | `<fb>_in_horn`, `<fb>_out_horn`, `<fb>_coupler` | the four-bar's (knee +1, ankle −1, tmt +1) | input part, output part, itself |
+//!
+//! Rules:
+//! - Two parts interfere when they share a layer and their signed distance is below
+//!   `clearance`.
+//! - Parts rigid with each other are one piece and are not checked.
+//! - Parts joined by a pin are not checked either: a pin joint is a lap joint, so the two
+//!   parts are stacked where they meet.
+//! - Every part but the toe keeps `clearance` above the ground. The parts pinned to the
+//!   toe at the Tmt (the foot, and the `tmt` output horn rigid with the toe) touch it
+//!   there by construction, so they are exempt within one link width of that pin.
+//!
+//! **The whole stroke, not samples.** The check is conservative advancement on a fine
+//! grid of hip angles. A coarse pass bounds how fast any vertex of each part can move
+//! per radian of hip, V_i: a rigid part's point velocity is affine in the point, so its
+//! largest speed is at a vertex of its convex outline. The bound is the largest chord
+//! speed over 256 samples, times 1.25 for the curvature between them. The grid step h
+//! makes the fastest pair move at most `tolerance` per step. Between two grid points a
+//! pair's distance changes by at most (V_i + V_j)·h, so a pair at distance d can skip
+//! ⌊(d − floor)/((V_i + V_j)·h)⌋ grid points without missing a value below `floor`.
+//! `floor` is the pair's running minimum less `tolerance` (and less 2 % of it, for far
+//! pairs). Each pair's minimum is then refined by golden-section search about its best
+//! grid point. No contact shorter than the grid step can slip through. A pair that
+//! comes closer than the clearance is walked one grid point at a time, which gives the
+//! hip range of the contact.
+//!
+//! Entry points: [`Layout::new`], [`check_stroke`], [`sampled_violation`].
+
+use crate::design::{BodyShape, Design};
+use crate::leg::LegPose;
+use crate::linkage::{FourBarName, FourBarPins, LegLinkage};
+use nalgebra::Point2;
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::{Capsule, ConvexPolygon, HalfSpace};
+
+/// Distance from point p to segment [a, b].
+#[inline]
+pub fn distance_point_segment(p: Vector, a: Vector, b: Vector) -> f64 {
+    let ab = b - a;
+    let len_sq = ab.length_squared();
+    let t = if len_sq > 0.0 { ((p - a).dot(ab) / len_sq).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).length()
+}
+
+/// Whether segments [a0, a1] and [b0, b1] cross or touch.
+#[inline]
+fn segments_meet(a0: Vector, a1: Vector, b0: Vector, b1: Vector) -> bool {
+    let orient = |p: Vector, q: Vector, r: Vector| (q - p).perp_dot(r - p);
+    let (d1, d2) = (orient(b0, b1, a0), orient(b0, b1, a1));
+    let (d3, d4) = (orient(a0, a1, b0), orient(a0, a1, b1));
+    ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+}
+
+/// Distance between segments [a0, a1] and [b0, b1] in the plane: 0 where they cross,
+/// else the least of the four point–segment distances (exact in 2-D).
+#[inline]
+pub fn distance_segment_segment(a0: Vector, a1: Vector, b0: Vector, b1: Vector) -> f64 {
+    if segments_meet(a0, a1, b0, b1) {
+        return 0.0;
+    }
+    distance_point_segment(a0, b0, b1)
+        .min(distance_point_segment(a1, b0, b1))
+        .min(distance_point_segment(b0, a0, a1))
+        .min(distance_point_segment(b1, a0, a1))
+}
+
+/// Signed distance between two capsules of radii `r1`, `r2` (negative when they overlap).
+/// Closed form while the centre lines are apart; where they cross, parry2d's contact
+/// query gives the penetration depth.
+#[inline]
+pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
+    let d = distance_segment_segment(c1.segment.a, c1.segment.b, c2.segment.a, c2.segment.b);
+    if d > 0.0 {
+        return d - c1.radius - c2.radius;
+    }
+    let id = Pose::IDENTITY;
+    query::contact(&id, c1, &id, c2, 1e3).ok().flatten().map_or(-(c1.radius + c2.radius), |c| c.dist)
+}
+
+/// Default accuracy of the whole-stroke check: the most any pair's distance can change
+/// between two grid points, m.
+pub const DEFAULT_TOLERANCE_M: f64 = 0.02e-3;
+
+/// The layer of the body outline unless the design puts it in another: beside the leg,
+/// so that it meets only the ground (the leg hangs at the body's side).
+pub const BODY_BESIDE_LEG: i64 = i64::MAX;
+
+/// Pins where parts meet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pin {
+    Hip,
+    Knee,
+    Ankle,
+    Tmt,
+    A(usize),
+    B(usize),
+}
+
+/// How a part's shape follows the leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Where {
+    /// A link between two named points of the leg geometry.
+    Link(Anchor, Anchor),
+    /// The body outline about the Cg, along the hip→Cg line.
+    BodyOutline,
+}
+
+/// A point of the leg geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Anchor {
+    Heel,
+    ToeTip,
+    Tmt,
+    Ankle,
+    Knee,
+    Hip,
+    Cg,
+    PinA(usize),
+    PinB(usize),
+}
+
+/// One physical part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Its name in the report (`toe`, `knee_coupler`, …).
+    pub name: String,
+    /// Its layer.
+    pub layer: i64,
+    /// The rigid body it belongs to.
+    group: &'static str,
+    pins: Vec<Pin>,
+    /// Exempt from the ground within one link width of the Tmt pin.
+    ground_exempt_at_tmt: bool,
+    /// The toe: on the ground by definition.
+    is_toe: bool,
+    place: Where,
+}
+
+/// The leg's parts and which pairs are checked.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// Every part.
+    pub parts: Vec<Part>,
+    /// Pairs (indices into `parts`) that share a layer and are neither rigid nor pinned.
+    pub pairs: Vec<(usize, usize)>,
+    /// Parts checked against the ground.
+    pub grounded: Vec<usize>,
+    radius_m: f64,
+    clearance_m: f64,
+    outline: ConvexPolygon,
+    outline_vertices: Vec<Point2<f64>>,
+}
+
+/// The leg's geometry at one hip angle: joints, Cg, and the pins of the four-bars present.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry {
+    /// Joints and Cg.
+    pub leg: LegPose,
+    /// Pins of `knee`, `ankle`, `tmt` (those that exist).
+    pub fourbars: [Option<FourBarPins>; 3],
+    /// Heel length, m.
+    pub heel_m: f64,
+    /// The hip angle this geometry is at, rad.
+    pub hip_rad: f64,
+}
+
+impl LegGeometry {
+    fn leg_hip_rad(&self) -> f64 {
+        self.hip_rad
+    }
+
+    fn point(&self, a: Anchor) -> Option<Point2<f64>> {
+        let l = &self.leg;
+        Some(match a {
+            Anchor::Heel => Point2::new(-self.heel_m, 0.0),
+            Anchor::ToeTip => l.toe_tip,
+            Anchor::Tmt => l.tmt,
+            Anchor::Ankle => l.ankle,
+            Anchor::Knee => l.knee,
+            Anchor::Hip => l.hip,
+            Anchor::Cg => l.cg,
+            Anchor::PinA(i) => self.fourbars[i]?.a,
+            Anchor::PinB(i) => self.fourbars[i]?.b,
+        })
+    }
+}
+
+/// A part placed at one hip angle.
+#[derive(Debug, Clone)]
+enum Placed {
+    Capsule(Capsule),
+    Outline(Pose),
+}
+
+impl Layout {
+    /// The parts of a design, with the four-bars marked `present` (in the search, the
+    /// four-bars not yet made are left out).
+    pub fn new(design: &Design, present: [bool; 3]) -> Layout {
+        let mut parts = Vec::new();
+        let seg = |name: &str, a, b, group, pins: Vec<Pin>| Part {
+            name: name.into(),
+            layer: 0,
+            group,
+            pins,
+            ground_exempt_at_tmt: name == "foot",
+            is_toe: name == "toe",
+            place: Where::Link(a, b),
+        };
+        let toe_back = if design.segments.heel_m > 0.0 { Anchor::Heel } else { Anchor::Tmt };
+        parts.push(seg("toe", toe_back, Anchor::ToeTip, "toe", vec![Pin::Tmt]));
+        parts.push(seg("foot", Anchor::Tmt, Anchor::Ankle, "foot", vec![Pin::Tmt, Pin::Ankle]));
+        parts.push(seg("shin", Anchor::Ankle, Anchor::Knee, "shin", vec![Pin::Ankle, Pin::Knee]));
+        parts.push(seg("thigh", Anchor::Knee, Anchor::Hip, "thigh", vec![Pin::Knee, Pin::Hip]));
+        parts.push(seg("body", Anchor::Hip, Anchor::Cg, "body", vec![Pin::Hip]));
+        parts.push(Part {
+            name: "body".into(),
+            layer: design.body.layer.unwrap_or(BODY_BESIDE_LEG),
+            group: "body",
+            pins: vec![],
+            ground_exempt_at_tmt: false,
+            is_toe: false,
+            place: Where::BodyOutline,
+        });
+        for fb in FourBarName::ALL {
+            let i = fb.index();
+            if !present[i] {
+                continue;
+            }
+            let layer = design.linkage.layers[i];
+            let (o_in, o_out, pin_in, pin_out) = match fb {
+                FourBarName::Knee => (Anchor::Hip, Anchor::Knee, Pin::Hip, Pin::Knee),
+                FourBarName::Ankle => (Anchor::Knee, Anchor::Ankle, Pin::Knee, Pin::Ankle),
+                FourBarName::Tmt => (Anchor::Ankle, Anchor::Tmt, Pin::Ankle, Pin::Tmt),
+            };
+            let name = fb.name();
+            parts.push(Part {
+                name: format!("{name}_in_horn"),
+                layer,
+                group: fb.input_part(),
+                pins: vec![pin_in, Pin::A(i)],
+                ground_exempt_at_tmt: false,
+                is_toe: false,
+                place: Where::Link(o_in, Anchor::PinA(i)),
+            });
+            parts.push(Part {
+                name: format!("{name}_coupler"),
+                layer,
+                group: ["knee_coupler", "ankle_coupler", "tmt_coupler"][i],
+                pins: vec![Pin::A(i), Pin::B(i)],
+                ground_exempt_at_tmt: false,
+                is_toe: false,
+                place: Where::Link(Anchor::PinA(i), Anchor::PinB(i)),
+            });
+            parts.push(Part {
+                name: format!("{name}_out_horn"),
+                layer,
+                group: fb.output_part(),
+                pins: vec![pin_out, Pin::B(i)],
+                ground_exempt_at_tmt: fb == FourBarName::Tmt,
+                is_toe: false,
+                place: Where::Link(o_out, Anchor::PinB(i)),
+            });
+        }
+        let mut pairs = Vec::new();
+        for i in 0..parts.len() {
+            for j in i + 1..parts.len() {
+                let (p, q) = (&parts[i], &parts[j]);
+                let pinned = p.pins.iter().any(|x| q.pins.contains(x));
+                if p.layer == q.layer && p.group != q.group && !pinned {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        let grounded = (0..parts.len()).filter(|&i| !parts[i].is_toe).collect();
+
+        // The body outline in its own frame: x along hip→Cg, centred on the Cg.
+        let (hl, hh) = (design.body.length_m / 2.0, design.body.height_m / 2.0);
+        let outline_vertices: Vec<Point2<f64>> = match design.body.shape {
+            BodyShape::Box => {
+                vec![Point2::new(-hl, -hh), Point2::new(hl, -hh), Point2::new(hl, hh), Point2::new(-hl, hh)]
+            }
+            BodyShape::Ellipse => (0..48)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / 48.0;
+                    Point2::new(hl * t.cos(), hh * t.sin())
+                })
+                .collect(),
+        };
+        let outline = ConvexPolygon::from_convex_polyline(
+            outline_vertices.iter().map(|p| Vector::new(p.x, p.y)).collect(),
+        )
+        .expect("a body outline with positive size is convex");
+        Layout {
+            parts,
+            pairs,
+            grounded,
+            radius_m: design.fabrication.link_width_m / 2.0,
+            clearance_m: design.fabrication.clearance_m,
+            outline,
+            outline_vertices,
+        }
+    }
+
+    /// Index of a part by name and shape (the body has two shapes; this finds the first).
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.parts.iter().position(|p| p.name == name)
+    }
+
+    fn place(&self, g: &LegGeometry) -> Option<Vec<Placed>> {
+        self.parts
+            .iter()
+            .map(|p| match p.place {
+                Where::Link(a, b) => {
+                    let (a, b) = (g.point(a)?, g.point(b)?);
+                    Some(Placed::Capsule(Capsule::new(
+                        Vector::new(a.x, a.y),
+                        Vector::new(b.x, b.y),
+                        self.radius_m,
+                    )))
+                }
+                Where::BodyOutline => {
+                    Some(Placed::Outline(Pose::new(Vector::new(g.leg.cg.x, g.leg.cg.y), g.leg.dir.body_rad)))
+                }
+            })
+            .collect()
+    }
+
+    fn vertices(&self, placed: &Placed, out: &mut Vec<Point2<f64>>) {
+        match placed {
+            Placed::Capsule(c) => {
+                out.push(Point2::new(c.segment.a.x, c.segment.a.y));
+                out.push(Point2::new(c.segment.b.x, c.segment.b.y));
+            }
+            Placed::Outline(pose) => {
+                for v in &self.outline_vertices {
+                    let w = *pose * Vector::new(v.x, v.y);
+                    out.push(Point2::new(w.x, w.y));
+                }
+            }
+        }
+    }
+
+    /// Signed distance between two placed parts, m (negative when they overlap).
+    fn distance(&self, a: &Placed, b: &Placed) -> f64 {
+        let id = Pose::IDENTITY;
+        let r = match (a, b) {
+            (Placed::Capsule(x), Placed::Capsule(y)) => return distance_capsule_capsule(x, y),
+            (Placed::Capsule(x), Placed::Outline(p)) => query::contact(&id, x, p, &self.outline, 1e3),
+            (Placed::Outline(p), Placed::Capsule(y)) => query::contact(p, &self.outline, &id, y, 1e3),
+            (Placed::Outline(p), Placed::Outline(q)) => {
+                query::contact(p, &self.outline, q, &self.outline, 1e3)
+            }
+        };
+        r.ok().flatten().map_or(f64::INFINITY, |c| c.dist)
+    }
+
+    /// Signed height of a placed part above the ground line z = −link_width/2, m.
+    fn ground_distance(&self, part: &Part, placed: &Placed) -> f64 {
+        let ground = HalfSpace::new(Vector::new(0.0, 1.0));
+        let gpose = Pose::translation(0.0, -self.radius_m);
+        let trimmed;
+        let shape = match placed {
+            Placed::Capsule(c) if part.ground_exempt_at_tmt => {
+                // Leave out the part within one link width of the Tmt pin (the origin).
+                let (a, b) = (c.segment.a, c.segment.b);
+                let (near, far) = if a.length() <= b.length() { (a, b) } else { (b, a) };
+                let len = (far - near).length();
+                let w = 2.0 * self.radius_m;
+                if len <= w {
+                    return f64::INFINITY;
+                }
+                let start = near + (far - near) * (w / len);
+                trimmed = Placed::Capsule(Capsule::new(start, far, self.radius_m));
+                &trimmed
+            }
+            other => other,
+        };
+        match shape {
+            // The ground line is z = −w/2: a capsule's lowest point is min z − r.
+            Placed::Capsule(c) => c.segment.a.y.min(c.segment.b.y) - c.radius + self.radius_m,
+            Placed::Outline(p) => query::contact(&gpose, &ground, p, &self.outline, 1e3)
+                .ok()
+                .flatten()
+                .map_or(f64::INFINITY, |c| c.dist),
+        }
+    }
+}
+
+/// One interference: two parts closer than the clearance over a range of hip angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finding {
+    /// The two parts (`ground` for the ground).
+    pub parts: [String; 2],
+    /// Hip angle where it starts, rad (in stroke order from the crouch).
+    pub hip_from_rad: f64,
+    /// Where it ends, rad.
+    pub hip_to_rad: f64,
+    /// Worst intrusion into the clearance, clearance − signed distance, m.
+    pub depth_m: f64,
+}
+
+/// The least distance of a checked pair over the stroke.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clearance {
+    /// The two parts.
+    pub parts: [String; 2],
+    /// Least signed distance, m.
+    pub min_m: f64,
+    /// Hip angle where it occurs, rad.
+    pub at_hip_rad: f64,
+}
+
+/// The outcome of a whole-stroke check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrokeCheck {
+    /// Every interference.
+    pub interference: Vec<Finding>,
+    /// The least distance of every checked pair (ground included).
+    pub clearances: Vec<Clearance>,
+    /// Grid step, rad of hip.
+    pub step_rad: f64,
+    /// Grid points where the leg was placed.
+    pub placements: usize,
+    /// Hip angles where the linkage did not assemble (not checked there).
+    pub unassembled: usize,
+}
+
+/// One entry per pair of part names (the body is a strut and an outline), keeping the least.
+fn merge_clearances(all: Vec<Clearance>) -> Vec<Clearance> {
+    let mut out: Vec<Clearance> = Vec::new();
+    for c in all {
+        match out.iter_mut().find(|o| o.parts == c.parts) {
+            Some(o) if c.min_m < o.min_m => *o = c,
+            Some(_) => {}
+            None => out.push(c),
+        }
+    }
+    out
+}
+
+/// Findings of the same pair of part names with overlapping hip ranges become one.
+fn merge_findings(all: Vec<Finding>) -> Vec<Finding> {
+    let mut out: Vec<Finding> = Vec::new();
+    for f in all {
+        let (lo, hi) = (f.hip_from_rad.min(f.hip_to_rad), f.hip_from_rad.max(f.hip_to_rad));
+        let same = out.iter_mut().find(|o| {
+            let (olo, ohi) = (o.hip_from_rad.min(o.hip_to_rad), o.hip_from_rad.max(o.hip_to_rad));
+            o.parts == f.parts && lo <= ohi && olo <= hi
+        });
+        match same {
+            Some(o) => {
+                let down = o.hip_to_rad < o.hip_from_rad;
+                let (nlo, nhi) =
+                    (lo.min(o.hip_from_rad.min(o.hip_to_rad)), hi.max(o.hip_from_rad.max(o.hip_to_rad)));
+                (o.hip_from_rad, o.hip_to_rad) = if down { (nhi, nlo) } else { (nlo, nhi) };
+                o.depth_m = o.depth_m.max(f.depth_m);
+            }
+            None => out.push(f),
+        }
+    }
+    out
+}
+
+/// The leg geometry of a synthesised leg at a hip angle.
+pub fn linkage_geometry(leg: &LegLinkage, hip_rad: f64) -> Option<LegGeometry> {
+    let st = leg.solve(hip_rad)?;
+    let w = leg.pose_world(&st);
+    Some(LegGeometry { leg: w.leg, fourbars: w.pins.map(Some), heel_m: leg.segments.heel_m, hip_rad })
+}
+
+/// One checked pair: a part index, or the ground.
+#[derive(Debug, Clone, Copy)]
+enum Other {
+    Part(usize),
+    Ground,
+}
+
+/// Checks every pair over the hip range [hip_from, hip_to] with the given accuracy.
+pub fn check_stroke(
+    layout: &Layout,
+    hip_from_rad: f64,
+    hip_to_rad: f64,
+    geometry: &dyn Fn(f64) -> Option<LegGeometry>,
+    tolerance_m: f64,
+) -> StrokeCheck {
+    let span = hip_to_rad - hip_from_rad;
+    let nparts = layout.parts.len();
+    // Coarse pass: speed bound of every part per radian of hip.
+    const COARSE: usize = 256;
+    let mut speed = vec![0.0_f64; nparts];
+    let mut prev: Option<Vec<Vec<Point2<f64>>>> = None;
+    let mut buf = Vec::new();
+    for k in 0..=COARSE {
+        let h = hip_from_rad + span * k as f64 / COARSE as f64;
+        let Some(placed) = geometry(h).and_then(|g| layout.place(&g)) else {
+            prev = None;
+            continue;
+        };
+        let verts: Vec<Vec<Point2<f64>>> = placed
+            .iter()
+            .map(|p| {
+                buf.clear();
+                layout.vertices(p, &mut buf);
+                buf.clone()
+            })
+            .collect();
+        if let Some(pv) = &prev {
+            let dh = (span / COARSE as f64).abs();
+            for i in 0..nparts {
+                for (a, b) in pv[i].iter().zip(&verts[i]) {
+                    speed[i] = speed[i].max((b - a).norm() / dh);
+                }
+            }
+        }
+        prev = Some(verts);
+    }
+    for s in &mut speed {
+        *s = *s * 1.25 + 1e-9;
+    }
+
+    let mut checks: Vec<(Other, usize)> = layout.pairs.iter().map(|&(i, j)| (Other::Part(j), i)).collect();
+    checks.extend(layout.grounded.iter().map(|&i| (Other::Ground, i)));
+    let rel = |o: &Other, i: usize| speed[i] + if let Other::Part(j) = o { speed[*j] } else { 0.0 };
+    let v_max = checks.iter().map(|(o, i)| rel(o, *i)).fold(1e-9, f64::max);
+    let n = ((v_max * span.abs() / tolerance_m).ceil() as usize).clamp(COARSE, 2_000_000);
+    let h = span / n as f64;
+
+    let mut cache: Vec<Option<Option<Vec<Placed>>>> = vec![None; n + 1];
+    let mut placements = 0usize;
+    let mut at = |k: usize, cache: &mut Vec<Option<Option<Vec<Placed>>>>| -> bool {
+        if cache[k].is_none() {
+            placements += 1;
+            cache[k] = Some(geometry(hip_from_rad + h * k as f64).and_then(|g| layout.place(&g)));
+        }
+        cache[k].as_ref().expect("filled").is_some()
+    };
+    let dist = |o: &Other, i: usize, placed: &[Placed]| match o {
+        Other::Part(j) => layout.distance(&placed[i], &placed[*j]),
+        Other::Ground => layout.ground_distance(&layout.parts[i], &placed[i]),
+    };
+    let name = |o: &Other| match o {
+        Other::Part(j) => layout.parts[*j].name.clone(),
+        Other::Ground => "ground".to_string(),
+    };
+
+    let c = layout.clearance_m;
+    let mut interference = Vec::new();
+    let mut clearances = Vec::new();
+    let mut unassembled = vec![false; n + 1];
+    for (o, i) in &checks {
+        let v = rel(o, *i);
+        let mut k = 0usize;
+        let mut best = (f64::INFINITY, 0usize);
+        let mut open: Option<(usize, usize, f64)> = None; // (from, to, worst depth)
+        while k <= n {
+            if !at(k, &mut cache) {
+                unassembled[k] = true;
+                k += 1;
+                continue;
+            }
+            let d = dist(o, *i, cache[k].as_ref().unwrap().as_ref().unwrap());
+            if d < best.0 {
+                best = (d, k);
+            }
+            if d < c {
+                open = Some(match open {
+                    Some((f, _, w)) => (f, k, w.max(c - d)),
+                    None => (k, k, c - d),
+                });
+                k += 1;
+                continue;
+            }
+            if let Some((f, t, w)) = open.take() {
+                interference.push((*o, *i, f, t, w));
+            }
+            let floor = (best.0 - tolerance_m - 0.02 * best.0.abs()).min(c);
+            let skip = ((d - floor) / (v * h.abs())).floor();
+            k += if skip >= 1.0 { skip.min(n as f64) as usize } else { 1 };
+        }
+        if let Some((f, t, w)) = open.take() {
+            interference.push((*o, *i, f, t, w));
+        }
+        // Refine the least distance between the grid points about the best.
+        let mut best_d = best.0;
+        let mut best_h = hip_from_rad + h * best.1 as f64;
+        if best_d.is_finite() {
+            let f = |x: f64| {
+                geometry(x).and_then(|g| layout.place(&g)).map_or(f64::INFINITY, |p| dist(o, *i, &p))
+            };
+            let (mut lo, mut hi) = (
+                hip_from_rad + h * (best.1.saturating_sub(1)) as f64,
+                hip_from_rad + h * (best.1 + 1).min(n) as f64,
+            );
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let mut x1 = hi - g * (hi - lo);
+            let mut x2 = lo + g * (hi - lo);
+            let (mut f1, mut f2) = (f(x1), f(x2));
+            for _ in 0..40 {
+                if f1 < f2 {
+                    hi = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = hi - g * (hi - lo);
+                    f1 = f(x1);
+                } else {
+                    lo = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = lo + g * (hi - lo);
+                    f2 = f(x2);
+                }
+            }
+            for (x, fx) in [(x1, f1), (x2, f2)] {
+                if fx < best_d {
+                    best_d = fx;
+                    best_h = x;
+                }
+            }
+        }
+        clearances.push(Clearance {
+            parts: [layout.parts[*i].name.clone(), name(o)],
+            min_m: best_d,
+            at_hip_rad: best_h,
+        });
+    }
+    let interference = interference
+        .into_iter()
+        .map(|(o, i, f, t, w)| Finding {
+            parts: [layout.parts[i].name.clone(), name(&o)],
+            hip_from_rad: hip_from_rad + h * f as f64,
+            hip_to_rad: hip_from_rad + h * t as f64,
+            depth_m: w,
+        })
+        .collect();
+    StrokeCheck {
+        interference: merge_findings(interference),
+        clearances: merge_clearances(clearances),
+        step_rad: h.abs(),
+        placements,
+        unassembled: unassembled.iter().filter(|x| **x).count(),
+    }
+}
+
+/// What the synthesis search checks a candidate four-bar against: the leg and the
+/// four-bars already made, placed once at a few hip angles.
+#[derive(Debug, Clone)]
+pub struct SearchScene {
+    layout: Layout,
+    fb: FourBarName,
+    samples: Vec<(LegGeometry, Vec<Placed>)>,
+    /// (candidate part: 0 in horn, 1 coupler, 2 out horn; what it meets).
+    checks: Vec<(usize, SceneOther)>,
+    margin_m: f64,
+    first: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum SceneOther {
+    Fixed(usize),
+    Candidate(usize),
+    Ground,
+}
+
+impl SearchScene {
+    /// A scene for four-bar `fb` over the given geometries (its own pins are ignored).
+    /// `margin_m` is extra clearance, so that the sampled check errs on the safe side.
+    pub fn new(layout: Layout, fb: FourBarName, geometries: Vec<LegGeometry>, margin_m: f64) -> SearchScene {
+        let first =
+            layout.parts.iter().position(|p| p.name == format!("{}_in_horn", fb.name())).expect("present");
+        let mine = [first, first + 1, first + 2];
+        let mut checks = Vec::new();
+        for &(i, j) in &layout.pairs {
+            match (mine.iter().position(|&m| m == i), mine.iter().position(|&m| m == j)) {
+                (Some(a), Some(b)) => checks.push((a, SceneOther::Candidate(b))),
+                (Some(a), None) => checks.push((a, SceneOther::Fixed(j))),
+                (None, Some(b)) => checks.push((b, SceneOther::Fixed(i))),
+                (None, None) => {}
+            }
+        }
+        for &i in &layout.grounded {
+            if let Some(a) = mine.iter().position(|&m| m == i) {
+                checks.push((a, SceneOther::Ground));
+            }
+        }
+        let samples = geometries
+            .into_iter()
+            .filter_map(|mut g| {
+                // Place the fixed parts; the candidate's own are placed per candidate.
+                let d = g.leg.tmt;
+                g.fourbars[fb.index()] = Some(FourBarPins { o_in: d, o_out: d, a: d, b: d });
+                let placed = layout.place(&g)?;
+                Some((g, placed))
+            })
+            .collect();
+        SearchScene { layout, fb, samples, checks, margin_m, first }
+    }
+
+    /// How far a candidate intrudes into the clearance (plus margin), summed over the
+    /// samples and pairs, m; a sample where it does not assemble counts one link width.
+    pub fn violation(&self, design: &Design, s: &crate::synthesis::Synthesised) -> f64 {
+        let fb = self.fb;
+        let c0 = &design.gear.crouch;
+        let r = self.layout.radius_m;
+        let c = self.layout.clearance_m + self.margin_m;
+        let mut total = 0.0;
+        for (g, placed) in &self.samples {
+            let posture_in = design.gear.posture_at(g.leg_hip_rad());
+            let phi = s.phi1_rad + fb.sign() * (posture_in.get(fb.input()) - c0.get(fb.input()));
+            let Some(p) = s.fourbar.solve(phi, s.branch) else {
+                total += 2.0 * r;
+                continue;
+            };
+            let iso = fb.frame(&g.leg);
+            let v = |q: Point2<f64>| Vector::new(q.x, q.y);
+            let (o_in, o_out) = (v(iso * Point2::origin()), v(iso * Point2::new(s.fourbar.d_m, 0.0)));
+            let (a, b) = (v(iso * p.a_pin), v(iso * p.b_pin));
+            let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
+            for (k, other) in &self.checks {
+                let d = match other {
+                    SceneOther::Candidate(j) => distance_capsule_capsule(&mine[*k], &mine[*j]),
+                    SceneOther::Fixed(j) => self.layout.distance(&Placed::Capsule(mine[*k]), &placed[*j]),
+                    SceneOther::Ground => self
+                        .layout
+                        .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
+                };
+                total += (c - d).max(0.0);
+            }
+        }
+        total
+    }
+}
+
+/// The geometry the search sees for four-bar `fb` at a hip angle: the leg on the gear
+/// line, the four-bars already made solved from their gear-model inputs, and the
+/// candidate solved likewise.
+pub fn search_geometry(
+    design: &Design,
+    made: &[Option<crate::synthesis::Synthesised>; 3],
+    hip_rad: f64,
+) -> Option<LegGeometry> {
+    let posture = design.gear.posture_at(hip_rad);
+    let leg = crate::leg::pose(&design.segments, &posture);
+    let c = &design.gear.crouch;
+    let mut pins = [None; 3];
+    for fb in FourBarName::ALL {
+        let Some(s) = &made[fb.index()] else { continue };
+        let phi = s.phi1_rad + fb.sign() * (posture.get(fb.input()) - c.get(fb.input()));
+        let p = s.fourbar.solve(phi, s.branch)?;
+        let iso = fb.frame(&leg);
+        pins[fb.index()] = Some(FourBarPins {
+            o_in: iso * Point2::origin(),
+            o_out: iso * Point2::new(s.fourbar.d_m, 0.0),
+            a: iso * p.a_pin,
+            b: iso * p.b_pin,
+        });
+    }
+    Some(LegGeometry { leg, fourbars: pins, heel_m: design.segments.heel_m, hip_rad })
+}

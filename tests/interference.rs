@@ -1,0 +1,215 @@
+//! Interference over the whole stroke (SPEC §7), against hand constructions.
+
+use nalgebra::Point2;
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::Capsule;
+use proptest::prelude::*;
+use synth::design::Design;
+use synth::interference::{Layout, LegGeometry, check_stroke, distance_capsule_capsule, search_geometry};
+use synth::leg::{Directions, LegPose};
+use synth::linkage::FourBarPins;
+use synth::pipeline::{Options, analyse};
+use synth::templates::template;
+
+fn rook_with(extra: &str, replace: &[(&str, &str)]) -> Design {
+    let mut t = template("rook").unwrap().to_string();
+    for (a, b) in replace {
+        assert!(t.contains(a), "{a}");
+        t = t.replace(a, b);
+    }
+    t.push_str(extra);
+    Design::from_toml_str(&t, "t.toml").unwrap()
+}
+
+#[test]
+fn capsule_distance_is_analytic() {
+    // Two parallel capsules of radius 3 mm, centre lines 20 mm apart: 14 mm.
+    let a = Capsule::new(Vector::new(0.0, 0.0), Vector::new(0.05, 0.0), 0.003);
+    let b = Capsule::new(Vector::new(0.01, 0.02), Vector::new(0.04, 0.02), 0.003);
+    assert!((distance_capsule_capsule(&a, &b) * 1e3 - 14.0).abs() < 1e-9);
+    // End to end along a line: 0.1 − 0.05 − 2·0.003 = 44 mm.
+    let c = Capsule::new(Vector::new(0.1, 0.0), Vector::new(0.2, 0.0), 0.003);
+    assert!((distance_capsule_capsule(&a, &c) * 1e3 - 44.0).abs() < 1e-9);
+    // Corner to corner: √(30² + 40²) − 6 = 44 mm.
+    let d = Capsule::new(Vector::new(0.08, 0.04), Vector::new(0.1, 0.06), 0.003);
+    assert!((distance_capsule_capsule(&a, &d) * 1e3 - 44.0).abs() < 1e-9);
+}
+
+proptest! {
+    /// The closed-form kernel and parry2d's contact query agree.
+    #[test]
+    fn kernel_agrees_with_parry(p in prop::array::uniform8(-0.1f64..0.1), r in 0.001f64..0.01) {
+        let a = Capsule::new(Vector::new(p[0], p[1]), Vector::new(p[2], p[3]), r);
+        let b = Capsule::new(Vector::new(p[4], p[5]), Vector::new(p[6], p[7]), r);
+        let id = Pose::IDENTITY;
+        let parry = query::contact(&id, &a, &id, &b, 1.0).unwrap().unwrap().dist;
+        // parry's GJK converges to about 1e-9 m at these sizes.
+        prop_assert!((distance_capsule_capsule(&a, &b) - parry).abs() < 1e-8, "{} vs {parry}", distance_capsule_capsule(&a, &b));
+    }
+}
+
+#[test]
+fn foot_dipping_to_the_ground_is_caught_where_it_starts() {
+    // Crouch Tmt 178°: the foot lies nearly flat behind the Tmt joint. Beyond the one
+    // link width (6 mm) exempt at the pin, its lowest point is 6·sin δ_foot above the
+    // Tmt axis, so it is within the 1 mm clearance while sin θ_tmt < 1/6, i.e. for
+    // θ_tmt > 180° − asin(1/6) = 170.406°. On the gear line θ_tmt = 178 + R(h − 164),
+    // R = (110 − 178)/(54 − 164).
+    let d = rook_with("", &[("tmt = 160", "tmt = 178")]);
+    let layout = Layout::new(&d, [false; 3]);
+    let made = [None; 3];
+    let chk = check_stroke(
+        &layout,
+        d.gear.crouch.hip_rad,
+        d.gear.extended.hip_rad,
+        &|h| search_geometry(&d, &made, h),
+        0.02e-3,
+    );
+    let f = chk
+        .interference
+        .iter()
+        .find(|f| f.parts == ["foot".to_string(), "ground".to_string()])
+        .expect("foot × ground");
+    let theta_end = 180.0 - (1.0f64 / 6.0).asin().to_degrees();
+    let r = (110.0 - 178.0) / (54.0 - 164.0);
+    let hip_end = 164.0 + (theta_end - 178.0) / r;
+    assert!((f.hip_from_rad.to_degrees() - 164.0).abs() < 1e-9);
+    assert!((f.hip_to_rad.to_degrees() - hip_end).abs() < 0.5, "{} vs {hip_end}", f.hip_to_rad.to_degrees());
+    // Depth at the crouch: clearance − 6·sin 178° mm.
+    assert!((f.depth_m * 1e3 - (1.0 - 6.0 * 178f64.to_radians().sin())).abs() < 1e-6);
+}
+
+/// A hand-made scene: the leg's joints far apart, the `knee` coupler a 1 mm link that
+/// sweeps along x at 10 m per radian of hip, the `tmt` coupler an upright link at x = 50 mm.
+fn fast_scene(h: f64, h0: f64) -> LegGeometry {
+    let p = |x: f64, y: f64| Point2::new(x, y);
+    let leg = LegPose {
+        dir: Directions { foot_rad: 1.5, shin_rad: 1.5, thigh_rad: 1.5, body_rad: 1.5 },
+        toe_tip: p(0.054, 0.0),
+        tmt: p(0.0, 0.0),
+        ankle: p(0.0, 0.5),
+        knee: p(0.0, 1.0),
+        hip: p(0.0, 1.5),
+        cg: p(0.0, 2.0),
+    };
+    let x = 10.0 * (h - h0);
+    let knee = FourBarPins { o_in: p(-1.0, 1.5), o_out: p(-1.0, 1.0), a: p(x, 0.3), b: p(x + 0.001, 0.3) };
+    let tmt = FourBarPins { o_in: p(1.0, 0.5), o_out: p(1.0, 0.0), a: p(0.05, 0.25), b: p(0.05, 0.35) };
+    // Horns far away: the in/out horns run from the far pivots to the pins; keep them
+    // clear of each other by the geometry above (they are checked too).
+    LegGeometry { leg, fourbars: [Some(knee), None, Some(tmt)], heel_m: 0.0, hip_rad: h }
+}
+
+#[test]
+fn a_thin_fast_part_between_samples_is_caught() {
+    let d = rook_with("", &[]);
+    let layout = Layout::new(&d, [true, false, true]);
+    let (from, to) = (d.gear.crouch.hip_rad, d.gear.extended.hip_rad);
+    // Put the crossing halfway between two of 200 even samples.
+    let dh = (to - from) / 200.0;
+    let h0 = from + 100.5 * dh - 0.05 / 10.0;
+    let geom = |h: f64| Some(fast_scene(h, h0));
+    // A 200-sample check sees nothing: the coupler jumps 96 mm between samples.
+    let i = layout.index_of("knee_coupler").unwrap();
+    let j = layout.index_of("tmt_coupler").unwrap();
+    assert!(layout.pairs.contains(&(i, j)));
+    let naive_min = (0..=200)
+        .map(|k| {
+            let g = fast_scene(from + dh * k as f64, h0);
+            let (a, b) = (g.fourbars[0].unwrap(), g.fourbars[2].unwrap());
+            let ca = Capsule::new(Vector::new(a.a.x, a.a.y), Vector::new(a.b.x, a.b.y), 0.003);
+            let cb = Capsule::new(Vector::new(b.a.x, b.a.y), Vector::new(b.b.x, b.b.y), 0.003);
+            distance_capsule_capsule(&ca, &cb)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(naive_min > 0.04, "the scene must fool a sampled check: {naive_min}");
+    let chk = check_stroke(&layout, from, to, &geom, 0.02e-3);
+    let f = chk
+        .interference
+        .iter()
+        .find(|f| f.parts == ["knee_coupler".to_string(), "tmt_coupler".to_string()])
+        .expect("caught");
+    // Overlap while |x − 50 mm| < 0.5 + 7 mm of coupler half-length and widths: around h0 + 5 mm / (10 m/rad).
+    let centre = h0 + 0.05 / 10.0;
+    assert!((0.5 * (f.hip_from_rad + f.hip_to_rad) - centre).abs() < 0.5f64.to_radians());
+    assert!(f.depth_m > 0.005);
+
+    // Moving the tmt four-bar to a layer of its own removes the collision.
+    let d2 = rook_with("\n[linkage.tmt]\nlayer = 2\n", &[]);
+    let layout2 = Layout::new(&d2, [true, false, true]);
+    let chk2 = check_stroke(&layout2, from, to, &geom, 0.02e-3);
+    assert!(!chk2.interference.iter().any(|f| f.parts[0] == "knee_coupler" && f.parts[1] == "tmt_coupler"));
+}
+
+#[test]
+fn unconstrained_search_interferes_and_the_constrained_one_does_not() {
+    // With interference left out of the search, the rook's tmt four-bar (layer +1, like
+    // the knee four-bar) runs into the knee four-bar in the crouch; still reported.
+    let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false")]);
+    let an = analyse(&d, &Options::default()).unwrap();
+    assert!(!an.interference.interference.is_empty());
+    assert!(an.interference.interference.iter().all(|f| f.parts[1].starts_with("tmt")));
+    assert!(!an.passed());
+}
+
+#[test]
+fn a_toe_horn_hanging_below_the_ground_is_caught() {
+    // A tmt four-bar built by hand with its output horn (rigid with the toe) pointing
+    // straight down at the crouch: in the four-bar frame (x from ankle toward Tmt, at
+    // δ_foot + 180° = 340° in the leg frame) that is ψ₁ = −90° − 340° ≡ −70°.
+    use synth::linkage::FourBarName;
+    use synth::synthesis::{Choice, construct};
+    let d = rook_with("", &[]);
+    let task = FourBarName::Tmt.task(&d.segments, &d.gear);
+    let s = (0..36 * 400)
+        .filter_map(|k| {
+            let phi1_rad = (k / 400) as f64 * 10f64.to_radians();
+            construct(&task, &Choice { a_m: 0.03, phi1_rad, t_m: -0.2 + 1e-3 * (k % 400) as f64 })
+        })
+        .filter(|s| s.fourbar.b_m > 0.02 && !s.branch_defect)
+        .min_by(|x, y| {
+            let e = |s: &synth::synthesis::Synthesised| (s.psi1_rad.to_degrees() + 70.0).abs();
+            e(x).total_cmp(&e(y))
+        })
+        .unwrap();
+    assert!((s.psi1_rad.to_degrees() + 70.0).abs() < 2.0, "{}", s.psi1_rad.to_degrees());
+    let made = [None, None, Some(s)];
+    let layout = Layout::new(&d, [false, false, true]);
+    let chk = check_stroke(
+        &layout,
+        d.gear.crouch.hip_rad,
+        d.gear.extended.hip_rad,
+        &|h| search_geometry(&d, &made, h),
+        0.02e-3,
+    );
+    let f = chk
+        .interference
+        .iter()
+        .find(|f| f.parts == ["tmt_out_horn".to_string(), "ground".to_string()])
+        .expect("the hanging horn is caught");
+    // The horn is rigid with the toe: it hangs the whole stroke, b − 6 mm deep at least.
+    assert!(
+        (f.hip_from_rad - d.gear.crouch.hip_rad).abs() < 1e-9
+            && (f.hip_to_rad - d.gear.extended.hip_rad).abs() < 1e-9
+    );
+    assert!(
+        f.depth_m > s.fourbar.b_m * 0.9 - 0.006,
+        "{} b {} psi1 {}",
+        f.depth_m,
+        s.fourbar.b_m,
+        s.psi1_rad.to_degrees()
+    );
+}
+
+#[test]
+fn rook_template_passes_interference() {
+    let d = rook_with("", &[]);
+    let an = analyse(&d, &Options::default()).unwrap();
+    assert!(an.interference.interference.is_empty(), "{:?}", an.interference.interference);
+    assert!(an.passed(), "{:?}", an.failures());
+    // Every checked pair keeps the clearance.
+    for c in &an.interference.clearances {
+        assert!(c.min_m >= d.fabrication.clearance_m, "{c:?}");
+    }
+}
