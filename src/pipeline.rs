@@ -7,7 +7,9 @@ use crate::interference::{
     DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, search_geometry,
 };
 use crate::linkage::{FourBarName, LegLinkage};
+use crate::mass::MassLayout;
 use crate::synthesis::{Limits, Outcome, SearchSettings, Synthesised, synthesise};
+use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, link_lengths, stability};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
 
 /// How the job runs.
@@ -60,6 +62,25 @@ pub struct Analysis {
     pub interference: StrokeCheck,
     /// Per four-bar: whether the search had to steer around interference.
     pub interference_steered: [bool; 3],
+    /// Take-off estimates and stability.
+    pub takeoff: TakeoffAnalysis,
+}
+
+/// Take-off estimates of gear model and linkage, massless and massed, and stability.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TakeoffAnalysis {
+    /// Gear model, massless segments (thesis eq. 3.20).
+    pub gear: Option<Takeoff>,
+    /// Linkage, massless segments.
+    pub linkage: Option<Takeoff>,
+    /// Gear model with every segment's mass and inertia.
+    pub gear_massed: Option<Takeoff>,
+    /// Linkage with every part's mass and inertia.
+    pub linkage_massed: Option<Takeoff>,
+    /// Stability of the linkage at crouch, stand (if given) and extended.
+    pub stability: Vec<(&'static str, Stability)>,
+    /// The linkage's mass layout.
+    pub layout: MassLayout,
 }
 
 impl Analysis {
@@ -153,6 +174,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         &|h| linkage_geometry(&linkage, h),
         opts.interference_tolerance_m,
     );
+    let takeoff = takeoff_analysis(design, &linkage);
     Ok(Analysis {
         design: design.clone(),
         linkage,
@@ -160,5 +182,29 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         verification,
         interference,
         interference_steered: steered,
+        takeoff,
     })
+}
+
+/// Take-off estimates and stability of a synthesised leg.
+pub fn takeoff_analysis(design: &Design, linkage: &LegLinkage) -> TakeoffAnalysis {
+    let gear_layout = MassLayout::for_gear(design);
+    let layout = MassLayout::for_linkage(design, link_lengths(linkage));
+    let lk = Kinematics::Linkage(linkage);
+    let mut postures = vec![("crouch", design.gear.crouch)];
+    if let Some(s) = design.stand {
+        postures.push(("stand", s));
+    }
+    postures.push(("extended", design.gear.extended));
+    TakeoffAnalysis {
+        gear: estimate(design, Kinematics::Gear, &gear_layout, false),
+        linkage: estimate(design, lk, &layout, false),
+        gear_massed: estimate(design, Kinematics::Gear, &gear_layout, true),
+        linkage_massed: estimate(design, lk, &layout, true),
+        stability: postures
+            .into_iter()
+            .filter_map(|(n, p)| stability(design, linkage, &layout, &p).map(|s| (n, s)))
+            .collect(),
+        layout,
+    }
 }

@@ -122,6 +122,47 @@ pub struct InterferenceCheckReport {
     pub steered: Vec<&'static str>,
 }
 
+/// One take-off estimate in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct TakeoffReport {
+    pub spring_nm_per_rad: f64,
+    pub v_minus_mps: f64,
+    pub v_minus_xz_mps: [f64; 2],
+    pub angle_deg: f64,
+    pub points_backward: bool,
+    pub v_plus_mps: f64,
+    pub omega_body_minus_radps: f64,
+    pub omega_plus_radps: f64,
+    pub hip_rate_radps: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spring_for_target_nm_per_rad: Option<f64>,
+}
+
+/// Gear model and linkage side by side.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct TakeoffSection {
+    pub gear: Option<TakeoffReport>,
+    pub linkage: Option<TakeoffReport>,
+    pub gear_massed: Option<TakeoffReport>,
+    pub linkage_massed: Option<TakeoffReport>,
+    pub note: &'static str,
+}
+
+/// Stability of one posture in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct StabilityReport {
+    pub cg_x_mm: f64,
+    pub linkage_cg_x_mm: f64,
+    pub total_cg_x_mm: f64,
+    pub counts_leg_mass: bool,
+    pub margin_mm: f64,
+    pub stable: bool,
+    pub note: String,
+}
+
 /// report.json.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Report {
@@ -149,6 +190,10 @@ pub struct Report {
     pub clearances: Vec<ClearanceReport>,
     /// How the interference check ran.
     pub interference_check: InterferenceCheckReport,
+    /// Take-off estimates (SPEC §9), CCW-positive angular velocities in the leg frame.
+    pub takeoff: TakeoffSection,
+    /// Static stability at crouch, stand and extended.
+    pub stability: std::collections::BTreeMap<&'static str, StabilityReport>,
     /// Whether every check passed.
     pub passed: bool,
     /// What failed.
@@ -245,6 +290,50 @@ impl Report {
                     .map(|f| f.name())
                     .collect(),
             },
+            takeoff: TakeoffSection {
+                gear: an.takeoff.gear.as_ref().map(takeoff_report),
+                linkage: an.takeoff.linkage.as_ref().map(takeoff_report),
+                gear_massed: an.takeoff.gear_massed.as_ref().map(takeoff_report),
+                linkage_massed: an.takeoff.linkage_massed.as_ref().map(takeoff_report),
+                note: "massless segments as in thesis eq. 3.20 (gear, linkage) and with every part's mass and \
+                       inertia (…_massed); the leg is taken flat on its toe: a leg that tips about its toe as it \
+                       extends (tilt & jump) leaves at another angle",
+            },
+            stability: an
+                .takeoff
+                .stability
+                .iter()
+                .map(|(n, st)| {
+                    let toe = an.design.segments.toe_m;
+                    let x = if st.counts_leg_mass { st.total_cg_x_m } else { st.cg_x_m };
+                    let note = if !st.stable {
+                        if x > toe {
+                            "unstable: the Cg is ahead of the toe tip (it tips forward)".to_string()
+                        } else {
+                            "unstable: the Cg is behind the heel contact (it tips backward)".to_string()
+                        }
+                    } else if st.margin_m < 2e-3 {
+                        format!(
+                            "marginal: {:.1} mm from the edge of the contact span (the tilt & jump crouch sits here on purpose)",
+                            st.margin_m * 1e3
+                        )
+                    } else {
+                        "stable".to_string()
+                    };
+                    (
+                        *n,
+                        StabilityReport {
+                            cg_x_mm: st.cg_x_m * 1e3,
+                            linkage_cg_x_mm: st.linkage_cg_x_m * 1e3,
+                            total_cg_x_mm: st.total_cg_x_m * 1e3,
+                            counts_leg_mass: st.counts_leg_mass,
+                            margin_mm: st.margin_m * 1e3,
+                            stable: st.stable,
+                            note,
+                        },
+                    )
+                })
+                .collect(),
             passed: an.passed(),
             failures: an.failures(),
         }
@@ -381,6 +470,7 @@ impl Report {
                 writeln!(o, "| {} × {} | {:.3} | {:.2} |", c.parts[0], c.parts[1], c.min_mm, c.at_hip_deg);
         }
         o.push('\n');
+        self.takeoff_markdown(&mut o);
         if self.passed {
             let _ = writeln!(o, "Result: PASS");
         } else {
@@ -390,6 +480,109 @@ impl Report {
             }
         }
         o
+    }
+}
+
+/// Reads one figure of a take-off estimate.
+type Field = fn(&TakeoffReport) -> f64;
+
+impl Report {
+    fn takeoff_markdown(&self, o: &mut String) {
+        let t = &self.takeoff;
+        let _ = writeln!(o, "## Take-off (leg flat on its toe; CCW + in the leg frame)\n");
+        let cols = [
+            ("gear", &t.gear),
+            ("linkage", &t.linkage),
+            ("gear, massed", &t.gear_massed),
+            ("linkage, massed", &t.linkage_massed),
+        ];
+        if cols.iter().all(|(_, c)| c.is_none()) {
+            let _ = writeln!(o, "No estimate: give [actuator] spring or target_takeoff_speed.\n");
+        } else {
+            let _ = writeln!(o, "| | gear | linkage | Δ | gear, massed | linkage, massed | Δ |");
+            let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|");
+            let rows: [(&str, Field); 7] = [
+                ("V⁻ m/s", |r| r.v_minus_mps),
+                ("V⁻ angle from +x °", |r| r.angle_deg),
+                ("V⁺ m/s", |r| r.v_plus_mps),
+                ("ω_body⁻ rad/s", |r| r.omega_body_minus_radps),
+                ("ω⁺ rad/s", |r| r.omega_plus_radps),
+                ("hip rate rad/s", |r| r.hip_rate_radps),
+                ("spring N·m/rad", |r| r.spring_nm_per_rad),
+            ];
+            let cell = |c: &Option<TakeoffReport>, f: Field| {
+                c.as_ref().map_or("–".into(), |r| format!("{:.3}", f(r)))
+            };
+            let diff = |a: &Option<TakeoffReport>,
+                        b: &Option<TakeoffReport>,
+                        f: fn(&TakeoffReport) -> f64| match (a, b) {
+                (Some(a), Some(b)) => format!("{:+.3}", f(b) - f(a)),
+                _ => "–".into(),
+            };
+            for (label, f) in rows {
+                let _ = writeln!(
+                    o,
+                    "| {label} | {} | {} | {} | {} | {} | {} |",
+                    cell(&t.gear, f),
+                    cell(&t.linkage, f),
+                    diff(&t.gear, &t.linkage, f),
+                    cell(&t.gear_massed, f),
+                    cell(&t.linkage_massed, f),
+                    diff(&t.gear_massed, &t.linkage_massed, f)
+                );
+            }
+            if let Some(g) = &t.gear
+                && let Some(k) = g.spring_for_target_nm_per_rad
+            {
+                let lk = t.linkage.as_ref().and_then(|l| l.spring_for_target_nm_per_rad);
+                let _ = writeln!(
+                    o,
+                    "\nSpring for the target take-off speed: gear {k:.3} N·m/rad, linkage {}",
+                    lk.map_or("–".into(), |x| format!("{x:.3} N·m/rad"))
+                );
+            }
+            if t.gear.as_ref().is_some_and(|g| g.points_backward) {
+                let _ = writeln!(o, "\nV⁻ points backward (above 90° from +x) with the toe flat.");
+            }
+            o.push('\n');
+        }
+        let _ = writeln!(o, "Static stability (contact span from the heel to the toe tip):\n");
+        let _ = writeln!(
+            o,
+            "| posture | body Cg x mm (design) | body Cg x mm (linkage) | whole Cg x mm (linkage) | margin mm | |"
+        );
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---|");
+        for name in ["crouch", "stand", "extended"] {
+            if let Some(s) = self.stability.get(name) {
+                let _ = writeln!(
+                    o,
+                    "| {name} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
+                    s.cg_x_mm, s.linkage_cg_x_mm, s.total_cg_x_mm, s.margin_mm, s.note
+                );
+            }
+        }
+        if self.stability.values().next().is_some_and(|s| !s.counts_leg_mass) {
+            let _ = writeln!(
+                o,
+                "\nJudged on the body Cg as designed; give [mass.parts] to judge the whole robot's Cg."
+            );
+        }
+        o.push('\n');
+    }
+}
+
+fn takeoff_report(t: &crate::takeoff::Takeoff) -> TakeoffReport {
+    TakeoffReport {
+        spring_nm_per_rad: t.spring_nm_per_rad,
+        v_minus_mps: t.speed_minus_mps,
+        v_minus_xz_mps: [t.v_minus_mps.x, t.v_minus_mps.y],
+        angle_deg: t.angle_deg,
+        points_backward: t.angle_deg.abs() > 90.0,
+        v_plus_mps: t.v_plus_mps,
+        omega_body_minus_radps: t.omega_body_minus_radps,
+        omega_plus_radps: t.omega_plus_radps,
+        hip_rate_radps: t.hip_rate_radps,
+        spring_for_target_nm_per_rad: t.spring_for_target_nm_per_rad,
     }
 }
 

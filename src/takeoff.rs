@@ -1,0 +1,233 @@
+//! Take-off estimates (thesis eqs. 3.8, 3.9, 3.20, 3.22; SPEC §9), spring sizing, and
+//! static stability.
+//!
+//! Energy balance from the crouch to the extended posture, the spring unstretched at
+//! the extended hip angle:
+//!
+//! ½k(Δθ_hip)² = ½ θ̇² Σ (m_i |J_i|² + I_i J_ω,i²) + Σ m_i g (z_i,ext − z_i,crouch)
+//!
+//! where θ̇ is the hip rate at the extended posture, J_i = d(com_i)/dθ_hip and
+//! J_ω,i = d(angle_i)/dθ_hip there. As the thesis does it (eq. 3.20) only the body
+//! counts (massless segments). The massed estimate counts every part of the
+//! [`MassLayout`] through its own Jacobian. The gear model's Jacobians come from its
+//! ratios. The linkage's come from its instantaneous ratios (and, for the parts, from
+//! central differences along its path).
+//!
+//! Then V⁻ = |J_Cg| |θ̇|, its direction from +x (eq. 3.22; above 90° it points
+//! backward), V⁺ = m_B/(m_B + m_L)·V⁻ (eq. 3.8; for the massed estimate, the total
+//! momentum over the total mass), and ω⁺ from the angular momentum about the whole
+//! robot's Cg (eq. 3.9): I_B ω_B⁻ + m_B (r_B − r_G) × V⁻ = I_G ω⁺. Angular velocities are
+//! CCW positive in the leg frame (x forward, z up).
+//!
+//! Entry points: [`estimate`], [`stability`].
+
+use crate::design::Design;
+use crate::leg::{Posture, jacobians, pose};
+use crate::linkage::{FourBarName, FourBarPins, LegLinkage, WorldPose};
+use crate::mass::{MassLayout, Rigid};
+use nalgebra::Vector2;
+
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.80665;
+
+/// Which kinematics an estimate follows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kinematics<'a> {
+    /// The ideal gear model.
+    Gear,
+    /// The synthesised linkage.
+    Linkage(&'a LegLinkage),
+}
+
+/// One take-off estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Takeoff {
+    /// Spring used, N·m/rad.
+    pub spring_nm_per_rad: f64,
+    /// Body velocity at the extended posture, m/s (leg frame).
+    pub v_minus_mps: Vector2<f64>,
+    /// |V⁻|, m/s.
+    pub speed_minus_mps: f64,
+    /// Direction of V⁻ from +x, degrees.
+    pub angle_deg: f64,
+    /// Take-off speed after the momentum transfer, m/s.
+    pub v_plus_mps: f64,
+    /// Body pitch rate before the transition, rad/s (CCW +).
+    pub omega_body_minus_radps: f64,
+    /// Angular velocity after the transition, rad/s (CCW +).
+    pub omega_plus_radps: f64,
+    /// Hip rate at the extended posture, rad/s.
+    pub hip_rate_radps: f64,
+    /// The spring that gives the target take-off speed V⁺, N·m/rad.
+    pub spring_for_target_nm_per_rad: Option<f64>,
+}
+
+/// A pose along the kinematics at a hip angle.
+fn world_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<WorldPose> {
+    match k {
+        Kinematics::Gear => {
+            let leg = pose(&design.segments, &design.gear.posture_at(hip_rad));
+            let o = leg.tmt;
+            Some(WorldPose { leg, pins: [FourBarPins { o_in: o, o_out: o, a: o, b: o }; 3] })
+        }
+        Kinematics::Linkage(l) => l.solve(hip_rad).map(|st| l.pose_world(&st)),
+    }
+}
+
+/// Instantaneous ratios at a hip angle.
+fn rates_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<[f64; 3]> {
+    match k {
+        Kinematics::Gear => Some(design.gear.ratios()),
+        Kinematics::Linkage(l) => l.solve(hip_rad).map(|s| s.rates),
+    }
+}
+
+fn posture_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<Posture> {
+    match k {
+        Kinematics::Gear => Some(design.gear.posture_at(hip_rad)),
+        Kinematics::Linkage(l) => l.solve(hip_rad).map(|s| s.posture),
+    }
+}
+
+fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// The take-off estimate for a kinematics; `massed`: every part in the energy balance.
+/// `None` where the kinematics fails at the postures or no spring can be had.
+pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: bool) -> Option<Takeoff> {
+    let g = &design.gear;
+    let (hc, he) = (g.crouch.hip_rad, g.extended.hip_rad);
+    let dtheta = hc - he;
+    let mb = design.masses.body_kg;
+    let ib = design.masses.body_inertia_kgm2;
+    let w_ext = world_at(k, design, he)?;
+    let w_cr = world_at(k, design, hc)?;
+    let p_ext = posture_at(k, design, he)?;
+    let j = jacobians(&design.segments, &p_ext, rates_at(k, design, he)?);
+
+    // Per part: (mass, inertia, J_com, J_angle, Δz), the body first.
+    let mut terms: Vec<(f64, f64, Vector2<f64>, f64, f64)> =
+        vec![(mb, ib, j.cg_m_per_rad, j.body_per_hip, w_ext.leg.cg.y - w_cr.leg.cg.y)];
+    if massed {
+        let h = 1e-6;
+        let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
+        for p in layout.parts.iter().filter(|p| p.name != "body" && p.rigid != Rigid::Toe) {
+            let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
+            let jc = (a.com - b.com) / (2.0 * h);
+            let ja = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h);
+            let dz = layout.place(p, &w_ext).com.y - layout.place(p, &w_cr).com.y;
+            terms.push((p.mass_kg, p.inertia_kgm2, jc, ja, dz));
+        }
+    }
+    let inertia: f64 = terms.iter().map(|(m, i, jc, ja, _)| m * jc.norm_squared() + i * ja * ja).sum();
+    let pe: f64 = terms.iter().map(|(m, _, _, _, dz)| m * G_MPS2 * dz).sum();
+
+    // Hip rate for a spring; θ̇ < 0 while the hip angle falls toward the extended posture.
+    let sign = if he < hc { -1.0 } else { 1.0 };
+    let rate_for = |kk: f64| {
+        let e = kk * dtheta * dtheta - 2.0 * pe;
+        (e > 0.0).then(|| sign * (e / inertia).sqrt())
+    };
+    let m_total = mb + design.masses.leg_kg;
+    // Linear momentum and V⁺ for a hip rate.
+    let v_plus_for = |rate: f64| -> f64 {
+        if massed {
+            let p: Vector2<f64> = terms.iter().map(|(m, _, jc, _, _)| *m * *jc * rate).sum();
+            p.norm() / m_total
+        } else {
+            mb / m_total * j.cg_m_per_rad.norm() * rate.abs()
+        }
+    };
+    let target = design.actuator.target_takeoff_speed_mps;
+    let spring_for_target = target.map(|vt| {
+        // V⁺ ∝ |θ̇|: the rate that gives the target, then the spring for that rate.
+        let unit = v_plus_for(1.0);
+        let rate = vt / unit;
+        (rate * rate * inertia + 2.0 * pe) / (dtheta * dtheta)
+    });
+    let kk = design.actuator.spring_nm_per_rad.or(spring_for_target)?;
+    let rate = rate_for(kk)?;
+    let v = j.cg_m_per_rad * rate;
+    let omega_body = j.body_per_hip * rate;
+
+    // Angular momentum about the whole robot's Cg at the extended posture (eq. 3.9).
+    let rg = layout.total_com(&w_ext);
+    let mut i_g = 0.0;
+    for p in &layout.parts {
+        let pl = layout.place(p, &w_ext);
+        i_g += p.inertia_kgm2 + p.mass_kg * (pl.com - rg).norm_squared();
+    }
+    let mut l_before = ib * omega_body + mb * cross(w_ext.leg.cg - rg, v);
+    if massed {
+        let h = 1e-6;
+        let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
+        for p in layout.parts.iter().filter(|p| p.name != "body" && p.rigid != Rigid::Toe) {
+            let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
+            let vi = (a.com - b.com) / (2.0 * h) * rate;
+            let wi = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h) * rate;
+            l_before += p.inertia_kgm2 * wi + p.mass_kg * cross(layout.place(p, &w_ext).com - rg, vi);
+        }
+    }
+    Some(Takeoff {
+        spring_nm_per_rad: kk,
+        v_minus_mps: v,
+        speed_minus_mps: v.norm(),
+        angle_deg: v.y.atan2(v.x).to_degrees(),
+        v_plus_mps: v_plus_for(rate),
+        omega_body_minus_radps: omega_body,
+        omega_plus_radps: l_before / i_g,
+        hip_rate_radps: rate,
+        spring_for_target_nm_per_rad: spring_for_target,
+    })
+}
+
+/// Static stability of one posture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stability {
+    /// Body Cg x at the posture as designed, m.
+    pub cg_x_m: f64,
+    /// Body Cg x where the linkage puts it at that hip angle, m.
+    pub linkage_cg_x_m: f64,
+    /// Whole robot's Cg x (body and every leg part, linkage), m.
+    pub total_cg_x_m: f64,
+    /// Whether the verdict counts the leg mass (the design gives `[mass.parts]`).
+    pub counts_leg_mass: bool,
+    /// Distance of the judged Cg inside the contact span [−heel, toe], m (negative outside).
+    pub margin_m: f64,
+    /// Whether it stands.
+    pub stable: bool,
+}
+
+/// Stability at a posture: the body Cg as designed is judged, or the whole robot's Cg
+/// on the linkage when the design gives the leg's mass layout.
+pub fn stability(
+    design: &Design,
+    linkage: &LegLinkage,
+    layout: &MassLayout,
+    posture: &Posture,
+) -> Option<Stability> {
+    let w = world_at(Kinematics::Linkage(linkage), design, posture.hip_rad)?;
+    let cg_x = pose(&design.segments, posture).cg.x;
+    let total = layout.total_com(&w).x;
+    let counts = design.masses.parts_kg.iter().any(Option::is_some);
+    let x = if counts { total } else { cg_x };
+    let (back, front) = (-design.segments.heel_m, design.segments.toe_m);
+    let margin = (x - back).min(front - x);
+    Some(Stability {
+        cg_x_m: cg_x,
+        linkage_cg_x_m: w.leg.cg.x,
+        total_cg_x_m: total,
+        counts_leg_mass: counts,
+        margin_m: margin,
+        stable: margin > 0.0,
+    })
+}
+
+/// Link lengths [a, b, c] of each four-bar, m.
+pub fn link_lengths(l: &LegLinkage) -> [[f64; 3]; 3] {
+    FourBarName::ALL.map(|f| {
+        let fb = &l.fourbars[f.index()].fourbar;
+        [fb.a_m, fb.b_m, fb.c_m]
+    })
+}
