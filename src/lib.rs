@@ -28,6 +28,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod design;
+pub mod export;
 pub mod fourbar;
 pub mod interference;
 pub mod leg;

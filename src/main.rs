@@ -123,8 +123,8 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
     let markdown = report.to_markdown();
     let json = report.to_json();
     let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&design.name));
-    let files =
-        vec![OutputFile::text("report.json", json.clone()), OutputFile::text("report.md", markdown.clone())];
+    // An export that fails its own check is a broken design check: exit 1, nothing written.
+    let files = synth::export::files(&analysis, &report).map_err(|e| Failure { code: 1, err: e.into() })?;
     write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
     if args.json {
         print!("{json}");

@@ -74,6 +74,11 @@ fn world_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<WorldPose> {
     }
 }
 
+/// The gear model's pose at a hip angle (the four-bar pins, which it has none of, at the Tmt joint).
+pub fn gear_pose(design: &Design, hip_rad: f64) -> WorldPose {
+    world_at(Kinematics::Gear, design, hip_rad).expect("the gear model is defined everywhere")
+}
+
 /// Instantaneous ratios at a hip angle.
 fn rates_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<[f64; 3]> {
     match k {

@@ -1,0 +1,673 @@
+//! The drawings, in millimetres at 1:1 (SPEC §8), made with the svg crate.
+//!
+//! - [`assembly`]: crouch, stand and extended overlaid, ground line, Cg marks, the
+//!   contact span, a scale bar and a title block.
+//! - [`parts`]: every part laid out without overlap: outlines, hole centres and
+//!   diameters, centre-to-centre dimensions, names and quantities. Each part is a
+//!   `<g class="part" id="part-NAME">` carrying `data-bbox` (x y w h, mm); each hole is
+//!   a `<circle class="hole">`.
+//! - [`construction`]: the two-position construction of each four-bar in its frame.
+//! - [`error_plot`]: each joint's error against hip angle with the bound, and each
+//!   four-bar's transmission angle on a second panel.
+//!
+//! Nothing in a drawing depends on the date or the machine, so two runs give the same bytes.
+
+use super::frames::{crouch_pose, frame};
+use crate::leg::Joint;
+use crate::linkage::{FourBarName, WorldPose};
+use crate::mass::{Anchor, Rigid};
+use crate::pipeline::Analysis;
+use nalgebra::{Point2, Vector2};
+use svg::Document;
+use svg::node::element::path::Data;
+use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
+
+/// Rounds a number for the file (0.001 mm is far below any tolerance that matters).
+fn f(x: f64) -> f64 {
+    let r = (x * 1e4).round() / 1e4;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+const FONT: &str = "DejaVu Sans, Arial, sans-serif";
+
+fn text(x: f64, y: f64, size: f64, s: impl Into<String>) -> Text {
+    Text::new(s.into()).set("x", f(x)).set("y", f(y)).set("font-size", size).set("font-family", FONT)
+}
+
+fn line(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
+    Line::new()
+        .set("x1", f(a.0))
+        .set("y1", f(a.1))
+        .set("x2", f(b.0))
+        .set("y2", f(b.1))
+        .set("stroke", color)
+        .set("stroke-width", width)
+        .set("stroke-linecap", "round")
+}
+
+fn circle(c: (f64, f64), r: f64, stroke: &str, fill: &str, width: f64) -> Circle {
+    Circle::new()
+        .set("cx", f(c.0))
+        .set("cy", f(c.1))
+        .set("r", f(r))
+        .set("stroke", stroke)
+        .set("fill", fill)
+        .set("stroke-width", width)
+}
+
+fn document(w_mm: f64, h_mm: f64) -> Document {
+    Document::new()
+        .set("width", format!("{}mm", f(w_mm)))
+        .set("height", format!("{}mm", f(h_mm)))
+        .set("viewBox", (0, 0, f(w_mm), f(h_mm)))
+        .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"))
+}
+
+fn finish(doc: Document) -> String {
+    let mut s = doc.to_string();
+    s.push('\n');
+    s
+}
+
+/// Maps the leg frame (m, z up) to the sheet (mm, y down).
+#[derive(Clone, Copy)]
+struct Sheet {
+    x0_mm: f64,
+    z_top_mm: f64,
+    margin_mm: f64,
+}
+
+impl Sheet {
+    fn p(&self, p: Point2<f64>) -> (f64, f64) {
+        (p.x * 1e3 - self.x0_mm + self.margin_mm, self.z_top_mm - p.y * 1e3 + self.margin_mm)
+    }
+}
+
+/// Every point worth framing in a pose.
+fn pose_points(w: &WorldPose) -> Vec<Point2<f64>> {
+    let l = &w.leg;
+    let mut v = vec![l.toe_tip, l.tmt, l.ankle, l.knee, l.hip, l.cg];
+    for p in &w.pins {
+        v.push(p.a);
+        v.push(p.b);
+    }
+    v
+}
+
+/// `assembly.svg`.
+pub fn assembly(an: &Analysis) -> String {
+    let d = &an.design;
+    let l = &an.linkage;
+    let mut poses: Vec<(&str, &str, WorldPose)> = Vec::new();
+    let mut add = |name: &'static str, color: &'static str, hip: f64| {
+        if let Some(st) = l.solve(hip) {
+            poses.push((name, color, l.pose_world(&st)));
+        }
+    };
+    add("crouch", "#1f77b4", d.gear.crouch.hip_rad);
+    if let Some(s) = d.stand {
+        add("stand", "#2ca02c", s.hip_rad);
+    }
+    add("extended", "#d62728", d.gear.extended.hip_rad);
+    let (bl, bh) = (d.body.length_m * 1e3 / 2.0, d.body.height_m * 1e3 / 2.0);
+    let mut xs = vec![-d.segments.heel_m * 1e3, d.segments.toe_m * 1e3];
+    let mut zs = vec![0.0];
+    for (_, _, w) in &poses {
+        for p in pose_points(w) {
+            xs.push(p.x * 1e3);
+            zs.push(p.y * 1e3);
+        }
+        // The outline turns with the body: frame it by its larger semi-axis every way.
+        let r = bl.max(bh);
+        xs.push(w.leg.cg.x * 1e3 - r);
+        xs.push(w.leg.cg.x * 1e3 + r);
+        zs.push(w.leg.cg.y * 1e3 + r);
+        zs.push(w.leg.cg.y * 1e3 - r);
+    }
+    let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let (zmin, zmax) = zs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    let m = 15.0;
+    let title_h = 28.0;
+    let sheet = Sheet { x0_mm: xmin, z_top_mm: zmax, margin_mm: m };
+    let (w_mm, h_mm) = (xmax - xmin + 2.0 * m + 60.0, zmax - zmin + 2.0 * m + title_h + 10.0);
+    let mut doc = document(w_mm, h_mm);
+    // Ground and contact span.
+    let g0 = sheet.p(Point2::new(xmin * 1e-3 - 0.01, -d.fabrication.link_width_m / 2.0));
+    let g1 = sheet.p(Point2::new(xmax * 1e-3 + 0.01, -d.fabrication.link_width_m / 2.0));
+    doc = doc.add(line(g0, g1, "#555", 0.5));
+    let (h0, t0) =
+        (sheet.p(Point2::new(-d.segments.heel_m, -0.006)), sheet.p(Point2::new(d.segments.toe_m, -0.006)));
+    doc = doc.add(line(h0, t0, "#000", 0.4).set("stroke-dasharray", "2 1")).add(text(
+        h0.0,
+        h0.1 + 4.5,
+        3.0,
+        format!("contact span {:.1} mm", (d.segments.toe_m + d.segments.heel_m) * 1e3),
+    ));
+    let w = d.fabrication.link_width_m * 1e3;
+    for (name, color, pw) in &poses {
+        let mut grp = Group::new().set("id", format!("posture-{name}")).set("opacity", 0.8);
+        let lp = &pw.leg;
+        // Body outline about the Cg.
+        let c = sheet.p(lp.cg);
+        grp = grp.add(
+            svg::node::element::Ellipse::new()
+                .set("cx", f(c.0))
+                .set("cy", f(c.1))
+                .set("rx", f(bl))
+                .set("ry", f(bh))
+                .set(
+                    "transform",
+                    format!("rotate({} {} {})", f(-lp.dir.body_rad.to_degrees()), f(c.0), f(c.1)),
+                )
+                .set("fill", "none")
+                .set("stroke", *color)
+                .set("stroke-width", 0.3)
+                .set("stroke-dasharray", "1.5 1"),
+        );
+        let toe_back = Point2::new(-d.segments.heel_m, 0.0);
+        for (a, b) in [
+            (toe_back, lp.toe_tip),
+            (lp.tmt, lp.ankle),
+            (lp.ankle, lp.knee),
+            (lp.knee, lp.hip),
+            (lp.hip, lp.cg),
+        ] {
+            grp = grp.add(line(sheet.p(a), sheet.p(b), color, w).set("stroke-opacity", 0.35));
+        }
+        for fb in FourBarName::ALL {
+            let p = &pw.pins[fb.index()];
+            for (a, b) in [(p.o_in, p.a), (p.a, p.b), (p.o_out, p.b)] {
+                grp = grp.add(line(sheet.p(a), sheet.p(b), color, 0.8));
+            }
+            grp = grp.add(circle(sheet.p(p.a), 0.8, color, "white", 0.3)).add(circle(
+                sheet.p(p.b),
+                0.8,
+                color,
+                "white",
+                0.3,
+            ));
+        }
+        for j in [lp.tmt, lp.ankle, lp.knee, lp.hip] {
+            grp = grp.add(circle(sheet.p(j), 1.2, "#000", "white", 0.3));
+        }
+        // Cg mark: a circle with a cross.
+        grp = grp
+            .add(circle(c, 2.0, "#000", "none", 0.3))
+            .add(line((c.0 - 2.5, c.1), (c.0 + 2.5, c.1), "#000", 0.25))
+            .add(line((c.0, c.1 - 2.5), (c.0, c.1 + 2.5), "#000", 0.25));
+        doc = doc.add(grp);
+    }
+    // Legend.
+    let lx = w_mm - 55.0;
+    for (i, (name, color, pw)) in poses.iter().enumerate() {
+        let y = m + 6.0 * i as f64;
+        doc = doc.add(line((lx, y), (lx + 8.0, y), color, 1.5)).add(text(
+            lx + 10.0,
+            y + 1.2,
+            3.0,
+            format!("{name}: Cg x {:.1} mm", pw.leg.cg.x * 1e3),
+        ));
+    }
+    // Scale bar: 50 mm.
+    let sy = h_mm - title_h - 4.0;
+    doc = doc
+        .add(line((m, sy), (m + 50.0, sy), "#000", 0.6).set("stroke-linecap", "butt"))
+        .add(line((m, sy - 1.5), (m, sy + 1.5), "#000", 0.4))
+        .add(line((m + 50.0, sy - 1.5), (m + 50.0, sy + 1.5), "#000", 0.4))
+        .add(text(m + 18.0, sy - 2.0, 3.0, "50 mm"));
+    doc = title_block(
+        doc,
+        w_mm,
+        h_mm,
+        &format!("{}: assembly, crouch / stand / extended", d.name),
+        "scale 1:1, mm; x forward, z up, origin at the Tmt joint",
+    );
+    finish(doc)
+}
+
+fn title_block(doc: Document, w_mm: f64, h_mm: f64, title: &str, sub: &str) -> Document {
+    let (bw, bh) = (w_mm.clamp(60.0, 150.0) - 10.0, 20.0);
+    let (x, y) = (w_mm - bw - 5.0, h_mm - bh - 5.0);
+    doc.add(
+        Rectangle::new()
+            .set("x", f(x))
+            .set("y", f(y))
+            .set("width", f(bw))
+            .set("height", bh)
+            .set("fill", "none")
+            .set("stroke", "#000")
+            .set("stroke-width", 0.4),
+    )
+    .add(text(x + 3.0, y + 7.0, 4.0, title))
+    .add(text(x + 3.0, y + 13.0, 2.8, sub))
+    .add(text(x + 3.0, y + 18.0, 2.5, format!("synth {}", env!("CARGO_PKG_VERSION"))))
+}
+
+/// A part to cut: bars between holes, in its own frame (mm).
+struct PartDraw {
+    name: String,
+    bars: Vec<(Vector2<f64>, Vector2<f64>)>,
+    holes: Vec<(String, Vector2<f64>)>,
+    marks: Vec<(String, Vector2<f64>)>,
+}
+
+fn rigid_parts(an: &Analysis, w: &WorldPose) -> Vec<PartDraw> {
+    let layout = &an.takeoff.layout;
+    let mut out = Vec::new();
+    let groups = [
+        (Rigid::Body, "body_bracket"),
+        (Rigid::Thigh, "thigh"),
+        (Rigid::Shin, "shin"),
+        (Rigid::Foot, "foot"),
+        (Rigid::Toe, "toe"),
+        (Rigid::Coupler(FourBarName::Knee), "knee_coupler"),
+        (Rigid::Coupler(FourBarName::Ankle), "ankle_coupler"),
+        (Rigid::Coupler(FourBarName::Tmt), "tmt_coupler"),
+    ];
+    let hole_name = |a: Anchor| match a {
+        Anchor::Heel => None,
+        Anchor::ToeTip => None,
+        Anchor::Cg => None,
+        Anchor::Tmt => Some("Tmt".to_string()),
+        Anchor::Ankle => Some("ankle".to_string()),
+        Anchor::Knee => Some("knee".to_string()),
+        Anchor::Hip => Some("hip".to_string()),
+        Anchor::PinA(f) => Some(format!("{} A", f.name())),
+        Anchor::PinB(f) => Some(format!("{} B", f.name())),
+    };
+    for (r, name) in groups {
+        let fr = frame(r, w);
+        let mut pd = PartDraw { name: name.into(), bars: vec![], holes: vec![], marks: vec![] };
+        for p in layout.parts.iter().filter(|p| p.rigid == r && p.name != "body") {
+            let (a, b) = (fr.local(p.a.at(w, layout.heel_m)) * 1e3, fr.local(p.b.at(w, layout.heel_m)) * 1e3);
+            pd.bars.push((a, b));
+            for (anc, pt) in [(p.a, a), (p.b, b)] {
+                if let Some(h) = hole_name(anc)
+                    && !pd.holes.iter().any(|(n, _)| *n == h)
+                {
+                    pd.holes.push((h, pt));
+                }
+            }
+        }
+        if r == Rigid::Body {
+            // The bracket: hip to the Cg mark along the body line, and the knee horn.
+            let cg = fr.local(w.leg.cg) * 1e3;
+            pd.bars.push((Vector2::zeros(), cg));
+            pd.marks.push(("Cg".into(), cg));
+            if !pd.holes.iter().any(|(n, _)| n == "hip") {
+                pd.holes.insert(0, ("hip".into(), Vector2::zeros()));
+            }
+        }
+        if r == Rigid::Toe {
+            pd.marks.push(("toe tip".into(), Vector2::new(an.design.segments.toe_m * 1e3, 0.0)));
+        }
+        out.push(pd);
+    }
+    out
+}
+
+/// `parts.svg`.
+pub fn parts(an: &Analysis) -> String {
+    let d = &an.design;
+    let Some(w) = crouch_pose(&an.linkage) else { return finish(document(10.0, 10.0)) };
+    let lw = d.fabrication.link_width_m * 1e3;
+    let hole_d = d.fabrication.pin_diameter_m * 1e3;
+    let parts = rigid_parts(an, &w);
+    // Shelf packing in rows of at most 420 mm, 12 mm apart, each part with room for its labels.
+    let (sheet_w, gap, label_h) = (420.0, 12.0, 14.0);
+    let (mut x, mut y, mut row_h) = (gap, gap + 12.0, 0.0_f64);
+    let mut placed = Vec::new();
+    for p in &parts {
+        let (mut lo, mut hi) =
+            (Vector2::new(f64::INFINITY, f64::INFINITY), Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        for (a, b) in &p.bars {
+            for q in [a, b] {
+                lo = lo.inf(q);
+                hi = hi.sup(q);
+            }
+        }
+        let r = lw / 2.0;
+        let (bw, bh) = (hi.x - lo.x + 2.0 * r, hi.y - lo.y + 2.0 * r + label_h);
+        if x + bw > sheet_w && x > gap {
+            x = gap;
+            y += row_h + gap;
+            row_h = 0.0;
+        }
+        // Part frame (u, v up) → sheet: u − lo.x + r + x, (hi.y + r − v) + y.
+        placed.push((x - lo.x + r, y + hi.y + r, (x, y, bw, bh)));
+        x += bw + gap;
+        row_h = row_h.max(bh);
+    }
+    let h_total = y + row_h + gap + 30.0;
+    let mut doc = document(sheet_w + gap, h_total).add(text(
+        gap,
+        gap,
+        5.0,
+        format!(
+            "{}: parts at 1:1 (print at 100 %) - plate {:.1} mm, links {:.1} mm wide, holes Ø{:.2} mm",
+            d.name,
+            d.fabrication.thickness_m * 1e3,
+            lw,
+            hole_d
+        ),
+    ));
+    for (p, (ox, oy, bbox)) in parts.iter().zip(&placed) {
+        let to = |v: &Vector2<f64>| (ox + v.x, oy - v.y);
+        let mut g = Group::new()
+            .set("class", "part")
+            .set("id", format!("part-{}", p.name))
+            .set("data-bbox", format!("{} {} {} {}", f(bbox.0), f(bbox.1), f(bbox.2), f(bbox.3)));
+        // Outline: the union of the bars' capsules, drawn as filled round-capped strokes
+        // under a thin cut line.
+        for (a, b) in &p.bars {
+            g = g.add(line(to(a), to(b), "#dde6f0", lw));
+        }
+        for (a, b) in &p.bars {
+            g = g.add(capsule_outline(to(a), to(b), lw / 2.0));
+        }
+        for (name, h) in &p.holes {
+            let c = to(h);
+            g = g
+                .add(
+                    circle(c, hole_d / 2.0, "#000", "white", 0.2)
+                        .set("class", "hole")
+                        .set("data-name", name.clone()),
+                )
+                .add(line((c.0 - 1.2, c.1), (c.0 + 1.2, c.1), "#000", 0.1))
+                .add(line((c.0, c.1 - 1.2), (c.0, c.1 + 1.2), "#000", 0.1));
+        }
+        for (name, mk) in &p.marks {
+            let c = to(mk);
+            g = g.add(text(c.0 + 1.0, c.1 - 1.0, 2.2, format!("+ {name}")));
+        }
+        // Centre-to-centre dimensions of each bar between two holes, below the part.
+        let mut dims = Vec::new();
+        for (a, b) in &p.bars {
+            let ha = p.holes.iter().find(|(_, h)| (h - a).norm() < 1e-9);
+            let hb = p.holes.iter().find(|(_, h)| (h - b).norm() < 1e-9);
+            if let (Some((na, _)), Some((nb, _))) = (ha, hb) {
+                dims.push(format!("{na}-{nb} {:.2}", (b - a).norm()));
+                let (pa, pb) = (to(a), to(b));
+                let mid = ((pa.0 + pb.0) / 2.0, (pa.1 + pb.1) / 2.0);
+                g = g.add(line(pa, pb, "#c33", 0.15).set("stroke-dasharray", "1 0.6")).add(
+                    text(mid.0 + 1.0, mid.1 - 1.0, 2.2, format!("{:.2}", (b - a).norm())).set("fill", "#c33"),
+                );
+            }
+        }
+        let ty = bbox.1 + bbox.3 - 9.0;
+        g = g.add(text(bbox.0, ty, 3.2, format!("{} - qty 1", p.name))).add(text(
+            bbox.0,
+            ty + 4.0,
+            2.4,
+            format!("holes Ø{hole_d:.2}: {}", dims.join(", ")),
+        ));
+        doc = doc.add(g);
+    }
+    doc = title_block(
+        doc,
+        sheet_w + gap,
+        h_total,
+        &format!("{}: parts", d.name),
+        "scale 1:1, mm; centre-to-centre dimensions in red",
+    );
+    finish(doc)
+}
+
+/// The outline of a capsule of radius r about segment a–b on the sheet.
+fn capsule_outline(a: (f64, f64), b: (f64, f64), r: f64) -> Path {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+    let (nx, ny) = (-dy / len * r, dx / len * r);
+    let data = Data::new()
+        .move_to((f(a.0 + nx), f(a.1 + ny)))
+        .line_to((f(b.0 + nx), f(b.1 + ny)))
+        .elliptical_arc_to((f(r), f(r), 0, 0, 0, f(b.0 - nx), f(b.1 - ny)))
+        .line_to((f(a.0 - nx), f(a.1 - ny)))
+        .elliptical_arc_to((f(r), f(r), 0, 0, 0, f(a.0 + nx), f(a.1 + ny)))
+        .close();
+    Path::new().set("d", data).set("fill", "none").set("stroke", "#000").set("stroke-width", 0.2)
+}
+
+/// `construction.svg`.
+pub fn construction(an: &Analysis) -> String {
+    let mut panels = Vec::new();
+    for (o, fb) in an.outcomes.iter().zip(FourBarName::ALL) {
+        let s = &o.best;
+        let c = &s.construction;
+        let d = s.fourbar.d_m;
+        let mut pts = vec![Point2::origin(), Point2::new(d, 0.0), c.a1, c.a2, c.a2_inv, c.b1, c.b2];
+        // The inversion arc from A₂ to A₂′ about O_out.
+        let o_out = Point2::new(d, 0.0);
+        for k in 0..=32 {
+            let t = -s.task.dpsi_rad * k as f64 / 32.0;
+            pts.push(o_out + nalgebra::Rotation2::new(t) * (c.a2 - o_out));
+        }
+        let (lo, hi) = pts.iter().fold(
+            (Point2::new(f64::INFINITY, f64::INFINITY), Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY)),
+            |(lo, hi), p| {
+                (Point2::new(lo.x.min(p.x), lo.y.min(p.y)), Point2::new(hi.x.max(p.x), hi.y.max(p.y)))
+            },
+        );
+        panels.push((fb, s, lo, hi));
+    }
+    let m = 18.0;
+    let widths: Vec<f64> = panels.iter().map(|(_, _, lo, hi)| (hi.x - lo.x) * 1e3 + 2.0 * m).collect();
+    let height = panels.iter().map(|(_, _, lo, hi)| (hi.y - lo.y) * 1e3).fold(0.0, f64::max) + 2.0 * m + 50.0;
+    let total_w: f64 = widths.iter().sum::<f64>().max(160.0);
+    let mut doc = document(total_w, height);
+    let mut x_off = 0.0;
+    for ((fb, s, lo, hi), wpanel) in panels.iter().zip(&widths) {
+        let sheet = Sheet { x0_mm: lo.x * 1e3 - x_off, z_top_mm: hi.y * 1e3, margin_mm: m };
+        let c = &s.construction;
+        let p = |q: Point2<f64>| sheet.p(q);
+        let (o_in, o_out) = (Point2::origin(), Point2::new(s.fourbar.d_m, 0.0));
+        let clip_id = format!("clip-{}", fb.name());
+        doc = doc.add(
+            svg::node::element::ClipPath::new().set("id", clip_id.clone()).add(
+                Rectangle::new()
+                    .set("x", f(x_off))
+                    .set("y", 0)
+                    .set("width", f(*wpanel))
+                    .set("height", f(height - 45.0)),
+            ),
+        );
+        let mut g = Group::new().set("clip-path", format!("url(#{clip_id})"));
+        // Perpendicular bisector of A₁A₂′, long enough to cross the panel.
+        let span = ((hi - lo).norm() + 0.02) * 1.0;
+        let (e0, e1) = (c.mid - span * c.bisector, c.mid + span * c.bisector);
+        g = g
+            .add(line(p(e0), p(e1), "#999", 0.3).set("stroke-dasharray", "2 1").set("class", "bisector"))
+            .add(line(p(c.a1), p(c.a2_inv), "#999", 0.25).set("stroke-dasharray", "0.6 0.6"));
+        // Ground link.
+        g = g.add(line(p(o_in), p(o_out), "#000", 1.2));
+        // The links at the crouch (solid) and extended (dashed).
+        for (a, b, dash, col) in [(c.a1, c.b1, "none", "#1f77b4"), (c.a2, c.b2, "2 1", "#d62728")] {
+            for (u, v) in [(o_in, a), (a, b), (o_out, b)] {
+                g = g.add(line(p(u), p(v), col, 0.7).set("stroke-dasharray", dash));
+            }
+        }
+        // A₂ turned back by −Δψ about O_out to A₂′: the arc of the inversion.
+        let r_a2 = (c.a2 - o_out).norm();
+        let (pa2, pa2i) = (p(c.a2), p(c.a2_inv));
+        let sweep = if s.task.dpsi_rad > 0.0 { 1 } else { 0 };
+        let large = if s.task.dpsi_rad.abs() > std::f64::consts::PI { 1 } else { 0 };
+        g = g.add(
+            Path::new()
+                .set(
+                    "d",
+                    Data::new().move_to((f(pa2.0), f(pa2.1))).elliptical_arc_to((
+                        f(r_a2 * 1e3),
+                        f(r_a2 * 1e3),
+                        0,
+                        large,
+                        sweep,
+                        f(pa2i.0),
+                        f(pa2i.1),
+                    )),
+                )
+                .set("fill", "none")
+                .set("stroke", "#aaa")
+                .set("stroke-width", 0.25)
+                .set("stroke-dasharray", "1 1"),
+        );
+        let labelled = [
+            ("O_in", o_in),
+            ("O_out", o_out),
+            ("A₁", c.a1),
+            ("A₂", c.a2),
+            ("A₂′", c.a2_inv),
+            ("B₁", c.b1),
+            ("B₂", c.b2),
+        ];
+        for (name, q) in labelled {
+            let (x, y) = p(q);
+            g = g.add(circle((x, y), 1.0, "#000", "white", 0.3)).add(text(x + 1.6, y - 1.6, 3.0, name));
+        }
+        let x0 = x_off + 4.0;
+        let y0 = height - 40.0;
+        let labels = Group::new()
+            .add(text(x0, y0, 4.0, format!("{} four-bar (ground: {})", fb.name(), fb.ground())))
+            .add(text(
+                x0,
+                y0 + 5.0,
+                2.6,
+                format!(
+                    "a {:.2}  b {:.2}  c {:.2}  d {:.2} mm",
+                    s.fourbar.a_m * 1e3,
+                    s.fourbar.b_m * 1e3,
+                    s.fourbar.c_m * 1e3,
+                    s.fourbar.d_m * 1e3
+                ),
+            ))
+            .add(text(
+                x0,
+                y0 + 9.0,
+                2.6,
+                format!(
+                    "φ₁ {:.2}°  ψ₁ {:.2}°  Δφ {:.2}°  Δψ {:.2}°",
+                    s.phi1_rad.to_degrees(),
+                    s.psi1_rad.to_degrees(),
+                    s.task.dphi_rad.to_degrees(),
+                    s.task.dpsi_rad.to_degrees()
+                ),
+            ))
+            .add(text(
+                x0,
+                y0 + 13.0,
+                2.6,
+                "blue: crouch; red dashed: extended; grey dashed: bisector of A₁A₂′",
+            ));
+        doc = doc.add(Group::new().set("id", format!("construction-{}", fb.name())).add(g).add(labels));
+        x_off += wpanel;
+    }
+    finish(doc)
+}
+
+/// `error.svg`.
+pub fn error_plot(an: &Analysis) -> String {
+    let d = &an.design;
+    let l = &an.linkage;
+    let n = 400;
+    let mut hips = Vec::new();
+    let mut errs: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+    let mut mus: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+    for k in 0..=n {
+        let h = d.gear.hip_at_fraction(k as f64 / n as f64);
+        let Some(st) = l.solve(h) else { continue };
+        let ideal = d.gear.posture_at(h);
+        hips.push(h.to_degrees());
+        for (i, j) in Joint::DRIVEN.into_iter().enumerate() {
+            errs[i].push((st.posture.get(j) - ideal.get(j)).to_degrees());
+            mus[i].push(st.fourbars[i].mu_rad.to_degrees());
+        }
+    }
+    let bound = d.linkage.max_error_rad.to_degrees();
+    let mu_lo = d.linkage.min_transmission_rad.to_degrees();
+    let (w_mm, panel_h, m) = (215.0, 80.0, 22.0);
+    let h_mm = 2.0 * panel_h + 3.0 * m + 10.0;
+    let mut doc = document(w_mm, h_mm);
+    let colors = ["#1f77b4", "#ff7f0e", "#2ca02c"];
+    let (hmin, hmax) = (
+        d.gear.crouch.hip_rad.to_degrees().min(d.gear.extended.hip_rad.to_degrees()),
+        d.gear.crouch.hip_rad.to_degrees().max(d.gear.extended.hip_rad.to_degrees()),
+    );
+    let emax = errs.iter().flatten().fold(bound, |a, x| a.max(x.abs())) * 1.1;
+    let panels: [(&str, f64, f64, Vec<f64>, &[Vec<f64>; 3], [&str; 3]); 2] = [
+        ("joint error vs gear model (°)", -emax, emax, vec![-bound, bound], &errs, ["knee", "ankle", "tmt"]),
+        (
+            "transmission angle μ (°)",
+            0.0,
+            180.0,
+            vec![mu_lo, 180.0 - mu_lo],
+            &mus,
+            ["knee four-bar", "ankle four-bar", "tmt four-bar"],
+        ),
+    ];
+    for (pi, (title, ylo, yhi, bounds, series, names)) in panels.iter().enumerate() {
+        let top = m + pi as f64 * (panel_h + m);
+        let (x0, x1) = (m + 6.0, w_mm - 45.0);
+        let (y0, y1) = (top, top + panel_h);
+        let px = |h: f64| x0 + (h - hmin) / (hmax - hmin) * (x1 - x0);
+        let py = |v: f64| y1 - (v - ylo) / (yhi - ylo) * (y1 - y0);
+        let mut g = Group::new().set("id", format!("panel-{pi}"));
+        g = g.add(
+            Rectangle::new()
+                .set("x", f(x0))
+                .set("y", f(y0))
+                .set("width", f(x1 - x0))
+                .set("height", f(y1 - y0))
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.3),
+        );
+        g = g.add(text(x0, y0 - 3.0, 3.5, *title));
+        // Ticks: hip every 10°, values at 5 even steps.
+        let mut t = (hmin / 10.0).ceil() * 10.0;
+        while t <= hmax + 1e-9 {
+            let x = px(t);
+            g = g.add(line((x, y1), (x, y1 + 1.5), "#000", 0.2)).add(text(
+                x - 2.5,
+                y1 + 5.0,
+                2.4,
+                format!("{t:.0}"),
+            ));
+            t += 10.0;
+        }
+        for k in 0..=4 {
+            let v = ylo + (yhi - ylo) * k as f64 / 4.0;
+            let y = py(v);
+            g = g
+                .add(line((x0 - 1.5, y), (x0, y), "#000", 0.2))
+                .add(line((x0, y), (x1, y), "#eee", 0.15))
+                .add(text(x0 - 12.0, y + 1.0, 2.4, format!("{v:.1}")));
+        }
+        g = g.add(text((x0 + x1) / 2.0 - 10.0, y1 + 10.0, 2.8, "hip angle (°)"));
+        for b in bounds {
+            g = g.add(line((x0, py(*b)), (x1, py(*b)), "#c00", 0.3).set("stroke-dasharray", "2 1"));
+        }
+        g = g.add(text(x1 + 3.0, py(bounds[1]) + 1.0, 2.4, "bound").set("fill", "#c00"));
+        for (i, s) in series.iter().enumerate() {
+            let mut data = Data::new();
+            for (k, (h, v)) in hips.iter().zip(s).enumerate() {
+                let pt = (f(px(*h)), f(py(*v)));
+                data = if k == 0 { data.move_to(pt) } else { data.line_to(pt) };
+            }
+            g = g.add(
+                Path::new()
+                    .set("d", data)
+                    .set("fill", "none")
+                    .set("stroke", colors[i])
+                    .set("stroke-width", 0.5),
+            );
+            let ly = y0 + 4.0 + 4.0 * i as f64;
+            g = g.add(line((x1 + 3.0, ly), (x1 + 9.0, ly), colors[i], 0.8)).add(text(
+                x1 + 10.5,
+                ly + 1.0,
+                2.6,
+                names[i],
+            ));
+        }
+        doc = doc.add(g);
+    }
+    finish(doc)
+}

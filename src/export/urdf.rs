@@ -1,0 +1,484 @@
+//! `<name>.urdf` (the mechanism, loops cut at the output pins), `<name>_gear.urdf`
+//! (the ideal gear model with mimic joints) and `<name>_loops.json` (SPEC §8).
+//!
+//! What urdf-rs can hold (links, joints, inertials, geometry, mimic) is built with
+//! urdf-rs. The extension blocks are written around its output: the MuJoCo compiler
+//! block, Drake's ball constraints and the SDFormat loop joints. Before anything is
+//! returned, the text is read back with urdf-rs and checked: one parent per link, a
+//! single root, mimic targets that exist and form no cycle, positive masses and valid
+//! inertias, and, by forward kinematics of the parsed file, a loop-closure residual
+//! below 1 µm at crouch, stand and extended.
+//!
+//! Entry points: [`mechanism_urdf`], [`gear_urdf`], [`loops_json`].
+
+use super::ExportError;
+use super::frames::{
+    FRAME_INERTIA_KGM2, FRAME_MASS_KG, Frame2, LinkInertia, crouch_pose, frame, input_rigid, link_inertia,
+    output_rigid,
+};
+use crate::design::Design;
+use crate::leg::Joint;
+use crate::linkage::{FourBarName, LegLinkage, WorldPose};
+use crate::mass::{MassLayout, Rigid};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use std::collections::{BTreeMap, HashMap};
+use std::f64::consts::PI;
+use urdf_rs as u;
+
+/// Largest loop-closure residual a written file may have, m.
+pub const MAX_LOOP_RESIDUAL_M: f64 = 1e-6;
+
+fn v3(x: f64, y: f64, z: f64) -> u::Vec3 {
+    u::Vec3([x, y, z])
+}
+
+fn pose_uv(uv: Vector2<f64>, pitch_ccw_rad: f64) -> u::Pose {
+    // A CCW turn in the sagittal view is a turn about −y: rpy pitch = −angle.
+    u::Pose { xyz: v3(uv.x, 0.0, uv.y), rpy: v3(0.0, -pitch_ccw_rad, 0.0) }
+}
+
+fn inertial(li: &LinkInertia) -> u::Inertial {
+    u::Inertial {
+        origin: u::Pose { xyz: v3(li.com.x, 0.0, li.com.y), rpy: v3(0.0, 0.0, 0.0) },
+        mass: u::Mass { value: li.mass_kg },
+        inertia: u::Inertia { ixx: li.ixx, ixy: 0.0, ixz: li.ixz, iyy: li.iyy, iyz: 0.0, izz: li.izz },
+    }
+}
+
+fn frame_link(name: &str) -> u::Link {
+    u::Link {
+        name: name.into(),
+        inertial: u::Inertial {
+            origin: u::Pose::default(),
+            mass: u::Mass { value: FRAME_MASS_KG },
+            inertia: u::Inertia {
+                ixx: FRAME_INERTIA_KGM2,
+                ixy: 0.0,
+                ixz: 0.0,
+                iyy: FRAME_INERTIA_KGM2,
+                iyz: 0.0,
+                izz: FRAME_INERTIA_KGM2,
+            },
+        },
+        visual: vec![],
+        collision: vec![],
+    }
+}
+
+/// Box visuals and collisions of a link's parts, matching the interference check.
+fn geometry(
+    layout: &MassLayout,
+    r: Rigid,
+    w: &WorldPose,
+    design: &Design,
+) -> (Vec<u::Visual>, Vec<u::Collision>) {
+    let f = frame(r, w);
+    let fab = &design.fabrication;
+    let mut vis = Vec::new();
+    let mut col = Vec::new();
+    for p in layout.parts.iter().filter(|p| p.rigid == r) {
+        let (origin, size) = if p.name == "body" {
+            let c = f.local(w.leg.cg);
+            (pose_uv(c, 0.0), v3(design.body.length_m, design.body.height_m, design.body.height_m))
+        } else {
+            let (a, b) = (f.local(p.a.at(w, layout.heel_m)), f.local(p.b.at(w, layout.heel_m)));
+            let d = b - a;
+            (
+                (pose_uv((a + b) * 0.5, d.y.atan2(d.x))),
+                v3(d.norm() + fab.link_width_m, fab.thickness_m, fab.link_width_m),
+            )
+        };
+        let geometry = u::Geometry::Box { size };
+        vis.push(u::Visual {
+            name: Some(p.name.clone()),
+            origin: origin.clone(),
+            geometry: geometry.clone(),
+            material: None,
+        });
+        col.push(u::Collision { name: Some(p.name.clone()), origin, geometry });
+    }
+    (vis, col)
+}
+
+fn limit(lo: f64, hi: f64) -> u::JointLimit {
+    u::JointLimit {
+        lower: lo.min(hi),
+        upper: lo.max(hi),
+        effort: 10.0,
+        velocity: 100.0,
+        ..Default::default()
+    }
+}
+
+/// The serial chain shared by both descriptions: body → thigh → shin → foot → toe.
+fn chain_joints(design: &Design) -> Vec<u::Joint> {
+    let s = &design.segments;
+    let (c, e) = (&design.gear.crouch, &design.gear.extended);
+    let j = |name: &str, parent: &str, child: &str, x: f64, flip: bool, axis_y: f64, jt: Joint| u::Joint {
+        name: name.into(),
+        joint_type: u::JointType::Revolute,
+        origin: u::Pose { xyz: v3(x, 0.0, 0.0), rpy: v3(0.0, if flip { PI } else { 0.0 }, 0.0) },
+        parent: u::LinkName { link: parent.into() },
+        child: u::LinkName { link: child.into() },
+        axis: u::Axis { xyz: v3(0.0, axis_y, 0.0) },
+        limit: limit(e.get(jt), c.get(jt)),
+        calibration: None,
+        dynamics: None,
+        mimic: None,
+        safety_controller: None,
+    };
+    vec![
+        j("hip", "body", "thigh", 0.0, true, -1.0, Joint::Hip),
+        j("knee", "thigh", "shin", s.thigh_m, false, 1.0, Joint::Knee),
+        j("ankle", "shin", "foot", s.shin_m, false, -1.0, Joint::Ankle),
+        j("tmt", "foot", "toe", s.foot_m, true, 1.0, Joint::Tmt),
+    ]
+}
+
+const SEGMENTS: [Rigid; 5] = [Rigid::Body, Rigid::Thigh, Rigid::Shin, Rigid::Foot, Rigid::Toe];
+
+fn rigid_link(layout: &MassLayout, r: Rigid, w: &WorldPose, design: &Design) -> Result<u::Link, ExportError> {
+    let fab = &design.fabrication;
+    let li = link_inertia(layout, r, w, fab.link_width_m, fab.thickness_m, design.body.height_m);
+    if !li.is_valid() {
+        return Err(ExportError::Invalid(format!("link {}: mass or inertia is not valid: {li:?}", r.name())));
+    }
+    let (visual, collision) = geometry(layout, r, w, design);
+    Ok(u::Link { name: r.name(), inertial: inertial(&li), visual, collision })
+}
+
+/// The coupler joint's position: the coupler's angle relative to its input segment.
+fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
+    frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad
+}
+
+/// Joint positions of the mechanism at a pose, by joint name.
+fn mechanism_positions(
+    l: &LegLinkage,
+    hip_rad: f64,
+    crouch: &WorldPose,
+) -> Option<(HashMap<String, f64>, WorldPose)> {
+    let st = l.solve(hip_rad)?;
+    let w = l.pose_world(&st);
+    let mut q = HashMap::new();
+    for j in [Joint::Hip, Joint::Knee, Joint::Ankle, Joint::Tmt] {
+        q.insert(j.name().to_string(), st.posture.get(j));
+    }
+    for f in FourBarName::ALL {
+        let base = coupler_angle(f, crouch);
+        q.insert(
+            format!("{}_coupler_joint", f.name()),
+            base + crate::leg::wrap_pi(coupler_angle(f, &w) - base),
+        );
+    }
+    Some((q, w))
+}
+
+fn robot_text(robot: &u::Robot, head: &str, tail: &str) -> Result<String, ExportError> {
+    let body = u::write_to_string(robot).map_err(|e| ExportError::Invalid(format!("urdf-rs: {e}")))?;
+    let open = format!("<robot name=\"{}\">", robot.name);
+    let Some(rest) = body.strip_prefix(&open) else {
+        return Err(ExportError::Invalid("unexpected urdf-rs output".into()));
+    };
+    let rest = rest
+        .trim_end()
+        .strip_suffix("</robot>")
+        .ok_or_else(|| ExportError::Invalid("unexpected urdf-rs output".into()))?;
+    Ok(format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"{}\" xmlns:drake=\"http://drake.mit.edu\">\n{head}{}\n{tail}</robot>\n",
+        robot.name,
+        rest.trim_matches('\n')
+    ))
+}
+
+const MUJOCO_BLOCK: &str =
+    "  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n  </mujoco>\n";
+
+/// `<name>.urdf`: the mechanism with its four-bars, the loops cut at the output pins.
+pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> Result<String, ExportError> {
+    let crouch = crouch_pose(l)
+        .ok_or_else(|| ExportError::Invalid("the linkage does not assemble at the crouch".into()))?;
+    let mut links = Vec::new();
+    for r in SEGMENTS {
+        links.push(rigid_link(layout, r, &crouch, design)?);
+    }
+    let mut joints = chain_joints(design);
+    // Coupler joint ranges over the stroke (with a margin).
+    let mut ranges = [(f64::INFINITY, f64::NEG_INFINITY); 3];
+    for k in 0..=200 {
+        let h = l.gear.hip_at_fraction(k as f64 / 200.0);
+        if let Some((q, _)) = mechanism_positions(l, h, &crouch) {
+            for f in FourBarName::ALL {
+                let x = q[&format!("{}_coupler_joint", f.name())];
+                let r = &mut ranges[f.index()];
+                *r = (r.0.min(x), r.1.max(x));
+            }
+        }
+    }
+    let mut tail = String::new();
+    for f in FourBarName::ALL {
+        let n = f.name();
+        let coupler = Rigid::Coupler(f);
+        links.push(rigid_link(layout, coupler, &crouch, design)?);
+        links.push(frame_link(&format!("{n}_coupler_end")));
+        links.push(frame_link(&format!("{n}_pin")));
+        let pins = &crouch.pins[f.index()];
+        let a_local = frame(input_rigid(f), &crouch).local(pins.a);
+        let b_local = frame(output_rigid(f), &crouch).local(pins.b);
+        let c = l.fourbars[f.index()].fourbar.c_m;
+        let (lo, hi) = ranges[f.index()];
+        joints.push(u::Joint {
+            name: format!("{n}_coupler_joint"),
+            joint_type: u::JointType::Revolute,
+            origin: u::Pose { xyz: v3(a_local.x, 0.0, a_local.y), rpy: v3(0.0, 0.0, 0.0) },
+            parent: u::LinkName { link: input_rigid(f).name() },
+            child: u::LinkName { link: coupler.name() },
+            axis: u::Axis { xyz: v3(0.0, -1.0, 0.0) },
+            limit: limit(lo - 0.35, hi + 0.35),
+            calibration: None,
+            dynamics: None,
+            mimic: None,
+            safety_controller: None,
+        });
+        let fixed = |name: String, parent: String, child: String, uv: Vector2<f64>| u::Joint {
+            name,
+            joint_type: u::JointType::Fixed,
+            origin: u::Pose { xyz: v3(uv.x, 0.0, uv.y), rpy: v3(0.0, 0.0, 0.0) },
+            parent: u::LinkName { link: parent },
+            child: u::LinkName { link: child },
+            axis: u::Axis { xyz: v3(0.0, 1.0, 0.0) },
+            limit: u::JointLimit::default(),
+            calibration: None,
+            dynamics: None,
+            mimic: None,
+            safety_controller: None,
+        };
+        joints.push(fixed(
+            format!("{n}_coupler_end_joint"),
+            coupler.name(),
+            format!("{n}_coupler_end"),
+            Vector2::new(c, 0.0),
+        ));
+        joints.push(fixed(format!("{n}_pin_joint"), output_rigid(f).name(), format!("{n}_pin"), b_local));
+        tail.push_str(&format!(
+            "  <drake:ball_constraint>\n    <drake:ball_constraint_body_A name=\"{n}_coupler_end\"/>\n    <drake:ball_constraint_body_B name=\"{n}_pin\"/>\n    <drake:ball_constraint_p_AP value=\"0 0 0\"/>\n    <drake:ball_constraint_p_BQ value=\"0 0 0\"/>\n  </drake:ball_constraint>\n"
+        ));
+        tail.push_str(&format!(
+            "  <gazebo>\n    <joint name=\"{n}_loop\" type=\"revolute\">\n      <parent>{n}_coupler_end</parent>\n      <child>{n}_pin</child>\n      <axis>\n        <xyz>0 1 0</xyz>\n      </axis>\n    </joint>\n  </gazebo>\n"
+        ));
+    }
+    let robot = u::Robot { name: design.name.clone(), version: None, links, joints, materials: vec![] };
+    let text = robot_text(&robot, MUJOCO_BLOCK, &tail)?;
+    self_check(&text, design, Some(l), &crouch)?;
+    Ok(text)
+}
+
+/// `<name>_gear.urdf`: the ideal gear model, knee, ankle and tmt mimicking the hip.
+pub fn gear_urdf(design: &Design, layout: &MassLayout) -> Result<String, ExportError> {
+    let w = crate::takeoff::gear_pose(design, design.gear.crouch.hip_rad);
+    let mut links = Vec::new();
+    for r in SEGMENTS {
+        links.push(rigid_link(layout, r, &w, design)?);
+    }
+    let mut joints = chain_joints(design);
+    let c = &design.gear.crouch;
+    for j in joints.iter_mut().skip(1) {
+        let jt = match j.name.as_str() {
+            "knee" => Joint::Knee,
+            "ankle" => Joint::Ankle,
+            _ => Joint::Tmt,
+        };
+        let r = design.gear.ratio(jt);
+        j.mimic = Some(u::Mimic {
+            joint: "hip".into(),
+            multiplier: Some(r),
+            offset: Some(c.get(jt) - r * c.hip_rad),
+        });
+    }
+    let robot =
+        u::Robot { name: format!("{}_gear", design.name), version: None, links, joints, materials: vec![] };
+    let text = robot_text(&robot, MUJOCO_BLOCK, "")?;
+    self_check(&text, design, None, &w)?;
+    Ok(text)
+}
+
+/// Forward kinematics of a parsed URDF: every link's pose for joint positions.
+fn forward(
+    robot: &u::Robot,
+    q: &HashMap<String, f64>,
+) -> Result<BTreeMap<String, Isometry3<f64>>, ExportError> {
+    let mut out = BTreeMap::new();
+    let children: HashMap<&str, Vec<&u::Joint>> = robot.joints.iter().fold(HashMap::new(), |mut m, j| {
+        m.entry(j.parent.link.as_str()).or_default().push(j);
+        m
+    });
+    let mut stack = vec![("body".to_string(), Isometry3::identity())];
+    while let Some((name, t)) = stack.pop() {
+        if let Some(js) = children.get(name.as_str()) {
+            for j in js {
+                let o = &j.origin;
+                let base = Isometry3::from_parts(
+                    Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
+                    UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
+                );
+                let angle = match j.joint_type {
+                    u::JointType::Fixed => 0.0,
+                    _ => match (&j.mimic, q.get(&j.name)) {
+                        (_, Some(x)) => *x,
+                        (Some(m), None) => {
+                            q.get(&m.joint).copied().unwrap_or(0.0) * m.multiplier.unwrap_or(1.0)
+                                + m.offset.unwrap_or(0.0)
+                        }
+                        (None, None) => {
+                            return Err(ExportError::Invalid(format!("no position for joint {}", j.name)));
+                        }
+                    },
+                };
+                let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+                let rot = UnitQuaternion::from_scaled_axis(axis.normalize() * angle);
+                stack.push((
+                    j.child.link.clone(),
+                    t * base * Isometry3::from_parts(Translation3::identity(), rot),
+                ));
+            }
+        }
+        out.insert(name, t);
+    }
+    Ok(out)
+}
+
+/// Reads the text back and checks it (see the module doc).
+fn self_check(
+    text: &str,
+    design: &Design,
+    l: Option<&LegLinkage>,
+    crouch: &WorldPose,
+) -> Result<(), ExportError> {
+    let robot =
+        u::read_from_string(text).map_err(|e| ExportError::Invalid(format!("does not read back: {e}")))?;
+    let names: Vec<&str> = robot.links.iter().map(|k| k.name.as_str()).collect();
+    let mut parents: HashMap<&str, &str> = HashMap::new();
+    for j in &robot.joints {
+        for end in [&j.parent.link, &j.child.link] {
+            if !names.contains(&end.as_str()) {
+                return Err(ExportError::Invalid(format!("joint {} names a missing link {end}", j.name)));
+            }
+        }
+        if parents.insert(j.child.link.as_str(), j.parent.link.as_str()).is_some() {
+            return Err(ExportError::Invalid(format!("link {} has two parents", j.child.link)));
+        }
+        if let Some(m) = &j.mimic {
+            let Some(target) = robot.joints.iter().find(|k| k.name == m.joint) else {
+                return Err(ExportError::Invalid(format!(
+                    "joint {} mimics a missing joint {}",
+                    j.name, m.joint
+                )));
+            };
+            if target.mimic.is_some() {
+                return Err(ExportError::Invalid(format!(
+                    "joint {} mimics a mimic joint: chains and cycles are not written",
+                    j.name
+                )));
+            }
+        }
+    }
+    let roots: Vec<_> = names.iter().filter(|n| !parents.contains_key(*n)).collect();
+    if roots != [&"body"] {
+        return Err(ExportError::Invalid(format!(
+            "the tree must have the one root `body`, it has {roots:?}"
+        )));
+    }
+    for k in &robot.links {
+        let i = &k.inertial;
+        let li = LinkInertia {
+            mass_kg: i.mass.value,
+            com: Vector2::zeros(),
+            ixx: i.inertia.ixx,
+            iyy: i.inertia.iyy,
+            izz: i.inertia.izz,
+            ixz: i.inertia.ixz,
+        };
+        if !li.is_valid() {
+            return Err(ExportError::Invalid(format!("link {}: mass or inertia is not valid", k.name)));
+        }
+    }
+    // Forward kinematics of the file at crouch, stand and extended: the joints must
+    // land where the kinematics says, and the loops must close.
+    let mut hips = vec![design.gear.crouch.hip_rad, design.gear.extended.hip_rad];
+    if let Some(s) = design.stand {
+        hips.push(s.hip_rad);
+    }
+    for h in hips {
+        let (q, w) = match l {
+            Some(l) => mechanism_positions(l, h, crouch)
+                .ok_or_else(|| ExportError::Invalid("the linkage does not assemble".into()))?,
+            None => {
+                let mut q = HashMap::new();
+                q.insert("hip".to_string(), h);
+                (q, crate::takeoff::gear_pose(design, h))
+            }
+        };
+        let fk = forward(&robot, &q)?;
+        // Leg frame = toe frame; every joint origin in it.
+        let toe_inv = fk["toe"].inverse();
+        let at = |link: &str| {
+            let p = toe_inv * fk[link] * nalgebra::Point3::origin();
+            Vector2::new(p.x, p.z)
+        };
+        let expect = [("thigh", w.leg.hip), ("shin", w.leg.knee), ("foot", w.leg.ankle), ("toe", w.leg.tmt)];
+        for (link, p) in expect {
+            if (at(link) - p.coords).norm() > 1e-9 {
+                return Err(ExportError::Invalid(format!(
+                    "forward kinematics puts {link} off by {:.3e} m",
+                    (at(link) - p.coords).norm()
+                )));
+            }
+        }
+        if l.is_some() {
+            for f in FourBarName::ALL {
+                let r = (at(&format!("{}_coupler_end", f.name())) - at(&format!("{}_pin", f.name()))).norm();
+                if !(r < MAX_LOOP_RESIDUAL_M) {
+                    return Err(ExportError::Invalid(format!(
+                        "{} loop does not close in the file: residual {:.3e} m at hip {:.2}°",
+                        f.name(),
+                        r,
+                        h.to_degrees()
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `<name>_loops.json`: each closure's two links and anchors in their frames.
+pub fn loops_json(design: &Design, l: &LegLinkage) -> Result<String, ExportError> {
+    let crouch = crouch_pose(l)
+        .ok_or_else(|| ExportError::Invalid("the linkage does not assemble at the crouch".into()))?;
+    let loops: Vec<_> = FourBarName::ALL
+        .iter()
+        .map(|&f| {
+            let n = f.name();
+            let c = l.fourbars[f.index()].fourbar.c_m;
+            let b: Frame2 = frame(output_rigid(f), &crouch);
+            let bl = b.local(crouch.pins[f.index()].b);
+            serde_json::json!({
+                "name": n,
+                "link_a": format!("{n}_coupler"),
+                "anchor_a_m": [c, 0.0, 0.0],
+                "link_b": output_rigid(f).name(),
+                "anchor_b_m": [bl.x, 0.0, bl.y],
+                "frame_links": [format!("{n}_coupler_end"), format!("{n}_pin")],
+                "axis": [0.0, 1.0, 0.0],
+                "type": "revolute about y (a point-on-point closure in the sagittal plane)",
+            })
+        })
+        .collect();
+    let v = serde_json::json!({
+        "robot": design.name,
+        "urdf": format!("{}.urdf", design.name),
+        "note": "anchors are in the named link frames of the URDF, metres; PyBullet's createConstraint takes them relative to each link's centre of mass",
+        "loops": loops,
+    });
+    Ok(serde_json::to_string_pretty(&v).expect("json") + "\n")
+}
