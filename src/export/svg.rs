@@ -592,18 +592,33 @@ pub fn error_plot(an: &Analysis) -> String {
         d.gear.crouch.hip_rad.to_degrees().max(d.gear.extended.hip_rad.to_degrees()),
     );
     let emax = errs.iter().flatten().fold(bound, |a, x| a.max(x.abs())) * 1.1;
-    let panels: [(&str, f64, f64, Vec<f64>, &[Vec<f64>; 3], [&str; 3]); 2] = [
-        ("joint error vs gear model (°)", -emax, emax, vec![-bound, bound], &errs, ["knee", "ankle", "tmt"]),
-        (
-            "transmission angle μ (°)",
-            0.0,
-            180.0,
-            vec![mu_lo, 180.0 - mu_lo],
-            &mus,
-            ["knee four-bar", "ankle four-bar", "tmt four-bar"],
-        ),
+    struct Panel<'a> {
+        title: &'a str,
+        ylo: f64,
+        yhi: f64,
+        bounds: [f64; 2],
+        series: &'a [Vec<f64>; 3],
+        names: [&'a str; 3],
+    }
+    let panels = [
+        Panel {
+            title: "joint error vs gear model (°)",
+            ylo: -emax,
+            yhi: emax,
+            bounds: [-bound, bound],
+            series: &errs,
+            names: ["knee", "ankle", "tmt"],
+        },
+        Panel {
+            title: "transmission angle μ (°)",
+            ylo: 0.0,
+            yhi: 180.0,
+            bounds: [mu_lo, 180.0 - mu_lo],
+            series: &mus,
+            names: ["knee four-bar", "ankle four-bar", "tmt four-bar"],
+        },
     ];
-    for (pi, (title, ylo, yhi, bounds, series, names)) in panels.iter().enumerate() {
+    for (pi, Panel { title, ylo, yhi, bounds, series, names }) in panels.iter().enumerate() {
         let top = m + pi as f64 * (panel_h + m);
         let (x0, x1) = (m + 6.0, w_mm - 45.0);
         let (y0, y1) = (top, top + panel_h);
