@@ -163,6 +163,18 @@ pub struct StabilityReport {
     pub note: String,
 }
 
+/// The linkage along the stroke: joint angles and the massed estimate of the body speed.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct PathReport {
+    pub hip_deg: Vec<f64>,
+    pub knee_deg: Vec<f64>,
+    pub ankle_deg: Vec<f64>,
+    pub tmt_deg: Vec<f64>,
+    /// Body speed (m/s) of the massed linkage estimate when the hip reaches each angle.
+    pub body_speed_massed_mps: Vec<Option<f64>>,
+}
+
 /// report.json.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Report {
@@ -194,6 +206,8 @@ pub struct Report {
     pub takeoff: TakeoffSection,
     /// Static stability at crouch, stand and extended.
     pub stability: std::collections::BTreeMap<&'static str, StabilityReport>,
+    /// The linkage's joint angles along the stroke (crouch to extended, 201 samples).
+    pub path: PathReport,
     /// Whether every check passed.
     pub passed: bool,
     /// What failed.
@@ -334,6 +348,7 @@ impl Report {
                     )
                 })
                 .collect(),
+            path: path_report(an),
             passed: an.passed(),
             failures: an.failures(),
         }
@@ -569,6 +584,35 @@ impl Report {
         }
         o.push('\n');
     }
+}
+
+fn path_report(an: &Analysis) -> PathReport {
+    use crate::leg::Joint;
+    use crate::takeoff::{Kinematics, estimate_at};
+    let d = &an.design;
+    let mut p = PathReport {
+        hip_deg: vec![],
+        knee_deg: vec![],
+        ankle_deg: vec![],
+        tmt_deg: vec![],
+        body_speed_massed_mps: vec![],
+    };
+    for k in 0..=200 {
+        let h = d.gear.hip_at_fraction(k as f64 / 200.0);
+        let Some(st) = an.linkage.solve(h) else { continue };
+        p.hip_deg.push(h.to_degrees());
+        p.knee_deg.push(st.posture.get(Joint::Knee).to_degrees());
+        p.ankle_deg.push(st.posture.get(Joint::Ankle).to_degrees());
+        p.tmt_deg.push(st.posture.get(Joint::Tmt).to_degrees());
+        let v = if k == 0 {
+            Some(0.0)
+        } else {
+            estimate_at(d, Kinematics::Linkage(&an.linkage), &an.takeoff.layout, true, h)
+                .map(|t| t.speed_minus_mps)
+        };
+        p.body_speed_massed_mps.push(v);
+    }
+    p
 }
 
 fn takeoff_report(t: &crate::takeoff::Takeoff) -> TakeoffReport {

@@ -101,9 +101,24 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 /// The take-off estimate for a kinematics; `massed`: every part in the energy balance.
 /// `None` where the kinematics fails at the postures or no spring can be had.
 pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: bool) -> Option<Takeoff> {
+    estimate_at(design, k, layout, massed, design.gear.extended.hip_rad)
+}
+
+/// The same energy balance from the crouch to any hip angle of the stroke: the state
+/// of the extension when the hip reaches `hip_rad` (the take-off figures are those at
+/// the extended posture).
+pub fn estimate_at(
+    design: &Design,
+    k: Kinematics,
+    layout: &MassLayout,
+    massed: bool,
+    hip_rad: f64,
+) -> Option<Takeoff> {
     let g = &design.gear;
-    let (hc, he) = (g.crouch.hip_rad, g.extended.hip_rad);
-    let dtheta = hc - he;
+    let (hc, rest) = (g.crouch.hip_rad, g.extended.hip_rad);
+    let he = hip_rad;
+    // Spring energy released from the crouch to here: ½k[(θc − θrest)² − (θ − θrest)²].
+    let stroke_sq = (hc - rest).powi(2) - (he - rest).powi(2);
     let mb = design.masses.body_kg;
     let ib = design.masses.body_inertia_kgm2;
     let w_ext = world_at(k, design, he)?;
@@ -129,9 +144,9 @@ pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: boo
     let pe: f64 = terms.iter().map(|(m, _, _, _, dz)| m * G_MPS2 * dz).sum();
 
     // Hip rate for a spring; θ̇ < 0 while the hip angle falls toward the extended posture.
-    let sign = if he < hc { -1.0 } else { 1.0 };
+    let sign = if rest < hc { -1.0 } else { 1.0 };
     let rate_for = |kk: f64| {
-        let e = kk * dtheta * dtheta - 2.0 * pe;
+        let e = kk * stroke_sq - 2.0 * pe;
         (e > 0.0).then(|| sign * (e / inertia).sqrt())
     };
     let m_total = mb + design.masses.leg_kg;
@@ -149,7 +164,7 @@ pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: boo
         // V⁺ ∝ |θ̇|: the rate that gives the target, then the spring for that rate.
         let unit = v_plus_for(1.0);
         let rate = vt / unit;
-        (rate * rate * inertia + 2.0 * pe) / (dtheta * dtheta)
+        (rate * rate * inertia + 2.0 * pe) / stroke_sq
     });
     let kk = design.actuator.spring_nm_per_rad.or(spring_for_target)?;
     let rate = rate_for(kk)?;

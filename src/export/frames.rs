@@ -98,7 +98,7 @@ pub struct LinkInertia {
 /// Mass of the frame-only links (as exporters do), kg.
 pub const FRAME_MASS_KG: f64 = 1e-9;
 /// Their inertia, kg·m².
-pub const FRAME_INERTIA_KGM2: f64 = 1e-15;
+pub const FRAME_INERTIA_KGM2: f64 = 1e-12;
 
 /// The composite inertia of a rigid body's parts in its frame at a pose. Bars are plates
 /// w wide and t thick in the sagittal plane; the body is its point mass with I_B.

@@ -95,7 +95,7 @@ fn geometry(
             geometry: geometry.clone(),
             material: None,
         });
-        col.push(u::Collision { name: Some(p.name.clone()), origin, geometry });
+        col.push(u::Collision { name: Some(format!("{}_collision", p.name)), origin, geometry });
     }
     (vis, col)
 }

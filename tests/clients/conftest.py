@@ -1,0 +1,82 @@
+"""Fixtures for the tests with real clients: synth's outputs for the shipped templates,
+and the expected positions of SPEC section 2, computed here independently of synth."""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+import tomllib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+TEMPLATES = ["rook", "rook-initial"]
+RESULTS = ROOT / "target" / "client-results.json"
+
+
+def synth_binary():
+    exe = ROOT / "target" / "release" / "synth"
+    if not exe.exists():
+        subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
+    return exe
+
+
+@pytest.fixture(scope="session", params=TEMPLATES)
+def outputs(request, tmp_path_factory):
+    """(name, output folder, design dict, report dict) for one template."""
+    name = request.param
+    out = tmp_path_factory.mktemp(name)
+    proc = subprocess.run(
+        [str(synth_binary()), str(ROOT / "templates" / f"{name}.toml"), "--out", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode in (0, 1), proc.stderr
+    design = tomllib.loads((ROOT / "templates" / f"{name}.toml").read_text())
+    report = json.loads((out / "report.json").read_text())
+    return name, out, design, report
+
+
+def postures(design):
+    p = design["postures"]
+    out = {"crouch": p["crouch"], "extended": p["extended"]}
+    if "stand" in p:
+        out["stand"] = p["stand"]
+    return out
+
+
+def spec_positions(design, posture):
+    """SPEC section 2: joints and the Cg in the leg frame (x forward, z up, Tmt origin), metres."""
+    s = {k: v / 1000.0 for k, v in design["segments"].items()}
+    t = {k: math.radians(v) for k, v in posture.items()}
+    d_foot = t["tmt"]
+    d_shin = d_foot - t["ankle"]
+    d_thigh = d_shin + t["knee"]
+    d_body = d_thigh - t["hip"]
+    u = lambda a: (math.cos(a), math.sin(a))
+    tmt = (0.0, 0.0)
+    ankle = (tmt[0] + s["foot"] * u(d_foot)[0], tmt[1] + s["foot"] * u(d_foot)[1])
+    knee = (ankle[0] + s["shin"] * u(d_shin)[0], ankle[1] + s["shin"] * u(d_shin)[1])
+    hip = (knee[0] + s["thigh"] * u(d_thigh)[0], knee[1] + s["thigh"] * u(d_thigh)[1])
+    cg = (hip[0] + s["hip_cg"] * u(d_body)[0], hip[1] + s["hip_cg"] * u(d_body)[1])
+    return {"toe": tmt, "foot": ankle, "shin": knee, "thigh": hip, "cg": cg}
+
+
+def record(key, value):
+    """Keeps a measured figure for the closing note (target/client-results.json)."""
+    data = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    data[key] = value
+    RESULTS.parent.mkdir(exist_ok=True)
+    RESULTS.write_text(json.dumps(data, indent=2, sort_keys=True))
+
+
+def in_toe_frame(R_toe, p_toe, p):
+    """A world point in the toe frame, as (x, z)."""
+    d = [p[i] - p_toe[i] for i in range(3)]
+    x = sum(R_toe[i][0] * d[i] for i in range(3))
+    z = sum(R_toe[i][2] * d[i] for i in range(3))
+    return (x, z)
+
+
+os.environ.setdefault("MUJOCO_GL", "disable")
