@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the real clients the export tests load synth's files in, into .tools/
 # (ignored by git): check_urdf from Debian's liburdfdom-tools, and a Python venv with
-# MuJoCo, PyBullet, Pinocchio, yourdfpy, Drake, resvg and pytest. Idempotent.
+# MuJoCo, PyBullet, Pinocchio, yourdfpy, Drake and pytest. Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,6 +20,6 @@ if [ ! -f "$STAMP" ]; then
   python3 -m venv "$VENV"
   "$VENV/bin/pip" install -q --disable-pip-version-check \
     pytest==8.3.4 numpy==2.2.6 mujoco==4.0.1 pybullet==3.2.7 pin==4.1.0 \
-    yourdfpy==0.0.60 drake==1.51.1 resvg-py==0.5.0 pillow==11.2.1
+    yourdfpy==0.0.60 drake==1.51.1
   touch "$STAMP"
 fi

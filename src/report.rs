@@ -173,6 +173,8 @@ pub struct PathReport {
     pub tmt_deg: Vec<f64>,
     /// Body speed (m/s) of the massed linkage estimate when the hip reaches each angle.
     pub body_speed_massed_mps: Vec<Option<f64>>,
+    /// Positions of the URDF's coupler joints (`knee_coupler_joint`, …), degrees.
+    pub coupler_joints_deg: [Vec<f64>; 3],
 }
 
 /// report.json.
@@ -596,7 +598,11 @@ fn path_report(an: &Analysis) -> PathReport {
         ankle_deg: vec![],
         tmt_deg: vec![],
         body_speed_massed_mps: vec![],
+        coupler_joints_deg: [vec![], vec![], vec![]],
     };
+    // The same branch of angle as the URDF's self-check and limits: next to the crouch value.
+    let base = crate::export::frames::crouch_pose(&an.linkage)
+        .map(|w| crate::linkage::FourBarName::ALL.map(|fb| crate::export::urdf::coupler_angle(fb, &w)));
     for k in 0..=200 {
         let h = d.gear.hip_at_fraction(k as f64 / 200.0);
         let Some(st) = an.linkage.solve(h) else { continue };
@@ -604,6 +610,13 @@ fn path_report(an: &Analysis) -> PathReport {
         p.knee_deg.push(st.posture.get(Joint::Knee).to_degrees());
         p.ankle_deg.push(st.posture.get(Joint::Ankle).to_degrees());
         p.tmt_deg.push(st.posture.get(Joint::Tmt).to_degrees());
+        let w = an.linkage.pose_world(&st);
+        for fb in crate::linkage::FourBarName::ALL {
+            let i = fb.index();
+            let raw = crate::export::urdf::coupler_angle(fb, &w);
+            let b = base.map_or(raw, |b| b[i]);
+            p.coupler_joints_deg[i].push((b + crate::leg::wrap_pi(raw - b)).to_degrees());
+        }
         let v = if k == 0 {
             Some(0.0)
         } else {

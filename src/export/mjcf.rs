@@ -131,15 +131,14 @@ impl Writer<'_> {
         self.line("</body>");
     }
 
-    fn couplers_of(&mut self, r: Rigid, l: &LegLinkage) -> Result<(), ExportError> {
+    fn couplers_of(&mut self, r: Rigid) -> Result<(), ExportError> {
         for f in FourBarName::ALL.into_iter().filter(|f| input_rigid(*f) == r) {
             let name = format!("{}_coupler", f.name());
             let pf = frame(r, self.w);
             let cf = frame(Rigid::Coupler(f), self.w);
             self.open_body(&name, pf, cf);
             // Hinge about −y (CCW), position = coupler angle relative to its input segment.
-            let q = cf.angle_rad - pf.angle_rad;
-            let _ = l;
+            let q = super::urdf::coupler_angle(f, self.w);
             self.line(&format!(
                 "<joint name=\"{name}_joint\" type=\"hinge\" axis=\"0 -1 0\" ref=\"{}\"/>",
                 g(q)
@@ -184,7 +183,7 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> Result<Stri
     wr.open_body("body", world, bodyf);
     wr.line("<freejoint name=\"root\"/>");
     wr.contents(Rigid::Body)?;
-    wr.couplers_of(Rigid::Body, l)?;
+    wr.couplers_of(Rigid::Body)?;
     let chain = [
         ("thigh", Rigid::Thigh, Joint::Hip, "0 -1 0"),
         ("shin", Rigid::Shin, Joint::Knee, "0 1 0"),
@@ -209,7 +208,7 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> Result<Stri
             g(hi)
         ));
         wr.contents(rig)?;
-        wr.couplers_of(rig, l)?;
+        wr.couplers_of(rig)?;
         if rig == Rigid::Toe {
             let heel = -design.segments.heel_m;
             wr.line(&format!(

@@ -148,8 +148,9 @@ fn rigid_link(layout: &MassLayout, r: Rigid, w: &WorldPose, design: &Design) -> 
 }
 
 /// The coupler joint's position: the coupler's angle relative to its input segment.
-fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
-    frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad
+/// In (−π, π]; along the stroke, continue from the crouch value.
+pub fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
+    crate::leg::wrap_pi(frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad)
 }
 
 /// Joint positions of the mechanism at a pose, by joint name.

@@ -1,0 +1,59 @@
+//! The drawings render (resvg), at 1 mm per user unit, and every output is reproducible.
+//! The PNGs are kept in target/drawings/ for a person to look at.
+
+use synth::design::Design;
+use synth::pipeline::{Options, analyse};
+use synth::report::Report;
+use synth::templates::template;
+
+fn outputs(name: &str) -> Vec<synth::output::OutputFile> {
+    let d = Design::from_toml_str(template(name).unwrap(), name).unwrap();
+    let an = analyse(&d, &Options::default()).unwrap();
+    synth::export::files(&an, &Report::new(&an)).unwrap()
+}
+
+#[test]
+fn drawings_render_to_scale() {
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut().load_system_fonts();
+    for name in ["rook", "rook-initial"] {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/drawings").join(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in outputs(name).iter().filter(|f| f.name.ends_with(".svg")) {
+            let text = std::str::from_utf8(&f.bytes).unwrap();
+            let tree = resvg::usvg::Tree::from_str(text, &opt).unwrap_or_else(|e| panic!("{}: {e}", f.name));
+            // The size in mm as written, and as resvg reads it (96 px per inch).
+            let w_attr: f64 =
+                text.split("width=\"").nth(1).unwrap().split("mm").next().unwrap().parse().unwrap();
+            let size = tree.size();
+            assert!(
+                (size.width() as f64 - w_attr * 96.0 / 25.4).abs() < 0.5,
+                "{}: {} px vs {w_attr} mm",
+                f.name,
+                size.width()
+            );
+            let scale = 2.0;
+            let (w, h) = ((size.width() * scale).ceil() as u32, (size.height() * scale).ceil() as u32);
+            let mut pix = resvg::tiny_skia::Pixmap::new(w, h).unwrap();
+            resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(scale, scale), &mut pix.as_mut());
+            let dark = pix
+                .pixels()
+                .iter()
+                .filter(|p| p.alpha() > 0 && (p.red() as u32 + p.green() as u32 + p.blue() as u32) < 300)
+                .count();
+            assert!(dark > 500, "{}: blank ({dark} dark pixels)", f.name);
+            pix.save_png(dir.join(f.name.replace(".svg", ".png"))).unwrap();
+        }
+    }
+}
+
+#[test]
+fn two_runs_give_the_same_bytes() {
+    let a = outputs("rook");
+    let b = outputs("rook");
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.name, y.name);
+        assert!(x.bytes == y.bytes, "{} differs between runs", x.name);
+    }
+}
