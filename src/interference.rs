@@ -726,6 +726,17 @@ impl SearchScene {
             let (a, b) = (v(iso * p.a_pin), v(iso * p.b_pin));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
             for (k, other) in &self.checks {
+                // Bounding circles first: most pairs are far apart.
+                if let SceneOther::Fixed(j) = other
+                    && let Placed::Capsule(f) = &placed[*j]
+                {
+                    let (ca, cb) = (&mine[*k], f);
+                    let mid = |x: &Capsule| (x.segment.a + x.segment.b) * 0.5;
+                    let rad = |x: &Capsule| (x.segment.b - x.segment.a).length() * 0.5 + x.radius;
+                    if (mid(ca) - mid(cb)).length() - rad(ca) - rad(cb) >= c {
+                        continue;
+                    }
+                }
                 let d = match other {
                     SceneOther::Candidate(j) => distance_capsule_capsule(&mine[*k], &mine[*j]),
                     SceneOther::Fixed(j) => self.layout.distance(&Placed::Capsule(mine[*k]), &placed[*j]),

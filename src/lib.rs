@@ -37,6 +37,7 @@ pub mod mass;
 pub mod output;
 pub mod pipeline;
 pub mod report;
+pub mod sweep;
 pub mod synthesis;
 pub mod takeoff;
 pub mod templates;

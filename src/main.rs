@@ -18,6 +18,8 @@ Examples:
   synth templates/rook.toml --json          the report as JSON on stdout
   synth check my-leg.toml                   validate and print the gear model only
   synth init --template rook-initial leg.toml   start a design from a shipped template
+  synth sweep templates/rook.toml --vary segments.foot=62:76:15
+                                            a parametric study: out/rook/sweep.csv, sweep.svg
 
 Exit status: 0 all checks pass, 1 the design breaks a check (outputs are still
 written and the report says what failed), 2 the input is unusable.";
@@ -62,6 +64,23 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Parametric study: synthesise and verify the design over a grid of one or two keys.
+    Sweep {
+        /// The design file.
+        design: PathBuf,
+        /// KEY=FROM:TO:STEPS, a dotted design key (segments.foot, postures.crouch.tmt, …); once or twice.
+        #[arg(long, required = true, value_name = "KEY=FROM:TO:STEPS")]
+        vary: Vec<String>,
+        /// Output folder [default: out/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Threads [default: all cores]; 1 runs serially.
+        #[arg(long, short)]
+        jobs: Option<usize>,
+        /// Exit 1 when any point fails a check.
+        #[arg(long)]
+        fail_on_any: bool,
+    },
     /// Write a commented starting design.
     Init {
         /// Where to write it.
@@ -99,6 +118,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Check { design, json }) => check(&design, json),
         Some(Command::Init { path, template, force }) => init(&path, &template, force),
+        Some(Command::Sweep { design, vary, out, jobs, fail_on_any }) => {
+            sweep(&design, &vary, out, jobs, fail_on_any)
+        }
         None => match cli.run.design {
             Some(ref d) => run(d, &cli.run),
             None => Err(Failure {
@@ -201,4 +223,60 @@ fn init(path: &Path, template: &str, force: bool) -> Result<u8, Failure> {
         .with_context(|| format!("cannot write {}", path.display()))?;
     println!("Wrote {} (from template `{template}`); run `synth {}`", path.display(), path.display());
     Ok(0)
+}
+
+fn sweep(
+    path: &Path,
+    vary: &[String],
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    fail_on_any: bool,
+) -> Result<u8, Failure> {
+    use std::io::IsTerminal as _;
+    use synth::sweep::{Vary, csv, run, svg};
+    let vary: Vec<Vary> =
+        vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
+    if vary.len() > 2 {
+        return Err(anyhow::anyhow!("--vary: give one or two keys, not {}", vary.len()).into());
+    }
+    if jobs == Some(0) {
+        return Err(anyhow::anyhow!("--jobs must be at least 1").into());
+    }
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| DesignError {
+        file: file.clone(),
+        line: None,
+        column: None,
+        key: None,
+        message: format!("cannot read the design: {e}"),
+    })?;
+    let design = Design::from_toml_str(&text, &file)?;
+    let start = std::time::Instant::now();
+    let tty = std::io::stderr().is_terminal();
+    let progress = move |done: usize, total: usize| {
+        if tty && start.elapsed().as_secs_f64() > 1.0 {
+            let width = 30;
+            let filled = done * width / total.max(1);
+            eprint!("\r[{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
+            if done == total {
+                eprintln!();
+            }
+        }
+    };
+    let points = run(&text, &file, &vary, &Options::default(), jobs, &progress)?;
+    let out = out.unwrap_or_else(|| Path::new("out").join(&design.name));
+    let files = [
+        OutputFile::text("sweep.csv", csv(&vary, &points)),
+        OutputFile::text("sweep.svg", svg(&vary, &points, design.linkage.max_error_rad.to_degrees())),
+    ];
+    write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    let failed = points.iter().filter(|p| !matches!(&p.result, Ok(r) if r.passed)).count();
+    println!(
+        "{} points in {:.2} s: {} pass, {failed} fail; wrote sweep.csv and sweep.svg to {}",
+        points.len(),
+        start.elapsed().as_secs_f64(),
+        points.len() - failed,
+        out.display()
+    );
+    Ok(if fail_on_any && failed > 0 { 1 } else { 0 })
 }

@@ -8,7 +8,7 @@ use crate::interference::{
 };
 use crate::linkage::{FourBarName, LegLinkage};
 use crate::mass::MassLayout;
-use crate::synthesis::{Limits, Outcome, SearchSettings, Synthesised, synthesise};
+use crate::synthesis::{Limits, Outcome, SearchSettings, Synthesised, synthesise, synthesise_seeded};
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, link_lengths, stability};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
 
@@ -115,6 +115,63 @@ impl Analysis {
     }
 }
 
+/// How many of the knee four-bar's distinct optima the joint search tries (see [`analyse`]).
+pub const MAX_KNEE_TRIES: usize = 3;
+
+/// The search's sampled interference scene for four-bar `fb` against the four-bars `made`.
+fn scene_for(
+    design: &Design,
+    fb: FourBarName,
+    made: &[Option<Synthesised>; 3],
+    opts: &Options,
+    hips: &[f64],
+) -> SearchScene {
+    let mut present = made.map(|m| m.is_some());
+    present[fb.index()] = true;
+    let base: Vec<_> = hips.iter().filter_map(|&h| search_geometry(design, made, h)).collect();
+    SearchScene::new(Layout::new(design, present), fb, base, opts.search_interference_margin_m)
+}
+
+/// Whether a candidate is clear of the leg and the four-bars `made` in the sampled check.
+fn candidate_clear(
+    design: &Design,
+    fb: FourBarName,
+    made: &[Option<Synthesised>; 3],
+    s: &Synthesised,
+    opts: &Options,
+    hips: &[f64],
+) -> bool {
+    !design.linkage.interference_in_search
+        || scene_for(design, fb, made, opts, hips).violation(design, s) == 0.0
+}
+
+/// One four-bar: the unconstrained search, then, if its optimum interferes with the leg
+/// or the four-bars `made`, a search steered clear of it (seeded with that optimum).
+/// Returns the outcome and whether it was steered.
+fn make_fourbar(
+    design: &Design,
+    fb: FourBarName,
+    made: &[Option<Synthesised>; 3],
+    opts: &Options,
+    hips: &[f64],
+) -> Result<(Outcome, bool), PipelineError> {
+    let task = fb.task(&design.segments, &design.gear);
+    let lim = limits(design, fb);
+    let o = synthesise(&task, &lim, &opts.search, &|_: &Synthesised| 0.0)
+        .ok_or(PipelineError::NoCandidate(fb.name()))?;
+    if !design.linkage.interference_in_search {
+        return Ok((o, false));
+    }
+    let scene = scene_for(design, fb, made, opts, hips);
+    let extra = |s: &Synthesised| scene.violation(design, s) / task.d_m;
+    if extra(&o.best) == 0.0 {
+        return Ok((o, false));
+    }
+    let o2 = synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice])
+        .ok_or(PipelineError::NoCandidate(fb.name()))?;
+    Ok((if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }, true))
+}
+
 /// The synthesis limits of one four-bar of a design.
 pub fn limits(design: &Design, fb: FourBarName) -> Limits {
     Limits {
@@ -130,36 +187,62 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     let hips: Vec<f64> = (0..=opts.search_interference_samples)
         .map(|k| g.hip_at_fraction(k as f64 / opts.search_interference_samples.max(1) as f64))
         .collect();
-    let mut made: [Option<Synthesised>; 3] = [None; 3];
-    let mut outcomes = Vec::with_capacity(3);
-    let mut steered = [false; 3];
-    for fb in FourBarName::ALL {
-        let task = fb.task(&design.segments, g);
-        let lim = limits(design, fb);
-        let mut o = synthesise(&task, &lim, &opts.search, &|_: &Synthesised| 0.0)
-            .ok_or(PipelineError::NoCandidate(fb.name()))?;
-        if design.linkage.interference_in_search {
-            let mut present = made.map(|m| m.is_some());
-            present[fb.index()] = true;
-            let base: Vec<_> = hips.iter().filter_map(|&h| search_geometry(design, &made, h)).collect();
-            let scene =
-                SearchScene::new(Layout::new(design, present), fb, base, opts.search_interference_margin_m);
-            let extra = |s: &Synthesised| scene.violation(design, s) / task.d_m;
-            if extra(&o.best) > 0.0 {
-                steered[fb.index()] = true;
-                let o2 = synthesise(&task, &lim, &opts.search, &extra)
-                    .ok_or(PipelineError::NoCandidate(fb.name()))?;
-                // Keep the steered result unless it found nothing better than the original.
-                if o2.feasible || !o.feasible {
-                    o = o2;
-                } else {
-                    o.feasible = false;
-                }
-            }
+    // The knee four-bar first; the ankle and tmt four-bars are made against it (the
+    // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
+    // the one the search happens to rank first can leave the tmt no room: then its next
+    // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
+    // combination that is clean wins; if none is, the least bad.
+    let knee = make_fourbar(design, FourBarName::Knee, &[None; 3], opts, &hips)?;
+    let mut knee_options = vec![(knee.0.clone(), knee.1)];
+    for (e, alt) in &knee.0.alternatives {
+        if knee_options.len() >= MAX_KNEE_TRIES {
+            break;
         }
-        made[fb.index()] = Some(o.best);
-        outcomes.push(o);
+        // An alternative as good as the best (to 2 %) that is itself clear of the leg.
+        if *e <= knee.0.worst_error_rad * 1.02 + 1e-6
+            && candidate_clear(design, FourBarName::Knee, &[None; 3], alt, opts, &hips)
+        {
+            let mut o = knee.0.clone();
+            o.best = *alt;
+            o.worst_error_rad = *e;
+            knee_options.push((o, knee.1));
+        }
     }
+    let mut best_attempt: Option<(usize, f64, [Option<Outcome>; 3], [bool; 3])> = None;
+    // The ankle four-bar meets the knee's parts only when they share a layer.
+    let layers = design.linkage.layers;
+    let ankle_alone = if layers[1] != layers[0] {
+        Some(make_fourbar(design, FourBarName::Ankle, &[None; 3], opts, &hips)?)
+    } else {
+        None
+    };
+    for (ko, ksteer) in knee_options {
+        let mut made: [Option<Synthesised>; 3] = [Some(ko.best), None, None];
+        let mut outcomes: [Option<Outcome>; 3] = [Some(ko), None, None];
+        let mut steered = [ksteer, false, false];
+        for fb in [FourBarName::Ankle, FourBarName::Tmt] {
+            let (o, st) = match (&ankle_alone, fb) {
+                (Some(a), FourBarName::Ankle) => a.clone(),
+                _ => make_fourbar(design, fb, &made, opts, &hips)?,
+            };
+            made[fb.index()] = Some(o.best);
+            steered[fb.index()] = st;
+            outcomes[fb.index()] = Some(o);
+        }
+        let outs: Vec<&Outcome> = outcomes.iter().flatten().collect();
+        let bad =
+            outs.iter().filter(|o| !o.feasible || o.worst_error_rad > design.linkage.max_error_rad).count();
+        let worst = outs.iter().map(|o| o.worst_error_rad).fold(0.0, f64::max);
+        let better = best_attempt.as_ref().is_none_or(|(b, w, _, _)| bad < *b || (bad == *b && worst < *w));
+        if better {
+            best_attempt = Some((bad, worst, outcomes, steered));
+        }
+        if bad == 0 {
+            break;
+        }
+    }
+    let (_, _, outcomes, steered) = best_attempt.expect("at least one attempt");
+    let outcomes: Vec<Outcome> = outcomes.into_iter().map(|o| o.expect("every four-bar is made")).collect();
     let linkage = LegLinkage {
         segments: design.segments,
         gear: design.gear,

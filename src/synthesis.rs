@@ -172,6 +172,42 @@ impl Synthesised {
         self.fourbar.output_angle(phi_rad, self.branch).map(|p| wrap_pi(p - ideal))
     }
 
+    /// The structural errors at the interior samples φ₁ + Δφ·k/n, k = 1 … n − 1, or
+    /// `None` where it fails to assemble at one.
+    ///
+    /// The hot loop of the search, so without trigonometry per sample. The sample
+    /// directions u(φ_k) and the ideal output directions u(ψ_ideal,k) are stepped by
+    /// rotation. The output rocker's direction is v̂·cos β + σ·v̂⊥·sin β, with
+    /// v = A − O_out. The error is the signed angle from the ideal direction to it.
+    /// The result agrees with [`Synthesised::error`] to rounding.
+    pub fn for_each_sampled_error(&self, n: usize, mut each: impl FnMut(f64)) -> Option<()> {
+        let f = &self.fourbar;
+        let step = self.task.dphi_rad / n as f64;
+        let (sd, cd) = step.sin_cos();
+        let (si, ci) = (self.task.ratio() * step).sin_cos();
+        let (mut s, mut c) = (self.phi1_rad + step).sin_cos();
+        let (mut ps, mut pc) = (self.psi1_rad + self.task.ratio() * step).sin_cos();
+        let sigma = self.branch.sign();
+        let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
+        for _ in 1..n {
+            let (vx, vy) = (a * c - d, a * s);
+            let r_sq = vx * vx + vy * vy;
+            let r = r_sq.sqrt();
+            let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
+            if !(cos_beta.abs() <= 1.0) || !(r > 0.0) {
+                return None;
+            }
+            let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
+            let (ux, uy) = (vx / r, vy / r);
+            let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
+            // Signed angle from the ideal direction (pc, ps) to (dx, dy).
+            each((pc * dy - ps * dx).atan2(pc * dx + ps * dy));
+            (s, c) = (s * cd + c * sd, c * cd - s * sd);
+            (ps, pc) = (ps * ci + pc * si, pc * ci - ps * si);
+        }
+        Some(())
+    }
+
     /// The exact transmission-angle range over the stroke.
     pub fn transmission_range(&self) -> Option<(f64, f64)> {
         self.fourbar.transmission_range(self.phi1_rad, self.phi1_rad + self.task.dphi_rad)
@@ -185,11 +221,21 @@ pub fn structural_error(s: &Synthesised, samples: usize) -> Option<(f64, f64)> {
     let n = samples.max(2);
     let mut worst = 0.0_f64;
     let mut at = 0usize;
-    for k in 0..=n {
-        let e = s.error(s.phi_at(k as f64 / n as f64))?.abs();
+    let mut k = 0usize;
+    // The interior samples on the fast kernel; the ends are exact by construction but
+    // checked all the same.
+    s.for_each_sampled_error(n, |e| {
+        k += 1;
+        if e.abs() > worst {
+            worst = e.abs();
+            at = k;
+        }
+    })?;
+    for end in [0, n] {
+        let e = s.error(s.phi_at(end as f64 / n as f64))?.abs();
         if e > worst {
             worst = e;
-            at = k;
+            at = end;
         }
     }
     if worst == 0.0 {
@@ -256,6 +302,8 @@ pub struct Outcome {
     pub feasible: bool,
     /// Objective evaluations spent.
     pub evaluations: usize,
+    /// Other distinct feasible optima found, best first (worst error, four-bar).
+    pub alternatives: Vec<(f64, Synthesised)>,
 }
 
 /// Search settings; the defaults suit the thesis designs.
@@ -265,6 +313,10 @@ pub struct SearchSettings {
     pub grid: [usize; 3],
     /// Starts taken from the grid into Nelder–Mead.
     pub starts: usize,
+    /// Objective evaluations of each coarse Nelder–Mead run.
+    pub coarse_evals: usize,
+    /// How many of the coarse optima are polished.
+    pub polished: usize,
     /// Error samples over the stroke during the coarse stages.
     pub coarse_samples: usize,
     /// Error samples during the refinement.
@@ -273,11 +325,21 @@ pub struct SearchSettings {
     pub final_samples: usize,
 }
 
+impl SearchSettings {
+    /// The settings for a search with a constraint the unconstrained optimum breaks
+    /// (interference): twice the starts and polished optima.
+    pub fn constrained(&self) -> SearchSettings {
+        SearchSettings { starts: self.starts * 2, polished: self.polished * 2, ..*self }
+    }
+}
+
 impl Default for SearchSettings {
     fn default() -> Self {
         SearchSettings {
-            grid: [7, 24, 14],
-            starts: 12,
+            grid: [6, 18, 12],
+            starts: 8,
+            coarse_evals: 400,
+            polished: 2,
             coarse_samples: 24,
             fine_samples: 96,
             final_samples: 4000,
@@ -307,16 +369,14 @@ fn objective(
     let Some(v) = violation(&s, limits) else { return INFEASIBLE };
     let mut worst = 0.0_f64;
     let mut sum_p = 0.0_f64;
-    for k in 1..samples {
-        match s.error(s.phi_at(k as f64 / samples as f64)) {
-            Some(e) => {
-                worst = worst.max(e.abs());
-                if let Some(p) = smooth {
-                    sum_p += e.abs().powi(p);
-                }
-            }
-            None => return INFEASIBLE,
+    let assembled = s.for_each_sampled_error(samples, |e| {
+        worst = worst.max(e.abs());
+        if let Some(p) = smooth {
+            sum_p += e.abs().powi(p);
         }
+    });
+    if assembled.is_none() {
+        return INFEASIBLE;
     }
     if let Some(p) = smooth {
         // The p-norm of the error: a smooth stand-in for the maximum that lets the
@@ -409,6 +469,18 @@ pub fn synthesise(
     settings: &SearchSettings,
     extra: &dyn Fn(&Synthesised) -> f64,
 ) -> Option<Outcome> {
+    synthesise_seeded(task, limits, settings, extra, &[])
+}
+
+/// [`synthesise`] with extra starting points tried before the grid's best (for
+/// instance the unconstrained optimum, when a constraint is added).
+pub fn synthesise_seeded(
+    task: &Task,
+    limits: &Limits,
+    settings: &SearchSettings,
+    extra: &dyn Fn(&Synthesised) -> f64,
+    seeds: &[Choice],
+) -> Option<Outcome> {
     if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
         return None;
     }
@@ -437,9 +509,10 @@ pub fn synthesise(
     let step = [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64];
 
     // Stage 2: Nelder–Mead from the best distinct starts.
-    let mut starts: Vec<Choice> = Vec::new();
+    let mut starts: Vec<Choice> = seeds.to_vec();
+    let wanted = settings.starts + seeds.len();
     for (_, ch) in &grid {
-        if starts.len() >= settings.starts {
+        if starts.len() >= wanted {
             break;
         }
         let distinct = starts.iter().all(|s| {
@@ -451,7 +524,7 @@ pub fn synthesise(
             starts.push(*ch);
         }
     }
-    let mut refined: Vec<(f64, Choice)> = Vec::new();
+    let mut coarse: Vec<(f64, Choice)> = Vec::with_capacity(starts.len());
     for st in &starts {
         let mut f = |x: &[f64; 3]| {
             objective(
@@ -463,9 +536,16 @@ pub fn synthesise(
                 extra,
             )
         };
-        let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, 600);
+        let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
         evaluations += n;
-        // Stage 3: polish with more samples.
+        let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
+        // Rank the local optima by the true objective (the maximum, not the p-norm).
+        coarse.push((objective(task, limits, &ch, settings.coarse_samples, None, extra), ch));
+    }
+    coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
+    // Stage 3: polish the best few with more samples.
+    let mut refined: Vec<(f64, Choice)> = Vec::new();
+    for (_, ch) in coarse.iter().take(settings.polished) {
         let mut g = |x: &[f64; 3]| {
             objective(
                 task,
@@ -478,7 +558,7 @@ pub fn synthesise(
         };
         // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
         // simplex about the last best point moves it on.
-        let (mut x, mut v) = (x, f64::INFINITY);
+        let (mut x, mut v) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY);
         for scale in [0.1, 0.03, 0.01, 0.003] {
             let small = [step[0] * scale, step[1] * scale, step[2] * scale];
             let (xn, vn, n) = nelder_mead(&mut g, x, small, 300);
@@ -493,29 +573,29 @@ pub fn synthesise(
     refined.sort_by(|x, y| x.0.total_cmp(&y.0));
 
     // Final: the best candidate that meets every limit strictly, by its dense error.
-    let mut best: Option<Outcome> = None;
-    for (_, ch) in refined.iter().chain(grid.iter().take(settings.starts)) {
+    // The coarse local optima stay candidates too: they are the other basins.
+    let mut scored: Vec<(bool, f64, f64, Synthesised)> = Vec::new();
+    for (_, ch) in refined.iter().chain(coarse.iter()).chain(grid.iter().take(settings.starts)) {
         let Some(s) = construct(task, ch) else { continue };
         let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
         let Some((err, at)) = structural_error(&s, settings.final_samples) else { continue };
-        let better = match &best {
-            None => true,
-            Some(b) => (feasible && !b.feasible) || (feasible == b.feasible && err < b.worst_error_rad),
+        scored.push((feasible, err, at, s));
+    }
+    // Feasible first, then by error; ties keep their order (deterministic).
+    scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
+    let (feasible, err, at, best) = scored.first().cloned()?;
+    // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
+    let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
+    for (f, e, _, s) in scored.iter().skip(1) {
+        let distinct = |o: &Synthesised| {
+            (o.construction.a1 - s.construction.a1).norm() > 0.05 * task.d_m
+                || (o.construction.b1 - s.construction.b1).norm() > 0.05 * task.d_m
         };
-        if better {
-            best = Some(Outcome {
-                best: s,
-                worst_error_rad: err,
-                worst_at_fraction: at,
-                feasible,
-                evaluations: 0,
-            });
+        if *f && distinct(&best) && alternatives.iter().all(|(_, o)| distinct(o)) {
+            alternatives.push((*e, *s));
         }
     }
-    best.map(|mut b| {
-        b.evaluations = evaluations;
-        b
-    })
+    Some(Outcome { best, worst_error_rad: err, worst_at_fraction: at, feasible, evaluations, alternatives })
 }
 
 #[cfg(test)]
@@ -538,8 +618,22 @@ mod tests {
     }
 
     #[test]
+    fn sampled_errors_agree_with_the_closed_form() {
+        let task = Task { d_m: 0.069, dphi_rad: 125f64.to_radians(), dpsi_rad: 56.25f64.to_radians() };
+        let s = construct(&task, &Choice { a_m: 0.05, phi1_rad: 1.9, t_m: 0.03 }).unwrap();
+        let n = 50;
+        let mut fast = Vec::new();
+        s.for_each_sampled_error(n, |e| fast.push(e)).unwrap();
+        assert_eq!(fast.len(), n - 1);
+        for (k, e) in fast.iter().enumerate() {
+            let exact = s.error(s.phi_at((k + 1) as f64 / n as f64)).unwrap();
+            assert!((e - exact).abs() < 1e-12, "{k}: {e} vs {exact}");
+        }
+    }
+
+    #[test]
     fn degenerate_choice_is_none() {
-        // Ratio 1 with A₂′ = A₁: a = 0 puts both pins on the pivot.
+        // A zero-length input horn.
         let task = rook_knee();
         assert!(construct(&task, &Choice { a_m: 0.0, phi1_rad: 0.0, t_m: 0.0 }).is_none());
     }
