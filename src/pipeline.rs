@@ -115,6 +115,9 @@ impl Analysis {
     }
 }
 
+/// One try of the joint search: four-bars that fail, worst error, outcomes, steered.
+type Attempt = (usize, f64, [Option<Outcome>; 3], [bool; 3]);
+
 /// How many of the knee four-bar's distinct optima the joint search tries (see [`analyse`]).
 pub const MAX_KNEE_TRIES: usize = 3;
 
@@ -208,7 +211,8 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             knee_options.push((o, knee.1));
         }
     }
-    let mut best_attempt: Option<(usize, f64, [Option<Outcome>; 3], [bool; 3])> = None;
+    // (four-bars that fail, worst error, outcomes, steered)
+    let mut best_attempt: Option<Attempt> = None;
     // The ankle four-bar meets the knee's parts only when they share a layer.
     let layers = design.linkage.layers;
     let ankle_alone = if layers[1] != layers[0] {

@@ -250,6 +250,9 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> String {
     o
 }
 
+/// Reads three figures of a point for a plot panel.
+type Series = Box<dyn Fn(&PointResult) -> [f64; 3]>;
+
 /// sweep.svg: each output against the key (one key), or a heat map of the worst joint
 /// error over the grid (two keys). Points that fail are marked.
 pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
@@ -273,7 +276,7 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
             vary[0].from.min(vary[0].to),
             vary[0].from.max(vary[0].to).max(vary[0].from.min(vary[0].to) + 1e-12),
         );
-        let panels: [(&str, Box<dyn Fn(&PointResult) -> [f64; 3]>, Option<f64>); 3] = [
+        let panels: [(&str, Series, Option<f64>); 3] = [
             ("worst joint error (°): knee, ankle, tmt", Box::new(|r| r.worst_error_deg), Some(max_error_deg)),
             ("least transmission angle (°): knee, ankle, tmt four-bars", Box::new(|r| r.mu_min_deg), None),
             (
@@ -298,7 +301,7 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
             let top = m + pi as f64 * (ph + m);
             let (px0, px1, py0, py1) = (m + 10.0, w - 10.0, top, top + ph);
             let vals: Vec<[f64; 3]> =
-                points.iter().map(|p| p.result.as_ref().map_or([f64::NAN; 3], |r| get(r))).collect();
+                points.iter().map(|p| p.result.as_ref().map_or([f64::NAN; 3], get)).collect();
             let mut lo =
                 vals.iter().flatten().cloned().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
             let mut hi =
