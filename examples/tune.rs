@@ -1,68 +1,29 @@
-use synth::synthesis::*;
+use synth::design::Design;
+use synth::pipeline::{Options, analyse};
 fn main() {
-    let cases = [
-        ("rook knee", 53.0f64, 110.0f64, 110.0f64, 1.71, 0.85),
-        ("rook tmt", 69.0, 110.0, 50.0, 0.80, 0.069),
-        ("ri knee", 54.0, 43.75, 81.25, 0.65, 0.036),
-        ("ri ankle", 102.0, 81.25, 125.0, 5.62, 0.274),
-        ("ri tmt", 69.0, 125.0, 56.25, 1.20, 0.124),
-    ];
-    let configs = [
-        SearchSettings::default(),
-        SearchSettings {
-            grid: [6, 18, 12],
-            starts: 8,
-            coarse_evals: 400,
-            polished: 2,
-            ..SearchSettings::default()
-        },
-        SearchSettings {
-            grid: [6, 18, 12],
-            starts: 10,
-            coarse_evals: 400,
-            polished: 3,
-            ..SearchSettings::default()
-        },
-        SearchSettings {
-            grid: [5, 16, 10],
-            starts: 8,
-            coarse_evals: 300,
-            polished: 2,
-            ..SearchSettings::default()
-        },
-        SearchSettings {
-            grid: [6, 18, 12],
-            starts: 8,
-            coarse_evals: 400,
-            polished: 2,
-            fine_samples: 64,
-            ..SearchSettings::default()
-        },
-    ];
-    for (ci, cfg) in configs.iter().enumerate() {
-        let t0 = std::time::Instant::now();
-        let mut ok = 0;
-        let mut worst_ratio: f64 = 0.0;
-        for ml in [1.5, 3.0] {
-            for (_n, d, dp, ds, r15, r3) in cases {
-                let task = Task { d_m: d * 1e-3, dphi_rad: dp.to_radians(), dpsi_rad: ds.to_radians() };
-                let lim = Limits {
-                    min_link_m: 9e-3,
-                    max_link_m: ml * d * 1e-3,
-                    min_transmission_rad: 40f64.to_radians(),
-                };
-                let o = synthesise(&task, &lim, cfg, &|_| 0.0).unwrap();
-                let (e, _) = structural_error(&o.best, 4000).unwrap();
-                let r = if ml == 1.5 { r15 } else { r3 };
-                if e.to_degrees() <= r && o.feasible {
-                    ok += 1
-                }
-                worst_ratio = worst_ratio.max(e.to_degrees() / r);
-            }
+    for name in ["rook", "rook-initial"] {
+        let d = Design::from_toml_str(synth::templates::template(name).unwrap(), name).unwrap();
+        for (n, margin) in [(48, 0.3e-3), (24, 0.3e-3), (16, 0.5e-3), (12, 0.5e-3)] {
+            let o = Options {
+                search_interference_samples: n,
+                search_interference_margin_m: margin,
+                ..Options::default()
+            };
+            let t = std::time::Instant::now();
+            let an = analyse(&d, &o).unwrap();
+            let e: Vec<String> = an
+                .verification
+                .joints
+                .iter()
+                .map(|j| format!("{:.3}", j.worst_error_rad.to_degrees()))
+                .collect();
+            println!(
+                "{name} n={n} margin={margin}: {:.0} ms, errors {:?}, interference {}, passed {}",
+                t.elapsed().as_secs_f64() * 1e3,
+                e,
+                an.interference.interference.len(),
+                an.passed()
+            );
         }
-        println!(
-            "config {ci}: {ok}/10 meet reference, worst ratio {worst_ratio:.4}, {:.1} ms per four-bar",
-            t0.elapsed().as_secs_f64() * 1e3 / 10.0
-        );
     }
 }

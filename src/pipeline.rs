@@ -33,7 +33,7 @@ impl Default for Options {
             search: SearchSettings::default(),
             samples: DEFAULT_SAMPLES,
             interference_tolerance_m: DEFAULT_TOLERANCE_M,
-            search_interference_samples: 48,
+            search_interference_samples: 24,
             search_interference_margin_m: 0.3e-3,
         }
     }

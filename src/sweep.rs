@@ -130,7 +130,15 @@ fn evaluate(
     opts: &Options,
 ) -> Result<PointResult, String> {
     let text = design_text(base, vary, values)?;
-    let d = Design::from_toml_str(&text, file).map_err(|e| e.to_string())?;
+    // The point's text is regenerated, so its line numbers are not the file's: name the
+    // key and the value instead.
+    let d = Design::from_toml_str(&text, file).map_err(|e| {
+        let at: Vec<String> = vary.iter().zip(values).map(|(v, x)| format!("{} = {x}", v.key)).collect();
+        match &e.key {
+            Some(k) => format!("{} (at {}): key `{k}`: {}", e.file, at.join(", "), e.message),
+            None => format!("{} (at {}): {}", e.file, at.join(", "), e.message),
+        }
+    })?;
     let an = analyse(&d, opts).map_err(|e| e.to_string())?;
     let v = &an.verification;
     let failures = an.failures();

@@ -22,6 +22,7 @@
 use crate::fourbar::{Branch, FourBar};
 use crate::leg::wrap_pi;
 use nalgebra::{Point2, Rotation2, Vector2};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// What one four-bar must do: its ground length and the signed rocker strokes.
@@ -359,7 +360,7 @@ fn objective(
     ch: &Choice,
     samples: usize,
     smooth: Option<i32>,
-    extra: &dyn Fn(&Synthesised) -> f64,
+    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
 ) -> f64 {
     const INFEASIBLE: f64 = 1e3;
     if !(ch.a_m > 0.0) {
@@ -467,7 +468,7 @@ pub fn synthesise(
     task: &Task,
     limits: &Limits,
     settings: &SearchSettings,
-    extra: &dyn Fn(&Synthesised) -> f64,
+    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
 ) -> Option<Outcome> {
     synthesise_seeded(task, limits, settings, extra, &[])
 }
@@ -478,7 +479,7 @@ pub fn synthesise_seeded(
     task: &Task,
     limits: &Limits,
     settings: &SearchSettings,
-    extra: &dyn Fn(&Synthesised) -> f64,
+    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
     seeds: &[Choice],
 ) -> Option<Outcome> {
     if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
@@ -524,52 +525,62 @@ pub fn synthesise_seeded(
             starts.push(*ch);
         }
     }
-    let mut coarse: Vec<(f64, Choice)> = Vec::with_capacity(starts.len());
-    for st in &starts {
-        let mut f = |x: &[f64; 3]| {
-            objective(
-                task,
-                limits,
-                &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
-                settings.coarse_samples,
-                Some(8),
-                extra,
-            )
-        };
-        let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
-        evaluations += n;
-        let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
-        // Rank the local optima by the true objective (the maximum, not the p-norm).
-        coarse.push((objective(task, limits, &ch, settings.coarse_samples, None, extra), ch));
-    }
+    // The starts are independent: run them in parallel, collect in start order
+    // (the same bits as a serial run).
+    let runs: Vec<((f64, Choice), usize)> = starts
+        .par_iter()
+        .map(|st| {
+            let mut f = |x: &[f64; 3]| {
+                objective(
+                    task,
+                    limits,
+                    &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
+                    settings.coarse_samples,
+                    Some(8),
+                    extra,
+                )
+            };
+            let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
+            let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
+            // Rank the local optima by the true objective (the maximum, not the p-norm).
+            ((objective(task, limits, &ch, settings.coarse_samples, None, extra), ch), n)
+        })
+        .collect();
+    evaluations += runs.iter().map(|r| r.1).sum::<usize>();
+    let mut coarse: Vec<(f64, Choice)> = runs.into_iter().map(|r| r.0).collect();
     coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
     // Stage 3: polish the best few with more samples.
-    let mut refined: Vec<(f64, Choice)> = Vec::new();
-    for (_, ch) in coarse.iter().take(settings.polished) {
-        let mut g = |x: &[f64; 3]| {
-            objective(
-                task,
-                limits,
-                &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
-                settings.fine_samples,
-                None,
-                extra,
-            )
-        };
-        // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
-        // simplex about the last best point moves it on.
-        let (mut x, mut v) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY);
-        for scale in [0.1, 0.03, 0.01, 0.003] {
-            let small = [step[0] * scale, step[1] * scale, step[2] * scale];
-            let (xn, vn, n) = nelder_mead(&mut g, x, small, 300);
-            evaluations += n;
-            if vn <= v {
-                x = xn;
-                v = vn;
+    let polished: Vec<((f64, Choice), usize)> = coarse
+        .par_iter()
+        .take(settings.polished)
+        .map(|(_, ch)| {
+            let mut g = |x: &[f64; 3]| {
+                objective(
+                    task,
+                    limits,
+                    &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
+                    settings.fine_samples,
+                    None,
+                    extra,
+                )
+            };
+            // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
+            // simplex about the last best point moves it on.
+            let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
+            for scale in [0.1, 0.03, 0.01, 0.003] {
+                let small = [step[0] * scale, step[1] * scale, step[2] * scale];
+                let (xn, vn, n) = nelder_mead(&mut g, x, small, 300);
+                evals += n;
+                if vn <= v {
+                    x = xn;
+                    v = vn;
+                }
             }
-        }
-        refined.push((v, Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }));
-    }
+            ((v, Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }), evals)
+        })
+        .collect();
+    evaluations += polished.iter().map(|r| r.1).sum::<usize>();
+    let mut refined: Vec<(f64, Choice)> = polished.into_iter().map(|r| r.0).collect();
     refined.sort_by(|x, y| x.0.total_cmp(&y.0));
 
     // Final: the best candidate that meets every limit strictly, by its dense error.
