@@ -1,0 +1,95 @@
+//! Benchmarks (`cargo bench`): four-bar position solves, one four-bar's full synthesis,
+//! the whole-stroke interference check, `synth templates/rook.toml` end to end as a
+//! process, and a sweep.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use synth::design::Design;
+use synth::fourbar::{Branch, FourBar};
+use synth::linkage::FourBarName;
+use synth::pipeline::{Options, analyse, limits};
+use synth::synthesis::{SearchSettings, structural_error, synthesise};
+
+fn rook() -> Design {
+    Design::from_toml_str(synth::templates::template("rook").unwrap(), "rook").unwrap()
+}
+
+fn position_solves(c: &mut Criterion) {
+    // The rook tmt four-bar's links; φ over its stroke.
+    let f = FourBar { a_m: 0.03298, b_m: 0.07326, c_m: 0.08885, d_m: 0.069 };
+    let phis: Vec<f64> = (0..1000).map(|k| 0.97 + 1.92 * k as f64 / 1000.0).collect();
+    let mut g = c.benchmark_group("fourbar");
+    g.throughput(Throughput::Elements(phis.len() as u64));
+    g.bench_function("output_angle x1000 (closed form, one branch)", |b| {
+        b.iter(|| {
+            let mut s = 0.0;
+            for &p in &phis {
+                s += f.output_angle(black_box(p), Branch::Plus).unwrap_or(0.0);
+            }
+            s
+        })
+    });
+    g.finish();
+}
+
+fn one_fourbar(c: &mut Criterion) {
+    let d = rook();
+    let task = FourBarName::Tmt.task(&d.segments, &d.gear);
+    let lim = limits(&d, FourBarName::Tmt);
+    c.bench_function("synthesis: rook tmt four-bar (search + whole-stroke error)", |b| {
+        b.iter(|| {
+            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_| 0.0).unwrap();
+            structural_error(&o.best, 4000)
+        })
+    });
+}
+
+fn interference_check(c: &mut Criterion) {
+    let d = rook();
+    let an = analyse(&d, &Options::default()).unwrap();
+    let layout = synth::interference::Layout::new(&d, [true; 3]);
+    c.bench_function("interference: rook whole stroke", |b| {
+        b.iter(|| {
+            synth::interference::check_stroke(
+                &layout,
+                d.gear.crouch.hip_rad,
+                d.gear.extended.hip_rad,
+                &|h| synth::interference::linkage_geometry(&an.linkage, h),
+                synth::interference::DEFAULT_TOLERANCE_M,
+            )
+        })
+    });
+}
+
+fn end_to_end(c: &mut Criterion) {
+    let exe = env!("CARGO_BIN_EXE_synth");
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = c.benchmark_group("process");
+    g.sample_size(20);
+    g.bench_function("synth templates/rook.toml (all outputs)", |b| {
+        b.iter(|| {
+            let s = std::process::Command::new(exe)
+                .args(["templates/rook.toml", "--quiet", "--out"])
+                .arg(dir.path())
+                .status()
+                .unwrap();
+            assert!(s.success());
+        })
+    });
+    g.finish();
+}
+
+fn sweep(c: &mut Criterion) {
+    let text = synth::templates::template("rook").unwrap();
+    let vary = [synth::sweep::Vary::parse("segments.foot=62:76:20").unwrap()];
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(20));
+    g.bench_function("rook, 20 points, all cores", |b| {
+        b.iter(|| synth::sweep::run(text, "rook.toml", &vary, &Options::default(), None, &|_, _| {}).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep);
+criterion_main!(benches);
