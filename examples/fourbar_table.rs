@@ -11,7 +11,9 @@ use synth::synthesis::{SearchSettings, structural_error, synthesise};
 fn main() {
     let max_link: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(3.0);
     for name in ["rook", "rook-initial"] {
-        let text = synth::templates::template(name).unwrap().replace("max_link = 1.5", &format!("max_link = {max_link}"));
+        let text = synth::templates::template(name)
+            .unwrap()
+            .replace("max_link = 1.5", &format!("max_link = {max_link}"));
         let d = Design::from_toml_str(&text, name).unwrap();
         for fb in FourBarName::ALL {
             let task = fb.task(&d.segments, &d.gear);

@@ -258,15 +258,156 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> String {
     o
 }
 
-/// Reads three figures of a point for a plot panel.
-type Series = Box<dyn Fn(&PointResult) -> [f64; 3]>;
+/// One panel of the one-key plot: named series against the key, and a bound line.
+struct LinePanel {
+    title: String,
+    series: Vec<(String, Vec<f64>)>,
+    bound: Option<(f64, String)>,
+}
+
+/// The one-key plot: stacked panels with their own axes, five ticks and a legend.
+fn line_panels(vary: &Vary, xs: &[f64], panels: &[LinePanel], failing: &[bool]) -> svg::Document {
+    use svg::node::element::path::Data;
+    use svg::node::element::{Circle, Line, Path, Rectangle, Text};
+    let t = |x: f64, y: f64, s: f64, txt: String| {
+        Text::new(txt)
+            .set("x", x)
+            .set("y", y)
+            .set("font-size", s)
+            .set("font-family", "DejaVu Sans, Arial, sans-serif")
+    };
+    let (w, m, ph) = (230.0, 18.0, 55.0);
+    let h = panels.len() as f64 * (ph + m) + m + 12.0;
+    let mut doc = svg::Document::new()
+        .set("width", format!("{w}mm"))
+        .set("height", format!("{h}mm"))
+        .set("viewBox", (0, 0, w, h))
+        .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"));
+    let colors = ["#1f77b4", "#ff7f0e", "#2ca02c"];
+    let (x0v, x1v) = (vary.from.min(vary.to), vary.from.max(vary.to));
+    let x1v = if x1v > x0v { x1v } else { x0v + 1.0 };
+    for (pi, panel) in panels.iter().enumerate() {
+        let top = m + pi as f64 * (ph + m);
+        let (px0, px1, py0, py1) = (m + 8.0, w - 48.0, top, top + ph);
+        let finite: Vec<f64> =
+            panel.series.iter().flat_map(|(_, v)| v.iter().cloned()).filter(|x| x.is_finite()).collect();
+        let (mut lo, mut hi) =
+            finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+        if let Some((b, _)) = &panel.bound {
+            (lo, hi) = (lo.min(0.0), hi.max(*b));
+        }
+        if !lo.is_finite() {
+            (lo, hi) = (0.0, 1.0);
+        }
+        // At least a span of 1 % of the value (and 0.1): flat lines stay flat.
+        let min_span = (0.01 * lo.abs().max(hi.abs())).max(0.1);
+        if hi - lo < min_span {
+            let c = 0.5 * (hi + lo);
+            (lo, hi) = (c - min_span / 2.0, c + min_span / 2.0);
+        }
+        let px = |x: f64| px0 + (x - x0v) / (x1v - x0v) * (px1 - px0);
+        let py = |v: f64| py1 - (v - lo) / (hi - lo) * (py1 - py0);
+        doc = doc
+            .add(
+                Rectangle::new()
+                    .set("x", px0)
+                    .set("y", py0)
+                    .set("width", px1 - px0)
+                    .set("height", ph)
+                    .set("fill", "none")
+                    .set("stroke", "#000")
+                    .set("stroke-width", 0.3),
+            )
+            .add(t(px0, py0 - 3.0, 3.2, panel.title.clone()))
+            .add(t((px0 + px1) / 2.0 - 12.0, py1 + 9.0, 2.8, vary.key.clone()));
+        for k in 0..=4 {
+            let v = lo + (hi - lo) * k as f64 / 4.0;
+            let x = x0v + (x1v - x0v) * k as f64 / 4.0;
+            doc = doc
+                .add(
+                    Line::new()
+                        .set("x1", px0)
+                        .set("x2", px1)
+                        .set("y1", py(v))
+                        .set("y2", py(v))
+                        .set("stroke", "#eee")
+                        .set("stroke-width", 0.15),
+                )
+                .add(t(
+                    px0 - 1.5 - 2.0 * format!("{v:.3}").len() as f64 * 0.6,
+                    py(v) + 0.9,
+                    2.3,
+                    format!("{v:.3}"),
+                ))
+                .add(t(px(x) - 3.0, py1 + 4.5, 2.3, format!("{}", (x * 1e4).round() / 1e4)));
+        }
+        if let Some((b, name)) = &panel.bound {
+            doc = doc
+                .add(
+                    Line::new()
+                        .set("x1", px0)
+                        .set("x2", px1)
+                        .set("y1", py(*b))
+                        .set("y2", py(*b))
+                        .set("stroke", "#c00")
+                        .set("stroke-width", 0.3)
+                        .set("stroke-dasharray", "2 1"),
+                )
+                .add(t(px1 + 3.0, py(*b) + 1.0, 2.4, name.clone()).set("fill", "#c00"));
+        }
+        for (si, (name, vals)) in panel.series.iter().enumerate() {
+            let mut data = Data::new();
+            let mut started = false;
+            for (x, v) in xs.iter().zip(vals) {
+                if v.is_finite() {
+                    let pt = (px(*x), py(*v));
+                    data = if started { data.line_to(pt) } else { data.move_to(pt) };
+                    started = true;
+                }
+            }
+            if started {
+                doc = doc.add(
+                    Path::new()
+                        .set("d", data)
+                        .set("fill", "none")
+                        .set("stroke", colors[si % 3])
+                        .set("stroke-width", 0.5),
+                );
+            }
+            let ly = py0 + 4.0 + 4.5 * si as f64;
+            doc = doc
+                .add(
+                    Line::new()
+                        .set("x1", px1 + 3.0)
+                        .set("x2", px1 + 9.0)
+                        .set("y1", ly)
+                        .set("y2", ly)
+                        .set("stroke", colors[si % 3])
+                        .set("stroke-width", 0.8),
+                )
+                .add(t(px1 + 10.5, ly + 1.0, 2.5, name.clone()));
+        }
+        for (x, f) in xs.iter().zip(failing) {
+            if *f {
+                doc = doc.add(
+                    Circle::new().set("cx", px(*x)).set("cy", py1 - 1.5).set("r", 0.8).set("fill", "#c00"),
+                );
+            }
+        }
+    }
+    doc.add(t(
+        m,
+        h - 5.0,
+        2.6,
+        "red dots on an axis: points that fail a check (the reason is in sweep.csv)".into(),
+    ))
+}
 
 /// sweep.svg: each output against the key (one key), or a heat map of the worst joint
 /// error over the grid (two keys). Points that fail are marked.
 pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
     use svg::Document;
-    use svg::node::element::path::Data;
-    use svg::node::element::{Circle, Line, Path, Rectangle, Text};
+    use svg::node::element::{Line, Rectangle, Text};
     let t = |x: f64, y: f64, s: f64, txt: String| {
         Text::new(txt)
             .set("x", x)
@@ -278,138 +419,62 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
         |p: &Point| p.result.as_ref().ok().map(|r| r.worst_error_deg.iter().cloned().fold(0.0, f64::max));
     let mut doc;
     if vary.len() == 1 {
-        let (w, m, ph) = (220.0, 20.0, 60.0);
         let xs: Vec<f64> = points.iter().map(|p| p.values[0]).collect();
-        let (x0v, x1v) = (
-            vary[0].from.min(vary[0].to),
-            vary[0].from.max(vary[0].to).max(vary[0].from.min(vary[0].to) + 1e-12),
-        );
-        let panels: [(&str, Series, Option<f64>); 3] = [
-            ("worst joint error (°): knee, ankle, tmt", Box::new(|r| r.worst_error_deg), Some(max_error_deg)),
-            ("least transmission angle (°): knee, ankle, tmt four-bars", Box::new(|r| r.mu_min_deg), None),
-            (
-                "take-off: V⁺ (m/s ×10), angle (° /10)",
-                Box::new(|r| {
-                    [
-                        r.v_plus_mps.unwrap_or(f64::NAN) * 10.0,
-                        r.angle_deg.unwrap_or(f64::NAN) / 10.0,
-                        f64::NAN,
-                    ]
-                }),
-                None,
-            ),
+        let get = |f: &dyn Fn(&PointResult) -> f64| -> Vec<f64> {
+            points.iter().map(|p| p.result.as_ref().map_or(f64::NAN, f)).collect()
+        };
+        let panels: Vec<LinePanel> = vec![
+            LinePanel {
+                title: "worst joint error vs gear model (°)".into(),
+                series: Joint::DRIVEN
+                    .iter()
+                    .enumerate()
+                    .map(|(i, j)| (j.name().to_string(), get(&|r| r.worst_error_deg[i])))
+                    .collect(),
+                bound: Some((max_error_deg, "max_error".into())),
+            },
+            LinePanel {
+                title: "least transmission angle μ (°)".into(),
+                series: ["knee four-bar", "ankle four-bar", "tmt four-bar"]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| (n.to_string(), get(&|r| r.mu_min_deg[i])))
+                    .collect(),
+                bound: None,
+            },
+            LinePanel {
+                title: "take-off speed V⁺, linkage (m/s)".into(),
+                series: vec![("V⁺".into(), get(&|r| r.v_plus_mps.unwrap_or(f64::NAN)))],
+                bound: None,
+            },
+            LinePanel {
+                title: "take-off direction from +x, linkage (°)".into(),
+                series: vec![("angle".into(), get(&|r| r.angle_deg.unwrap_or(f64::NAN)))],
+                bound: None,
+            },
         ];
-        doc = Document::new()
-            .set("width", format!("{w}mm"))
-            .set("height", format!("{}mm", 3.0 * (ph + m) + m + 10.0))
-            .set("viewBox", (0, 0, w, 3.0 * (ph + m) + m + 10.0))
-            .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"));
-        let colors = ["#1f77b4", "#ff7f0e", "#2ca02c"];
-        for (pi, (title, get, bound)) in panels.iter().enumerate() {
-            let top = m + pi as f64 * (ph + m);
-            let (px0, px1, py0, py1) = (m + 10.0, w - 10.0, top, top + ph);
-            let vals: Vec<[f64; 3]> =
-                points.iter().map(|p| p.result.as_ref().map_or([f64::NAN; 3], get)).collect();
-            let mut lo =
-                vals.iter().flatten().cloned().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
-            let mut hi =
-                vals.iter().flatten().cloned().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
-            if let Some(b) = bound {
-                hi = hi.max(*b);
-                lo = lo.min(0.0);
-            }
-            if !lo.is_finite() || !hi.is_finite() {
-                (lo, hi) = (0.0, 1.0);
-            }
-            if hi - lo < 1e-9 {
-                hi = lo + 1.0;
-            }
-            let px = |x: f64| px0 + (x - x0v) / (x1v - x0v) * (px1 - px0);
-            let py = |v: f64| py1 - (v - lo) / (hi - lo) * (py1 - py0);
-            doc = doc
-                .add(
-                    Rectangle::new()
-                        .set("x", px0)
-                        .set("y", py0)
-                        .set("width", px1 - px0)
-                        .set("height", ph)
-                        .set("fill", "none")
-                        .set("stroke", "#000")
-                        .set("stroke-width", 0.3),
-                )
-                .add(t(px0, py0 - 3.0, 3.2, title.to_string()))
-                .add(t(px0 - 12.0, py0 + 2.0, 2.4, format!("{hi:.2}")))
-                .add(t(px0 - 12.0, py1, 2.4, format!("{lo:.2}")))
-                .add(t(px0, py1 + 5.0, 2.4, format!("{x0v}")))
-                .add(t(px1 - 10.0, py1 + 5.0, 2.4, format!("{x1v}")))
-                .add(t((px0 + px1) / 2.0 - 10.0, py1 + 8.0, 2.8, vary[0].key.clone()));
-            if let Some(b) = bound {
-                doc = doc.add(
-                    Line::new()
-                        .set("x1", px0)
-                        .set("x2", px1)
-                        .set("y1", py(*b))
-                        .set("y2", py(*b))
-                        .set("stroke", "#c00")
-                        .set("stroke-width", 0.3)
-                        .set("stroke-dasharray", "2 1"),
-                );
-            }
-            for series in 0..3 {
-                let mut data = Data::new();
-                let mut started = false;
-                for (x, v) in xs.iter().zip(&vals) {
-                    if v[series].is_finite() {
-                        let pt = (px(*x), py(v[series]));
-                        data = if started { data.line_to(pt) } else { data.move_to(pt) };
-                        started = true;
-                    }
-                }
-                if started {
-                    doc = doc.add(
-                        Path::new()
-                            .set("d", data)
-                            .set("fill", "none")
-                            .set("stroke", colors[series])
-                            .set("stroke-width", 0.5),
-                    );
-                }
-            }
-            for (p, x) in points.iter().zip(&xs) {
-                if !matches!(&p.result, Ok(r) if r.passed) {
-                    doc = doc.add(
-                        Circle::new()
-                            .set("cx", px(*x))
-                            .set("cy", py1 - 1.5)
-                            .set("r", 0.8)
-                            .set("fill", "#c00"),
-                    );
-                }
-            }
-        }
-        doc = doc.add(t(
-            m,
-            3.0 * (ph + m) + m + 5.0,
-            2.6,
-            "red dots: points that fail a check (see sweep.csv)".into(),
-        ));
+        let failing: Vec<bool> = points.iter().map(|p| !matches!(&p.result, Ok(r) if r.passed)).collect();
+        doc = line_panels(&vary[0], &xs, &panels, &failing);
     } else {
         let (nx, ny) = (vary[0].steps, vary[1].steps);
         let cell = (160.0 / nx.max(ny) as f64).clamp(1.0, 12.0);
-        let (m, w, h) = (25.0, 25.0 + nx as f64 * cell + 45.0, 25.0 + ny as f64 * cell + 30.0);
+        let (m, w, h) = (25.0, (25.0 + nx as f64 * cell + 50.0).max(190.0), 25.0 + ny as f64 * cell + 30.0);
         doc = Document::new()
             .set("width", format!("{w}mm"))
             .set("height", format!("{h}mm"))
             .set("viewBox", (0, 0, w, h))
             .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"))
             .add(t(m, 10.0, 3.5, format!("worst joint error (°) over {} × {}", vary[0].key, vary[1].key)));
-        let hi = points.iter().filter_map(worst).fold(max_error_deg, f64::max);
+        // Colour from the least to the largest worst error in the grid.
+        let hi = points.iter().filter_map(worst).fold(f64::NEG_INFINITY, f64::max);
+        let lo = points.iter().filter_map(worst).fold(f64::INFINITY, f64::min);
+        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
         for (k, p) in points.iter().enumerate() {
             let (ix, iy) = (k / ny, k % ny);
             let (x, y) = (m + ix as f64 * cell, m + (ny - 1 - iy) as f64 * cell);
             let fill = match worst(p) {
                 Some(e) => {
-                    let f = (e / hi).clamp(0.0, 1.0);
+                    let f = ((e - lo) / (hi - lo)).clamp(0.0, 1.0);
                     format!(
                         "rgb({},{},{})",
                         (255.0 * f) as u8,
@@ -438,6 +503,11 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
                         .set("stroke-width", 0.2),
                 );
             }
+            if cell >= 8.0
+                && let Some(e) = worst(p)
+            {
+                doc = doc.add(t(x + 0.8, y + cell / 2.0 + 0.8, (cell / 5.0).min(2.4), format!("{e:.2}")));
+            }
         }
         let gx = m + nx as f64 * cell;
         doc = doc
@@ -453,7 +523,8 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
                 2.6,
                 format!("{} (up): {} → {}", vary[1].key, vary[1].from, vary[1].to),
             ))
-            .add(t(gx + 4.0, m + 4.0, 2.6, format!("blue 0° … red {hi:.2}°")))
+            .add(t(gx + 4.0, m + 4.0, 2.6, format!("blue {lo:.3}° … red {hi:.3}°")))
+            .add(t(gx + 4.0, m + 19.0, 2.6, format!("bound: {max_error_deg:.2}°")))
             .add(t(gx + 4.0, m + 9.0, 2.6, "crossed: fails a check".into()))
             .add(t(gx + 4.0, m + 14.0, 2.6, "grey: unusable design".into()));
     }
