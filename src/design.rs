@@ -459,15 +459,18 @@ fn posture_from_deg(p: [f64; 4]) -> Posture {
 impl Design {
     /// Reads and validates a design file.
     pub fn load(path: &Path) -> Result<Design, DesignError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DesignError {
-            file: file.clone(),
+        Design::from_toml_str(&Design::read_text(path)?, &path.display().to_string())
+    }
+
+    /// The text of a design file, or an error that names it.
+    pub fn read_text(path: &Path) -> Result<String, DesignError> {
+        std::fs::read_to_string(path).map_err(|e| DesignError {
+            file: path.display().to_string(),
             line: None,
             column: None,
             key: None,
             message: format!("cannot read the design: {e}"),
-        })?;
-        Design::from_toml_str(&text, &file)
+        })
     }
 
     /// Parses and validates design text; `file` names its source in messages.

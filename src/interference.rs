@@ -597,34 +597,14 @@ pub fn check_stroke(
             let f = |x: f64| {
                 geometry(x).and_then(|g| layout.place(&g)).map_or(f64::INFINITY, |p| dist(o, *i, &p))
             };
-            let (mut lo, mut hi) = (
+            let (lo, hi) = (
                 hip_from_rad + h * (best.1.saturating_sub(1)) as f64,
                 hip_from_rad + h * (best.1 + 1).min(n) as f64,
             );
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            let mut x1 = hi - g * (hi - lo);
-            let mut x2 = lo + g * (hi - lo);
-            let (mut f1, mut f2) = (f(x1), f(x2));
-            for _ in 0..40 {
-                if f1 < f2 {
-                    hi = x2;
-                    x2 = x1;
-                    f2 = f1;
-                    x1 = hi - g * (hi - lo);
-                    f1 = f(x1);
-                } else {
-                    lo = x1;
-                    x1 = x2;
-                    f1 = f2;
-                    x2 = lo + g * (hi - lo);
-                    f2 = f(x2);
-                }
-            }
-            for (x, fx) in [(x1, f1), (x2, f2)] {
-                if fx < best_d {
-                    best_d = fx;
-                    best_h = x;
-                }
+            let (x, fx) = crate::numeric::golden_section_min(f, lo, hi, 40, 0.0);
+            if fx < best_d {
+                best_d = fx;
+                best_h = x;
             }
         }
         clearances.push(Clearance {

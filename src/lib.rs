@@ -34,6 +34,7 @@ pub mod interference;
 pub mod leg;
 pub mod linkage;
 pub mod mass;
+pub mod numeric;
 pub mod output;
 pub mod pipeline;
 pub mod report;

@@ -243,13 +243,7 @@ fn sweep(
         return Err(anyhow::anyhow!("--jobs must be at least 1").into());
     }
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| DesignError {
-        file: file.clone(),
-        line: None,
-        column: None,
-        key: None,
-        message: format!("cannot read the design: {e}"),
-    })?;
+    let text = Design::read_text(path)?;
     let design = Design::from_toml_str(&text, &file)?;
     let start = std::time::Instant::now();
     let tty = std::io::stderr().is_terminal();

@@ -258,6 +258,15 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> String {
     o
 }
 
+/// A text label on a plot, mm.
+fn label(x: f64, y: f64, size: f64, txt: String) -> svg::node::element::Text {
+    svg::node::element::Text::new(txt)
+        .set("x", x)
+        .set("y", y)
+        .set("font-size", size)
+        .set("font-family", "DejaVu Sans, Arial, sans-serif")
+}
+
 /// One panel of the one-key plot: named series against the key, and a bound line.
 struct LinePanel {
     title: String,
@@ -268,14 +277,8 @@ struct LinePanel {
 /// The one-key plot: stacked panels with their own axes, five ticks and a legend.
 fn line_panels(vary: &Vary, xs: &[f64], panels: &[LinePanel], failing: &[bool]) -> svg::Document {
     use svg::node::element::path::Data;
-    use svg::node::element::{Circle, Line, Path, Rectangle, Text};
-    let t = |x: f64, y: f64, s: f64, txt: String| {
-        Text::new(txt)
-            .set("x", x)
-            .set("y", y)
-            .set("font-size", s)
-            .set("font-family", "DejaVu Sans, Arial, sans-serif")
-    };
+    use svg::node::element::{Circle, Line, Path, Rectangle};
+    let t = label;
     let (w, m, ph) = (230.0, 18.0, 55.0);
     let h = panels.len() as f64 * (ph + m) + m + 12.0;
     let mut doc = svg::Document::new()
@@ -407,14 +410,8 @@ fn line_panels(vary: &Vary, xs: &[f64], panels: &[LinePanel], failing: &[bool]) 
 /// error over the grid (two keys). Points that fail are marked.
 pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
     use svg::Document;
-    use svg::node::element::{Line, Rectangle, Text};
-    let t = |x: f64, y: f64, s: f64, txt: String| {
-        Text::new(txt)
-            .set("x", x)
-            .set("y", y)
-            .set("font-size", s)
-            .set("font-family", "DejaVu Sans, Arial, sans-serif")
-    };
+    use svg::node::element::{Line, Rectangle};
+    let t = label;
     let worst =
         |p: &Point| p.result.as_ref().ok().map(|r| r.worst_error_deg.iter().cloned().fold(0.0, f64::max));
     let mut doc;

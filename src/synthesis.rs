@@ -247,30 +247,14 @@ pub fn structural_error(s: &Synthesised, samples: usize) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = (((at as f64) - 1.0) * h, ((at as f64) + 1.0) * h);
     lo = lo.max(0.0);
     hi = hi.min(1.0);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let f = |x: f64| s.error(s.phi_at(x)).map_or(0.0, f64::abs);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..60 {
-        if f1 > f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = f(x2);
-        }
-        if hi - lo < 1e-12 {
-            break;
-        }
-    }
-    let (xb, fb) = if f1 > f2 { (x1, f1) } else { (x2, f2) };
+    let (xb, neg) = crate::numeric::golden_section_min(
+        |x: f64| -s.error(s.phi_at(x)).map_or(0.0, f64::abs),
+        lo,
+        hi,
+        60,
+        1e-12,
+    );
+    let fb = -neg;
     Some(if fb > worst { (fb, xb) } else { (worst, at as f64 * h) })
 }
 
