@@ -8,7 +8,7 @@ use crate::interference::{
 };
 use crate::linkage::{FourBarName, LegLinkage};
 use crate::mass::MassLayout;
-use crate::synthesis::{Limits, Outcome, SearchSettings, Synthesised, synthesise, synthesise_seeded};
+use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, synthesise_seeded};
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, link_lengths, stability};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
 
@@ -25,6 +25,9 @@ pub struct Options {
     pub search_interference_samples: usize,
     /// Extra clearance the search keeps, m, so that its sampled check errs on the safe side.
     pub search_interference_margin_m: f64,
+    /// Search the ankle and tmt four-bars against the real output of the four-bars before
+    /// them (so that errors can cancel down the chain) rather than each alone.
+    pub in_series: bool,
 }
 
 impl Default for Options {
@@ -35,6 +38,7 @@ impl Default for Options {
             interference_tolerance_m: DEFAULT_TOLERANCE_M,
             search_interference_samples: 24,
             search_interference_margin_m: 0.3e-3,
+            in_series: true,
         }
     }
 }
@@ -148,6 +152,40 @@ fn candidate_clear(
         || scene_for(design, fb, made, opts, hips).violation(design, s) == 0.0
 }
 
+/// The input four-bar `fb` really gets from the four-bars upstream of it (made), and the
+/// output the gear model wants, over the stroke; `None` for the knee four-bar (driven by
+/// the hip itself) or when an upstream four-bar is missing or fails to assemble.
+fn schedule_for(
+    design: &Design,
+    fb: FourBarName,
+    made: &[Option<Synthesised>; 3],
+    search: &SearchSettings,
+) -> Option<Schedule> {
+    let upstream: &[FourBarName] = match fb {
+        FourBarName::Knee => return None,
+        FourBarName::Ankle => &[FourBarName::Knee],
+        FourBarName::Tmt => &[FourBarName::Knee, FourBarName::Ankle],
+    };
+    let ups: Vec<(FourBarName, Synthesised)> =
+        upstream.iter().map(|u| made[u.index()].map(|s| (*u, s))).collect::<Option<_>>()?;
+    let g = &design.gear;
+    let c = g.crouch;
+    let at = |f: f64| {
+        let hip = g.hip_at_fraction(f);
+        let mut posture = c;
+        posture.hip_rad = hip;
+        for (up, s) in &ups {
+            let phi = s.phi1_rad + up.sign() * (posture.get(up.input()) - c.get(up.input()));
+            let psi = s.psi(phi)?;
+            posture.set(up.output(), c.get(up.output()) + up.sign() * (psi - s.psi1_rad));
+        }
+        let dphi = fb.sign() * (posture.get(fb.input()) - c.get(fb.input()));
+        let dpsi = fb.sign() * (g.posture_at(hip).get(fb.output()) - c.get(fb.output()));
+        Some((dphi, dpsi))
+    };
+    Schedule::from_fn(at, &[search.coarse_samples, search.fine_samples, search.final_samples])
+}
+
 /// One four-bar: the unconstrained search, then, if its optimum interferes with the leg
 /// or the four-bars `made`, a search steered clear of it (seeded with that optimum).
 /// Returns the outcome and whether it was steered.
@@ -160,7 +198,8 @@ fn make_fourbar(
 ) -> Result<(Outcome, bool), PipelineError> {
     let task = fb.task(&design.segments, &design.gear);
     let lim = limits(design, fb);
-    let o = synthesise(&task, &lim, &opts.search, &|_: &Synthesised| 0.0)
+    let sched = if opts.in_series { schedule_for(design, fb, made, &opts.search) } else { None };
+    let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised| 0.0, &[], sched.as_ref())
         .ok_or(PipelineError::NoCandidate(fb.name()))?;
     if !design.linkage.interference_in_search {
         return Ok((o, false));
@@ -170,8 +209,9 @@ fn make_fourbar(
     if extra(&o.best) == 0.0 {
         return Ok((o, false));
     }
-    let o2 = synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice])
-        .ok_or(PipelineError::NoCandidate(fb.name()))?;
+    let o2 =
+        synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice], sched.as_ref())
+            .ok_or(PipelineError::NoCandidate(fb.name()))?;
     Ok((if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }, true))
 }
 
@@ -213,22 +253,12 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     }
     // (four-bars that fail, worst error, outcomes, steered)
     let mut best_attempt: Option<Attempt> = None;
-    // The ankle four-bar meets the knee's parts only when they share a layer.
-    let layers = design.linkage.layers;
-    let ankle_alone = if layers[1] != layers[0] {
-        Some(make_fourbar(design, FourBarName::Ankle, &[None; 3], opts, &hips)?)
-    } else {
-        None
-    };
     for (ko, ksteer) in knee_options {
         let mut made: [Option<Synthesised>; 3] = [Some(ko.best), None, None];
         let mut outcomes: [Option<Outcome>; 3] = [Some(ko), None, None];
         let mut steered = [ksteer, false, false];
         for fb in [FourBarName::Ankle, FourBarName::Tmt] {
-            let (o, st) = match (&ankle_alone, fb) {
-                (Some(a), FourBarName::Ankle) => a.clone(),
-                _ => make_fourbar(design, fb, &made, opts, &hips)?,
-            };
+            let (o, st) = make_fourbar(design, fb, &made, opts, &hips)?;
             made[fb.index()] = Some(o.best);
             steered[fb.index()] = st;
             outcomes[fb.index()] = Some(o);

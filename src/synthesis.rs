@@ -43,6 +43,77 @@ impl Task {
     }
 }
 
+/// The input a four-bar really gets from the four-bars before it in the chain, and the
+/// output the gear model wants, sampled over the stroke: for each sample, (Δφ, Δψ_wanted)
+/// in the four-bar's frame, from the crouch. A four-bar searched against its schedule
+/// minimises the error of its output joint in series, where the errors of the four-bars
+/// before it can be cancelled rather than added to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    /// Per resolution n: for each interior sample, (cos Δφ, sin Δφ, cos Δψ, sin Δψ).
+    levels: Vec<(usize, Vec<[f64; 4]>)>,
+}
+
+impl Schedule {
+    /// Samples `at(f)` at the interior fractions k/n, k = 1 … n − 1, for every n of
+    /// `resolutions`; `None` if any sample fails.
+    pub fn from_fn(at: impl Fn(f64) -> Option<(f64, f64)>, resolutions: &[usize]) -> Option<Schedule> {
+        let mut levels = Vec::new();
+        for &n in resolutions {
+            let v: Option<Vec<_>> = (1..n)
+                .map(|k| {
+                    at(k as f64 / n as f64).map(|(dphi, dpsi)| {
+                        let ((sp, cp), (ss, cs)) = (dphi.sin_cos(), dpsi.sin_cos());
+                        [cp, sp, cs, ss]
+                    })
+                })
+                .collect();
+            levels.push((n, v?));
+        }
+        Some(Schedule { levels })
+    }
+
+    fn samples(&self, n: usize) -> &[[f64; 4]] {
+        // The finest level not above n (the levels are made for the search's sample counts).
+        let mut best = &self.levels[0];
+        for l in &self.levels {
+            if l.0 <= n && l.0 >= best.0 {
+                best = l;
+            }
+        }
+        &best.1
+    }
+
+    /// The worst error of a four-bar against the schedule, at the level for `n` samples.
+    /// As in [`Synthesised::for_each_sampled_error`], without trigonometry per sample: the
+    /// input and the wanted output directions are the precomputed offsets turned by φ₁
+    /// and ψ₁.
+    pub fn worst_error(&self, s: &Synthesised, n: usize) -> Option<f64> {
+        let f = &s.fourbar;
+        let (s1, c1) = s.phi1_rad.sin_cos();
+        let (t1, d1) = s.psi1_rad.sin_cos();
+        let sigma = s.branch.sign();
+        let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
+        let mut worst = 0.0_f64;
+        for &[cp, sp, cs, ss] in self.samples(n) {
+            let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
+            let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
+            let (vx, vy) = (a * c - d, a * sn);
+            let r_sq = vx * vx + vy * vy;
+            let r = r_sq.sqrt();
+            let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
+            if !(cos_beta.abs() <= 1.0) || !(r > 0.0) {
+                return None;
+            }
+            let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
+            let (ux, uy) = (vx / r, vy / r);
+            let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
+            worst = worst.max((pc * dy - ps * dx).atan2(pc * dx + ps * dy).abs());
+        }
+        Some(worst)
+    }
+}
+
 /// Bounds the synthesis must respect.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
@@ -287,8 +358,10 @@ pub struct Outcome {
     pub feasible: bool,
     /// Objective evaluations spent.
     pub evaluations: usize,
-    /// Other distinct feasible optima found, best first (worst error, four-bar).
+    /// Other distinct feasible optima found, best first (ranking error, four-bar).
     pub alternatives: Vec<(f64, Synthesised)>,
+    /// When searched against a [`Schedule`]: the worst error of its output joint in series, rad.
+    pub series_error_rad: Option<f64>,
 }
 
 /// Search settings; the defaults suit the thesis designs.
@@ -345,6 +418,7 @@ fn objective(
     samples: usize,
     smooth: Option<i32>,
     extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
+    schedule: Option<&Schedule>,
 ) -> f64 {
     const INFEASIBLE: f64 = 1e3;
     if !(ch.a_m > 0.0) {
@@ -352,6 +426,16 @@ fn objective(
     }
     let Some(s) = construct(task, ch) else { return INFEASIBLE * 10.0 };
     let Some(v) = violation(&s, limits) else { return INFEASIBLE };
+    if let Some(sch) = schedule {
+        // In series: the worst error of the output joint (no smoothing needed for the
+        // ranking; the p-norm stage uses the same measure).
+        let Some(worst) = sch.worst_error(&s, samples) else { return INFEASIBLE };
+        let mut cost = worst + PENALTY * v;
+        if v == 0.0 {
+            cost += PENALTY * extra(&s);
+        }
+        return cost;
+    }
     let mut worst = 0.0_f64;
     let mut sum_p = 0.0_f64;
     let assembled = s.for_each_sampled_error(samples, |e| {
@@ -454,7 +538,7 @@ pub fn synthesise(
     settings: &SearchSettings,
     extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
 ) -> Option<Outcome> {
-    synthesise_seeded(task, limits, settings, extra, &[])
+    synthesise_seeded(task, limits, settings, extra, &[], None)
 }
 
 /// [`synthesise`] with extra starting points tried before the grid's best (for
@@ -465,6 +549,7 @@ pub fn synthesise_seeded(
     settings: &SearchSettings,
     extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
     seeds: &[Choice],
+    schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
     if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
         return None;
@@ -484,7 +569,7 @@ pub fn synthesise_seeded(
             for it in 0..nt {
                 let t_m = -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64;
                 let ch = Choice { a_m, phi1_rad, t_m };
-                let c = objective(task, limits, &ch, settings.coarse_samples, None, extra);
+                let c = objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule);
                 evaluations += 1;
                 grid.push((c, ch));
             }
@@ -522,12 +607,13 @@ pub fn synthesise_seeded(
                     settings.coarse_samples,
                     Some(8),
                     extra,
+                    schedule,
                 )
             };
             let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
             let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
             // Rank the local optima by the true objective (the maximum, not the p-norm).
-            ((objective(task, limits, &ch, settings.coarse_samples, None, extra), ch), n)
+            ((objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule), ch), n)
         })
         .collect();
     evaluations += runs.iter().map(|r| r.1).sum::<usize>();
@@ -546,6 +632,7 @@ pub fn synthesise_seeded(
                     settings.fine_samples,
                     None,
                     extra,
+                    schedule,
                 )
             };
             // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
@@ -569,19 +656,27 @@ pub fn synthesise_seeded(
 
     // Final: the best candidate that meets every limit strictly, by its dense error.
     // The coarse local optima stay candidates too: they are the other basins.
-    let mut scored: Vec<(bool, f64, f64, Synthesised)> = Vec::new();
+    // (feasible, ranking error, own structural error, where, four-bar)
+    let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = Vec::new();
     for (_, ch) in refined.iter().chain(coarse.iter()).chain(grid.iter().take(settings.starts)) {
         let Some(s) = construct(task, ch) else { continue };
         let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
         let Some((err, at)) = structural_error(&s, settings.final_samples) else { continue };
-        scored.push((feasible, err, at, s));
+        let rank = match schedule {
+            Some(sch) => match sch.worst_error(&s, settings.final_samples) {
+                Some(e) => e,
+                None => continue,
+            },
+            None => err,
+        };
+        scored.push((feasible, rank, err, at, s));
     }
     // Feasible first, then by error; ties keep their order (deterministic).
     scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
-    let (feasible, err, at, best) = scored.first().cloned()?;
+    let (feasible, rank, err, at, best) = scored.first().cloned()?;
     // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
     let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
-    for (f, e, _, s) in scored.iter().skip(1) {
+    for (f, e, _, _, s) in scored.iter().skip(1) {
         let distinct = |o: &Synthesised| {
             (o.construction.a1 - s.construction.a1).norm() > 0.05 * task.d_m
                 || (o.construction.b1 - s.construction.b1).norm() > 0.05 * task.d_m
@@ -590,7 +685,15 @@ pub fn synthesise_seeded(
             alternatives.push((*e, *s));
         }
     }
-    Some(Outcome { best, worst_error_rad: err, worst_at_fraction: at, feasible, evaluations, alternatives })
+    Some(Outcome {
+        best,
+        worst_error_rad: err,
+        worst_at_fraction: at,
+        feasible,
+        evaluations,
+        alternatives,
+        series_error_rad: schedule.map(|_| rank),
+    })
 }
 
 #[cfg(test)]
@@ -624,6 +727,17 @@ mod tests {
             let exact = s.error(s.phi_at((k + 1) as f64 / n as f64)).unwrap();
             assert!((e - exact).abs() < 1e-12, "{k}: {e} vs {exact}");
         }
+    }
+
+    #[test]
+    fn a_schedule_of_the_ideal_input_gives_the_structural_error() {
+        // Fed exactly the linear input, the series error is the four-bar's own.
+        let task = Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() };
+        let s = construct(&task, &Choice { a_m: 0.045, phi1_rad: 1.2, t_m: 0.02 }).unwrap();
+        let sch = Schedule::from_fn(|f| Some((f * task.dphi_rad, f * task.dpsi_rad)), &[400]).unwrap();
+        let mut own = 0.0_f64;
+        s.for_each_sampled_error(400, |e| own = own.max(e.abs())).unwrap();
+        assert!((sch.worst_error(&s, 400).unwrap() - own).abs() < 1e-12);
     }
 
     #[test]

@@ -145,13 +145,12 @@ fn a_thin_fast_part_between_samples_is_caught() {
 #[test]
 fn unconstrained_search_interferes_and_the_constrained_one_does_not() {
     // With interference left out of the search (SPEC §7), the rook's best four-bars run
-    // into each other (knee and tmt share layer +1) and hang a horn under the ground;
-    // the check still reports it, and the same design searched with it passes.
+    // into each other (knee and tmt share layer +1); the check still reports it, and the
+    // same design searched with it passes. (A horn hung under the ground is tested below.)
     let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false")]);
     let an = analyse(&d, &Options::default()).unwrap();
     let f = &an.interference.interference;
     assert!(f.iter().any(|f| f.parts[0].starts_with("knee") && f.parts[1].starts_with("tmt")), "{f:?}");
-    assert!(f.iter().any(|f| f.parts[1] == "ground"), "{f:?}");
     assert!(!an.passed());
     let constrained = analyse(&rook_with("", &[]), &Options::default()).unwrap();
     assert!(constrained.interference.interference.is_empty() && constrained.passed());

@@ -110,3 +110,23 @@ fn parallelogram_has_zero_error() {
     let (lo, hi) = s.transmission_range().unwrap();
     assert!(hi - lo > 100f64.to_radians());
 }
+
+#[test]
+fn searching_in_series_makes_the_joints_better_than_four_bars_alone() {
+    // The same rook design, the ankle and tmt four-bars made against the real output of
+    // the four-bars before them, or each alone against its ideal input: in series the
+    // downstream joints' worst errors must come out no worse.
+    use synth::pipeline::{Options, analyse};
+    let d =
+        synth::design::Design::from_toml_str(synth::templates::template("rook").unwrap(), "rook").unwrap();
+    let series = analyse(&d, &Options::default()).unwrap();
+    let alone = analyse(&d, &Options { in_series: false, ..Options::default() }).unwrap();
+    assert!(series.passed() && alone.passed());
+    for i in 1..3 {
+        let (s, a) =
+            (series.verification.joints[i].worst_error_rad, alone.verification.joints[i].worst_error_rad);
+        assert!(s <= a, "joint {i}: in series {:.3}° vs alone {:.3}°", s.to_degrees(), a.to_degrees());
+    }
+    // And the knee, which nothing feeds, is the same either way.
+    assert_eq!(series.verification.joints[0].worst_error_rad, alone.verification.joints[0].worst_error_rad);
+}
