@@ -147,6 +147,7 @@ pub struct LinkageFile {
     pub max_link: Option<Num>,
     pub max_error: Option<Num>,
     pub interference: Option<bool>,
+    pub in_series: Option<bool>,
     pub knee: Option<FourBarFile>,
     pub ankle: Option<FourBarFile>,
     pub tmt: Option<FourBarFile>,
@@ -370,6 +371,9 @@ pub struct LinkageSettings {
     pub interference_in_search: bool,
     /// Layer of each four-bar's horns and coupler: knee, ankle, tmt.
     pub layers: [i64; 3],
+    /// Search the ankle and tmt four-bars against the real output of the four-bars
+    /// before them, minimising their joints' errors in series.
+    pub in_series: bool,
 }
 
 /// Fabrication settings (`[fabrication]`), SI.
@@ -717,6 +721,7 @@ impl Design {
             max_error_rad: max_error_deg.to_radians(),
             interference_in_search: l.and_then(|l| l.interference).unwrap_or(true),
             layers,
+            in_series: l.and_then(|l| l.in_series).unwrap_or(false),
         };
 
         let f = raw.fabrication.as_ref();

@@ -25,9 +25,6 @@ pub struct Options {
     pub search_interference_samples: usize,
     /// Extra clearance the search keeps, m, so that its sampled check errs on the safe side.
     pub search_interference_margin_m: f64,
-    /// Search the ankle and tmt four-bars against the real output of the four-bars before
-    /// them (so that errors can cancel down the chain) rather than each alone.
-    pub in_series: bool,
 }
 
 impl Default for Options {
@@ -38,7 +35,6 @@ impl Default for Options {
             interference_tolerance_m: DEFAULT_TOLERANCE_M,
             search_interference_samples: 24,
             search_interference_margin_m: 0.3e-3,
-            in_series: true,
         }
     }
 }
@@ -198,7 +194,7 @@ fn make_fourbar(
 ) -> Result<(Outcome, bool), PipelineError> {
     let task = fb.task(&design.segments, &design.gear);
     let lim = limits(design, fb);
-    let sched = if opts.in_series { schedule_for(design, fb, made, &opts.search) } else { None };
+    let sched = if design.linkage.in_series { schedule_for(design, fb, made, &opts.search) } else { None };
     let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised| 0.0, &[], sched.as_ref())
         .ok_or(PipelineError::NoCandidate(fb.name()))?;
     if !design.linkage.interference_in_search {
@@ -253,12 +249,23 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     }
     // (four-bars that fail, worst error, outcomes, steered)
     let mut best_attempt: Option<Attempt> = None;
+    // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
+    // share a layer: otherwise it is the same for every knee option.
+    let layers = design.linkage.layers;
+    let ankle_alone = if layers[1] != layers[0] && !design.linkage.in_series {
+        Some(make_fourbar(design, FourBarName::Ankle, &[None; 3], opts, &hips)?)
+    } else {
+        None
+    };
     for (ko, ksteer) in knee_options {
         let mut made: [Option<Synthesised>; 3] = [Some(ko.best), None, None];
         let mut outcomes: [Option<Outcome>; 3] = [Some(ko), None, None];
         let mut steered = [ksteer, false, false];
         for fb in [FourBarName::Ankle, FourBarName::Tmt] {
-            let (o, st) = make_fourbar(design, fb, &made, opts, &hips)?;
+            let (o, st) = match (&ankle_alone, fb) {
+                (Some(a), FourBarName::Ankle) => a.clone(),
+                _ => make_fourbar(design, fb, &made, opts, &hips)?,
+            };
             made[fb.index()] = Some(o.best);
             steered[fb.index()] = st;
             outcomes[fb.index()] = Some(o);

@@ -113,20 +113,25 @@ fn parallelogram_has_zero_error() {
 
 #[test]
 fn searching_in_series_makes_the_joints_better_than_four_bars_alone() {
-    // The same rook design, the ankle and tmt four-bars made against the real output of
-    // the four-bars before them, or each alone against its ideal input: in series the
-    // downstream joints' worst errors must come out no worse.
+    // `[linkage] in_series = true`: the ankle and tmt four-bars are made against the real
+    // output of the four-bars before them, instead of each alone against its ideal input.
+    // The downstream joints' worst errors must come out no worse than alone.
     use synth::pipeline::{Options, analyse};
-    let d =
-        synth::design::Design::from_toml_str(synth::templates::template("rook").unwrap(), "rook").unwrap();
-    let series = analyse(&d, &Options::default()).unwrap();
-    let alone = analyse(&d, &Options { in_series: false, ..Options::default() }).unwrap();
-    assert!(series.passed() && alone.passed());
+    let text = synth::templates::template("rook").unwrap();
+    let alone = synth::design::Design::from_toml_str(text, "rook").unwrap();
+    let series = synth::design::Design::from_toml_str(
+        &text.replace("max_error = 4.0", "max_error = 4.0\nin_series = true"),
+        "rook",
+    )
+    .unwrap();
+    assert!(series.linkage.in_series && !alone.linkage.in_series);
+    let (s, a) =
+        (analyse(&series, &Options::default()).unwrap(), analyse(&alone, &Options::default()).unwrap());
+    assert!(s.passed() && a.passed());
     for i in 1..3 {
-        let (s, a) =
-            (series.verification.joints[i].worst_error_rad, alone.verification.joints[i].worst_error_rad);
-        assert!(s <= a, "joint {i}: in series {:.3}° vs alone {:.3}°", s.to_degrees(), a.to_degrees());
+        let (x, y) = (s.verification.joints[i].worst_error_rad, a.verification.joints[i].worst_error_rad);
+        assert!(x <= y, "joint {i}: in series {:.3}° vs alone {:.3}°", x.to_degrees(), y.to_degrees());
     }
-    // And the knee, which nothing feeds, is the same either way.
-    assert_eq!(series.verification.joints[0].worst_error_rad, alone.verification.joints[0].worst_error_rad);
+    // The knee, which nothing feeds, is the same either way.
+    assert_eq!(s.verification.joints[0].worst_error_rad, a.verification.joints[0].worst_error_rad);
 }
