@@ -13,8 +13,13 @@
 //! - [`synthesis`]: the two-position construction and the search over its choices.
 //! - [`linkage`]: the three four-bars in series on the leg.
 //! - [`verify`]: the leg against the gear model.
+//! - [`interference`]: the parts as parry2d shapes, checked over the whole stroke.
+//! - [`mass`], [`takeoff`]: the mass layout; take-off estimates, spring sizing, stability.
 //! - [`pipeline`]: the whole job on one design.
+//! - [`export`]: URDF, gear URDF, loop sidecar, MJCF and the SVG drawings.
+//! - [`sweep`]: parametric studies over one or two keys.
 //! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
+//! - [`numeric`]: small shared kernels.
 //!
 //! # Example
 //! ```
