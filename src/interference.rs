@@ -33,7 +33,7 @@
 //! comes closer than the clearance is walked one grid point at a time, which gives the
 //! hip range of the contact.
 //!
-//! Entry points: [`Layout::new`], [`check_stroke`], [`sampled_violation`].
+//! Entry points: [`Layout::new`], [`check_stroke`], [`SearchScene`] (the sampled check the search uses).
 
 use crate::design::{BodyShape, Design};
 use crate::leg::LegPose;

@@ -6,7 +6,7 @@
 //! one bad point never stops the sweep. Points run in parallel on all cores (rayon), and
 //! the results are in grid order, so a parallel sweep writes the same bytes as a serial one.
 //!
-//! Entry points: [`Vary::parse`], [`run`], [`csv`], [`svg`].
+//! Entry points: [`Vary::parse`], [`run`], [`csv`], [`svg()`].
 
 use crate::design::{Design, DesignError};
 use crate::leg::Joint;
