@@ -93,25 +93,34 @@ impl Schedule {
         let (s1, c1) = s.phi1_rad.sin_cos();
         let (t1, d1) = s.psi1_rad.sin_cos();
         let sigma = s.branch.sign();
-        let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
         let mut worst = 0.0_f64;
         for &[cp, sp, cs, ss] in self.samples(n) {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            let (vx, vy) = (a * c - d, a * sn);
-            let r_sq = vx * vx + vy * vy;
-            let r = r_sq.sqrt();
-            let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
-            if !(cos_beta.abs() <= 1.0) || !(r > 0.0) {
-                return None;
-            }
-            let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
-            let (ux, uy) = (vx / r, vy / r);
-            let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
-            worst = worst.max((pc * dy - ps * dx).atan2(pc * dx + ps * dy).abs());
+            worst = worst.max(error_from_directions(f, sigma, (c, sn), (pc, ps))?.abs());
         }
         Some(worst)
     }
+}
+
+/// The hot kernel of the search: the signed angle from a wanted output direction
+/// (cos, sin) to the output rocker's direction at an input direction (cos φ, sin φ), on
+/// branch σ, or `None` where the linkage does not assemble. The rocker's direction is
+/// v̂·cos β + σ·v̂⊥·sin β with v = A − O_out; no trigonometry but one atan2.
+#[inline]
+fn error_from_directions(f: &FourBar, sigma: f64, (c, s): (f64, f64), (pc, ps): (f64, f64)) -> Option<f64> {
+    let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
+    let (vx, vy) = (a * c - d, a * s);
+    let r_sq = vx * vx + vy * vy;
+    let r = r_sq.sqrt();
+    let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
+    if !(cos_beta.abs() <= 1.0) || !(r > 0.0) {
+        return None;
+    }
+    let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
+    let (ux, uy) = (vx / r, vy / r);
+    let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
+    Some((pc * dy - ps * dx).atan2(pc * dx + ps * dy))
 }
 
 /// Bounds the synthesis must respect.
@@ -260,20 +269,8 @@ impl Synthesised {
         let (mut s, mut c) = (self.phi1_rad + step).sin_cos();
         let (mut ps, mut pc) = (self.psi1_rad + self.task.ratio() * step).sin_cos();
         let sigma = self.branch.sign();
-        let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
         for _ in 1..n {
-            let (vx, vy) = (a * c - d, a * s);
-            let r_sq = vx * vx + vy * vy;
-            let r = r_sq.sqrt();
-            let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
-            if !(cos_beta.abs() <= 1.0) || !(r > 0.0) {
-                return None;
-            }
-            let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
-            let (ux, uy) = (vx / r, vy / r);
-            let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
-            // Signed angle from the ideal direction (pc, ps) to (dx, dy).
-            each((pc * dy - ps * dx).atan2(pc * dx + ps * dy));
+            each(error_from_directions(f, sigma, (c, s), (pc, ps))?);
             (s, c) = (s * cd + c * sd, c * cd - s * sd);
             (ps, pc) = (ps * ci + pc * si, pc * ci - ps * si);
         }
