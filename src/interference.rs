@@ -38,6 +38,7 @@
 use crate::design::{BodyShape, Design};
 use crate::leg::LegPose;
 use crate::linkage::{FourBarName, FourBarPins, LegLinkage};
+use crate::mass::Anchor;
 use nalgebra::Point2;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
@@ -115,20 +116,6 @@ enum Where {
     BodyOutline,
 }
 
-/// A point of the leg geometry.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Anchor {
-    Heel,
-    ToeTip,
-    Tmt,
-    Ankle,
-    Knee,
-    Hip,
-    Cg,
-    PinA(usize),
-    PinB(usize),
-}
-
 /// One physical part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Part {
@@ -180,18 +167,7 @@ impl LegGeometry {
     }
 
     fn point(&self, a: Anchor) -> Option<Point2<f64>> {
-        let l = &self.leg;
-        Some(match a {
-            Anchor::Heel => Point2::new(-self.heel_m, 0.0),
-            Anchor::ToeTip => l.toe_tip,
-            Anchor::Tmt => l.tmt,
-            Anchor::Ankle => l.ankle,
-            Anchor::Knee => l.knee,
-            Anchor::Hip => l.hip,
-            Anchor::Cg => l.cg,
-            Anchor::PinA(i) => self.fourbars[i]?.a,
-            Anchor::PinB(i) => self.fourbars[i]?.b,
-        })
+        a.at_partial(&self.leg, &self.fourbars, self.heel_m)
     }
 }
 
@@ -250,7 +226,7 @@ impl Layout {
                 pins: vec![pin_in, Pin::A(i)],
                 ground_exempt_at_tmt: false,
                 is_toe: false,
-                place: Where::Link(o_in, Anchor::PinA(i)),
+                place: Where::Link(o_in, Anchor::PinA(fb)),
             });
             parts.push(Part {
                 name: format!("{name}_coupler"),
@@ -259,7 +235,7 @@ impl Layout {
                 pins: vec![Pin::A(i), Pin::B(i)],
                 ground_exempt_at_tmt: false,
                 is_toe: false,
-                place: Where::Link(Anchor::PinA(i), Anchor::PinB(i)),
+                place: Where::Link(Anchor::PinA(fb), Anchor::PinB(fb)),
             });
             parts.push(Part {
                 name: format!("{name}_out_horn"),
@@ -268,7 +244,7 @@ impl Layout {
                 pins: vec![pin_out, Pin::B(i)],
                 ground_exempt_at_tmt: fb == FourBarName::Tmt,
                 is_toe: false,
-                place: Where::Link(o_out, Anchor::PinB(i)),
+                place: Where::Link(o_out, Anchor::PinB(fb)),
             });
         }
         let mut pairs = Vec::new();

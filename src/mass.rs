@@ -14,10 +14,12 @@
 //! Entry points: [`MassLayout::for_linkage`], [`MassLayout::for_gear`], [`MassLayout::parts`].
 
 use crate::design::Design;
-use crate::linkage::{FourBarName, WorldPose};
+use crate::leg::LegPose;
+use crate::linkage::{FourBarName, FourBarPins, WorldPose};
 use nalgebra::{Point2, Vector2};
 
-/// A point of the leg a part is drawn between.
+/// A point of the leg a part is drawn between (shared by the mass layout, the
+/// interference check and the exporters).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Anchor {
     /// Heel contact (x = −heel).
@@ -43,8 +45,17 @@ pub enum Anchor {
 impl Anchor {
     /// The point in the leg frame at a pose.
     pub fn at(self, w: &WorldPose, heel_m: f64) -> Point2<f64> {
-        let l = &w.leg;
-        match self {
+        self.at_partial(&w.leg, &w.pins.map(Some), heel_m).expect("every pin is given")
+    }
+
+    /// The point where only some four-bars exist yet (`None`: that four-bar's pin).
+    pub fn at_partial(
+        self,
+        l: &LegPose,
+        pins: &[Option<FourBarPins>; 3],
+        heel_m: f64,
+    ) -> Option<Point2<f64>> {
+        Some(match self {
             Anchor::Heel => Point2::new(-heel_m, 0.0),
             Anchor::ToeTip => l.toe_tip,
             Anchor::Tmt => l.tmt,
@@ -52,9 +63,9 @@ impl Anchor {
             Anchor::Knee => l.knee,
             Anchor::Hip => l.hip,
             Anchor::Cg => l.cg,
-            Anchor::PinA(f) => w.pins[f.index()].a,
-            Anchor::PinB(f) => w.pins[f.index()].b,
-        }
+            Anchor::PinA(f) => pins[f.index()]?.a,
+            Anchor::PinB(f) => pins[f.index()]?.b,
+        })
     }
 }
 

@@ -22,6 +22,25 @@ fn rook_with(extra: &str, replace: &[(&str, &str)]) -> Design {
     Design::from_toml_str(&t, "t.toml").unwrap()
 }
 
+/// The whole-stroke check with the leg on the gear line and the four-bars `made`; the
+/// interference between two named parts, if any.
+fn finding_on_gear_line(
+    d: &Design,
+    made: [Option<synth::synthesis::Synthesised>; 3],
+    a: &str,
+    b: &str,
+) -> Option<synth::interference::Finding> {
+    let layout = Layout::new(d, made.map(|m| m.is_some()));
+    let chk = check_stroke(
+        &layout,
+        d.gear.crouch.hip_rad,
+        d.gear.extended.hip_rad,
+        &|h| search_geometry(d, &made, h),
+        0.02e-3,
+    );
+    chk.interference.into_iter().find(|f| f.parts == [a.to_string(), b.to_string()])
+}
+
 #[test]
 fn capsule_distance_is_analytic() {
     // Two parallel capsules of radius 3 mm, centre lines 20 mm apart: 14 mm.
@@ -57,20 +76,7 @@ fn foot_dipping_to_the_ground_is_caught_where_it_starts() {
     // θ_tmt > 180° − asin(1/6) = 170.406°. On the gear line θ_tmt = 178 + R(h − 164),
     // R = (110 − 178)/(54 − 164).
     let d = rook_with("", &[("tmt = 160", "tmt = 178")]);
-    let layout = Layout::new(&d, [false; 3]);
-    let made = [None; 3];
-    let chk = check_stroke(
-        &layout,
-        d.gear.crouch.hip_rad,
-        d.gear.extended.hip_rad,
-        &|h| search_geometry(&d, &made, h),
-        0.02e-3,
-    );
-    let f = chk
-        .interference
-        .iter()
-        .find(|f| f.parts == ["foot".to_string(), "ground".to_string()])
-        .expect("foot × ground");
+    let f = finding_on_gear_line(&d, [None; 3], "foot", "ground").expect("foot × ground");
     let theta_end = 180.0 - (1.0f64 / 6.0).asin().to_degrees();
     let r = (110.0 - 178.0) / (54.0 - 164.0);
     let hip_end = 164.0 + (theta_end - 178.0) / r;
@@ -177,19 +183,7 @@ fn a_toe_horn_hanging_below_the_ground_is_caught() {
         })
         .unwrap();
     assert!((s.psi1_rad.to_degrees() + 70.0).abs() < 2.0, "{}", s.psi1_rad.to_degrees());
-    let made = [None, None, Some(s)];
-    let layout = Layout::new(&d, [false, false, true]);
-    let chk = check_stroke(
-        &layout,
-        d.gear.crouch.hip_rad,
-        d.gear.extended.hip_rad,
-        &|h| search_geometry(&d, &made, h),
-        0.02e-3,
-    );
-    let f = chk
-        .interference
-        .iter()
-        .find(|f| f.parts == ["tmt_out_horn".to_string(), "ground".to_string()])
+    let f = finding_on_gear_line(&d, [None, None, Some(s)], "tmt_out_horn", "ground")
         .expect("the hanging horn is caught");
     // The horn is rigid with the toe: it hangs the whole stroke, b − 6 mm deep at least.
     assert!(

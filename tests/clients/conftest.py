@@ -79,4 +79,22 @@ def in_toe_frame(R_toe, p_toe, p):
     return (x, z)
 
 
+LINKS = ["body", "thigh", "shin", "foot", "toe"]
+
+
+def pybullet_index(p, rid, cid):
+    """Joint name -> index, and "link:NAME" -> the index of the joint that carries it."""
+    index = {}
+    for i in range(p.getNumJoints(rid, physicsClientId=cid)):
+        info = p.getJointInfo(rid, i, physicsClientId=cid)
+        index[info[1].decode()] = i
+        index["link:" + info[12].decode()] = i
+    return index
+
+
+def pinocchio_frames(model, data):
+    """Each leg link's placement after forwardKinematics + updateFramePlacements."""
+    return {link: (data.oMf[model.getFrameId(link)].rotation, data.oMf[model.getFrameId(link)].translation) for link in LINKS}
+
+
 os.environ.setdefault("MUJOCO_GL", "disable")

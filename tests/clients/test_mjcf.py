@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import record
+from conftest import pybullet_index, record
 
 PASSIVE = ["knee", "ankle", "tmt"]
 
@@ -187,11 +187,7 @@ def test_pybullet_loops_from_sidecar_follow_synth(outputs):
     try:
         p.setGravity(0, 0, 0, physicsClientId=cid)
         rid = p.loadURDF(str(out / f"{name}.urdf"), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-        index = {}
-        for i in range(p.getNumJoints(rid, physicsClientId=cid)):
-            info = p.getJointInfo(rid, i, physicsClientId=cid)
-            index[info[1].decode()] = i
-            index["link:" + info[12].decode()] = i
+        index = pybullet_index(p, rid, cid)
         path = report["path"]
         for j in ["hip", *PASSIVE]:
             p.resetJointState(rid, index[j], math.radians(path[f"{j}_deg"][0]), physicsClientId=cid)

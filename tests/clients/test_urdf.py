@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import in_toe_frame, postures, record, spec_positions
+from conftest import in_toe_frame, pinocchio_frames, postures, pybullet_index, record, spec_positions
 
 TOL_M = 1e-6
 LEG_JOINTS = ["hip", "knee", "ankle", "tmt"]
@@ -71,10 +71,7 @@ def test_pinocchio_fk_and_mimic(outputs):
             q[model.joints[model.getJointId(j)].idx_q] = math.radians(post[j])
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
-        frames = {}
-        for link in ["body", "thigh", "shin", "foot", "toe"]:
-            M = data.oMf[model.getFrameId(link)]
-            frames[link] = (M.rotation, M.translation)
+        frames = pinocchio_frames(model, data)
         worst = max(worst, check_positions(design, post, frames, f"pinocchio {pname}"))
     record(f"{name}.fk_worst_m.pinocchio", worst)
 
@@ -86,10 +83,7 @@ def test_pinocchio_fk_and_mimic(outputs):
         q[gear.joints[gear.getJointId("hip")].idx_q] = math.radians(post["hip"])
         pin.forwardKinematics(gear, gdata, q)
         pin.updateFramePlacements(gear, gdata)
-        frames = {}
-        for link in ["body", "thigh", "shin", "foot", "toe"]:
-            M = gdata.oMf[gear.getFrameId(link)]
-            frames[link] = (M.rotation, M.translation)
+        frames = pinocchio_frames(gear, gdata)
         # The stand posture lies on the gear line at 80 % (Tables 5.2, 5.3) to 0.01°.
         check_positions_tol(design, post, frames, 2e-4 * 0.3, f"pinocchio mimic {pname}")
 
@@ -170,11 +164,7 @@ def test_pybullet_fk(outputs):
     cid = p.connect(p.DIRECT)
     try:
         rid = p.loadURDF(str(out / f"{name}.urdf"), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-        index = {}
-        for i in range(p.getNumJoints(rid, physicsClientId=cid)):
-            info = p.getJointInfo(rid, i, physicsClientId=cid)
-            index[info[1].decode()] = i
-            index["link:" + info[12].decode()] = i
+        index = pybullet_index(p, rid, cid)
         worst = 0.0
         for pname, post in postures(design).items():
             for j in LEG_JOINTS:
