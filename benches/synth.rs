@@ -35,7 +35,7 @@ fn position_solves(c: &mut Criterion) {
 fn one_fourbar(c: &mut Criterion) {
     let d = rook();
     let task = FourBarName::Tmt.task(&d.segments, &d.gear);
-    let lim = limits(&d, FourBarName::Tmt);
+    let lim = limits(&d, FourBarName::Tmt.spec());
     c.bench_function("synthesis: rook tmt four-bar (search + whole-stroke error)", |b| {
         b.iter(|| {
             let o = synthesise(&task, &lim, &SearchSettings::default(), &|_| 0.0).unwrap();

@@ -21,6 +21,59 @@ pub const STAND_OFF_GEAR_TOLERANCE_DEG: f64 = 0.5;
 /// `[gear]` ratios imply, when both forms are given.
 pub const FORMS_AGREE_TOLERANCE_DEG: f64 = 0.01;
 
+/// Every numeric (floating-point) key of design.toml, dotted: the keys a sweep may vary.
+pub const NUMERIC_KEYS: &[&str] = &[
+    "segments.toe",
+    "segments.foot",
+    "segments.shin",
+    "segments.thigh",
+    "segments.hip_cg",
+    "segments.heel",
+    "postures.crouch.hip",
+    "postures.crouch.knee",
+    "postures.crouch.ankle",
+    "postures.crouch.tmt",
+    "postures.stand.hip",
+    "postures.stand.knee",
+    "postures.stand.ankle",
+    "postures.stand.tmt",
+    "postures.extended.hip",
+    "postures.extended.knee",
+    "postures.extended.ankle",
+    "postures.extended.tmt",
+    "gear.ratios.knee",
+    "gear.ratios.ankle",
+    "gear.ratios.tmt",
+    "gear.hip_extended",
+    "mass.body",
+    "mass.leg",
+    "mass.body_inertia",
+    "mass.parts.toe",
+    "mass.parts.foot",
+    "mass.parts.shin",
+    "mass.parts.thigh",
+    "actuator.spring",
+    "actuator.target_takeoff_speed",
+    "linkage.min_transmission",
+    "linkage.max_link",
+    "linkage.max_error",
+    "fabrication.link_width",
+    "fabrication.pin_diameter",
+    "fabrication.clearance",
+    "fabrication.thickness",
+    "fabrication.density",
+    "body.length",
+    "body.height",
+    "jump.delay_s",
+    "jump.target_angle_deg",
+    "jump.friction",
+];
+
+/// Longest hold at the crouch `[jump] delay_s` may ask for, s.
+pub const MAX_DELAY_S: f64 = 5.0;
+/// Largest Coulomb coefficient `[jump] friction` may give.
+pub const MAX_FRICTION: f64 = 10.0;
+
 // ---------------------------------------------------------------------------------------
 // Raw file, one to one with design.toml.
 // ---------------------------------------------------------------------------------------
@@ -49,6 +102,21 @@ pub struct DesignFile {
     pub fabrication: Option<FabricationFile>,
     /// `[body]`: the body's outline for the interference check and drawings.
     pub body: Option<BodyFile>,
+    /// `[jump]`: the take-off simulation.
+    pub jump: Option<JumpFile>,
+}
+
+/// `[jump]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct JumpFile {
+    /// s the hip is held at the crouch before release.
+    pub delay_s: Option<Num>,
+    /// degrees from +x: solve the delay for this take-off angle.
+    pub target_angle_deg: Option<Num>,
+    /// Coulomb coefficient at the heel and the toe tip.
+    pub friction: Option<Num>,
 }
 
 /// `[segments]`, mm.
@@ -414,6 +482,17 @@ pub struct Body {
     pub layer: Option<i64>,
 }
 
+/// The take-off simulation's settings (`[jump]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JumpSettings {
+    /// Time the hip is held at the crouch before release, s.
+    pub delay_s: f64,
+    /// Take-off angle to solve the delay for, rad from +x (CCW).
+    pub target_angle_rad: Option<f64>,
+    /// Coulomb friction coefficient at the heel and the toe tip.
+    pub friction: f64,
+}
+
 /// A validated design in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
@@ -435,6 +514,8 @@ pub struct Design {
     pub fabrication: Fabrication,
     /// The body outline.
     pub body: Body,
+    /// The take-off simulation's settings.
+    pub jump: JumpSettings,
     /// Things worth telling the user that do not stop the run.
     pub warnings: Vec<String>,
 }
@@ -783,7 +864,51 @@ impl Design {
             layer: b.and_then(|b| b.layer.as_ref()).map(|l| *l.get_ref()),
         };
 
-        Ok(Design { name, segments, gear, stand, masses, actuator, linkage, fabrication, body, warnings })
+        let jf = raw.jump.as_ref();
+        let in_range = |v: &Num, key: &str, lo: f64, hi: f64, open_lo: bool| -> Result<f64, DesignError> {
+            let x = src.finite(v, key)?;
+            let ok = if open_lo { x > lo } else { x >= lo } && x <= hi;
+            if ok {
+                Ok(x)
+            } else {
+                Err(src.error_for(
+                    v,
+                    key,
+                    format!(
+                        "{x} is out of range: give a value from {lo}{} to {hi}",
+                        if open_lo { " (not)" } else { "" }
+                    ),
+                ))
+            }
+        };
+        let jump = JumpSettings {
+            delay_s: match jf.and_then(|j| j.delay_s.as_ref()) {
+                Some(v) => in_range(v, "jump.delay_s", 0.0, MAX_DELAY_S, false)?,
+                None => 0.0,
+            },
+            target_angle_rad: match jf.and_then(|j| j.target_angle_deg.as_ref()) {
+                Some(v) => Some(in_range(v, "jump.target_angle_deg", 0.0, 180.0, true)?.to_radians()),
+                None => None,
+            },
+            friction: match jf.and_then(|j| j.friction.as_ref()) {
+                Some(v) => in_range(v, "jump.friction", 0.0, MAX_FRICTION, false)?,
+                None => 1.0,
+            },
+        };
+
+        Ok(Design {
+            name,
+            segments,
+            gear,
+            stand,
+            masses,
+            actuator,
+            linkage,
+            fabrication,
+            body,
+            jump,
+            warnings,
+        })
     }
 }
 
@@ -798,6 +923,47 @@ mod tests {
         let src = Source { file: "x", text: "ab\ncd\n" };
         assert_eq!(src.line_col(0), (1, 1));
         assert_eq!(src.line_col(4), (2, 2));
+    }
+
+    #[test]
+    fn every_numeric_key_is_in_the_schema() {
+        // Each key, set on the rook, is read by the parser (no "unknown field"), and the
+        // template's own numeric keys are all listed.
+        for key in NUMERIC_KEYS {
+            let mut t: toml::Table = toml::from_str(ROOK).unwrap();
+            let parts: Vec<&str> = key.split('.').collect();
+            let mut cur = &mut t;
+            for p in &parts[..parts.len() - 1] {
+                cur = cur
+                    .entry(p.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .unwrap();
+            }
+            cur.insert(parts[parts.len() - 1].to_string(), toml::Value::Float(1.0));
+            let text = toml::to_string(&t).unwrap();
+            if let Err(e) = Design::from_toml_str(&text, "x") {
+                assert!(!e.message.contains("unknown field"), "{key}: {e}");
+                assert!(!e.message.contains("invalid type"), "{key}: {e}");
+            }
+        }
+        fn leaves(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
+            for (k, v) in t {
+                let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                match v {
+                    toml::Value::Table(t) => leaves(&key, t, out),
+                    toml::Value::Float(_) | toml::Value::Integer(_) => out.push(key),
+                    _ => {}
+                }
+            }
+        }
+        for (_, text) in crate::templates::TEMPLATES {
+            let mut keys = Vec::new();
+            leaves("", &toml::from_str(text).unwrap(), &mut keys);
+            for k in keys {
+                assert!(NUMERIC_KEYS.contains(&k.as_str()), "{k} missing from NUMERIC_KEYS");
+            }
+        }
     }
 
     #[test]

@@ -3,31 +3,96 @@
 //!
 //! Entry point: [`files`] (every output of an analysis, all or nothing).
 
-pub mod frames;
 pub mod mjcf;
 pub mod svg;
 pub mod urdf;
 
 use crate::output::OutputFile;
 use crate::pipeline::Analysis;
-use crate::report::Report;
+use crate::topology::FourBarName;
 
 /// A file that failed its own check and so is not written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExportError {
-    /// The description breaks a rule it must keep.
-    #[error("export check failed: {0}")]
-    Invalid(String),
+    /// The linkage does not assemble where the description is built.
+    #[error("export check failed: the linkage does not assemble at a posture the file is built in")]
+    NotAssembled,
+    /// A link's mass or inertia is not finite and positive definite.
+    #[error(
+        "export check failed: link {link}: mass {mass_kg:e} kg or inertia (iyy {iyy:e} kg·m²) is not valid"
+    )]
+    Inertia {
+        /// The link.
+        link: String,
+        /// Its mass, kg.
+        mass_kg: f64,
+        /// Its pitch inertia, kg·m².
+        iyy: f64,
+    },
+    /// The writer failed.
+    #[error("export check failed: the writer failed: {0}")]
+    Writer(String),
+    /// The text does not parse back.
+    #[error("export check failed: does not read back: {0}")]
+    ReadBack(String),
+    /// A joint names a link the file does not have.
+    #[error("export check failed: joint {joint} names a missing link {link}")]
+    MissingLink {
+        /// The joint.
+        joint: String,
+        /// The missing link.
+        link: String,
+    },
+    /// A link has two parents.
+    #[error("export check failed: link {0} has two parents")]
+    TwoParents(String),
+    /// A mimic names a missing joint.
+    #[error("export check failed: joint {joint} mimics a missing joint {target}")]
+    MimicMissing {
+        /// The mimic joint.
+        joint: String,
+        /// What it names.
+        target: String,
+    },
+    /// A mimic of a mimic.
+    #[error("export check failed: joint {0} mimics a mimic joint: chains and cycles are not written")]
+    MimicChain(String),
+    /// Not a single root `body`.
+    #[error("export check failed: the tree must have the one root `body`, it has {0:?}")]
+    Roots(Vec<String>),
+    /// A joint has no position in the self-check.
+    #[error("export check failed: no position for joint {0}")]
+    NoPosition(String),
+    /// Forward kinematics of the file disagrees with the leg's.
+    #[error("export check failed: forward kinematics puts {link} off by {off_m:.3e} m")]
+    Kinematics {
+        /// The link.
+        link: String,
+        /// By how much, m.
+        off_m: f64,
+    },
+    /// A loop does not close in the file.
+    #[error("export check failed: {fourbar} loop does not close in the file: residual {residual_m:.3e} m at hip {:.2}°", hip_rad.to_degrees())]
+    LoopOpen {
+        /// Which four-bar.
+        fourbar: FourBarName,
+        /// The residual, m.
+        residual_m: f64,
+        /// Where, rad of hip.
+        hip_rad: f64,
+    },
+    /// The MJCF read back breaks a rule.
+    #[error("export check failed: MJCF: {0}")]
+    Mjcf(String),
 }
 
-/// Every output file of an analysis: the report, robot descriptions and drawings.
-pub fn files(an: &Analysis, report: &Report) -> Result<Vec<OutputFile>, ExportError> {
+/// Every robot description and drawing of an analysis (the report is added by
+/// [`crate::output_files`]).
+pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
     let d = &an.design;
     let n = &d.name;
-    let gear_layout = crate::mass::MassLayout::for_gear(d);
+    let gear_layout = crate::parts::Parts::for_gear(d);
     Ok(vec![
-        OutputFile::text("report.json", report.to_json()),
-        OutputFile::text("report.md", report.to_markdown()),
         OutputFile::text(format!("{n}.urdf"), urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?),
         OutputFile::text(format!("{n}_loops.json"), urdf::loops_json(d, &an.linkage)?),

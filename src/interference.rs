@@ -37,8 +37,9 @@
 
 use crate::design::{BodyShape, Design};
 use crate::leg::LegPose;
-use crate::linkage::{FourBarName, FourBarPins, LegLinkage};
-use crate::mass::Anchor;
+use crate::linkage::LegLinkage;
+use crate::parts::{Part, PartKind, Parts};
+use crate::topology::{Anchor, FOURBARS, FourBarName, FourBarPins, Rigid};
 use nalgebra::Point2;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
@@ -96,17 +97,6 @@ pub const DEFAULT_TOLERANCE_M: f64 = 0.02e-3;
 /// so that it meets only the ground (the leg hangs at the body's side).
 pub const BODY_BESIDE_LEG: i64 = i64::MAX;
 
-/// Pins where parts meet.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Pin {
-    Hip,
-    Knee,
-    Ankle,
-    Tmt,
-    A(usize),
-    B(usize),
-}
-
 /// How a part's shape follows the leg.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Where {
@@ -116,16 +106,16 @@ enum Where {
     BodyOutline,
 }
 
-/// One physical part.
+/// One shape of the check, made from a [`Part`] (the body has two: its strut and its outline).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Part {
-    /// Its name in the report (`toe`, `knee_coupler`, …).
+pub struct Shape {
+    /// Its part's name in the report (`toe`, `knee_coupler`, …).
     pub name: String,
     /// Its layer.
     pub layer: i64,
     /// The rigid body it belongs to.
-    group: &'static str,
-    pins: Vec<Pin>,
+    rigid: Rigid,
+    pins: Vec<Anchor>,
     /// Exempt from the ground within one link width of the Tmt pin.
     ground_exempt_at_tmt: bool,
     /// The toe: on the ground by definition.
@@ -133,18 +123,34 @@ pub struct Part {
     place: Where,
 }
 
-/// The leg's parts and which pairs are checked.
+impl Shape {
+    fn of(p: &Part) -> Shape {
+        Shape {
+            name: p.name.clone(),
+            layer: p.layer,
+            rigid: p.rigid,
+            pins: p.pins.clone(),
+            // Parts pinned to the toe at the Tmt touch the ground there by construction.
+            ground_exempt_at_tmt: !p.is_toe_segment() && p.pins.contains(&Anchor::Tmt),
+            is_toe: p.is_toe_segment(),
+            place: Where::Link(p.a, p.b),
+        }
+    }
+}
+
+/// The leg's shapes and which pairs are checked.
 #[derive(Debug, Clone)]
 pub struct Layout {
-    /// Every part.
-    pub parts: Vec<Part>,
+    /// Every shape: the segments and the body's strut, the body's outline, then the
+    /// four-bars' parts.
+    pub parts: Vec<Shape>,
     /// Pairs (indices into `parts`) that share a layer and are neither rigid nor pinned.
     pub pairs: Vec<(usize, usize)>,
     /// Parts checked against the ground.
     pub grounded: Vec<usize>,
     radius_m: f64,
     clearance_m: f64,
-    outline: ConvexPolygon,
+    outline: Option<ConvexPolygon>,
     outline_vertices: Vec<Point2<f64>>,
 }
 
@@ -153,7 +159,7 @@ pub struct Layout {
 pub struct LegGeometry {
     /// Joints and Cg.
     pub leg: LegPose,
-    /// Pins of `knee`, `ankle`, `tmt` (those that exist).
+    /// Pins of the four-bars (those that exist), in series order.
     pub fourbars: [Option<FourBarPins>; 3],
     /// Heel length, m.
     pub heel_m: f64,
@@ -162,10 +168,6 @@ pub struct LegGeometry {
 }
 
 impl LegGeometry {
-    fn leg_hip_rad(&self) -> f64 {
-        self.hip_rad
-    }
-
     fn point(&self, a: Anchor) -> Option<Point2<f64>> {
         a.at_partial(&self.leg, &self.fourbars, self.heel_m)
     }
@@ -179,80 +181,30 @@ enum Placed {
 }
 
 impl Layout {
-    /// The parts of a design, with the four-bars marked `present` (in the search, the
-    /// four-bars not yet made are left out).
+    /// The shapes of a design's parts, with the four-bars marked `present` (in the
+    /// search, the four-bars not yet made are left out).
     pub fn new(design: &Design, present: [bool; 3]) -> Layout {
-        let mut parts = Vec::new();
-        let seg = |name: &str, a, b, group, pins: Vec<Pin>| Part {
-            name: name.into(),
-            layer: 0,
-            group,
-            pins,
-            ground_exempt_at_tmt: name == "foot",
-            is_toe: name == "toe",
-            place: Where::Link(a, b),
-        };
-        let toe_back = if design.segments.heel_m > 0.0 { Anchor::Heel } else { Anchor::Tmt };
-        parts.push(seg("toe", toe_back, Anchor::ToeTip, "toe", vec![Pin::Tmt]));
-        parts.push(seg("foot", Anchor::Tmt, Anchor::Ankle, "foot", vec![Pin::Tmt, Pin::Ankle]));
-        parts.push(seg("shin", Anchor::Ankle, Anchor::Knee, "shin", vec![Pin::Ankle, Pin::Knee]));
-        parts.push(seg("thigh", Anchor::Knee, Anchor::Hip, "thigh", vec![Pin::Knee, Pin::Hip]));
-        parts.push(seg("body", Anchor::Hip, Anchor::Cg, "body", vec![Pin::Hip]));
-        parts.push(Part {
-            name: "body".into(),
+        let all = Parts::for_search(design, present);
+        let fixed = all.parts.iter().filter(|p| matches!(p.kind, PartKind::Segment | PartKind::Body));
+        let mut parts: Vec<Shape> = fixed.map(Shape::of).collect();
+        parts.push(Shape {
+            name: Rigid::Body.name(),
             layer: design.body.layer.unwrap_or(BODY_BESIDE_LEG),
-            group: "body",
+            rigid: Rigid::Body,
             pins: vec![],
             ground_exempt_at_tmt: false,
             is_toe: false,
             place: Where::BodyOutline,
         });
-        for fb in FourBarName::ALL {
-            let i = fb.index();
-            if !present[i] {
-                continue;
-            }
-            let layer = design.linkage.layers[i];
-            let (o_in, o_out, pin_in, pin_out) = match fb {
-                FourBarName::Knee => (Anchor::Hip, Anchor::Knee, Pin::Hip, Pin::Knee),
-                FourBarName::Ankle => (Anchor::Knee, Anchor::Ankle, Pin::Knee, Pin::Ankle),
-                FourBarName::Tmt => (Anchor::Ankle, Anchor::Tmt, Pin::Ankle, Pin::Tmt),
-            };
-            let name = fb.name();
-            parts.push(Part {
-                name: format!("{name}_in_horn"),
-                layer,
-                group: fb.input_part(),
-                pins: vec![pin_in, Pin::A(i)],
-                ground_exempt_at_tmt: false,
-                is_toe: false,
-                place: Where::Link(o_in, Anchor::PinA(fb)),
-            });
-            parts.push(Part {
-                name: format!("{name}_coupler"),
-                layer,
-                group: ["knee_coupler", "ankle_coupler", "tmt_coupler"][i],
-                pins: vec![Pin::A(i), Pin::B(i)],
-                ground_exempt_at_tmt: false,
-                is_toe: false,
-                place: Where::Link(Anchor::PinA(fb), Anchor::PinB(fb)),
-            });
-            parts.push(Part {
-                name: format!("{name}_out_horn"),
-                layer,
-                group: fb.output_part(),
-                pins: vec![pin_out, Pin::B(i)],
-                ground_exempt_at_tmt: fb == FourBarName::Tmt,
-                is_toe: false,
-                place: Where::Link(o_out, Anchor::PinB(fb)),
-            });
-        }
+        parts.extend(
+            all.parts.iter().filter(|p| !matches!(p.kind, PartKind::Segment | PartKind::Body)).map(Shape::of),
+        );
         let mut pairs = Vec::new();
         for i in 0..parts.len() {
             for j in i + 1..parts.len() {
                 let (p, q) = (&parts[i], &parts[j]);
                 let pinned = p.pins.iter().any(|x| q.pins.contains(x));
-                if p.layer == q.layer && p.group != q.group && !pinned {
+                if p.layer == q.layer && p.rigid != q.rigid && !pinned {
                     pairs.push((i, j));
                 }
             }
@@ -272,10 +224,11 @@ impl Layout {
                 })
                 .collect(),
         };
+        // A degenerate outline (too thin to be convex in floating point) has no shape
+        // and meets nothing.
         let outline = ConvexPolygon::from_convex_polyline(
             outline_vertices.iter().map(|p| Vector::new(p.x, p.y)).collect(),
-        )
-        .expect("a body outline with positive size is convex");
+        );
         Layout {
             parts,
             pairs,
@@ -329,19 +282,21 @@ impl Layout {
     /// Signed distance between two placed parts, m (negative when they overlap).
     fn distance(&self, a: &Placed, b: &Placed) -> f64 {
         let id = Pose::IDENTITY;
+        if let (Placed::Capsule(x), Placed::Capsule(y)) = (a, b) {
+            return distance_capsule_capsule(x, y);
+        }
+        let Some(outline) = &self.outline else { return f64::INFINITY };
         let r = match (a, b) {
-            (Placed::Capsule(x), Placed::Capsule(y)) => return distance_capsule_capsule(x, y),
-            (Placed::Capsule(x), Placed::Outline(p)) => query::contact(&id, x, p, &self.outline, 1e3),
-            (Placed::Outline(p), Placed::Capsule(y)) => query::contact(p, &self.outline, &id, y, 1e3),
-            (Placed::Outline(p), Placed::Outline(q)) => {
-                query::contact(p, &self.outline, q, &self.outline, 1e3)
-            }
+            (Placed::Capsule(x), Placed::Outline(p)) => query::contact(&id, x, p, outline, 1e3),
+            (Placed::Outline(p), Placed::Capsule(y)) => query::contact(p, outline, &id, y, 1e3),
+            (Placed::Outline(p), Placed::Outline(q)) => query::contact(p, outline, q, outline, 1e3),
+            (Placed::Capsule(_), Placed::Capsule(_)) => return f64::INFINITY,
         };
         r.ok().flatten().map_or(f64::INFINITY, |c| c.dist)
     }
 
     /// Signed height of a placed part above the ground line z = −link_width/2, m.
-    fn ground_distance(&self, part: &Part, placed: &Placed) -> f64 {
+    fn ground_distance(&self, part: &Shape, placed: &Placed) -> f64 {
         let ground = HalfSpace::new(Vector::new(0.0, 1.0));
         let gpose = Pose::translation(0.0, -self.radius_m);
         let trimmed;
@@ -364,10 +319,13 @@ impl Layout {
         match shape {
             // The ground line is z = −w/2: a capsule's lowest point is min z − r.
             Placed::Capsule(c) => c.segment.a.y.min(c.segment.b.y) - c.radius + self.radius_m,
-            Placed::Outline(p) => query::contact(&gpose, &ground, p, &self.outline, 1e3)
-                .ok()
-                .flatten()
-                .map_or(f64::INFINITY, |c| c.dist),
+            Placed::Outline(p) => match &self.outline {
+                Some(outline) => query::contact(&gpose, &ground, p, outline, 1e3)
+                    .ok()
+                    .flatten()
+                    .map_or(f64::INFINITY, |c| c.dist),
+                None => f64::INFINITY,
+            },
         }
     }
 }
@@ -631,8 +589,8 @@ impl SearchScene {
     /// A scene for four-bar `fb` over the given geometries (its own pins are ignored).
     /// `margin_m` is extra clearance, so that the sampled check errs on the safe side.
     pub fn new(layout: Layout, fb: FourBarName, geometries: Vec<LegGeometry>, margin_m: f64) -> SearchScene {
-        let first =
-            layout.parts.iter().position(|p| p.name == format!("{}_in_horn", fb.name())).expect("present");
+        // The candidate's three parts: its input horn, coupler and output horn, in a row.
+        let first = layout.parts.iter().position(|p| p.name == format!("{}_in_horn", fb.name())).unwrap_or(0);
         let mine = [first, first + 1, first + 2];
         let mut checks = Vec::new();
         for &(i, j) in &layout.pairs {
@@ -664,19 +622,19 @@ impl SearchScene {
     /// How far a candidate intrudes into the clearance (plus margin), summed over the
     /// samples and pairs, m; a sample where it does not assemble counts one link width.
     pub fn violation(&self, design: &Design, s: &crate::synthesis::Synthesised) -> f64 {
-        let fb = self.fb;
+        let spec = self.fb.spec();
         let c0 = &design.gear.crouch;
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
         let mut total = 0.0;
         for (g, placed) in &self.samples {
-            let posture_in = design.gear.posture_at(g.leg_hip_rad());
-            let phi = s.phi1_rad + fb.sign() * (posture_in.get(fb.input()) - c0.get(fb.input()));
+            let posture_in = design.gear.posture_at(g.hip_rad);
+            let phi = spec.input_angle(s.phi1_rad, &posture_in, c0);
             let Some(p) = s.fourbar.solve(phi, s.branch) else {
                 total += 2.0 * r;
                 continue;
             };
-            let iso = fb.frame(&g.leg);
+            let iso = spec.frame(&g.leg);
             let v = |q: Point2<f64>| Vector::new(q.x, q.y);
             let (o_in, o_out) = (v(iso * Point2::origin()), v(iso * Point2::new(s.fourbar.d_m, 0.0)));
             let (a, b) = (v(iso * p.a_pin), v(iso * p.b_pin));
@@ -719,12 +677,13 @@ pub fn search_geometry(
     let leg = crate::leg::pose(&design.segments, &posture);
     let c = &design.gear.crouch;
     let mut pins = [None; 3];
-    for fb in FourBarName::ALL {
-        let Some(s) = &made[fb.index()] else { continue };
-        let phi = s.phi1_rad + fb.sign() * (posture.get(fb.input()) - c.get(fb.input()));
+    for spec in &FOURBARS {
+        let i = spec.name.index();
+        let Some(s) = &made[i] else { continue };
+        let phi = spec.input_angle(s.phi1_rad, &posture, c);
         let p = s.fourbar.solve(phi, s.branch)?;
-        let iso = fb.frame(&leg);
-        pins[fb.index()] = Some(FourBarPins {
+        let iso = spec.frame(&leg);
+        pins[i] = Some(FourBarPins {
             o_in: iso * Point2::origin(),
             o_out: iso * Point2::new(s.fourbar.d_m, 0.0),
             a: iso * p.a_pin,

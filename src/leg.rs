@@ -191,6 +191,18 @@ pub struct LegPose {
     pub cg: Point2<f64>,
 }
 
+impl LegPose {
+    /// The position of a joint.
+    pub fn joint(&self, j: Joint) -> Point2<f64> {
+        match j {
+            Joint::Hip => self.hip,
+            Joint::Knee => self.knee,
+            Joint::Ankle => self.ankle,
+            Joint::Tmt => self.tmt,
+        }
+    }
+}
+
 /// Every joint and the Cg at a posture.
 pub fn pose(s: &Segments, p: &Posture) -> LegPose {
     let dir = directions(p);

@@ -8,18 +8,23 @@
 //! # Brief overview
 //! - [`design`]: `design.toml` as written ([`design::DesignFile`]) and validated, in SI
 //!   units ([`design::Design`]).
+//! - [`topology`]: the leg's topology as data (four-bars, segments, rigid bodies, anchors).
 //! - [`leg`]: the gear model and the leg's kinematics and Jacobians (SPEC §2).
 //! - [`fourbar`]: four-bar position and velocity analysis, transmission angle, Grashof.
 //! - [`synthesis`]: the two-position construction and the search over its choices.
 //! - [`linkage`]: the three four-bars in series on the leg.
 //! - [`verify`]: the leg against the gear model.
 //! - [`interference`]: the parts as parry2d shapes, checked over the whole stroke.
-//! - [`mass`], [`takeoff`]: the mass layout; take-off estimates, spring sizing, stability.
+//! - [`parts`]: the one part model (interference shapes, masses, links and drawings).
+//! - [`takeoff`]: take-off estimates, spring sizing, stability.
+//! - [`frames`]: the link frames of the robot descriptions and composite inertias.
+//! - [`failure`]: broken checks as values.
 //! - [`pipeline`]: the whole job on one design.
 //! - [`export`]: URDF, gear URDF, loop sidecar, MJCF and the SVG drawings.
 //! - [`sweep`]: parametric studies over one or two keys.
 //! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
-//! - [`numeric`]: small shared kernels.
+//! - [`numeric`]: small shared kernels (golden section, Nelder–Mead).
+//! - [`plot`]: the one plotting engine of the drawings.
 //!
 //! # Example
 //! ```
@@ -34,17 +39,33 @@
 
 pub mod design;
 pub mod export;
+pub mod failure;
 pub mod fourbar;
+pub mod frames;
 pub mod interference;
 pub mod leg;
 pub mod linkage;
-pub mod mass;
 pub mod numeric;
 pub mod output;
+pub mod parts;
 pub mod pipeline;
+pub mod plot;
 pub mod report;
 pub mod sweep;
 pub mod synthesis;
 pub mod takeoff;
 pub mod templates;
+pub mod topology;
 pub mod verify;
+
+/// Every output file of an analysis: report.json and report.md, then the robot
+/// descriptions and drawings ([`export::files`]), all checked, none written yet.
+pub fn output_files(an: &pipeline::Analysis) -> Result<Vec<output::OutputFile>, export::ExportError> {
+    let report = report::Report::new(an);
+    let mut files = vec![
+        output::OutputFile::text("report.json", report.to_json()),
+        output::OutputFile::text("report.md", report.to_markdown()),
+    ];
+    files.extend(export::files(an)?);
+    Ok(files)
+}

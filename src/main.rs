@@ -9,7 +9,6 @@ use synth::design::{Design, DesignError};
 use synth::leg::pose;
 use synth::output::{OutputFile, write_files};
 use synth::pipeline::{Options, analyse};
-use synth::report::Report;
 
 const EXAMPLES: &str = "\
 Examples:
@@ -141,12 +140,13 @@ fn main() -> ExitCode {
 fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
     let design = Design::load(path)?;
     let analysis = analyse(&design, &Options::default()).map_err(|e| Failure { code: 1, err: e.into() })?;
-    let report = Report::new(&analysis);
-    let markdown = report.to_markdown();
-    let json = report.to_json();
     let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&design.name));
     // An export that fails its own check is a broken design check: exit 1, nothing written.
-    let files = synth::export::files(&analysis, &report).map_err(|e| Failure { code: 1, err: e.into() })?;
+    let files = synth::output_files(&analysis).map_err(|e| Failure { code: 1, err: e.into() })?;
+    let text = |name: &str| {
+        files.iter().find(|f| f.name == name).map(|f| String::from_utf8_lossy(&f.bytes).into_owned())
+    };
+    let (json, markdown) = (text("report.json").unwrap_or_default(), text("report.md").unwrap_or_default());
     write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
     if args.json {
         print!("{json}");
@@ -235,7 +235,7 @@ fn sweep(
     use std::io::IsTerminal as _;
     use synth::sweep::{Vary, csv, run, svg};
     let vary: Vec<Vary> =
-        vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
+        vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
     if vary.len() > 2 {
         return Err(anyhow::anyhow!("--vary: give one or two keys, not {}", vary.len()).into());
     }
@@ -257,7 +257,8 @@ fn sweep(
             }
         }
     };
-    let points = run(&text, &file, &vary, &Options::default(), jobs, &progress)?;
+    let points =
+        run(&text, &file, &vary, &Options::default(), jobs, &progress).map_err(anyhow::Error::from)?;
     let out = out.unwrap_or_else(|| Path::new("out").join(&design.name));
     let files = [
         OutputFile::text("sweep.csv", csv(&vary, &points)),

@@ -1,6 +1,6 @@
 //! Small numerical kernels shared by the modules.
 //!
-//! Entry point: [`golden_section_min`].
+//! Entry points: [`golden_section_min`], [`nelder_mead`].
 
 /// Minimises a unimodal function on [lo, hi] by golden-section search, for at most
 /// `iterations` steps or until the bracket is narrower than `tolerance`. Returns the
@@ -38,9 +38,116 @@ pub fn golden_section_min(
     if f1 < f2 { (x1, f1) } else { (x2, f2) }
 }
 
+/// Nelder–Mead minimisation in N dimensions from `x0` with initial simplex steps `step`,
+/// for at most `max_evals` evaluations or until the simplex has shrunk (values within
+/// 1e-13 and every vertex within 1e-9 steps of the best). Returns the best point, its
+/// value and the evaluations spent. Standard coefficients: reflection 1, expansion 2,
+/// contraction ½, shrink ½.
+pub fn nelder_mead<const N: usize>(
+    f: &mut dyn FnMut(&[f64; N]) -> f64,
+    x0: [f64; N],
+    step: [f64; N],
+    max_evals: usize,
+) -> ([f64; N], f64, usize) {
+    let mut pts: Vec<([f64; N], f64)> = Vec::with_capacity(N + 1);
+    let mut evals = 0;
+    let mut eval = |x: &[f64; N], evals: &mut usize| {
+        *evals += 1;
+        f(x)
+    };
+    pts.push((x0, eval(&x0, &mut evals)));
+    for i in 0..N {
+        let mut x = x0;
+        x[i] += step[i];
+        let v = eval(&x, &mut evals);
+        pts.push((x, v));
+    }
+    let lerp = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
+        std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
+    };
+    while evals < max_evals {
+        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let spread = (pts[N].1 - pts[0].1).abs();
+        let size: f64 =
+            (0..N).map(|i| (pts[N].0[i] - pts[0].0[i]).abs() / step[i].abs().max(1e-300)).fold(0.0, f64::max);
+        if spread < 1e-13 && size < 1e-9 {
+            break;
+        }
+        let mut c = [0.0; N];
+        for p in &pts[..N] {
+            for (ci, xi) in c.iter_mut().zip(p.0) {
+                *ci += xi / N as f64;
+            }
+        }
+        let worst = pts[N];
+        let xr = lerp(&c, &worst.0, -1.0);
+        let fr = eval(&xr, &mut evals);
+        if fr < pts[0].1 {
+            let xe = lerp(&c, &worst.0, -2.0);
+            let fe = eval(&xe, &mut evals);
+            pts[N] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < pts[N - 1].1 {
+            pts[N] = (xr, fr);
+        } else {
+            let (xc, fc) = if fr < worst.1 {
+                let x = lerp(&c, &worst.0, -0.5);
+                (x, eval(&x, &mut evals))
+            } else {
+                let x = lerp(&c, &worst.0, 0.5);
+                (x, eval(&x, &mut evals))
+            };
+            if fc < worst.1.min(fr) {
+                pts[N] = (xc, fc);
+            } else {
+                let best = pts[0].0;
+                for p in pts.iter_mut().skip(1) {
+                    p.0 = lerp(&best, &p.0, 0.5);
+                    p.1 = eval(&p.0, &mut evals);
+                }
+            }
+        }
+    }
+    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+    (pts[0].0, pts[0].1, evals)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nelder_mead_finds_the_rosenbrock_minimum() {
+        // Rosenbrock's valley: minimum 0 at (1, 1), from the classic start (−1.2, 1).
+        let mut f = |x: &[f64; 2]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
+        let (x, fx, evals) = nelder_mead(&mut f, [-1.2, 1.0], [0.1, 0.1], 5000);
+        assert!((x[0] - 1.0).abs() < 1e-5 && (x[1] - 1.0).abs() < 1e-5, "{x:?}");
+        assert!(fx < 1e-10 && evals < 5000, "{fx} {evals}");
+    }
+
+    #[test]
+    fn nelder_mead_finds_a_quadratic_minimum_in_three_dimensions() {
+        // A positive-definite quadratic with its minimum 2.5 at (0.3, −1.2, 4).
+        let mut f = |x: &[f64; 3]| {
+            let d = [x[0] - 0.3, x[1] + 1.2, x[2] - 4.0];
+            2.0 * d[0] * d[0] + d[1] * d[1] + 0.5 * d[2] * d[2] + 0.3 * d[0] * d[1] + 2.5
+        };
+        let (x, fx, _) = nelder_mead(&mut f, [0.0; 3], [1.0; 3], 4000);
+        for (xi, want) in x.iter().zip([0.3, -1.2, 4.0]) {
+            assert!((xi - want).abs() < 1e-5, "{x:?}");
+        }
+        assert!((fx - 2.5).abs() < 1e-10);
+    }
+
+    #[test]
+    fn nelder_mead_respects_the_evaluation_budget() {
+        let mut n = 0;
+        let mut f = |x: &[f64; 3]| {
+            n += 1;
+            x.iter().map(|v| v * v).sum::<f64>()
+        };
+        let (_, _, evals) = nelder_mead(&mut f, [5.0; 3], [1.0; 3], 40);
+        assert!(evals <= 40 + 3, "{evals}");
+    }
 
     #[test]
     fn finds_the_minimum_of_a_parabola() {

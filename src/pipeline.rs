@@ -3,13 +3,16 @@
 //! Entry point: [`analyse`]. The exporters and the report read the [`Analysis`].
 
 use crate::design::Design;
+use crate::failure::Failure;
 use crate::interference::{
     DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, search_geometry,
 };
-use crate::linkage::{FourBarName, LegLinkage};
-use crate::mass::MassLayout;
+use crate::leg::Joint;
+use crate::linkage::{LegLinkage, series_posture};
+use crate::parts::Parts;
 use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, synthesise_seeded};
-use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, link_lengths, stability};
+use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
+use crate::topology::{FOURBARS, FourBarSpec};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
 
 /// How the job runs.
@@ -64,6 +67,27 @@ pub struct Analysis {
     pub interference_steered: [bool; 3],
     /// Take-off estimates and stability.
     pub takeoff: TakeoffAnalysis,
+    /// The linkage along the stroke.
+    pub path: StrokePath,
+}
+
+/// Points along the stroke at which [`StrokePath`] is sampled (intervals).
+pub const PATH_INTERVALS: usize = 200;
+
+/// The linkage along the stroke, [`PATH_INTERVALS`] + 1 hip angles from the crouch
+/// (where it assembles): joint angles, the URDF's coupler joints, and the body speed of
+/// the massed linkage estimate when the hip reaches each angle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StrokePath {
+    /// Hip angles, rad.
+    pub hip_rad: Vec<f64>,
+    /// knee, ankle, tmt angles, rad.
+    pub joints_rad: [Vec<f64>; 3],
+    /// Positions of the coupler joints (coupler angle to its input segment, continued
+    /// from the crouch), rad.
+    pub coupler_joints_rad: [Vec<f64>; 3],
+    /// Body speed of the massed linkage estimate, m/s.
+    pub body_speed_massed_mps: Vec<Option<f64>>,
 }
 
 /// Take-off estimates of gear model and linkage, massless and massed, and stability.
@@ -79,8 +103,8 @@ pub struct TakeoffAnalysis {
     pub linkage_massed: Option<Takeoff>,
     /// Stability of the linkage at crouch, stand (if given) and extended.
     pub stability: Vec<(&'static str, Stability)>,
-    /// The linkage's mass layout.
-    pub layout: MassLayout,
+    /// The linkage's parts.
+    pub layout: Parts,
 }
 
 impl Analysis {
@@ -89,27 +113,22 @@ impl Analysis {
         self.failures().is_empty()
     }
 
-    /// Every broken bound, in words.
-    pub fn failures(&self) -> Vec<String> {
+    /// Every broken bound.
+    pub fn failures(&self) -> Vec<Failure> {
         let mut f = Vec::new();
-        for (o, fb) in self.outcomes.iter().zip(FourBarName::ALL) {
+        for (o, spec) in self.outcomes.iter().zip(&FOURBARS) {
             if !o.feasible {
-                f.push(format!(
-                    "{} four-bar: the search found no candidate that meets every limit",
-                    fb.name()
-                ));
+                f.push(Failure::SearchInfeasible { fourbar: spec.name });
             }
         }
         f.extend(self.verification.failures.iter().cloned());
         for i in &self.interference.interference {
-            f.push(format!(
-                "interference: {} and {} from hip {:.2}° to {:.2}°, {:.3} mm into the clearance",
-                i.parts[0],
-                i.parts[1],
-                i.hip_from_rad.to_degrees(),
-                i.hip_to_rad.to_degrees(),
-                i.depth_m * 1e3
-            ));
+            f.push(Failure::Interference {
+                parts: i.parts.clone(),
+                hip_from_rad: i.hip_from_rad,
+                hip_to_rad: i.hip_to_rad,
+                depth_m: i.depth_m,
+            });
         }
         f
     }
@@ -124,28 +143,28 @@ pub const MAX_KNEE_TRIES: usize = 3;
 /// The search's sampled interference scene for four-bar `fb` against the four-bars `made`.
 fn scene_for(
     design: &Design,
-    fb: FourBarName,
+    spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     opts: &Options,
     hips: &[f64],
 ) -> SearchScene {
     let mut present = made.map(|m| m.is_some());
-    present[fb.index()] = true;
+    present[spec.name.index()] = true;
     let base: Vec<_> = hips.iter().filter_map(|&h| search_geometry(design, made, h)).collect();
-    SearchScene::new(Layout::new(design, present), fb, base, opts.search_interference_margin_m)
+    SearchScene::new(Layout::new(design, present), spec.name, base, opts.search_interference_margin_m)
 }
 
 /// Whether a candidate is clear of the leg and the four-bars `made` in the sampled check.
 fn candidate_clear(
     design: &Design,
-    fb: FourBarName,
+    spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     s: &Synthesised,
     opts: &Options,
     hips: &[f64],
 ) -> bool {
     !design.linkage.interference_in_search
-        || scene_for(design, fb, made, opts, hips).violation(design, s) == 0.0
+        || scene_for(design, spec, made, opts, hips).violation(design, s) == 0.0
 }
 
 /// The input four-bar `fb` really gets from the four-bars upstream of it (made), and the
@@ -153,30 +172,23 @@ fn candidate_clear(
 /// the hip itself) or when an upstream four-bar is missing or fails to assemble.
 fn schedule_for(
     design: &Design,
-    fb: FourBarName,
+    spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     search: &SearchSettings,
 ) -> Option<Schedule> {
-    let upstream: &[FourBarName] = match fb {
-        FourBarName::Knee => return None,
-        FourBarName::Ankle => &[FourBarName::Knee],
-        FourBarName::Tmt => &[FourBarName::Knee, FourBarName::Ankle],
-    };
-    let ups: Vec<(FourBarName, Synthesised)> =
-        upstream.iter().map(|u| made[u.index()].map(|s| (*u, s))).collect::<Option<_>>()?;
+    if spec.upstream().is_empty() {
+        return None;
+    }
+    let ups: Vec<(&FourBarSpec, Synthesised)> =
+        spec.upstream().iter().map(|u| made[u.name.index()].map(|s| (u, s))).collect::<Option<_>>()?;
+    let ups: Vec<(&FourBarSpec, &Synthesised)> = ups.iter().map(|(u, s)| (*u, s)).collect();
     let g = &design.gear;
     let c = g.crouch;
     let at = |f: f64| {
         let hip = g.hip_at_fraction(f);
-        let mut posture = c;
-        posture.hip_rad = hip;
-        for (up, s) in &ups {
-            let phi = s.phi1_rad + up.sign() * (posture.get(up.input()) - c.get(up.input()));
-            let psi = s.psi(phi)?;
-            posture.set(up.output(), c.get(up.output()) + up.sign() * (psi - s.psi1_rad));
-        }
-        let dphi = fb.sign() * (posture.get(fb.input()) - c.get(fb.input()));
-        let dpsi = fb.sign() * (g.posture_at(hip).get(fb.output()) - c.get(fb.output()));
+        let posture = series_posture(g, &ups, hip)?;
+        let dphi = spec.sign * (posture.get(spec.input) - c.get(spec.input));
+        let dpsi = spec.sign * (g.posture_at(hip).get(spec.output) - c.get(spec.output));
         Some((dphi, dpsi))
     };
     Schedule::from_fn(at, &[search.coarse_samples, search.fine_samples, search.final_samples])
@@ -187,35 +199,35 @@ fn schedule_for(
 /// Returns the outcome and whether it was steered.
 fn make_fourbar(
     design: &Design,
-    fb: FourBarName,
+    spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     opts: &Options,
     hips: &[f64],
 ) -> Result<(Outcome, bool), PipelineError> {
-    let task = fb.task(&design.segments, &design.gear);
-    let lim = limits(design, fb);
-    let sched = if design.linkage.in_series { schedule_for(design, fb, made, &opts.search) } else { None };
+    let task = spec.task(&design.segments, &design.gear);
+    let lim = limits(design, spec);
+    let sched = if design.linkage.in_series { schedule_for(design, spec, made, &opts.search) } else { None };
     let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised| 0.0, &[], sched.as_ref())
-        .ok_or(PipelineError::NoCandidate(fb.name()))?;
+        .ok_or(PipelineError::NoCandidate(spec.label))?;
     if !design.linkage.interference_in_search {
         return Ok((o, false));
     }
-    let scene = scene_for(design, fb, made, opts, hips);
+    let scene = scene_for(design, spec, made, opts, hips);
     let extra = |s: &Synthesised| scene.violation(design, s) / task.d_m;
     if extra(&o.best) == 0.0 {
         return Ok((o, false));
     }
     let o2 =
         synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice], sched.as_ref())
-            .ok_or(PipelineError::NoCandidate(fb.name()))?;
+            .ok_or(PipelineError::NoCandidate(spec.label))?;
     Ok((if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }, true))
 }
 
 /// The synthesis limits of one four-bar of a design.
-pub fn limits(design: &Design, fb: FourBarName) -> Limits {
+pub fn limits(design: &Design, spec: &FourBarSpec) -> Limits {
     Limits {
         min_link_m: 3.0 * design.fabrication.pin_diameter_m,
-        max_link_m: design.linkage.max_link_ratio * fb.ground_length_m(&design.segments),
+        max_link_m: design.linkage.max_link_ratio * spec.ground_length_m(&design.segments),
         min_transmission_rad: design.linkage.min_transmission_rad,
     }
 }
@@ -231,7 +243,8 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // the one the search happens to rank first can leave the tmt no room: then its next
     // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
     // combination that is clean wins; if none is, the least bad.
-    let knee = make_fourbar(design, FourBarName::Knee, &[None; 3], opts, &hips)?;
+    let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
+    let knee = make_fourbar(design, knee_spec, &[None; 3], opts, &hips)?;
     let mut knee_options = vec![(knee.0.clone(), knee.1)];
     for (e, alt) in &knee.0.alternatives {
         if knee_options.len() >= MAX_KNEE_TRIES {
@@ -239,7 +252,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         }
         // An alternative as good as the best (to 2 %) that is itself clear of the leg.
         if *e <= knee.0.worst_error_rad * 1.02 + 1e-6
-            && candidate_clear(design, FourBarName::Knee, &[None; 3], alt, opts, &hips)
+            && candidate_clear(design, knee_spec, &[None; 3], alt, opts, &hips)
         {
             let mut o = knee.0.clone();
             o.best = *alt;
@@ -253,7 +266,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // share a layer: otherwise it is the same for every knee option.
     let layers = design.linkage.layers;
     let ankle_alone = if layers[1] != layers[0] && !design.linkage.in_series {
-        Some(make_fourbar(design, FourBarName::Ankle, &[None; 3], opts, &hips)?)
+        Some(make_fourbar(design, ankle_spec, &[None; 3], opts, &hips)?)
     } else {
         None
     };
@@ -261,14 +274,15 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         let mut made: [Option<Synthesised>; 3] = [Some(ko.best), None, None];
         let mut outcomes: [Option<Outcome>; 3] = [Some(ko), None, None];
         let mut steered = [ksteer, false, false];
-        for fb in [FourBarName::Ankle, FourBarName::Tmt] {
-            let (o, st) = match (&ankle_alone, fb) {
-                (Some(a), FourBarName::Ankle) => a.clone(),
-                _ => make_fourbar(design, fb, &made, opts, &hips)?,
+        for spec in [ankle_spec, tmt_spec] {
+            let i = spec.name.index();
+            let (o, st) = match &ankle_alone {
+                Some(a) if i == ankle_spec.name.index() => a.clone(),
+                _ => make_fourbar(design, spec, &made, opts, &hips)?,
             };
-            made[fb.index()] = Some(o.best);
-            steered[fb.index()] = st;
-            outcomes[fb.index()] = Some(o);
+            made[i] = Some(o.best);
+            steered[i] = st;
+            outcomes[i] = Some(o);
         }
         let outs: Vec<&Outcome> = outcomes.iter().flatten().collect();
         let bad =
@@ -282,8 +296,10 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             break;
         }
     }
-    let (_, _, outcomes, steered) = best_attempt.expect("at least one attempt");
-    let outcomes: Vec<Outcome> = outcomes.into_iter().map(|o| o.expect("every four-bar is made")).collect();
+    let Some((_, _, [Some(k), Some(a), Some(t)], steered)) = best_attempt else {
+        return Err(PipelineError::NoCandidate(knee_spec.label));
+    };
+    let outcomes = vec![k, a, t];
     let linkage = LegLinkage {
         segments: design.segments,
         gear: design.gear,
@@ -299,6 +315,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         opts.interference_tolerance_m,
     );
     let takeoff = takeoff_analysis(design, &linkage);
+    let path = stroke_path(design, &linkage, &takeoff.layout);
     Ok(Analysis {
         design: design.clone(),
         linkage,
@@ -307,13 +324,44 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         interference,
         interference_steered: steered,
         takeoff,
+        path,
     })
+}
+
+/// The linkage along the stroke (see [`StrokePath`]).
+pub fn stroke_path(design: &Design, linkage: &LegLinkage, layout: &Parts) -> StrokePath {
+    let mut p = StrokePath::default();
+    // The same branch of angle as the URDF's self-check and limits: next to the crouch value.
+    let base = crate::frames::crouch_pose(linkage)
+        .map(|w| FOURBARS.map(|s| crate::frames::coupler_angle(s.name, &w)));
+    for k in 0..=PATH_INTERVALS {
+        let h = design.gear.hip_at_fraction(k as f64 / PATH_INTERVALS as f64);
+        let Some(st) = linkage.solve(h) else { continue };
+        p.hip_rad.push(h);
+        for (i, j) in Joint::DRIVEN.into_iter().enumerate() {
+            p.joints_rad[i].push(st.posture.get(j));
+        }
+        let w = linkage.pose_world(&st);
+        for spec in &FOURBARS {
+            let i = spec.name.index();
+            let raw = crate::frames::coupler_angle(spec.name, &w);
+            let b = base.map_or(raw, |b| b[i]);
+            p.coupler_joints_rad[i].push(b + crate::leg::wrap_pi(raw - b));
+        }
+        let v = if k == 0 {
+            Some(0.0)
+        } else {
+            estimate_at(design, Kinematics::Linkage(linkage), layout, true, h).map(|t| t.speed_minus_mps)
+        };
+        p.body_speed_massed_mps.push(v);
+    }
+    p
 }
 
 /// Take-off estimates and stability of a synthesised leg.
 pub fn takeoff_analysis(design: &Design, linkage: &LegLinkage) -> TakeoffAnalysis {
-    let gear_layout = MassLayout::for_gear(design);
-    let layout = MassLayout::for_linkage(design, link_lengths(linkage));
+    let gear_layout = Parts::for_gear(design);
+    let layout = Parts::for_linkage(design, linkage.link_lengths());
     let lk = Kinematics::Linkage(linkage);
     let mut postures = vec![("crouch", design.gear.crouch)];
     if let Some(s) = design.stand {

@@ -300,10 +300,10 @@ impl Report {
                 grid_step_deg: an.interference.step_rad.to_degrees(),
                 placements: an.interference.placements,
                 in_search: an.design.linkage.interference_in_search,
-                steered: crate::linkage::FourBarName::ALL
-                    .into_iter()
-                    .filter(|f| an.interference_steered[f.index()])
-                    .map(|f| f.name())
+                steered: crate::topology::FOURBARS
+                    .iter()
+                    .filter(|f| an.interference_steered[f.name.index()])
+                    .map(|f| f.label)
                     .collect(),
             },
             takeoff: TakeoffSection {
@@ -320,21 +320,19 @@ impl Report {
                 .stability
                 .iter()
                 .map(|(n, st)| {
-                    let toe = an.design.segments.toe_m;
-                    let x = if st.counts_leg_mass { st.total_cg_x_m } else { st.cg_x_m };
-                    let note = if !st.stable {
-                        if x > toe {
+                    use crate::takeoff::Verdict;
+                    let note = match st.verdict {
+                        Verdict::TipsForward => {
                             "unstable: the Cg is ahead of the toe tip (it tips forward)".to_string()
-                        } else {
+                        }
+                        Verdict::TipsBackward => {
                             "unstable: the Cg is behind the heel contact (it tips backward)".to_string()
                         }
-                    } else if st.margin_m < 2e-3 {
-                        format!(
+                        Verdict::Marginal => format!(
                             "marginal: {:.1} mm from the edge of the contact span (the tilt & jump crouch sits here on purpose)",
                             st.margin_m * 1e3
-                        )
-                    } else {
-                        "stable".to_string()
+                        ),
+                        Verdict::Stable => "stable".to_string(),
                     };
                     (
                         *n,
@@ -352,7 +350,7 @@ impl Report {
                 .collect(),
             path: path_report(an),
             passed: an.passed(),
-            failures: an.failures(),
+            failures: an.failures().iter().map(ToString::to_string).collect(),
         }
     }
 
@@ -589,43 +587,20 @@ impl Report {
 }
 
 fn path_report(an: &Analysis) -> PathReport {
-    use crate::leg::Joint;
-    use crate::takeoff::{Kinematics, estimate_at};
-    let d = &an.design;
-    let mut p = PathReport {
-        hip_deg: vec![],
-        knee_deg: vec![],
-        ankle_deg: vec![],
-        tmt_deg: vec![],
-        body_speed_massed_mps: vec![],
-        coupler_joints_deg: [vec![], vec![], vec![]],
-    };
-    // The same branch of angle as the URDF's self-check and limits: next to the crouch value.
-    let base = crate::export::frames::crouch_pose(&an.linkage)
-        .map(|w| crate::linkage::FourBarName::ALL.map(|fb| crate::export::urdf::coupler_angle(fb, &w)));
-    for k in 0..=200 {
-        let h = d.gear.hip_at_fraction(k as f64 / 200.0);
-        let Some(st) = an.linkage.solve(h) else { continue };
-        p.hip_deg.push(h.to_degrees());
-        p.knee_deg.push(st.posture.get(Joint::Knee).to_degrees());
-        p.ankle_deg.push(st.posture.get(Joint::Ankle).to_degrees());
-        p.tmt_deg.push(st.posture.get(Joint::Tmt).to_degrees());
-        let w = an.linkage.pose_world(&st);
-        for fb in crate::linkage::FourBarName::ALL {
-            let i = fb.index();
-            let raw = crate::export::urdf::coupler_angle(fb, &w);
-            let b = base.map_or(raw, |b| b[i]);
-            p.coupler_joints_deg[i].push((b + crate::leg::wrap_pi(raw - b)).to_degrees());
-        }
-        let v = if k == 0 {
-            Some(0.0)
-        } else {
-            estimate_at(d, Kinematics::Linkage(&an.linkage), &an.takeoff.layout, true, h)
-                .map(|t| t.speed_minus_mps)
-        };
-        p.body_speed_massed_mps.push(v);
+    let p = &an.path;
+    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+    PathReport {
+        hip_deg: deg(&p.hip_rad),
+        knee_deg: deg(&p.joints_rad[0]),
+        ankle_deg: deg(&p.joints_rad[1]),
+        tmt_deg: deg(&p.joints_rad[2]),
+        body_speed_massed_mps: p.body_speed_massed_mps.clone(),
+        coupler_joints_deg: [
+            deg(&p.coupler_joints_rad[0]),
+            deg(&p.coupler_joints_rad[1]),
+            deg(&p.coupler_joints_rad[2]),
+        ],
     }
-    p
 }
 
 fn takeoff_report(t: &crate::takeoff::Takeoff) -> TakeoffReport {

@@ -8,12 +8,59 @@
 //!
 //! Entry points: [`Vary::parse`], [`run`], [`csv`], [`svg()`].
 
-use crate::design::{Design, DesignError};
+use crate::design::{Design, DesignError, NUMERIC_KEYS};
 use crate::leg::Joint;
-use crate::pipeline::{Options, analyse};
+use crate::pipeline::{Options, PipelineError, analyse};
 use rayon::prelude::*;
-use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Why a sweep cannot run at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    /// A `--vary` argument that does not parse.
+    #[error("--vary `{spec}`: {why}")]
+    BadVary {
+        /// The argument as given.
+        spec: String,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// A key the design schema has no number for.
+    #[error("--vary names `{key}`, which is not a numeric key of design.toml (numeric keys: {})", NUMERIC_KEYS.join(", "))]
+    UnknownKey {
+        /// The key.
+        key: String,
+    },
+    /// The base design is unusable.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+}
+
+/// Why one grid point has no result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// The design at this point is unusable input.
+    #[error("{file} (at {at}): {}{message}", key.as_ref().map_or(String::new(), |k| format!("key `{k}`: ")))]
+    Unusable {
+        /// The design file.
+        file: String,
+        /// The varied values, `key = value, …`.
+        at: String,
+        /// The key to blame.
+        key: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
+    /// No linkage could be made.
+    #[error(transparent)]
+    NoLinkage(#[from] PipelineError),
+    /// The point's design text could not be built.
+    #[error("cannot set the varied keys: {0}")]
+    Text(String),
+    /// A bug: the point panicked.
+    #[error("internal error at this point (please report it)")]
+    Internal,
+}
 
 /// One varied key: `KEY=FROM:TO:STEPS`, STEPS values from FROM to TO inclusive.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,31 +76,30 @@ pub struct Vary {
 }
 
 impl Vary {
-    /// Parses `KEY=FROM:TO:STEPS`.
-    pub fn parse(s: &str) -> Result<Vary, String> {
-        let (key, range) =
-            s.split_once('=').ok_or_else(|| format!("--vary `{s}`: expected KEY=FROM:TO:STEPS"))?;
+    /// Parses `KEY=FROM:TO:STEPS`; the key must be one of [`NUMERIC_KEYS`].
+    pub fn parse(s: &str) -> Result<Vary, SweepError> {
+        let bad = |why: String| SweepError::BadVary { spec: s.to_string(), why };
+        let (key, range) = s.split_once('=').ok_or_else(|| bad("expected KEY=FROM:TO:STEPS".into()))?;
         let parts: Vec<&str> = range.split(':').collect();
         if parts.len() != 3 || key.trim().is_empty() {
-            return Err(format!("--vary `{s}`: expected KEY=FROM:TO:STEPS"));
+            return Err(bad("expected KEY=FROM:TO:STEPS".into()));
+        }
+        let key = key.trim();
+        if !NUMERIC_KEYS.contains(&key) {
+            return Err(SweepError::UnknownKey { key: key.to_string() });
         }
         let num = |x: &str, what: &str| {
             x.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("--vary `{s}`: {what} `{x}` is not a finite number"))
+                .ok_or_else(|| bad(format!("{what} `{x}` is not a finite number")))
         };
         let steps: usize =
             parts[2].trim().parse().ok().filter(|n| *n >= 1 && *n <= 100_000).ok_or_else(|| {
-                format!("--vary `{s}`: STEPS `{}` must be a whole number from 1 to 100000", parts[2])
+                bad(format!("STEPS `{}` must be a whole number from 1 to 100000", parts[2]))
             })?;
-        Ok(Vary {
-            key: key.trim().to_string(),
-            from: num(parts[0], "FROM")?,
-            to: num(parts[1], "TO")?,
-            steps,
-        })
+        Ok(Vary { key: key.to_string(), from: num(parts[0], "FROM")?, to: num(parts[1], "TO")?, steps })
     }
 
     /// The values.
@@ -110,16 +156,16 @@ pub struct Point {
     /// The varied values, in the order of the keys.
     pub values: Vec<f64>,
     /// The result, or why there is none (an unusable design at this point).
-    pub result: Result<PointResult, String>,
+    pub result: Result<PointResult, PointError>,
 }
 
 /// The design text at a grid point.
-pub fn design_text(base: &toml::Table, vary: &[Vary], values: &[f64]) -> Result<String, String> {
+pub fn design_text(base: &toml::Table, vary: &[Vary], values: &[f64]) -> Result<String, PointError> {
     let mut t = base.clone();
     for (v, x) in vary.iter().zip(values) {
-        set_key(&mut t, &v.key, *x)?;
+        set_key(&mut t, &v.key, *x).map_err(PointError::Text)?;
     }
-    toml::to_string(&t).map_err(|e| e.to_string())
+    toml::to_string(&t).map_err(|e| PointError::Text(e.to_string()))
 }
 
 fn evaluate(
@@ -128,18 +174,15 @@ fn evaluate(
     vary: &[Vary],
     values: &[f64],
     opts: &Options,
-) -> Result<PointResult, String> {
+) -> Result<PointResult, PointError> {
     let text = design_text(base, vary, values)?;
     // The point's text is regenerated, so its line numbers are not the file's: name the
     // key and the value instead.
     let d = Design::from_toml_str(&text, file).map_err(|e| {
         let at: Vec<String> = vary.iter().zip(values).map(|(v, x)| format!("{} = {x}", v.key)).collect();
-        match &e.key {
-            Some(k) => format!("{} (at {}): key `{k}`: {}", e.file, at.join(", "), e.message),
-            None => format!("{} (at {}): {}", e.file, at.join(", "), e.message),
-        }
+        PointError::Unusable { file: e.file, at: at.join(", "), key: e.key, message: e.message }
     })?;
-    let an = analyse(&d, opts).map_err(|e| e.to_string())?;
+    let an = analyse(&d, opts)?;
     let v = &an.verification;
     let failures = an.failures();
     let lk = an.takeoff.linkage.as_ref();
@@ -150,7 +193,7 @@ fn evaluate(
         v_plus_mps: lk.map(|t| t.v_plus_mps),
         angle_deg: lk.map(|t| t.angle_deg),
         passed: failures.is_empty(),
-        reason: failures.into_iter().next(),
+        reason: failures.first().map(ToString::to_string),
     })
 }
 
@@ -163,7 +206,7 @@ pub fn run(
     opts: &Options,
     jobs: Option<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Vec<Point>, DesignError> {
+) -> Result<Vec<Point>, SweepError> {
     // The base design must be usable, and every key must name a number it can hold.
     Design::from_toml_str(design_text, file)?;
     let base: toml::Table = toml::from_str(design_text).map_err(|e| DesignError {
@@ -174,18 +217,8 @@ pub fn run(
         message: e.to_string(),
     })?;
     for v in vary {
-        let bad = |message: String| DesignError {
-            file: file.into(),
-            line: None,
-            column: None,
-            key: Some(v.key.clone()),
-            message,
-        };
-        let text = self::design_text(&base, std::slice::from_ref(v), &[v.from]).map_err(bad)?;
-        if let Err(e) = Design::from_toml_str(&text, file)
-            && e.message.contains("unknown field")
-        {
-            return Err(bad(format!("--vary names a key design.toml does not have: {}", e.message)));
+        if !NUMERIC_KEYS.contains(&v.key.as_str()) {
+            return Err(SweepError::UnknownKey { key: v.key.clone() });
         }
     }
     let axes: Vec<Vec<f64>> = vary.iter().map(Vary::values).collect();
@@ -201,7 +234,7 @@ pub fn run(
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             evaluate(&base, file, vary, values, opts)
         }))
-        .unwrap_or_else(|_| Err("internal error at this point (please report it)".into()));
+        .unwrap_or(Err(PointError::Internal));
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
         Point { values: values.clone(), result: r }
     };
@@ -221,189 +254,54 @@ fn num(x: f64) -> String {
     if x.is_finite() { format!("{x}") } else { String::new() }
 }
 
-/// sweep.csv: one row per point, numbers at full precision.
+/// The columns of sweep.csv after the varied keys.
+pub const CSV_COLUMNS: [&str; 11] = [
+    "knee_worst_error_deg",
+    "ankle_worst_error_deg",
+    "tmt_worst_error_deg",
+    "knee_mu_min_deg",
+    "ankle_mu_min_deg",
+    "tmt_mu_min_deg",
+    "interferences",
+    "v_plus_mps",
+    "takeoff_angle_deg",
+    "passed",
+    "reason",
+];
+
+/// sweep.csv: one row per point, numbers at full precision (they read back to the same
+/// bits), written with the csv crate (RFC 4180 quoting).
 pub fn csv(vary: &[Vary], points: &[Point]) -> String {
-    let mut o = String::new();
-    for v in vary {
-        let _ = write!(o, "{},", v.key);
-    }
-    for j in Joint::DRIVEN {
-        let _ = write!(o, "{}_worst_error_deg,", j.name());
-    }
-    o.push_str("knee_mu_min_deg,ankle_mu_min_deg,tmt_mu_min_deg,interferences,v_plus_mps,takeoff_angle_deg,passed,reason\n");
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = vary.iter().map(|v| v.key.clone()).collect();
+    header.extend(CSV_COLUMNS.iter().map(|c| c.to_string()));
+    // Writing to memory cannot fail.
+    let _ = w.write_record(&header);
     for p in points {
-        for x in &p.values {
-            let _ = write!(o, "{},", num(*x));
-        }
+        let mut row: Vec<String> = p.values.iter().map(|x| num(*x)).collect();
         match &p.result {
             Ok(r) => {
-                for x in r.worst_error_deg.iter().chain(&r.mu_min_deg) {
-                    let _ = write!(o, "{},", num(*x));
-                }
-                let _ = writeln!(
-                    o,
-                    "{},{},{},{},\"{}\"",
-                    r.interference,
-                    r.v_plus_mps.map_or(String::new(), num),
-                    r.angle_deg.map_or(String::new(), num),
-                    r.passed,
-                    r.reason.clone().unwrap_or_default().replace('"', "'")
-                );
+                row.extend(r.worst_error_deg.iter().chain(&r.mu_min_deg).map(|x| num(*x)));
+                row.push(r.interference.to_string());
+                row.push(r.v_plus_mps.map_or(String::new(), num));
+                row.push(r.angle_deg.map_or(String::new(), num));
+                row.push(r.passed.to_string());
+                row.push(r.reason.clone().unwrap_or_default());
             }
             Err(e) => {
-                let _ = writeln!(o, ",,,,,,,,,false,\"{}\"", e.replace('"', "'").replace('\n', " "));
+                row.extend((0..9).map(|_| String::new()));
+                row.push("false".into());
+                row.push(e.to_string().replace('\n', " "));
             }
         }
+        let _ = w.write_record(&row);
     }
-    o
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
 /// A text label on a plot, mm.
 fn label(x: f64, y: f64, size: f64, txt: String) -> svg::node::element::Text {
-    svg::node::element::Text::new(txt)
-        .set("x", x)
-        .set("y", y)
-        .set("font-size", size)
-        .set("font-family", "DejaVu Sans, Arial, sans-serif")
-}
-
-/// One panel of the one-key plot: named series against the key, and a bound line.
-struct LinePanel {
-    title: String,
-    series: Vec<(String, Vec<f64>)>,
-    bound: Option<(f64, String)>,
-}
-
-/// The one-key plot: stacked panels with their own axes, five ticks and a legend.
-fn line_panels(vary: &Vary, xs: &[f64], panels: &[LinePanel], failing: &[bool]) -> svg::Document {
-    use svg::node::element::path::Data;
-    use svg::node::element::{Circle, Line, Path, Rectangle};
-    let t = label;
-    let (w, m, ph) = (230.0, 18.0, 55.0);
-    let h = panels.len() as f64 * (ph + m) + m + 12.0;
-    let mut doc = svg::Document::new()
-        .set("width", format!("{w}mm"))
-        .set("height", format!("{h}mm"))
-        .set("viewBox", (0, 0, w, h))
-        .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"));
-    let colors = ["#1f77b4", "#ff7f0e", "#2ca02c"];
-    let (x0v, x1v) = (vary.from.min(vary.to), vary.from.max(vary.to));
-    let x1v = if x1v > x0v { x1v } else { x0v + 1.0 };
-    for (pi, panel) in panels.iter().enumerate() {
-        let top = m + pi as f64 * (ph + m);
-        let (px0, px1, py0, py1) = (m + 8.0, w - 48.0, top, top + ph);
-        let finite: Vec<f64> =
-            panel.series.iter().flat_map(|(_, v)| v.iter().cloned()).filter(|x| x.is_finite()).collect();
-        let (mut lo, mut hi) =
-            finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
-        if let Some((b, _)) = &panel.bound {
-            (lo, hi) = (lo.min(0.0), hi.max(*b));
-        }
-        if !lo.is_finite() {
-            (lo, hi) = (0.0, 1.0);
-        }
-        // At least a span of 1 % of the value (and 0.1): flat lines stay flat.
-        let min_span = (0.01 * lo.abs().max(hi.abs())).max(0.1);
-        if hi - lo < min_span {
-            let c = 0.5 * (hi + lo);
-            (lo, hi) = (c - min_span / 2.0, c + min_span / 2.0);
-        }
-        let px = |x: f64| px0 + (x - x0v) / (x1v - x0v) * (px1 - px0);
-        let py = |v: f64| py1 - (v - lo) / (hi - lo) * (py1 - py0);
-        doc = doc
-            .add(
-                Rectangle::new()
-                    .set("x", px0)
-                    .set("y", py0)
-                    .set("width", px1 - px0)
-                    .set("height", ph)
-                    .set("fill", "none")
-                    .set("stroke", "#000")
-                    .set("stroke-width", 0.3),
-            )
-            .add(t(px0, py0 - 3.0, 3.2, panel.title.clone()))
-            .add(t((px0 + px1) / 2.0 - 12.0, py1 + 9.0, 2.8, vary.key.clone()));
-        for k in 0..=4 {
-            let v = lo + (hi - lo) * k as f64 / 4.0;
-            let x = x0v + (x1v - x0v) * k as f64 / 4.0;
-            doc = doc
-                .add(
-                    Line::new()
-                        .set("x1", px0)
-                        .set("x2", px1)
-                        .set("y1", py(v))
-                        .set("y2", py(v))
-                        .set("stroke", "#eee")
-                        .set("stroke-width", 0.15),
-                )
-                .add(t(
-                    px0 - 1.5 - 2.0 * format!("{v:.3}").len() as f64 * 0.6,
-                    py(v) + 0.9,
-                    2.3,
-                    format!("{v:.3}"),
-                ))
-                .add(t(px(x) - 3.0, py1 + 4.5, 2.3, format!("{}", (x * 1e4).round() / 1e4)));
-        }
-        if let Some((b, name)) = &panel.bound {
-            doc = doc
-                .add(
-                    Line::new()
-                        .set("x1", px0)
-                        .set("x2", px1)
-                        .set("y1", py(*b))
-                        .set("y2", py(*b))
-                        .set("stroke", "#c00")
-                        .set("stroke-width", 0.3)
-                        .set("stroke-dasharray", "2 1"),
-                )
-                .add(t(px1 + 3.0, py(*b) + 1.0, 2.4, name.clone()).set("fill", "#c00"));
-        }
-        for (si, (name, vals)) in panel.series.iter().enumerate() {
-            let mut data = Data::new();
-            let mut started = false;
-            for (x, v) in xs.iter().zip(vals) {
-                if v.is_finite() {
-                    let pt = (px(*x), py(*v));
-                    data = if started { data.line_to(pt) } else { data.move_to(pt) };
-                    started = true;
-                }
-            }
-            if started {
-                doc = doc.add(
-                    Path::new()
-                        .set("d", data)
-                        .set("fill", "none")
-                        .set("stroke", colors[si % 3])
-                        .set("stroke-width", 0.5),
-                );
-            }
-            let ly = py0 + 4.0 + 4.5 * si as f64;
-            doc = doc
-                .add(
-                    Line::new()
-                        .set("x1", px1 + 3.0)
-                        .set("x2", px1 + 9.0)
-                        .set("y1", ly)
-                        .set("y2", ly)
-                        .set("stroke", colors[si % 3])
-                        .set("stroke-width", 0.8),
-                )
-                .add(t(px1 + 10.5, ly + 1.0, 2.5, name.clone()));
-        }
-        for (x, f) in xs.iter().zip(failing) {
-            if *f {
-                doc = doc.add(
-                    Circle::new().set("cx", px(*x)).set("cy", py1 - 1.5).set("r", 0.8).set("fill", "#c00"),
-                );
-            }
-        }
-    }
-    doc.add(t(
-        m,
-        h - 5.0,
-        2.6,
-        "red dots on an axis: points that fail a check (the reason is in sweep.csv)".into(),
-    ))
+    crate::plot::text(x, y, size, txt)
 }
 
 /// sweep.svg: each output against the key (one key), or a heat map of the worst joint
@@ -420,38 +318,61 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
         let get = |f: &dyn Fn(&PointResult) -> f64| -> Vec<f64> {
             points.iter().map(|p| p.result.as_ref().map_or(f64::NAN, f)).collect()
         };
-        let panels: Vec<LinePanel> = vec![
-            LinePanel {
-                title: "worst joint error vs gear model (°)".into(),
-                series: Joint::DRIVEN
+        let marks: Vec<f64> =
+            points.iter().filter(|p| !matches!(&p.result, Ok(r) if r.passed)).map(|p| p.values[0]).collect();
+        let panel = |title: &str, series: Vec<(String, Vec<f64>)>, bounds| crate::plot::Panel {
+            title: title.into(),
+            series,
+            bounds,
+            y_range: None,
+            marks: marks.clone(),
+        };
+        let panels = vec![
+            panel(
+                "worst joint error vs gear model (°)",
+                Joint::DRIVEN
                     .iter()
                     .enumerate()
                     .map(|(i, j)| (j.name().to_string(), get(&|r| r.worst_error_deg[i])))
                     .collect(),
-                bound: Some((max_error_deg, "max_error".into())),
-            },
-            LinePanel {
-                title: "least transmission angle μ (°)".into(),
-                series: ["knee four-bar", "ankle four-bar", "tmt four-bar"]
+                Some((vec![max_error_deg], "max_error".into())),
+            ),
+            panel(
+                "least transmission angle μ (°)",
+                ["knee four-bar", "ankle four-bar", "tmt four-bar"]
                     .iter()
                     .enumerate()
                     .map(|(i, n)| (n.to_string(), get(&|r| r.mu_min_deg[i])))
                     .collect(),
-                bound: None,
-            },
-            LinePanel {
-                title: "take-off speed V⁺, linkage (m/s)".into(),
-                series: vec![("V⁺".into(), get(&|r| r.v_plus_mps.unwrap_or(f64::NAN)))],
-                bound: None,
-            },
-            LinePanel {
-                title: "take-off direction from +x, linkage (°)".into(),
-                series: vec![("angle".into(), get(&|r| r.angle_deg.unwrap_or(f64::NAN)))],
-                bound: None,
-            },
+                None,
+            ),
+            panel(
+                "take-off speed V⁺, linkage, toe flat (m/s)",
+                vec![("V⁺".into(), get(&|r| r.v_plus_mps.unwrap_or(f64::NAN)))],
+                None,
+            ),
+            panel(
+                "take-off direction from +x, linkage, toe flat (°)",
+                vec![("angle".into(), get(&|r| r.angle_deg.unwrap_or(f64::NAN)))],
+                None,
+            ),
         ];
-        let failing: Vec<bool> = points.iter().map(|p| !matches!(&p.result, Ok(r) if r.passed)).collect();
-        doc = line_panels(&vary[0], &xs, &panels, &failing);
+        let w = 230.0;
+        let (lo, hi) = (vary[0].from.min(vary[0].to), vary[0].from.max(vary[0].to));
+        let (g, h) = crate::plot::panels(&xs, (lo, hi), &vary[0].key, &panels, w, 18.0, 55.0);
+        let h = h + 30.0;
+        doc = Document::new()
+            .set("width", format!("{w}mm"))
+            .set("height", format!("{h}mm"))
+            .set("viewBox", (0, 0, w, h))
+            .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"))
+            .add(g)
+            .add(label(
+                18.0,
+                h - 5.0,
+                2.6,
+                "red dots on an axis: points that fail a check (the reason is in sweep.csv)".into(),
+            ));
     } else {
         let (nx, ny) = (vary[0].steps, vary[1].steps);
         let cell = (160.0 / nx.max(ny) as f64).clamp(1.0, 12.0);

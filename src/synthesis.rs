@@ -21,6 +21,7 @@
 
 use crate::fourbar::{Branch, FourBar};
 use crate::leg::wrap_pi;
+use crate::numeric::nelder_mead;
 use nalgebra::{Point2, Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -454,75 +455,6 @@ fn objective(
         cost += PENALTY * extra(&s);
     }
     cost
-}
-
-/// Nelder–Mead minimisation in three dimensions; returns the best point and its value.
-fn nelder_mead(
-    f: &mut dyn FnMut(&[f64; 3]) -> f64,
-    x0: [f64; 3],
-    step: [f64; 3],
-    max_evals: usize,
-) -> ([f64; 3], f64, usize) {
-    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
-    let mut evals = 0;
-    let mut eval = |x: &[f64; 3], evals: &mut usize| {
-        *evals += 1;
-        f(x)
-    };
-    pts.push((x0, eval(&x0, &mut evals)));
-    for i in 0..3 {
-        let mut x = x0;
-        x[i] += step[i];
-        let v = eval(&x, &mut evals);
-        pts.push((x, v));
-    }
-    let lerp = |a: &[f64; 3], b: &[f64; 3], t: f64| {
-        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
-    };
-    while evals < max_evals {
-        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let spread = (pts[3].1 - pts[0].1).abs();
-        let size: f64 =
-            (0..3).map(|i| (pts[3].0[i] - pts[0].0[i]).abs() / step[i].abs().max(1e-300)).fold(0.0, f64::max);
-        if spread < 1e-13 && size < 1e-9 {
-            break;
-        }
-        let mut c = [0.0; 3];
-        for p in &pts[..3] {
-            for (ci, xi) in c.iter_mut().zip(p.0) {
-                *ci += xi / 3.0;
-            }
-        }
-        let worst = pts[3];
-        let xr = lerp(&c, &worst.0, -1.0);
-        let fr = eval(&xr, &mut evals);
-        if fr < pts[0].1 {
-            let xe = lerp(&c, &worst.0, -2.0);
-            let fe = eval(&xe, &mut evals);
-            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
-        } else if fr < pts[2].1 {
-            pts[3] = (xr, fr);
-        } else {
-            let (xc, fc) = if fr < worst.1 {
-                let x = lerp(&c, &worst.0, -0.5);
-                (x, eval(&x, &mut evals))
-            } else {
-                let x = lerp(&c, &worst.0, 0.5);
-                (x, eval(&x, &mut evals))
-            };
-            if fc < worst.1.min(fr) {
-                pts[3] = (xc, fc);
-            } else {
-                let best = pts[0].0;
-                for p in pts.iter_mut().skip(1) {
-                    p.0 = lerp(&best, &p.0, 0.5);
-                    p.1 = eval(&p.0, &mut evals);
-                }
-            }
-        }
-    }
-    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-    (pts[0].0, pts[0].1, evals)
 }
 
 /// Searches (a, φ₁, t) for the four-bar of least worst structural error that meets the

@@ -9,7 +9,7 @@
 //! where θ̇ is the hip rate at the extended posture, J_i = d(com_i)/dθ_hip and
 //! J_ω,i = d(angle_i)/dθ_hip there. As the thesis does it (eq. 3.20) only the body
 //! counts (massless segments). The massed estimate counts every part of the
-//! [`MassLayout`] through its own Jacobian. The gear model's Jacobians come from its
+//! [`Parts`] through its own Jacobian. The gear model's Jacobians come from its
 //! ratios. The linkage's come from its instantaneous ratios (and, for the parts, from
 //! central differences along its path).
 //!
@@ -23,8 +23,8 @@
 
 use crate::design::Design;
 use crate::leg::{Posture, jacobians, pose};
-use crate::linkage::{FourBarName, FourBarPins, LegLinkage, WorldPose};
-use crate::mass::{MassLayout, Rigid};
+use crate::linkage::{FourBarPins, LegLinkage, WorldPose};
+use crate::parts::Parts;
 use nalgebra::Vector2;
 
 /// Standard gravity, m/s².
@@ -100,7 +100,7 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 
 /// The take-off estimate for a kinematics; `massed`: every part in the energy balance.
 /// `None` where the kinematics fails at the postures or no spring can be had.
-pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: bool) -> Option<Takeoff> {
+pub fn estimate(design: &Design, k: Kinematics, layout: &Parts, massed: bool) -> Option<Takeoff> {
     estimate_at(design, k, layout, massed, design.gear.extended.hip_rad)
 }
 
@@ -110,7 +110,7 @@ pub fn estimate(design: &Design, k: Kinematics, layout: &MassLayout, massed: boo
 pub fn estimate_at(
     design: &Design,
     k: Kinematics,
-    layout: &MassLayout,
+    layout: &Parts,
     massed: bool,
     hip_rad: f64,
 ) -> Option<Takeoff> {
@@ -132,7 +132,7 @@ pub fn estimate_at(
     if massed {
         let h = 1e-6;
         let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
-        for p in layout.parts.iter().filter(|p| p.name != "body" && p.rigid != Rigid::Toe) {
+        for p in layout.moving_leg_parts() {
             let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
             let jc = (a.com - b.com) / (2.0 * h);
             let ja = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h);
@@ -182,7 +182,7 @@ pub fn estimate_at(
     if massed {
         let h = 1e-6;
         let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
-        for p in layout.parts.iter().filter(|p| p.name != "body" && p.rigid != Rigid::Toe) {
+        for p in layout.moving_leg_parts() {
             let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
             let vi = (a.com - b.com) / (2.0 * h) * rate;
             let wi = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h) * rate;
@@ -217,14 +217,32 @@ pub struct Stability {
     pub margin_m: f64,
     /// Whether it stands.
     pub stable: bool,
+    /// The verdict.
+    pub verdict: Verdict,
 }
+
+/// What a posture does when held still.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The Cg is inside the contact span with room to spare.
+    Stable,
+    /// Inside, but within [`MARGINAL_M`] of an edge (the tilt & jump crouch sits here on purpose).
+    Marginal,
+    /// The Cg is ahead of the toe tip: it tips forward.
+    TipsForward,
+    /// The Cg is behind the heel contact: it tips backward.
+    TipsBackward,
+}
+
+/// Margin under which a stable posture is called marginal, m.
+pub const MARGINAL_M: f64 = 2e-3;
 
 /// Stability at a posture: the body Cg as designed is judged, or the whole robot's Cg
 /// on the linkage when the design gives the leg's mass layout.
 pub fn stability(
     design: &Design,
     linkage: &LegLinkage,
-    layout: &MassLayout,
+    layout: &Parts,
     posture: &Posture,
 ) -> Option<Stability> {
     let w = world_at(Kinematics::Linkage(linkage), design, posture.hip_rad)?;
@@ -234,6 +252,13 @@ pub fn stability(
     let x = if counts { total } else { cg_x };
     let (back, front) = (-design.segments.heel_m, design.segments.toe_m);
     let margin = (x - back).min(front - x);
+    let verdict = if margin > 0.0 {
+        if margin < MARGINAL_M { Verdict::Marginal } else { Verdict::Stable }
+    } else if x > front {
+        Verdict::TipsForward
+    } else {
+        Verdict::TipsBackward
+    };
     Some(Stability {
         cg_x_m: cg_x,
         linkage_cg_x_m: w.leg.cg.x,
@@ -241,13 +266,11 @@ pub fn stability(
         counts_leg_mass: counts,
         margin_m: margin,
         stable: margin > 0.0,
+        verdict,
     })
 }
 
 /// Link lengths [a, b, c] of each four-bar, m.
 pub fn link_lengths(l: &LegLinkage) -> [[f64; 3]; 3] {
-    FourBarName::ALL.map(|f| {
-        let fb = &l.fourbars[f.index()].fourbar;
-        [fb.a_m, fb.b_m, fb.c_m]
-    })
+    l.link_lengths()
 }

@@ -11,8 +11,10 @@
 //! Entry point: [`verify`].
 
 use crate::design::Design;
+use crate::failure::{Failure, Link};
 use crate::leg::{Joint, pose};
-use crate::linkage::{FourBarName, LegLinkage};
+use crate::linkage::LegLinkage;
+use crate::topology::{FOURBARS, FourBarName};
 
 /// Default number of hip samples (SPEC §6 asks for at least 200).
 pub const DEFAULT_SAMPLES: usize = 2000;
@@ -61,8 +63,8 @@ pub struct Verification {
     pub cg_deviation_m: f64,
     /// Where, rad of hip.
     pub cg_deviation_at_hip_rad: f64,
-    /// Each broken bound, in words.
-    pub failures: Vec<String>,
+    /// Each broken bound.
+    pub failures: Vec<Failure>,
 }
 
 impl Verification {
@@ -114,10 +116,7 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
         }
     }
     if let Some(h) = failed_at {
-        failures.push(format!(
-            "the linkage does not assemble at hip = {:.2}° (and possibly elsewhere)",
-            h.to_degrees()
-        ));
+        failures.push(Failure::NotAssembled { hip_rad: h });
     }
 
     let stand = design.stand.and_then(|sp| leg.solve(sp.hip_rad).map(|st| (sp, st)));
@@ -137,67 +136,57 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
         .collect();
     for jc in &joints {
         if jc.worst_error_rad > lim.max_error_rad {
-            failures.push(format!(
-                "{}: worst error {:.3}° at hip {:.2}° exceeds max_error {:.3}°",
-                jc.joint.name(),
-                jc.worst_error_rad.to_degrees(),
-                jc.worst_at_hip_rad.to_degrees(),
-                lim.max_error_rad.to_degrees()
-            ));
+            failures.push(Failure::JointError {
+                joint: jc.joint,
+                worst_rad: jc.worst_error_rad,
+                at_hip_rad: jc.worst_at_hip_rad,
+                bound_rad: lim.max_error_rad,
+            });
         }
     }
 
     let min_link = 3.0 * design.fabrication.pin_diameter_m;
-    let fourbars: Vec<FourBarCheck> = FourBarName::ALL
-        .into_iter()
-        .map(|fb| {
+    let fourbars: Vec<FourBarCheck> = FOURBARS
+        .iter()
+        .map(|spec| {
+            let fb = spec.name;
             let s = &leg.fourbars[fb.index()];
             let mu = s.transmission_range();
             let m = lim.min_transmission_rad;
             match mu {
-                None => {
-                    failures.push(format!("{} four-bar: does not assemble over the whole stroke", fb.name()))
-                }
+                None => failures.push(Failure::FourBarNotAssembled { fourbar: fb }),
                 Some((lo, hi)) => {
                     // A hair of slack for the search's boundary optimum.
                     let tol = 1e-9;
                     if lo < m - tol || hi > std::f64::consts::PI - m + tol {
-                        failures.push(format!(
-                            "{} four-bar: transmission angle {:.2}°–{:.2}° leaves [{:.1}°, {:.1}°]",
-                            fb.name(),
-                            lo.to_degrees(),
-                            hi.to_degrees(),
-                            m.to_degrees(),
-                            180.0 - m.to_degrees()
-                        ));
+                        failures.push(Failure::Transmission {
+                            fourbar: fb,
+                            min_rad: lo,
+                            max_rad: hi,
+                            bound_rad: m,
+                        });
                     }
                 }
             }
             if s.branch_defect {
-                failures.push(format!(
-                    "{} four-bar: branch defect (the extended posture is on the other branch)",
-                    fb.name()
-                ));
+                failures.push(Failure::BranchDefect { fourbar: fb });
             }
             let max_link = lim.max_link_ratio * s.task.d_m;
-            for (label, x) in
-                [("input horn", s.fourbar.a_m), ("output horn", s.fourbar.b_m), ("coupler", s.fourbar.c_m)]
-            {
+            for (link, x) in [
+                (Link::InputHorn, s.fourbar.a_m),
+                (Link::OutputHorn, s.fourbar.b_m),
+                (Link::Coupler, s.fourbar.c_m),
+            ] {
                 if x < min_link * (1.0 - 1e-9) {
-                    failures.push(format!(
-                        "{} four-bar: {label} {:.2} mm is shorter than 3 × pin_diameter = {:.2} mm",
-                        fb.name(),
-                        x * 1e3,
-                        min_link * 1e3
-                    ));
+                    failures.push(Failure::LinkTooShort {
+                        fourbar: fb,
+                        link,
+                        length_m: x,
+                        bound_m: min_link,
+                    });
                 }
                 if x > max_link * (1.0 + 1e-9) {
-                    failures.push(format!(
-                        "{} four-bar: {label} {:.2} mm is longer than max_link × d = {:.2} mm",
-                        fb.name(),
-                        x * 1e3,
-                        max_link * 1e3
-                    ));
+                    failures.push(Failure::LinkTooLong { fourbar: fb, link, length_m: x, bound_m: max_link });
                 }
             }
             FourBarCheck { name: fb, mu_range_rad: mu }

@@ -3,13 +3,12 @@
 
 use synth::design::Design;
 use synth::pipeline::{Options, analyse};
-use synth::report::Report;
 use synth::templates::template;
 
 fn outputs(name: &str) -> Vec<synth::output::OutputFile> {
     let d = Design::from_toml_str(template(name).unwrap(), name).unwrap();
     let an = analyse(&d, &Options::default()).unwrap();
-    synth::export::files(&an, &Report::new(&an)).unwrap()
+    synth::output_files(&an).unwrap()
 }
 
 #[test]

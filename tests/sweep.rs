@@ -11,17 +11,9 @@ fn synth() -> Command {
 }
 
 fn read_csv(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            // The reason is the last, quoted field and may hold commas.
-            let (head, reason) = l.split_once(",\"").map_or((l, ""), |(h, r)| (h, r.trim_end_matches('"')));
-            let mut v: Vec<String> = head.split(',').map(str::to_string).collect();
-            v.push(reason.to_string());
-            v
-        })
-        .collect()
+    // Read with the csv crate, as a user's tools would; the header is row 0.
+    let mut r = csv::ReaderBuilder::new().has_headers(false).from_path(path).unwrap();
+    r.records().map(|rec| rec.unwrap().iter().map(str::to_string).collect()).collect()
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use synth::design::Design;
 use synth::leg::pose;
-use synth::mass::MassLayout;
+use synth::parts::Parts;
 use synth::pipeline::{Options, analyse};
 use synth::takeoff::{G_MPS2, Kinematics, estimate, link_lengths};
 use synth::templates::template;
@@ -20,7 +20,7 @@ fn load(name: &str, edit: &[(&str, &str)]) -> Design {
 fn table_5_2_gear_extended_speed() {
     // §5.4.2: k = 11.5 N·m/rad gives V⁻ = 3.33 m/s for Table 5.2 (3.3 within 2 %).
     let d = load("rook-initial", &[]);
-    let t = estimate(&d, Kinematics::Gear, &MassLayout::for_gear(&d), false).unwrap();
+    let t = estimate(&d, Kinematics::Gear, &Parts::for_gear(&d), false).unwrap();
     assert!((t.speed_minus_mps - 3.3).abs() / 3.3 < 0.02, "{}", t.speed_minus_mps);
 }
 
@@ -28,7 +28,7 @@ fn table_5_2_gear_extended_speed() {
 fn table_5_2_spring_for_target() {
     // §5.4.2: V⁺ = 3 m/s needs V⁻ = 3.33 m/s (eq. 3.8, 450 g body, 50 g leg) and k = 11.5.
     let d = load("rook-initial", &[("spring = 11.5", "target_takeoff_speed = 3.0")]);
-    let t = estimate(&d, Kinematics::Gear, &MassLayout::for_gear(&d), false).unwrap();
+    let t = estimate(&d, Kinematics::Gear, &Parts::for_gear(&d), false).unwrap();
     let k = t.spring_for_target_nm_per_rad.unwrap();
     assert!((k - 11.5).abs() / 11.5 < 0.03, "{k}");
     assert!((t.v_plus_mps - 3.0).abs() < 1e-9);
@@ -39,7 +39,7 @@ fn table_5_2_spring_for_target() {
 fn table_5_3_gear_speeds() {
     // Fig. 5.26: extended 3.3 m/s, take-off 3.0 m/s (each within 3 %).
     let d = load("rook", &[]);
-    let t = estimate(&d, Kinematics::Gear, &MassLayout::for_gear(&d), false).unwrap();
+    let t = estimate(&d, Kinematics::Gear, &Parts::for_gear(&d), false).unwrap();
     assert!((t.speed_minus_mps - 3.3).abs() / 3.3 < 0.03, "{}", t.speed_minus_mps);
     assert!((t.v_plus_mps - 3.0).abs() / 3.0 < 0.03, "{}", t.v_plus_mps);
 }
@@ -48,7 +48,7 @@ fn table_5_3_gear_speeds() {
 fn momentum_transfer_is_eq_3_8() {
     for name in ["rook", "rook-initial"] {
         let d = load(name, &[]);
-        let t = estimate(&d, Kinematics::Gear, &MassLayout::for_gear(&d), false).unwrap();
+        let t = estimate(&d, Kinematics::Gear, &Parts::for_gear(&d), false).unwrap();
         let ratio = d.masses.body_kg / (d.masses.body_kg + d.masses.leg_kg);
         assert!((t.v_plus_mps / t.speed_minus_mps - ratio).abs() < 1e-12);
     }
@@ -74,8 +74,7 @@ fn jacobian_speed_matches_a_finite_difference_energy_check() {
     let d = load("rook", &[]);
     let an = analyse(&d, &Options::default()).unwrap();
     let l = &an.linkage;
-    let t =
-        estimate(&d, Kinematics::Linkage(l), &MassLayout::for_linkage(&d, link_lengths(l)), false).unwrap();
+    let t = estimate(&d, Kinematics::Linkage(l), &Parts::for_linkage(&d, link_lengths(l)), false).unwrap();
     let (hc, he) = (d.gear.crouch.hip_rad, d.gear.extended.hip_rad);
     let h = 1e-6;
     let at = |x: f64| l.solve(x).unwrap().posture;
@@ -95,7 +94,7 @@ fn massed_estimate_costs_a_few_percent() {
     // Thesis §5.3.2: the massless segments cost the estimate about 5 %; with the mass
     // in the balance, V⁻ is lower, by at most that order.
     let d = load("rook", &[]);
-    let gl = MassLayout::for_gear(&d);
+    let gl = Parts::for_gear(&d);
     let a = estimate(&d, Kinematics::Gear, &gl, false).unwrap();
     let b = estimate(&d, Kinematics::Gear, &gl, true).unwrap();
     let drop = 1.0 - b.speed_minus_mps / a.speed_minus_mps;

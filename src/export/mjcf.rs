@@ -1,29 +1,44 @@
-//! `<name>.xml`: an MJCF model of the mechanism with the loops really closed (SPEC §8).
+//! `<name>.xml`: an MJCF model of the mechanism with the loops really closed (SPEC §8,
+//! §10), written with quick-xml and read back and checked before it is handed out.
 //!
 //! - The bodies are defined in the crouch, a closed pose, and every hinge's `ref` is its
 //!   crouch angle, so joint positions equal θ.
-//! - One `<connect>` per four-bar closes the loop at the output pin (solref 0.0004 1,
-//!   with a 50 µs step; SPEC §8 measured this keeping the spring's energy within 1.5 %).
+//! - One `<connect>` per four-bar closes the loop at the output pin.
 //! - The hip spring is the hip joint's stiffness, at rest at the extended hip angle.
 //!   Joint ranges stop the stroke.
 //! - The body carries a free joint. The toe stands on a ground plane with contact spheres
-//!   at the toe tip and the heel (the Tmt joint when there is no heel), their bottoms
-//!   on the toe's underside.
+//!   at the toe tip and the heel (the Tmt joint when there is no heel), their bottoms on
+//!   the toe's underside, with the design's friction.
+//! - Stiff enough to be the rigid model of the take-off simulation: [`SOLREF`] on the
+//!   floor, the contact spheres, the loops and the joint limits (MuJoCo mixes a contact's
+//!   solref from both geoms, so the floor is stiffened too), with a [`TIMESTEP_S`] step.
+//! - `hip_hold`, a joint equality on the hip with polycoef 0 (MuJoCo's joint equality is
+//!   relative to qpos0, the crouch), holds the hip for `[jump] delay_s`: it is active
+//!   when the design asks for a hold; switch it off with `data.eq_active[i] = 0` at the
+//!   delay.
 //! - Visual boxes are the parts of the interference check; they do not collide.
+//!
+//! The text is read back before it is returned ([`check`]): the bodies and joints the
+//! leg needs, three connects between existing bodies, finite positive masses and
+//! inertias, and every number finite.
 //!
 //! Entry point: [`mjcf`].
 
 use super::ExportError;
-use super::frames::{Frame2, crouch_pose, frame, input_rigid, link_inertia, output_rigid};
 use crate::design::Design;
+use crate::frames::{Frame2, coupler_angle, crouch_pose, frame, input_rigid, link_inertia, output_rigid};
 use crate::leg::Joint;
-use crate::linkage::{FourBarName, LegLinkage, WorldPose};
-use crate::mass::{MassLayout, Rigid};
+use crate::linkage::LegLinkage;
+use crate::parts::Parts;
+use crate::topology::{CHAIN, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 
-/// Solver reference of the loop closures (time constant, damping ratio).
-pub const CONNECT_SOLREF: &str = "0.0004 1";
-/// Simulation step, s.
-pub const TIMESTEP_S: f64 = 5e-5;
+/// Solver reference (time constant, damping ratio) of the contacts, loops and joint
+/// limits: near MuJoCo's rigid limit.
+pub const SOLREF: &str = "0.0001 1";
+/// Simulation step, s (a tenth of the solref time constant).
+pub const TIMESTEP_S: f64 = 1e-5;
 
 fn g(x: f64) -> String {
     // Shortest text that reads back to the same f64.
@@ -36,21 +51,44 @@ fn quat(a: f64) -> String {
     format!("{} 0 {} 0", g((a / 2.0).cos()), g(-(a / 2.0).sin()))
 }
 
-struct Writer<'a> {
-    out: String,
+struct Xml<'a> {
+    w: Writer<Vec<u8>>,
+    open: Vec<String>,
     design: &'a Design,
-    layout: &'a MassLayout,
-    w: &'a WorldPose,
-    depth: usize,
+    layout: &'a Parts,
+    pose: &'a WorldPose,
 }
 
-impl Writer<'_> {
-    fn line(&mut self, s: &str) {
-        for _ in 0..self.depth {
-            self.out.push_str("  ");
+fn io(e: std::io::Error) -> ExportError {
+    ExportError::Writer(e.to_string())
+}
+
+impl Xml<'_> {
+    fn start(&mut self, name: &str, attrs: &[(&str, String)]) -> Result<(), ExportError> {
+        let mut e = BytesStart::new(name);
+        for (k, v) in attrs {
+            e.push_attribute((*k, v.as_str()));
         }
-        self.out.push_str(s);
-        self.out.push('\n');
+        self.w.write_event(Event::Start(e)).map_err(io)?;
+        self.open.push(name.to_string());
+        Ok(())
+    }
+
+    fn empty(&mut self, name: &str, attrs: &[(&str, String)]) -> Result<(), ExportError> {
+        let mut e = BytesStart::new(name);
+        for (k, v) in attrs {
+            e.push_attribute((*k, v.as_str()));
+        }
+        self.w.write_event(Event::Empty(e)).map_err(io)
+    }
+
+    fn end(&mut self) -> Result<(), ExportError> {
+        let name = self.open.pop().ok_or_else(|| ExportError::Writer("unbalanced element".into()))?;
+        self.w.write_event(Event::End(BytesEnd::new(name))).map_err(io)
+    }
+
+    fn comment(&mut self, text: &str) -> Result<(), ExportError> {
+        self.w.write_event(Event::Comment(BytesText::from_escaped(text))).map_err(io)
     }
 
     /// Inertial and visual geoms of a rigid body, in its frame.
@@ -59,189 +97,364 @@ impl Writer<'_> {
         let li = link_inertia(
             self.layout,
             r,
-            self.w,
+            self.pose,
             fab.link_width_m,
             fab.thickness_m,
             self.design.body.height_m,
         );
         if !li.is_valid() {
-            return Err(ExportError::Invalid(format!("body {}: invalid inertia", r.name())));
+            return Err(ExportError::Inertia { link: r.name(), mass_kg: li.mass_kg, iyy: li.iyy });
         }
-        self.line(&format!(
-            "<inertial pos=\"{} 0 {}\" mass=\"{}\" fullinertia=\"{} {} {} 0 {} 0\"/>",
-            g(li.com.x),
-            g(li.com.y),
-            g(li.mass_kg),
-            g(li.ixx),
-            g(li.iyy),
-            g(li.izz),
-            g(li.ixz)
-        ));
-        let f = frame(r, self.w);
-        let parts: Vec<_> = self.layout.parts.iter().filter(|p| p.rigid == r).cloned().collect();
+        self.empty(
+            "inertial",
+            &[
+                ("pos", format!("{} 0 {}", g(li.com.x), g(li.com.y))),
+                ("mass", g(li.mass_kg)),
+                ("fullinertia", format!("{} {} {} 0 {} 0", g(li.ixx), g(li.iyy), g(li.izz), g(li.ixz))),
+            ],
+        )?;
+        let f = frame(r, self.pose);
+        let parts: Vec<_> = self.layout.of(r).cloned().collect();
         for p in parts {
-            if p.name == "body" {
-                let c = f.local(self.w.leg.cg);
+            if p.is_body() {
+                let c = f.local(self.pose.leg.cg);
                 let (hl, hh) = (self.design.body.length_m / 2.0, self.design.body.height_m / 2.0);
                 let kind = match self.design.body.shape {
                     crate::design::BodyShape::Ellipse => "ellipsoid",
                     crate::design::BodyShape::Box => "box",
                 };
-                self.line(&format!(
-                    "<geom name=\"body_outline\" type=\"{kind}\" size=\"{} {} {}\" pos=\"{} 0 {}\" class=\"visual\"/>",
-                    g(hl),
-                    g(hh),
-                    g(hh),
-                    g(c.x),
-                    g(c.y)
-                ));
+                self.empty(
+                    "geom",
+                    &[
+                        ("name", "body_outline".into()),
+                        ("type", kind.into()),
+                        ("size", format!("{} {} {}", g(hl), g(hh), g(hh))),
+                        ("pos", format!("{} 0 {}", g(c.x), g(c.y))),
+                        ("class", "visual".into()),
+                    ],
+                )?;
                 continue;
             }
-            let (a, b) =
-                (f.local(p.a.at(self.w, self.layout.heel_m)), f.local(p.b.at(self.w, self.layout.heel_m)));
+            let heel = self.layout.heel_m;
+            let (a, b) = (f.local(p.a.at(self.pose, heel)), f.local(p.b.at(self.pose, heel)));
             let d = b - a;
             let m = (a + b) * 0.5;
-            self.line(&format!(
-                "<geom name=\"{}\" type=\"box\" size=\"{} {} {}\" pos=\"{} 0 {}\" quat=\"{}\" class=\"visual\"/>",
-                p.name,
-                g(d.norm() / 2.0 + fab.link_width_m / 2.0),
-                g(fab.thickness_m / 2.0),
-                g(fab.link_width_m / 2.0),
-                g(m.x),
-                g(m.y),
-                quat(d.y.atan2(d.x))
-            ));
+            self.empty(
+                "geom",
+                &[
+                    ("name", p.name.clone()),
+                    ("type", "box".into()),
+                    (
+                        "size",
+                        format!(
+                            "{} {} {}",
+                            g(d.norm() / 2.0 + fab.link_width_m / 2.0),
+                            g(fab.thickness_m / 2.0),
+                            g(fab.link_width_m / 2.0)
+                        ),
+                    ),
+                    ("pos", format!("{} 0 {}", g(m.x), g(m.y))),
+                    ("quat", quat(d.y.atan2(d.x))),
+                    ("class", "visual".into()),
+                ],
+            )?;
         }
         Ok(())
     }
 
-    fn open_body(&mut self, name: &str, parent: Frame2, child: Frame2) {
+    fn open_body(&mut self, name: &str, parent: Frame2, child: Frame2) -> Result<(), ExportError> {
         let p = parent.local(child.origin);
-        self.line(&format!(
-            "<body name=\"{name}\" pos=\"{} 0 {}\" quat=\"{}\">",
-            g(p.x),
-            g(p.y),
-            quat(child.angle_rad - parent.angle_rad)
-        ));
-        self.depth += 1;
-    }
-
-    fn close(&mut self) {
-        self.depth -= 1;
-        self.line("</body>");
+        self.start(
+            "body",
+            &[
+                ("name", name.into()),
+                ("pos", format!("{} 0 {}", g(p.x), g(p.y))),
+                ("quat", quat(child.angle_rad - parent.angle_rad)),
+            ],
+        )
     }
 
     fn couplers_of(&mut self, r: Rigid) -> Result<(), ExportError> {
-        for f in FourBarName::ALL.into_iter().filter(|f| input_rigid(*f) == r) {
-            let name = format!("{}_coupler", f.name());
-            let pf = frame(r, self.w);
-            let cf = frame(Rigid::Coupler(f), self.w);
-            self.open_body(&name, pf, cf);
+        for f in FOURBARS.iter().map(|s| s.name).filter(|f| input_rigid(*f) == r) {
+            let coupler = Rigid::Coupler(f);
+            let name = coupler.name();
+            let (pf, cf) = (frame(r, self.pose), frame(coupler, self.pose));
+            self.open_body(&name, pf, cf)?;
             // Hinge about −y (CCW), position = coupler angle relative to its input segment.
-            let q = super::urdf::coupler_angle(f, self.w);
-            self.line(&format!(
-                "<joint name=\"{name}_joint\" type=\"hinge\" axis=\"0 -1 0\" ref=\"{}\"/>",
-                g(q)
-            ));
-            self.contents(Rigid::Coupler(f))?;
-            self.close();
+            self.empty(
+                "joint",
+                &[
+                    ("name", format!("{name}_joint")),
+                    ("type", "hinge".into()),
+                    ("axis", "0 -1 0".into()),
+                    ("ref", g(coupler_angle(f, self.pose))),
+                ],
+            )?;
+            self.contents(coupler)?;
+            self.end()?;
         }
         Ok(())
     }
 }
 
+/// The hinge axis of each chain joint in MJCF, so that its position is θ (SPEC §2).
+const AXES: [&str; 4] = ["0 -1 0", "0 1 0", "0 -1 0", "0 1 0"];
+
 /// The MJCF text.
-pub fn mjcf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> Result<String, ExportError> {
-    let w = crouch_pose(l)
-        .ok_or_else(|| ExportError::Invalid("the linkage does not assemble at the crouch".into()))?;
+pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, ExportError> {
+    let w = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
     let (c, e) = (&design.gear.crouch, &design.gear.extended);
     let r = design.fabrication.link_width_m / 2.0;
     let spring = design.actuator.spring_nm_per_rad.unwrap_or(0.0);
-    let mut wr = Writer { out: String::new(), design, layout, w: &w, depth: 0 };
-    wr.line(&format!("<mujoco model=\"{}\">", design.name));
-    wr.depth += 1;
-    wr.line("<!-- Written by synth. Joint positions equal the design's joint angles (rad); the bodies are defined in the crouch. -->");
-    wr.line("<compiler angle=\"radian\" autolimits=\"true\"/>");
-    wr.line(&format!(
-        "<option timestep=\"{}\" integrator=\"implicitfast\" gravity=\"0 0 -9.81\"/>",
-        g(TIMESTEP_S)
-    ));
-    wr.line("<default>");
-    wr.line("  <default class=\"visual\">");
-    wr.line("    <geom contype=\"0\" conaffinity=\"0\" group=\"1\" density=\"0\" rgba=\"0.6 0.6 0.7 1\"/>");
-    wr.line("  </default>");
-    wr.line("  <default class=\"contact\">");
-    wr.line("    <geom contype=\"1\" conaffinity=\"1\" density=\"0\" friction=\"1 0.005 0.0001\" rgba=\"0.8 0.2 0.2 1\"/>");
-    wr.line("  </default>");
-    wr.line("</default>");
-    wr.line("<worldbody>");
-    wr.depth += 1;
-    wr.line("<geom name=\"floor\" type=\"plane\" size=\"1 1 0.05\" contype=\"1\" conaffinity=\"1\" rgba=\"0.9 0.9 0.9 1\"/>");
+    let mu = design.jump.friction;
+    let mut x =
+        Xml { w: Writer::new_with_indent(Vec::new(), b' ', 2), open: vec![], design, layout, pose: &w };
+    x.w.write_event(Event::Decl(BytesDecl::new("1.0", None, None))).map_err(io)?;
+    x.start("mujoco", &[("model", design.name.clone())])?;
+    x.comment(
+        " Written by synth. Joint positions equal the design's joint angles (rad); the bodies are defined in the crouch. \
+         Contacts, loops and joint limits are stiff (solref 1e-4 s) with a 1e-5 s step: released from the crouch, \
+         it jumps as synth's take-off simulation says. hip_hold holds the hip at the crouch for [jump] delay_s: \
+         set data.eq_active of hip_hold to 0 at the delay. ",
+    )?;
+    x.empty("compiler", &[("angle", "radian".into()), ("autolimits", "true".into())])?;
+    x.empty(
+        "option",
+        &[
+            ("timestep", g(TIMESTEP_S)),
+            ("integrator", "implicitfast".into()),
+            ("gravity", "0 0 -9.81".into()),
+        ],
+    )?;
+    x.start("default", &[])?;
+    x.start("default", &[("class", "visual".into())])?;
+    x.empty(
+        "geom",
+        &[
+            ("contype", "0".into()),
+            ("conaffinity", "0".into()),
+            ("group", "1".into()),
+            ("density", "0".into()),
+            ("rgba", "0.6 0.6 0.7 1".into()),
+        ],
+    )?;
+    x.end()?;
+    x.start("default", &[("class", "contact".into())])?;
+    x.empty(
+        "geom",
+        &[
+            ("contype", "1".into()),
+            ("conaffinity", "1".into()),
+            ("density", "0".into()),
+            ("friction", format!("{} 0.005 0.0001", g(mu))),
+            ("solref", SOLREF.into()),
+            ("rgba", "0.8 0.2 0.2 1".into()),
+        ],
+    )?;
+    x.end()?;
+    x.empty("joint", &[("solreflimit", SOLREF.into())])?;
+    x.end()?;
+    x.start("worldbody", &[])?;
+    x.empty(
+        "geom",
+        &[
+            ("name", "floor".into()),
+            ("type", "plane".into()),
+            ("size", "1 1 0.05".into()),
+            ("contype", "1".into()),
+            ("conaffinity", "1".into()),
+            ("friction", format!("{} 0.005 0.0001", g(mu))),
+            ("solref", SOLREF.into()),
+            ("rgba", "0.9 0.9 0.9 1".into()),
+        ],
+    )?;
     // The leg frame sits with the toe's underside on the floor.
     let world = Frame2 { origin: nalgebra::Point2::new(0.0, -r), angle_rad: 0.0 };
-    let bodyf = frame(Rigid::Body, &w);
-    wr.open_body("body", world, bodyf);
-    wr.line("<freejoint name=\"root\"/>");
-    wr.contents(Rigid::Body)?;
-    wr.couplers_of(Rigid::Body)?;
-    let chain = [
-        ("thigh", Rigid::Thigh, Joint::Hip, "0 -1 0"),
-        ("shin", Rigid::Shin, Joint::Knee, "0 1 0"),
-        ("foot", Rigid::Foot, Joint::Ankle, "0 -1 0"),
-        ("toe", Rigid::Toe, Joint::Tmt, "0 1 0"),
-    ];
-    let mut parent = bodyf;
-    for (name, rig, j, axis) in chain {
+    let mut parent = world;
+    for (i, rig) in CHAIN.into_iter().enumerate() {
         let f = frame(rig, &w);
-        wr.open_body(name, parent, f);
-        let (lo, hi) = (e.get(j).min(c.get(j)), e.get(j).max(c.get(j)));
-        let extra = if j == Joint::Hip {
-            format!(" stiffness=\"{}\" springref=\"{}\"", g(spring), g(e.hip_rad))
+        x.open_body(&rig.name(), parent, f)?;
+        if i == 0 {
+            x.empty("freejoint", &[("name", "root".into())])?;
         } else {
-            String::new()
-        };
-        wr.line(&format!(
-            "<joint name=\"{}\" type=\"hinge\" axis=\"{axis}\" ref=\"{}\" range=\"{} {}\"{extra}/>",
-            j.name(),
-            g(c.get(j)),
-            g(lo),
-            g(hi)
-        ));
-        wr.contents(rig)?;
-        wr.couplers_of(rig)?;
+            let j = CHAIN_JOINTS[i - 1];
+            let (lo, hi) = (e.get(j).min(c.get(j)), e.get(j).max(c.get(j)));
+            let mut attrs = vec![
+                ("name", j.name().to_string()),
+                ("type", "hinge".into()),
+                ("axis", AXES[i - 1].into()),
+                ("ref", g(c.get(j))),
+                ("range", format!("{} {}", g(lo), g(hi))),
+            ];
+            if j == Joint::Hip {
+                attrs.push(("stiffness", g(spring)));
+                attrs.push(("springref", g(e.hip_rad)));
+            }
+            x.empty("joint", &attrs)?;
+        }
+        x.contents(rig)?;
+        x.couplers_of(rig)?;
         if rig == Rigid::Toe {
-            let heel = -design.segments.heel_m;
-            wr.line(&format!(
-                "<geom name=\"toe_tip\" type=\"sphere\" size=\"{}\" pos=\"{} 0 0\" class=\"contact\"/>",
-                g(r),
-                g(design.segments.toe_m)
-            ));
-            wr.line(&format!(
-                "<geom name=\"heel\" type=\"sphere\" size=\"{}\" pos=\"{} 0 0\" class=\"contact\"/>",
-                g(r),
-                g(heel)
-            ));
+            for (name, at) in [("toe_tip", design.segments.toe_m), ("heel", -design.segments.heel_m)] {
+                x.empty(
+                    "geom",
+                    &[
+                        ("name", name.into()),
+                        ("type", "sphere".into()),
+                        ("size", g(r)),
+                        ("pos", format!("{} 0 0", g(at))),
+                        ("class", "contact".into()),
+                    ],
+                )?;
+            }
         }
         parent = f;
     }
-    for _ in 0..4 {
-        wr.close();
+    // Close the chain's bodies (toe up to body), then the world.
+    for _ in CHAIN {
+        x.end()?;
     }
-    wr.close();
-    wr.depth -= 1;
-    wr.line("</worldbody>");
-    wr.line("<equality>");
-    for f in FourBarName::ALL {
-        let cl = l.fourbars[f.index()].fourbar.c_m;
-        wr.line(&format!(
-            "  <connect name=\"{n}_loop\" body1=\"{n}_coupler\" body2=\"{}\" anchor=\"{} 0 0\" solref=\"{CONNECT_SOLREF}\"/>",
-            output_rigid(f).name(),
-            g(cl),
-            n = f.name()
-        ));
+    x.end()?;
+    x.start("equality", &[])?;
+    for spec in &FOURBARS {
+        let cl = l.fourbars[spec.name.index()].fourbar.c_m;
+        x.empty(
+            "connect",
+            &[
+                ("name", format!("{}_loop", spec.label)),
+                ("body1", Rigid::Coupler(spec.name).name()),
+                ("body2", output_rigid(spec.name).name()),
+                ("anchor", format!("{} 0 0", g(cl))),
+                ("solref", SOLREF.into()),
+            ],
+        )?;
     }
-    wr.line("</equality>");
-    wr.depth -= 1;
-    wr.line("</mujoco>");
-    Ok(wr.out)
+    x.empty(
+        "joint",
+        &[
+            ("name", "hip_hold".into()),
+            ("joint1", Joint::Hip.name().into()),
+            ("polycoef", "0 0 0 0 0".into()),
+            ("solref", SOLREF.into()),
+            ("active", (design.jump.delay_s > 0.0).to_string()),
+        ],
+    )?;
+    x.end()?;
+    x.end()?;
+    if !x.open.is_empty() {
+        return Err(ExportError::Writer("unbalanced elements".into()));
+    }
+    let mut text = String::from_utf8(x.w.into_inner()).map_err(|e| ExportError::Writer(e.to_string()))?;
+    text.push('\n');
+    check(&text)?;
+    Ok(text)
+}
+
+/// Reads an MJCF text back and checks what the leg's model must have: the bodies of
+/// the chain and the couplers, the leg's hinges, three connects between bodies that
+/// exist, inertials with finite positive mass and inertia, and no non-finite number in
+/// any attribute.
+pub fn check(text: &str) -> Result<(), ExportError> {
+    use quick_xml::Reader;
+    let bad = |m: String| Err(ExportError::Mjcf(m));
+    let mut reader = Reader::from_str(text);
+    let (mut bodies, mut joints, mut connects) = (Vec::new(), Vec::new(), Vec::new());
+    let mut depth = 0i64;
+    loop {
+        let ev = match reader.read_event() {
+            Ok(ev) => ev,
+            Err(e) => return bad(format!("does not read back: {e}")),
+        };
+        let (el, is_start) = match &ev {
+            Event::Start(e) => (e.clone(), true),
+            Event::Empty(e) => (e.clone(), false),
+            Event::End(_) => {
+                depth -= 1;
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        if is_start {
+            depth += 1;
+        }
+        let name = String::from_utf8_lossy(el.name().as_ref()).into_owned();
+        let mut attrs = std::collections::HashMap::new();
+        for a in el.attributes() {
+            let a = match a {
+                Ok(a) => a,
+                Err(e) => return bad(format!("<{name}>: {e}")),
+            };
+            let k = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+            let v = String::from_utf8_lossy(&a.value).into_owned();
+            for tok in v.split_whitespace() {
+                if let Ok(x) = tok.parse::<f64>()
+                    && !x.is_finite()
+                {
+                    return bad(format!("<{name} {k}=\"{v}\">: a number that is not finite"));
+                }
+            }
+            attrs.insert(k, v);
+        }
+        match name.as_str() {
+            "body" => bodies.push(attrs.get("name").cloned().unwrap_or_default()),
+            "joint" if attrs.contains_key("type") => {
+                joints.push(attrs.get("name").cloned().unwrap_or_default())
+            }
+            "connect" => connects.push((
+                attrs.get("body1").cloned().unwrap_or_default(),
+                attrs.get("body2").cloned().unwrap_or_default(),
+            )),
+            "inertial" => {
+                let mass: f64 = attrs.get("mass").and_then(|m| m.parse().ok()).unwrap_or(f64::NAN);
+                let inertia: Vec<f64> = attrs
+                    .get("fullinertia")
+                    .map(|s| s.split_whitespace().filter_map(|t| t.parse().ok()).collect())
+                    .unwrap_or_default();
+                if !(mass > 0.0) || inertia.len() != 6 || !inertia[..3].iter().all(|i| *i > 0.0) {
+                    return bad(format!("an inertial of mass {mass} and inertia {inertia:?} is not valid"));
+                }
+            }
+            _ => {}
+        }
+    }
+    if depth != 0 {
+        return bad("elements do not balance".into());
+    }
+    for r in CHAIN.iter().copied().chain(FOURBARS.iter().map(|s| Rigid::Coupler(s.name))) {
+        if !bodies.contains(&r.name()) {
+            return bad(format!("body {} is missing", r.name()));
+        }
+    }
+    for j in CHAIN_JOINTS {
+        if !joints.iter().any(|n| n == j.name()) {
+            return bad(format!("joint {} is missing", j.name()));
+        }
+    }
+    if connects.len() != FOURBARS.len() {
+        return bad(format!("{} connect equalities, not {}", connects.len(), FOURBARS.len()));
+    }
+    for (a, b) in &connects {
+        if !bodies.contains(a) || !bodies.contains(b) {
+            return bad(format!("a connect between {a} and {b} names a missing body"));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_check_catches_what_it_must() {
+        let ok = "<mujoco><worldbody><body name=\"body\"><inertial mass=\"1\" fullinertia=\"1 1 1 0 0 0\"/></body></worldbody></mujoco>";
+        // A leg-less model fails for the missing bodies, not for its numbers.
+        assert!(matches!(check(ok), Err(ExportError::Mjcf(m)) if m.contains("missing")));
+        let nan = ok.replace("mass=\"1\"", "mass=\"NaN\"");
+        assert!(matches!(check(&nan), Err(ExportError::Mjcf(m)) if m.contains("not finite")));
+        let zero = ok.replace("mass=\"1\"", "mass=\"0\"");
+        assert!(matches!(check(&zero), Err(ExportError::Mjcf(m)) if m.contains("not valid")));
+        assert!(check("<mujoco><worldbody>").is_err());
+    }
 }

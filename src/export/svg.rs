@@ -12,11 +12,10 @@
 //!
 //! Nothing in a drawing depends on the date or the machine, so two runs give the same bytes.
 
-use super::frames::{crouch_pose, frame};
+use crate::frames::{crouch_pose, frame};
 use crate::leg::Joint;
-use crate::linkage::{FourBarName, WorldPose};
-use crate::mass::{Anchor, Rigid};
 use crate::pipeline::Analysis;
+use crate::topology::{CHAIN, FOURBARS, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 use svg::Document;
 use svg::node::element::path::Data;
@@ -174,8 +173,7 @@ pub fn assembly(an: &Analysis) -> String {
         ] {
             grp = grp.add(line(sheet.p(a), sheet.p(b), color, w).set("stroke-opacity", 0.35));
         }
-        for fb in FourBarName::ALL {
-            let p = &pw.pins[fb.index()];
+        for p in &pw.pins {
             for (a, b) in [(p.o_in, p.a), (p.a, p.b), (p.o_out, p.b)] {
                 grp = grp.add(line(sheet.p(a), sheet.p(b), color, 0.8));
             }
@@ -254,35 +252,20 @@ struct PartDraw {
 fn rigid_parts(an: &Analysis, w: &WorldPose) -> Vec<PartDraw> {
     let layout = &an.takeoff.layout;
     let mut out = Vec::new();
-    let groups = [
-        (Rigid::Body, "body_bracket"),
-        (Rigid::Thigh, "thigh"),
-        (Rigid::Shin, "shin"),
-        (Rigid::Foot, "foot"),
-        (Rigid::Toe, "toe"),
-        (Rigid::Coupler(FourBarName::Knee), "knee_coupler"),
-        (Rigid::Coupler(FourBarName::Ankle), "ankle_coupler"),
-        (Rigid::Coupler(FourBarName::Tmt), "tmt_coupler"),
-    ];
-    let hole_name = |a: Anchor| match a {
-        Anchor::Heel => None,
-        Anchor::ToeTip => None,
-        Anchor::Cg => None,
-        Anchor::Tmt => Some("Tmt".to_string()),
-        Anchor::Ankle => Some("ankle".to_string()),
-        Anchor::Knee => Some("knee".to_string()),
-        Anchor::Hip => Some("hip".to_string()),
-        Anchor::PinA(f) => Some(format!("{} A", f.name())),
-        Anchor::PinB(f) => Some(format!("{} B", f.name())),
-    };
+    // Every rigid body but the body itself is cut as its own part; the body's is the bracket.
+    let groups: Vec<(Rigid, String)> = CHAIN
+        .iter()
+        .map(|r| (*r, if *r == Rigid::Body { "body_bracket".to_string() } else { r.name() }))
+        .chain(FOURBARS.iter().map(|s| (Rigid::Coupler(s.name), Rigid::Coupler(s.name).name())))
+        .collect();
     for (r, name) in groups {
         let fr = frame(r, w);
-        let mut pd = PartDraw { name: name.into(), bars: vec![], holes: vec![], marks: vec![] };
-        for p in layout.parts.iter().filter(|p| p.rigid == r && p.name != "body") {
+        let mut pd = PartDraw { name, bars: vec![], holes: vec![], marks: vec![] };
+        for p in layout.of(r).filter(|p| !p.is_body()) {
             let (a, b) = (fr.local(p.a.at(w, layout.heel_m)) * 1e3, fr.local(p.b.at(w, layout.heel_m)) * 1e3);
             pd.bars.push((a, b));
             for (anc, pt) in [(p.a, a), (p.b, b)] {
-                if let Some(h) = hole_name(anc)
+                if let Some(h) = anc.hole_name()
                     && !pd.holes.iter().any(|(n, _)| *n == h)
                 {
                     pd.holes.push((h, pt));
@@ -431,7 +414,7 @@ fn capsule_outline(a: (f64, f64), b: (f64, f64), r: f64) -> Path {
 /// `construction.svg`.
 pub fn construction(an: &Analysis) -> String {
     let mut panels = Vec::new();
-    for (o, fb) in an.outcomes.iter().zip(FourBarName::ALL) {
+    for (o, fb) in an.outcomes.iter().zip(FOURBARS.iter().map(|s| s.name)) {
         let s = &o.best;
         let c = &s.construction;
         let d = s.fourbar.d_m;
@@ -583,106 +566,41 @@ pub fn error_plot(an: &Analysis) -> String {
     }
     let bound = d.linkage.max_error_rad.to_degrees();
     let mu_lo = d.linkage.min_transmission_rad.to_degrees();
-    let (w_mm, panel_h, m) = (215.0, 80.0, 22.0);
-    let h_mm = 2.0 * panel_h + 3.0 * m + 10.0;
-    let mut doc = document(w_mm, h_mm);
-    let colors = ["#1f77b4", "#ff7f0e", "#2ca02c"];
+    let emax = errs.iter().flatten().fold(bound, |a, x| a.max(x.abs())) * 1.1;
+    let named = |v: &[Vec<f64>; 3], suffix: &str| -> Vec<(String, Vec<f64>)> {
+        crate::topology::FOURBARS
+            .iter()
+            .zip(v)
+            .map(|(s, v)| (format!("{}{suffix}", s.label), v.clone()))
+            .collect()
+    };
+    let panels = [
+        crate::plot::Panel {
+            title: "joint error vs gear model (°)".into(),
+            series: named(&errs, ""),
+            bounds: Some((vec![-bound, bound], format!("±max_error {bound:.1}°"))),
+            y_range: Some((-emax, emax)),
+            marks: vec![],
+        },
+        crate::plot::Panel {
+            title: "transmission angle μ (°)".into(),
+            series: named(&mus, " four-bar"),
+            bounds: Some((vec![mu_lo, 180.0 - mu_lo], format!("{mu_lo:.0}°…{:.0}°", 180.0 - mu_lo))),
+            y_range: Some((0.0, 180.0)),
+            marks: vec![],
+        },
+    ];
     let (hmin, hmax) = (
         d.gear.crouch.hip_rad.to_degrees().min(d.gear.extended.hip_rad.to_degrees()),
         d.gear.crouch.hip_rad.to_degrees().max(d.gear.extended.hip_rad.to_degrees()),
     );
-    let emax = errs.iter().flatten().fold(bound, |a, x| a.max(x.abs())) * 1.1;
-    struct Panel<'a> {
-        title: &'a str,
-        ylo: f64,
-        yhi: f64,
-        bounds: [f64; 2],
-        series: &'a [Vec<f64>; 3],
-        names: [&'a str; 3],
-    }
-    let panels = [
-        Panel {
-            title: "joint error vs gear model (°)",
-            ylo: -emax,
-            yhi: emax,
-            bounds: [-bound, bound],
-            series: &errs,
-            names: ["knee", "ankle", "tmt"],
-        },
-        Panel {
-            title: "transmission angle μ (°)",
-            ylo: 0.0,
-            yhi: 180.0,
-            bounds: [mu_lo, 180.0 - mu_lo],
-            series: &mus,
-            names: ["knee four-bar", "ankle four-bar", "tmt four-bar"],
-        },
-    ];
-    for (pi, Panel { title, ylo, yhi, bounds, series, names }) in panels.iter().enumerate() {
-        let top = m + pi as f64 * (panel_h + m);
-        let (x0, x1) = (m + 6.0, w_mm - 45.0);
-        let (y0, y1) = (top, top + panel_h);
-        let px = |h: f64| x0 + (h - hmin) / (hmax - hmin) * (x1 - x0);
-        let py = |v: f64| y1 - (v - ylo) / (yhi - ylo) * (y1 - y0);
-        let mut g = Group::new().set("id", format!("panel-{pi}"));
-        g = g.add(
-            Rectangle::new()
-                .set("x", f(x0))
-                .set("y", f(y0))
-                .set("width", f(x1 - x0))
-                .set("height", f(y1 - y0))
-                .set("fill", "none")
-                .set("stroke", "#000")
-                .set("stroke-width", 0.3),
-        );
-        g = g.add(text(x0, y0 - 3.0, 3.5, *title));
-        // Ticks: hip every 10°, values at 5 even steps.
-        let mut t = (hmin / 10.0).ceil() * 10.0;
-        while t <= hmax + 1e-9 {
-            let x = px(t);
-            g = g.add(line((x, y1), (x, y1 + 1.5), "#000", 0.2)).add(text(
-                x - 2.5,
-                y1 + 5.0,
-                2.4,
-                format!("{t:.0}"),
-            ));
-            t += 10.0;
-        }
-        for k in 0..=4 {
-            let v = ylo + (yhi - ylo) * k as f64 / 4.0;
-            let y = py(v);
-            g = g
-                .add(line((x0 - 1.5, y), (x0, y), "#000", 0.2))
-                .add(line((x0, y), (x1, y), "#eee", 0.15))
-                .add(text(x0 - 12.0, y + 1.0, 2.4, format!("{v:.1}")));
-        }
-        g = g.add(text((x0 + x1) / 2.0 - 10.0, y1 + 10.0, 2.8, "hip angle (°)"));
-        for b in bounds {
-            g = g.add(line((x0, py(*b)), (x1, py(*b)), "#c00", 0.3).set("stroke-dasharray", "2 1"));
-        }
-        g = g.add(text(x1 + 3.0, py(bounds[1]) + 1.0, 2.4, "bound").set("fill", "#c00"));
-        for (i, s) in series.iter().enumerate() {
-            let mut data = Data::new();
-            for (k, (h, v)) in hips.iter().zip(s).enumerate() {
-                let pt = (f(px(*h)), f(py(*v)));
-                data = if k == 0 { data.move_to(pt) } else { data.line_to(pt) };
-            }
-            g = g.add(
-                Path::new()
-                    .set("d", data)
-                    .set("fill", "none")
-                    .set("stroke", colors[i])
-                    .set("stroke-width", 0.5),
-            );
-            let ly = y0 + 4.0 + 4.0 * i as f64;
-            g = g.add(line((x1 + 3.0, ly), (x1 + 9.0, ly), colors[i], 0.8)).add(text(
-                x1 + 10.5,
-                ly + 1.0,
-                2.6,
-                names[i],
-            ));
-        }
-        doc = doc.add(g);
-    }
+    let w_mm = 215.0;
+    let (g, h) = crate::plot::panels(&hips, (hmin, hmax), "hip angle (°)", &panels, w_mm, 22.0, 80.0);
+    let doc = document(w_mm, h + 32.0).add(g).add(text(
+        22.0,
+        h + 26.0,
+        2.6,
+        format!("{}: the linkage against its gear model over the stroke", d.name),
+    ));
     finish(doc)
 }

@@ -12,14 +12,15 @@
 //! Entry points: [`mechanism_urdf`], [`gear_urdf`], [`loops_json`].
 
 use super::ExportError;
-use super::frames::{
-    FRAME_INERTIA_KGM2, FRAME_MASS_KG, Frame2, LinkInertia, crouch_pose, frame, input_rigid, link_inertia,
-    output_rigid,
-};
 use crate::design::Design;
+use crate::frames::{
+    FRAME_INERTIA_KGM2, FRAME_MASS_KG, Frame2, LinkInertia, coupler_angle, crouch_pose, frame, input_rigid,
+    link_inertia, output_rigid,
+};
 use crate::leg::Joint;
-use crate::linkage::{FourBarName, LegLinkage, WorldPose};
-use crate::mass::{MassLayout, Rigid};
+use crate::linkage::LegLinkage;
+use crate::parts::Parts;
+use crate::topology::{CHAIN, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::PI;
@@ -66,18 +67,13 @@ fn frame_link(name: &str) -> u::Link {
 }
 
 /// Box visuals and collisions of a link's parts, matching the interference check.
-fn geometry(
-    layout: &MassLayout,
-    r: Rigid,
-    w: &WorldPose,
-    design: &Design,
-) -> (Vec<u::Visual>, Vec<u::Collision>) {
+fn geometry(layout: &Parts, r: Rigid, w: &WorldPose, design: &Design) -> (Vec<u::Visual>, Vec<u::Collision>) {
     let f = frame(r, w);
     let fab = &design.fabrication;
     let mut vis = Vec::new();
     let mut col = Vec::new();
-    for p in layout.parts.iter().filter(|p| p.rigid == r) {
-        let (origin, size) = if p.name == "body" {
+    for p in layout.of(r) {
+        let (origin, size) = if p.is_body() {
             let c = f.local(w.leg.cg);
             (pose_uv(c, 0.0), v3(design.body.length_m, design.body.height_m, design.body.height_m))
         } else {
@@ -114,12 +110,16 @@ fn limit(lo: f64, hi: f64) -> u::JointLimit {
 fn chain_joints(design: &Design) -> Vec<u::Joint> {
     let s = &design.segments;
     let (c, e) = (&design.gear.crouch, &design.gear.extended);
-    let j = |name: &str, parent: &str, child: &str, x: f64, flip: bool, axis_y: f64, jt: Joint| u::Joint {
-        name: name.into(),
+    let j = |parent: Rigid, child: Rigid, flip: bool, axis_y: f64, jt: Joint| u::Joint {
+        name: jt.name().into(),
         joint_type: u::JointType::Revolute,
-        origin: u::Pose { xyz: v3(x, 0.0, 0.0), rpy: v3(0.0, if flip { PI } else { 0.0 }, 0.0) },
-        parent: u::LinkName { link: parent.into() },
-        child: u::LinkName { link: child.into() },
+        // The joint sits at the far end of the parent segment (the hip at the body's origin).
+        origin: u::Pose {
+            xyz: v3(if parent == Rigid::Body { 0.0 } else { parent.length_m(s) }, 0.0, 0.0),
+            rpy: v3(0.0, if flip { PI } else { 0.0 }, 0.0),
+        },
+        parent: u::LinkName { link: parent.name() },
+        child: u::LinkName { link: child.name() },
         axis: u::Axis { xyz: v3(0.0, axis_y, 0.0) },
         limit: limit(e.get(jt), c.get(jt)),
         calibration: None,
@@ -127,30 +127,21 @@ fn chain_joints(design: &Design) -> Vec<u::Joint> {
         mimic: None,
         safety_controller: None,
     };
-    vec![
-        j("hip", "body", "thigh", 0.0, true, -1.0, Joint::Hip),
-        j("knee", "thigh", "shin", s.thigh_m, false, 1.0, Joint::Knee),
-        j("ankle", "shin", "foot", s.shin_m, false, -1.0, Joint::Ankle),
-        j("tmt", "foot", "toe", s.foot_m, true, 1.0, Joint::Tmt),
-    ]
+    // Each child frame's x points along its segment away from its joint: the frames
+    // that turn to do so (thigh and toe) are flipped, and each axis is ±y so that the
+    // position is θ of SPEC §2.
+    let turn = [(true, -1.0), (false, 1.0), (false, -1.0), (true, 1.0)];
+    (0..4).map(|i| j(CHAIN[i], CHAIN[i + 1], turn[i].0, turn[i].1, CHAIN_JOINTS[i])).collect()
 }
 
-const SEGMENTS: [Rigid; 5] = [Rigid::Body, Rigid::Thigh, Rigid::Shin, Rigid::Foot, Rigid::Toe];
-
-fn rigid_link(layout: &MassLayout, r: Rigid, w: &WorldPose, design: &Design) -> Result<u::Link, ExportError> {
+fn rigid_link(layout: &Parts, r: Rigid, w: &WorldPose, design: &Design) -> Result<u::Link, ExportError> {
     let fab = &design.fabrication;
     let li = link_inertia(layout, r, w, fab.link_width_m, fab.thickness_m, design.body.height_m);
     if !li.is_valid() {
-        return Err(ExportError::Invalid(format!("link {}: mass or inertia is not valid: {li:?}", r.name())));
+        return Err(ExportError::Inertia { link: r.name(), mass_kg: li.mass_kg, iyy: li.iyy });
     }
     let (visual, collision) = geometry(layout, r, w, design);
     Ok(u::Link { name: r.name(), inertial: inertial(&li), visual, collision })
-}
-
-/// The coupler joint's position: the coupler's angle relative to its input segment.
-/// In (−π, π]; along the stroke, continue from the crouch value.
-pub fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
-    crate::leg::wrap_pi(frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad)
 }
 
 /// Joint positions of the mechanism at a pose, by joint name.
@@ -162,10 +153,11 @@ fn mechanism_positions(
     let st = l.solve(hip_rad)?;
     let w = l.pose_world(&st);
     let mut q = HashMap::new();
-    for j in [Joint::Hip, Joint::Knee, Joint::Ankle, Joint::Tmt] {
+    for j in CHAIN_JOINTS {
         q.insert(j.name().to_string(), st.posture.get(j));
     }
-    for f in FourBarName::ALL {
+    for spec in &FOURBARS {
+        let f = spec.name;
         let base = coupler_angle(f, crouch);
         q.insert(
             format!("{}_coupler_joint", f.name()),
@@ -176,15 +168,15 @@ fn mechanism_positions(
 }
 
 fn robot_text(robot: &u::Robot, head: &str, tail: &str) -> Result<String, ExportError> {
-    let body = u::write_to_string(robot).map_err(|e| ExportError::Invalid(format!("urdf-rs: {e}")))?;
+    let body = u::write_to_string(robot).map_err(|e| ExportError::Writer(e.to_string()))?;
     let open = format!("<robot name=\"{}\">", robot.name);
     let Some(rest) = body.strip_prefix(&open) else {
-        return Err(ExportError::Invalid("unexpected urdf-rs output".into()));
+        return Err(ExportError::Writer("unexpected urdf-rs output".into()));
     };
     let rest = rest
         .trim_end()
         .strip_suffix("</robot>")
-        .ok_or_else(|| ExportError::Invalid("unexpected urdf-rs output".into()))?;
+        .ok_or_else(|| ExportError::Writer("unexpected urdf-rs output".into()))?;
     Ok(format!(
         "<?xml version=\"1.0\"?>\n<robot name=\"{}\" xmlns:drake=\"http://drake.mit.edu\">\n{head}{}\n{tail}</robot>\n",
         robot.name,
@@ -196,11 +188,10 @@ const MUJOCO_BLOCK: &str =
     "  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n  </mujoco>\n";
 
 /// `<name>.urdf`: the mechanism with its four-bars, the loops cut at the output pins.
-pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> Result<String, ExportError> {
-    let crouch = crouch_pose(l)
-        .ok_or_else(|| ExportError::Invalid("the linkage does not assemble at the crouch".into()))?;
+pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, ExportError> {
+    let crouch = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
     let mut links = Vec::new();
-    for r in SEGMENTS {
+    for r in CHAIN {
         links.push(rigid_link(layout, r, &crouch, design)?);
     }
     let mut joints = chain_joints(design);
@@ -209,16 +200,17 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> R
     for k in 0..=200 {
         let h = l.gear.hip_at_fraction(k as f64 / 200.0);
         if let Some((q, _)) = mechanism_positions(l, h, &crouch) {
-            for f in FourBarName::ALL {
-                let x = q[&format!("{}_coupler_joint", f.name())];
-                let r = &mut ranges[f.index()];
+            for spec in &FOURBARS {
+                let x = q[&format!("{}_coupler_joint", spec.label)];
+                let r = &mut ranges[spec.name.index()];
                 *r = (r.0.min(x), r.1.max(x));
             }
         }
     }
     let mut tail = String::new();
-    for f in FourBarName::ALL {
-        let n = f.name();
+    for spec in &FOURBARS {
+        let f = spec.name;
+        let n = spec.label;
         let coupler = Rigid::Coupler(f);
         links.push(rigid_link(layout, coupler, &crouch, design)?);
         links.push(frame_link(&format!("{n}_coupler_end")));
@@ -275,20 +267,15 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &MassLayout) -> R
 }
 
 /// `<name>_gear.urdf`: the ideal gear model, knee, ankle and tmt mimicking the hip.
-pub fn gear_urdf(design: &Design, layout: &MassLayout) -> Result<String, ExportError> {
+pub fn gear_urdf(design: &Design, layout: &Parts) -> Result<String, ExportError> {
     let w = crate::takeoff::gear_pose(design, design.gear.crouch.hip_rad);
     let mut links = Vec::new();
-    for r in SEGMENTS {
+    for r in CHAIN {
         links.push(rigid_link(layout, r, &w, design)?);
     }
     let mut joints = chain_joints(design);
     let c = &design.gear.crouch;
-    for j in joints.iter_mut().skip(1) {
-        let jt = match j.name.as_str() {
-            "knee" => Joint::Knee,
-            "ankle" => Joint::Ankle,
-            _ => Joint::Tmt,
-        };
+    for (j, jt) in joints.iter_mut().zip(CHAIN_JOINTS).skip(1) {
         let r = design.gear.ratio(jt);
         j.mimic = Some(u::Mimic {
             joint: "hip".into(),
@@ -313,7 +300,7 @@ fn forward(
         m.entry(j.parent.link.as_str()).or_default().push(j);
         m
     });
-    let mut stack = vec![("body".to_string(), Isometry3::identity())];
+    let mut stack = vec![(CHAIN[0].name(), Isometry3::identity())];
     while let Some((name, t)) = stack.pop() {
         if let Some(js) = children.get(name.as_str()) {
             for j in js {
@@ -330,9 +317,7 @@ fn forward(
                             q.get(&m.joint).copied().unwrap_or(0.0) * m.multiplier.unwrap_or(1.0)
                                 + m.offset.unwrap_or(0.0)
                         }
-                        (None, None) => {
-                            return Err(ExportError::Invalid(format!("no position for joint {}", j.name)));
-                        }
+                        (None, None) => return Err(ExportError::NoPosition(j.name.clone())),
                     },
                 };
                 let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
@@ -355,39 +340,30 @@ fn self_check(
     l: Option<&LegLinkage>,
     crouch: &WorldPose,
 ) -> Result<(), ExportError> {
-    let robot =
-        u::read_from_string(text).map_err(|e| ExportError::Invalid(format!("does not read back: {e}")))?;
+    let robot = u::read_from_string(text).map_err(|e| ExportError::ReadBack(e.to_string()))?;
     let names: Vec<&str> = robot.links.iter().map(|k| k.name.as_str()).collect();
     let mut parents: HashMap<&str, &str> = HashMap::new();
     for j in &robot.joints {
         for end in [&j.parent.link, &j.child.link] {
             if !names.contains(&end.as_str()) {
-                return Err(ExportError::Invalid(format!("joint {} names a missing link {end}", j.name)));
+                return Err(ExportError::MissingLink { joint: j.name.clone(), link: end.clone() });
             }
         }
         if parents.insert(j.child.link.as_str(), j.parent.link.as_str()).is_some() {
-            return Err(ExportError::Invalid(format!("link {} has two parents", j.child.link)));
+            return Err(ExportError::TwoParents(j.child.link.clone()));
         }
         if let Some(m) = &j.mimic {
             let Some(target) = robot.joints.iter().find(|k| k.name == m.joint) else {
-                return Err(ExportError::Invalid(format!(
-                    "joint {} mimics a missing joint {}",
-                    j.name, m.joint
-                )));
+                return Err(ExportError::MimicMissing { joint: j.name.clone(), target: m.joint.clone() });
             };
             if target.mimic.is_some() {
-                return Err(ExportError::Invalid(format!(
-                    "joint {} mimics a mimic joint: chains and cycles are not written",
-                    j.name
-                )));
+                return Err(ExportError::MimicChain(j.name.clone()));
             }
         }
     }
     let roots: Vec<_> = names.iter().filter(|n| !parents.contains_key(*n)).collect();
-    if roots != [&"body"] {
-        return Err(ExportError::Invalid(format!(
-            "the tree must have the one root `body`, it has {roots:?}"
-        )));
+    if roots.len() != 1 || *roots[0] != CHAIN[0].name() {
+        return Err(ExportError::Roots(roots.iter().map(|r| r.to_string()).collect()));
     }
     for k in &robot.links {
         let i = &k.inertial;
@@ -400,7 +376,7 @@ fn self_check(
             ixz: i.inertia.ixz,
         };
         if !li.is_valid() {
-            return Err(ExportError::Invalid(format!("link {}: mass or inertia is not valid", k.name)));
+            return Err(ExportError::Inertia { link: k.name.clone(), mass_kg: li.mass_kg, iyy: li.iyy });
         }
     }
     // Forward kinematics of the file at crouch, stand and extended: the joints must
@@ -411,8 +387,7 @@ fn self_check(
     }
     for h in hips {
         let (q, w) = match l {
-            Some(l) => mechanism_positions(l, h, crouch)
-                .ok_or_else(|| ExportError::Invalid("the linkage does not assemble".into()))?,
+            Some(l) => mechanism_positions(l, h, crouch).ok_or(ExportError::NotAssembled)?,
             None => {
                 let mut q = HashMap::new();
                 q.insert("hip".to_string(), h);
@@ -428,23 +403,19 @@ fn self_check(
         };
         let expect = [("thigh", w.leg.hip), ("shin", w.leg.knee), ("foot", w.leg.ankle), ("toe", w.leg.tmt)];
         for (link, p) in expect {
-            if (at(link) - p.coords).norm() > 1e-9 {
-                return Err(ExportError::Invalid(format!(
-                    "forward kinematics puts {link} off by {:.3e} m",
-                    (at(link) - p.coords).norm()
-                )));
+            if !((at(link) - p.coords).norm() <= 1e-9) {
+                return Err(ExportError::Kinematics {
+                    link: link.into(),
+                    off_m: (at(link) - p.coords).norm(),
+                });
             }
         }
         if l.is_some() {
-            for f in FourBarName::ALL {
-                let r = (at(&format!("{}_coupler_end", f.name())) - at(&format!("{}_pin", f.name()))).norm();
+            for spec in &FOURBARS {
+                let n = spec.label;
+                let r = (at(&format!("{n}_coupler_end")) - at(&format!("{n}_pin"))).norm();
                 if !(r < MAX_LOOP_RESIDUAL_M) {
-                    return Err(ExportError::Invalid(format!(
-                        "{} loop does not close in the file: residual {:.3e} m at hip {:.2}°",
-                        f.name(),
-                        r,
-                        h.to_degrees()
-                    )));
+                    return Err(ExportError::LoopOpen { fourbar: spec.name, residual_m: r, hip_rad: h });
                 }
             }
         }
@@ -454,12 +425,12 @@ fn self_check(
 
 /// `<name>_loops.json`: each closure's two links and anchors in their frames.
 pub fn loops_json(design: &Design, l: &LegLinkage) -> Result<String, ExportError> {
-    let crouch = crouch_pose(l)
-        .ok_or_else(|| ExportError::Invalid("the linkage does not assemble at the crouch".into()))?;
-    let loops: Vec<_> = FourBarName::ALL
+    let crouch = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
+    let loops: Vec<_> = FOURBARS
         .iter()
-        .map(|&f| {
-            let n = f.name();
+        .map(|spec| {
+            let f = spec.name;
+            let n = spec.label;
             let c = l.fourbars[f.index()].fourbar.c_m;
             let b: Frame2 = frame(output_rigid(f), &crouch);
             let bl = b.local(crouch.pins[f.index()].b);
@@ -481,5 +452,5 @@ pub fn loops_json(design: &Design, l: &LegLinkage) -> Result<String, ExportError
         "note": "anchors are in the named link frames of the URDF, metres; PyBullet's createConstraint takes them relative to each link's centre of mass",
         "loops": loops,
     });
-    Ok(serde_json::to_string_pretty(&v).expect("json") + "\n")
+    serde_json::to_string_pretty(&v).map(|t| t + "\n").map_err(|e| ExportError::Writer(e.to_string()))
 }

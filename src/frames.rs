@@ -14,8 +14,9 @@
 //! | `toe` | Tmt | forward along the ground |
 //! | `<fb>_coupler` | input horn pin A | A → B |
 
-use crate::linkage::{FourBarName, LegLinkage, WorldPose};
-use crate::mass::{MassLayout, Rigid};
+use crate::linkage::LegLinkage;
+use crate::parts::Parts;
+use crate::topology::{FOURBARS, FourBarName, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 use std::f64::consts::PI;
 
@@ -62,20 +63,18 @@ pub fn frame(r: Rigid, w: &WorldPose) -> Frame2 {
 
 /// The rigid body a four-bar's input horn is fixed to.
 pub fn input_rigid(f: FourBarName) -> Rigid {
-    match f {
-        FourBarName::Knee => Rigid::Body,
-        FourBarName::Ankle => Rigid::Thigh,
-        FourBarName::Tmt => Rigid::Shin,
-    }
+    f.spec().input_body
 }
 
 /// The rigid body a four-bar's output horn is fixed to.
 pub fn output_rigid(f: FourBarName) -> Rigid {
-    match f {
-        FourBarName::Knee => Rigid::Shin,
-        FourBarName::Ankle => Rigid::Foot,
-        FourBarName::Tmt => Rigid::Toe,
-    }
+    f.spec().output_body
+}
+
+/// The coupler joint's position: the coupler's angle relative to its input segment.
+/// In (−π, π]; along the stroke, continue from the crouch value.
+pub fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
+    crate::leg::wrap_pi(frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad)
 }
 
 /// Mass, centre of mass (u, v) and the 3-D inertia tensor about it in a link frame.
@@ -103,7 +102,7 @@ pub const FRAME_INERTIA_KGM2: f64 = 1e-12;
 /// The composite inertia of a rigid body's parts in its frame at a pose. Bars are plates
 /// w wide and t thick in the sagittal plane; the body is its point mass with I_B.
 pub fn link_inertia(
-    layout: &MassLayout,
+    layout: &Parts,
     r: Rigid,
     w: &WorldPose,
     width_m: f64,
@@ -111,7 +110,7 @@ pub fn link_inertia(
     body_depth_m: f64,
 ) -> LinkInertia {
     let f = frame(r, w);
-    let parts: Vec<_> = layout.parts.iter().filter(|p| p.rigid == r && p.mass_kg > 0.0).collect();
+    let parts: Vec<_> = layout.of(r).filter(|p| p.mass_kg > 0.0).collect();
     let m: f64 = parts.iter().map(|p| p.mass_kg).sum();
     if m <= 0.0 {
         return LinkInertia {
@@ -133,7 +132,7 @@ pub fn link_inertia(
     for p in &parts {
         let pl = layout.place(p, w);
         let c = f.local(pl.com) - com;
-        let (ou, ov, ouv) = if p.name == "body" {
+        let (ou, ov, ouv) = if p.is_body() {
             // The body: I_B about the pitch axis, split evenly over the plane.
             out += p.mass_kg * body_depth_m * body_depth_m / 12.0;
             (p.inertia_kgm2 / 2.0, p.inertia_kgm2 / 2.0, 0.0)
@@ -183,7 +182,8 @@ pub fn crouch_pose(l: &LegLinkage) -> Option<WorldPose> {
 /// Loop-closure residual at a pose: the distance between the coupler's end (A + c along
 /// the coupler) and the output horn's pin, for each four-bar, m.
 pub fn loop_residuals(l: &LegLinkage, w: &WorldPose, crouch: &WorldPose) -> [f64; 3] {
-    FourBarName::ALL.map(|f| {
+    FOURBARS.map(|spec| {
+        let f = spec.name;
         // Output pin fixed in the output segment, read off the crouch and carried to the pose.
         let out_c = frame(output_rigid(f), crouch);
         let b_local = out_c.local(crouch.pins[f.index()].b);
