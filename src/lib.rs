@@ -43,6 +43,7 @@ pub mod failure;
 pub mod fourbar;
 pub mod frames;
 pub mod interference;
+pub mod jump;
 pub mod leg;
 pub mod linkage;
 pub mod numeric;

@@ -69,6 +69,73 @@ pub struct Analysis {
     pub takeoff: TakeoffAnalysis,
     /// The linkage along the stroke.
     pub path: StrokePath,
+    /// The simulated take-off.
+    pub jump: JumpAnalysis,
+}
+
+/// The simulated take-off of gear model and linkage, massless and massed (the same four
+/// as [`TakeoffAnalysis`]), at the design's hold or the one solved for its target angle.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct JumpAnalysis {
+    /// Gear model, only the body massive (the leg's mass joins at the transition).
+    pub gear: Option<JumpRun>,
+    /// Gear model, every segment massive.
+    pub gear_massed: Option<JumpRun>,
+    /// Linkage, only the body massive.
+    pub linkage: Option<JumpRun>,
+    /// Linkage, every part massive.
+    pub linkage_massed: Option<JumpRun>,
+}
+
+/// One simulated take-off and, with `[jump] target_angle_deg`, how its hold was found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JumpRun {
+    /// The simulation.
+    pub jump: crate::jump::Jump,
+    /// The hold solved for the target angle, s, when one was asked for and found.
+    pub solved_delay_s: Option<f64>,
+    /// Why no hold reaches the target angle, when none does.
+    pub unreachable: Option<String>,
+}
+
+impl JumpAnalysis {
+    /// The four runs with their names, as in report.json.
+    pub fn named(&self) -> [(&'static str, &Option<JumpRun>); 4] {
+        [
+            ("gear", &self.gear),
+            ("gear_massed", &self.gear_massed),
+            ("linkage", &self.linkage),
+            ("linkage_massed", &self.linkage_massed),
+        ]
+    }
+}
+
+/// Simulates the take-off of gear model and linkage, massless and massed.
+pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
+    use crate::jump::{DelaySolve, Model, Settings, Table, simulate, solve_delay};
+    let run = |model: Model, massed: bool| -> Option<JumpRun> {
+        let table = Table::new(design, model, massed)?;
+        match design.jump.target_angle_rad {
+            Some(target) => match solve_delay(design, &table, target).ok()? {
+                DelaySolve::Found(d, j) => Some(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None }),
+                DelaySolve::Unreachable(why) => {
+                    let jump = simulate(design, &table, &Settings::of(design)).ok()?;
+                    Some(JumpRun { jump, solved_delay_s: None, unreachable: Some(why) })
+                }
+            },
+            None => {
+                let jump = simulate(design, &table, &Settings::of(design)).ok()?;
+                Some(JumpRun { jump, solved_delay_s: None, unreachable: None })
+            }
+        }
+    };
+    let lk = Model::Linkage(linkage);
+    JumpAnalysis {
+        gear: run(Model::Gear, false),
+        gear_massed: run(Model::Gear, true),
+        linkage: run(lk, false),
+        linkage_massed: run(lk, true),
+    }
 }
 
 /// Points along the stroke at which [`StrokePath`] is sampled (intervals).
@@ -316,6 +383,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     );
     let takeoff = takeoff_analysis(design, &linkage);
     let path = stroke_path(design, &linkage, &takeoff.layout);
+    let jump = jump_analysis(design, &linkage);
     Ok(Analysis {
         design: design.clone(),
         linkage,
@@ -325,6 +393,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         interference_steered: steered,
         takeoff,
         path,
+        jump,
     })
 }
 

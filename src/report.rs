@@ -163,6 +163,85 @@ pub struct StabilityReport {
     pub note: String,
 }
 
+/// A phase or contact mode and when it starts, s from the release of the hip.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct PhaseReport {
+    pub name: String,
+    pub start_s: f64,
+}
+
+/// One simulated take-off in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct JumpReport {
+    /// "lift-off", "fell" (the body came down before it left), "timeout" or "failed".
+    pub ending: &'static str,
+    pub delay_s: f64,
+    pub liftoff_s: Option<f64>,
+    pub v_mps: Option<f64>,
+    pub v_xz_mps: Option<[f64; 2]>,
+    pub angle_deg: Option<f64>,
+    pub omega_radps: Option<f64>,
+    pub hip_at_liftoff_deg: Option<f64>,
+    pub tilt_at_release_deg: f64,
+    pub dynamically_stable: bool,
+    pub reached_stop: bool,
+    pub max_friction_ratio: f64,
+    pub slips: bool,
+    pub phases: Vec<PhaseReport>,
+    pub contacts: Vec<PhaseReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solved_delay_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unreachable: Option<String>,
+}
+
+/// The four simulated take-offs.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[allow(missing_docs)]
+pub struct JumpSection {
+    pub gear: Option<JumpReport>,
+    pub gear_massed: Option<JumpReport>,
+    pub linkage: Option<JumpReport>,
+    pub linkage_massed: Option<JumpReport>,
+    pub friction: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_angle_deg: Option<f64>,
+    pub note: &'static str,
+}
+
+fn jump_report(r: &crate::pipeline::JumpRun) -> JumpReport {
+    use crate::jump::Ending;
+    let j = &r.jump;
+    let off = j.ending == Ending::LiftOff;
+    let some = |x: f64| off.then_some(x);
+    JumpReport {
+        ending: match j.ending {
+            Ending::LiftOff => "lift-off",
+            Ending::Fell => "fell",
+            Ending::Timeout => "timeout",
+            Ending::Failed => "failed",
+        },
+        delay_s: j.delay_s,
+        liftoff_s: some(j.liftoff_s),
+        v_mps: some(j.speed_mps()),
+        v_xz_mps: off.then_some([j.v_mps.x, j.v_mps.y]),
+        angle_deg: some(j.angle_deg()),
+        omega_radps: some(j.omega_radps),
+        hip_at_liftoff_deg: some(j.hip_at_liftoff_rad.to_degrees()),
+        tilt_at_release_deg: j.tilt_at_release_rad.to_degrees(),
+        dynamically_stable: j.dynamically_stable,
+        reached_stop: j.reached_stop,
+        max_friction_ratio: j.max_friction_ratio,
+        slips: j.slips,
+        phases: j.phases.iter().map(|(n, t)| PhaseReport { name: n.clone(), start_s: *t }).collect(),
+        contacts: j.contacts.iter().map(|(n, t)| PhaseReport { name: n.clone(), start_s: *t }).collect(),
+        solved_delay_s: r.solved_delay_s,
+        unreachable: r.unreachable.clone(),
+    }
+}
+
 /// The linkage along the stroke: joint angles and the massed estimate of the body speed.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(missing_docs)]
@@ -208,6 +287,8 @@ pub struct Report {
     pub takeoff: TakeoffSection,
     /// Static stability at crouch, stand and extended.
     pub stability: std::collections::BTreeMap<&'static str, StabilityReport>,
+    /// The simulated take-off (SPEC §10).
+    pub jump: JumpSection,
     /// The linkage's joint angles along the stroke (crouch to extended, 201 samples).
     pub path: PathReport,
     /// Whether every check passed.
@@ -348,6 +429,16 @@ impl Report {
                     )
                 })
                 .collect(),
+            jump: JumpSection {
+                gear: an.jump.gear.as_ref().map(jump_report),
+                gear_massed: an.jump.gear_massed.as_ref().map(jump_report),
+                linkage: an.jump.linkage.as_ref().map(jump_report),
+                linkage_massed: an.jump.linkage_massed.as_ref().map(jump_report),
+                friction: an.design.jump.friction,
+                target_angle_deg: an.design.jump.target_angle_rad.map(f64::to_degrees),
+                note: "simulated from rest in the crouch with ground contact at the heel and the toe tip (SPEC §10): \
+                       the system Cg's velocity at lift-off, angles from +x CCW, times from the release of the hip",
+            },
             path: path_report(an),
             passed: an.passed(),
             failures: an.failures().iter().map(ToString::to_string).collect(),
@@ -486,6 +577,7 @@ impl Report {
         }
         o.push('\n');
         self.takeoff_markdown(&mut o);
+        self.jump_markdown(&mut o);
         if self.passed {
             let _ = writeln!(o, "Result: PASS");
         } else {
@@ -500,6 +592,93 @@ impl Report {
 
 /// Reads one figure of a take-off estimate.
 type Field = fn(&TakeoffReport) -> f64;
+
+/// Reads one figure of a simulated take-off, as text.
+type JumpField = fn(&JumpReport) -> String;
+
+impl Report {
+    fn jump_markdown(&self, o: &mut String) {
+        let j = &self.jump;
+        let _ = writeln!(o, "## Take-off, simulated (ground contact at heel and toe tip, friction {:.2})\n", j.friction);
+        let cols = [&j.gear, &j.gear_massed, &j.linkage, &j.linkage_massed];
+        if cols.iter().all(|c| c.is_none()) {
+            let _ = writeln!(o, "No simulation: give [actuator] spring or target_takeoff_speed.\n");
+            return;
+        }
+        let _ = writeln!(o, "| | gear | gear, massed | linkage | linkage, massed |");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|");
+        let opt = |x: Option<f64>, p: usize| x.map_or("–".to_string(), |v| format!("{v:.p$}"));
+        let rows: [(&str, JumpField); 11] = [
+            ("ends in", |r| r.ending.to_string()),
+            ("hold at the crouch s", |r| format!("{:.3}", r.solved_delay_s.unwrap_or(r.delay_s))),
+            ("tilt at release °", |r| format!("{:.2}", r.tilt_at_release_deg)),
+            ("lift-off s after release", |r| r.liftoff_s.map_or("–".into(), |v| format!("{v:.4}"))),
+            ("V at lift-off m/s", |r| r.v_mps.map_or("–".into(), |v| format!("{v:.3}"))),
+            ("angle from +x °", |r| r.angle_deg.map_or("–".into(), |v| format!("{v:.1}"))),
+            ("ω rad/s", |r| r.omega_radps.map_or("–".into(), |v| format!("{v:.2}"))),
+            ("hip at lift-off °", |r| r.hip_at_liftoff_deg.map_or("–".into(), |v| format!("{v:.1}"))),
+            ("both points left together", |r| if r.dynamically_stable { "yes".into() } else { "no".into() }),
+            ("largest friction ratio", |r| format!("{:.3}", r.max_friction_ratio)),
+            ("slips", |r| if r.slips { "yes".into() } else { "no".into() }),
+        ];
+        for (label, f) in rows {
+            let cell = |c: &Option<JumpReport>| c.as_ref().map_or("–".to_string(), f);
+            let _ = writeln!(
+                o,
+                "| {label} | {} | {} | {} | {} |",
+                cell(&j.gear),
+                cell(&j.gear_massed),
+                cell(&j.linkage),
+                cell(&j.linkage_massed)
+            );
+        }
+        let _ = opt;
+        if let Some(t) = j.target_angle_deg {
+            let _ = writeln!(o, "\nHold solved for a take-off angle of {t:.1}°.");
+            for (name, c) in [("gear", &j.gear), ("gear, massed", &j.gear_massed), ("linkage", &j.linkage), ("linkage, massed", &j.linkage_massed)] {
+                if let Some(why) = c.as_ref().and_then(|r| r.unreachable.as_ref()) {
+                    let _ = writeln!(o, "- {name}: {why}");
+                }
+            }
+        }
+        // Against the toe-flat estimates.
+        let t = &self.takeoff;
+        let pairs = [
+            ("gear", t.gear.as_ref(), j.gear.as_ref()),
+            ("gear, massed", t.gear_massed.as_ref(), j.gear_massed.as_ref()),
+            ("linkage", t.linkage.as_ref(), j.linkage.as_ref()),
+            ("linkage, massed", t.linkage_massed.as_ref(), j.linkage_massed.as_ref()),
+        ];
+        let _ = writeln!(o, "\nSimulated against the toe-flat estimate (V⁺ and the direction of V⁻):\n");
+        let _ = writeln!(o, "| | toe-flat V⁺ m/s | simulated V m/s | toe-flat angle ° | simulated angle ° | Δ angle ° |");
+        let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
+        let mut off = Vec::new();
+        for (name, est, sim) in pairs {
+            let (Some(e), Some(s)) = (est, sim) else { continue };
+            let d = s.angle_deg.map(|a| a - e.angle_deg);
+            let _ = writeln!(
+                o,
+                "| {name} | {:.3} | {} | {:.1} | {} | {} |",
+                e.v_plus_mps,
+                opt(s.v_mps, 3),
+                e.angle_deg,
+                opt(s.angle_deg, 1),
+                d.map_or("–".into(), |x| format!("{x:+.1}"))
+            );
+            if d.is_some_and(|x| x.abs() > 5.0) {
+                off.push(name);
+            }
+        }
+        if !off.is_empty() {
+            let _ = writeln!(
+                o,
+                "\nwarning: the simulated take-off direction differs from the toe-flat estimate by more than 5° ({}): the toe-flat estimate does not describe this design.",
+                off.join(", ")
+            );
+        }
+        o.push('\n');
+    }
+}
 
 impl Report {
     fn takeoff_markdown(&self, o: &mut String) {

@@ -1,0 +1,1483 @@
+//! The jump, simulated (SPEC §10; thesis §3.2.4, §3.3.3.4, §5.1.3, §5.3.5, Appendix A).
+//!
+//! **Model.** Planar rigid bodies: every part of the [`Parts`] layout with its mass and
+//! inertia. The mechanism has one degree of freedom (the gear model: joints in ratio; the
+//! linkage: its four-bars solved in series), so the configuration is
+//! q = (θ_hip, x, z, β): the hip angle and the toe's planar pose (origin at the Tmt
+//! joint, β its pitch, CCW +). A part's centre of mass is p_i = X + R(β) r_i(θ) and its
+//! angle β + α_i(θ), with r_i, α_i from the leg's kinematics in the toe frame. The kinetic
+//! energy is then
+//!
+//! T = ½ m |Ẋ|² + Ẋ·R(β)(β̇ J S + θ̇ P) + ½ (A β̇² + 2 B β̇ θ̇ + C θ̇²),
+//!
+//! with S = Σ m_i r_i, P = Σ m_i r_i′, A = Σ (m_i |r_i|² + I_i), B = Σ (m_i r_i × r_i′ + I_i α_i′),
+//! C = Σ (m_i |r_i′|² + I_i α_i′²) (J: a quarter turn). These five functions of θ are
+//! tabulated once per leg ([`Table`]) and interpolated by natural cubic splines, whose
+//! derivatives give the Coriolis terms of Lagrange's equations exactly: the model
+//! conserves energy to the integrator's tolerance.
+//!
+//! **Forces.** Gravity; the hip spring τ = −k(θ − θ_ext); ground contacts at the heel and
+//! the toe tip, the two rounded ends of the toe (circles of `contact_radius_m`, by
+//! default link_width/2, as the MJCF's contact spheres): unilateral, no penetration,
+//! Coulomb friction, plastic touch-down. The extended posture is a hard stop at the hip:
+//! a plastic impact there is the take-off transition (thesis eqs. 3.8, 3.9).
+//!
+//! **Contact modes.** In each mode the active constraints (hip held, each contact
+//! sticking or sliding) are solved with the equations of motion as one linear system
+//! (Lagrange multipliers = the contact forces). The mode changes where a normal force
+//! reaches zero, a sticking contact reaches the friction cone, a sliding one stops, a
+//! lifted point touches down, or the hip reaches its stop; each such event is located on
+//! the integrator's dense output, and the new mode is the one whose forces and
+//! accelerations are consistent (every combination is tried: a linear complementarity
+//! problem solved by enumeration). Impacts are solved the same way at the velocity level.
+//!
+//! **Integration.** Dormand–Prince 5(4) with error control (`ode_solvers`), relative
+//! tolerance [`RTOL`], absolute [`ATOL`], steps of at most [`MAX_STEP_S`]; events are
+//! located by bisection on the dense output to 1e-12 s.
+//!
+//! **Phases** (thesis Fig. 5.27): at rest in the crouch → tilt (hip held for `delay_s`) →
+//! extension (hip released) → take-off transition (the stop) → lift-off (no contact
+//! carries load). Times are from the release of the hip.
+//!
+//! The massless variant (only the body has mass; the leg's m_L joins it at the
+//! transition, by momentum) reproduces the thesis's analytic model.
+//!
+//! Entry points: [`Table::new`], [`simulate`], [`solve_delay`].
+
+use crate::design::Design;
+use crate::linkage::LegLinkage;
+use crate::parts::{Part, PartKind, Parts};
+use crate::takeoff::{G_MPS2, gear_pose};
+use crate::topology::{Anchor, Rigid, WorldPose};
+use nalgebra::{DMatrix, DVector, Point2, Vector2};
+use ode_solvers::continuous_output_model::ContinuousOutputModel;
+use ode_solvers::{Dopri5, OutputType, System};
+use std::cell::RefCell;
+
+/// Relative tolerance of the integrator.
+pub const RTOL: f64 = 1e-9;
+/// Absolute tolerance of the integrator.
+pub const ATOL: f64 = 1e-11;
+/// Longest step, s (events cannot hide between two steps of this length).
+pub const MAX_STEP_S: f64 = 2e-3;
+/// Longest simulated time after the release, s.
+pub const MAX_TIME_S: f64 = 2.0;
+/// Nodes of the kinematic table over the stroke.
+pub const TABLE_NODES: usize = 401;
+
+type State = ode_solvers::SVector<f64, 8>;
+
+// ---------------------------------------------------------------------------------------
+// Splines.
+// ---------------------------------------------------------------------------------------
+
+/// A natural cubic spline on a uniform grid.
+#[derive(Debug, Clone, PartialEq)]
+struct Spline {
+    x0: f64,
+    h: f64,
+    y: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl Spline {
+    fn new(x0: f64, h: f64, y: Vec<f64>) -> Spline {
+        let n = y.len();
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            // Tridiagonal system for the second derivatives (Thomas algorithm).
+            let k = n - 2;
+            let mut c = vec![0.0; k];
+            let mut d = vec![0.0; k];
+            for i in 0..k {
+                let rhs = 6.0 * (y[i + 2] - 2.0 * y[i + 1] + y[i]) / (h * h);
+                let (a, b, cc) = (if i == 0 { 0.0 } else { 1.0 }, 4.0, if i + 1 == k { 0.0 } else { 1.0 });
+                let den = b - a * if i == 0 { 0.0 } else { c[i - 1] };
+                c[i] = cc / den;
+                d[i] = (rhs - a * if i == 0 { 0.0 } else { d[i - 1] }) / den;
+            }
+            for i in (0..k).rev() {
+                m[i + 1] = d[i] - if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
+            }
+        }
+        Spline { x0, h, y, m }
+    }
+
+    /// Value and first derivative at x (linear extrapolation of the end cubic beyond).
+    #[inline]
+    fn eval(&self, x: f64) -> (f64, f64) {
+        let n = self.y.len();
+        let u = (x - self.x0) / self.h;
+        let i = (u.floor().max(0.0) as usize).min(n - 2);
+        let t = u - i as f64;
+        let (y0, y1, m0, m1, h) = (self.y[i], self.y[i + 1], self.m[i], self.m[i + 1], self.h);
+        let a = 1.0 - t;
+        let v = a * y0 + t * y1 + h * h / 6.0 * ((a * a * a - a) * m0 + (t * t * t - t) * m1);
+        let d = (y1 - y0) / h + h / 6.0 * (-(3.0 * a * a - 1.0) * m0 + (3.0 * t * t - 1.0) * m1);
+        (v, d)
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The kinematic table.
+// ---------------------------------------------------------------------------------------
+
+/// Which kinematics a simulation follows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model<'a> {
+    /// The ideal gear model.
+    Gear,
+    /// The synthesised linkage.
+    Linkage(&'a LegLinkage),
+}
+
+/// The leg's inertia as functions of the hip angle, in the toe frame (see the module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Total mass, kg.
+    pub mass_kg: f64,
+    /// Whether the leg's parts carry mass (false: only the body, the massless variant).
+    pub massed: bool,
+    s: [Spline; 2],
+    p: [Spline; 2],
+    a: Spline,
+    b: Spline,
+    c: Spline,
+    cg: [Spline; 2],
+    body_angle: Spline,
+    /// Hip angle range covered, rad (lo, hi).
+    pub hip_range_rad: (f64, f64),
+    /// Body mass, kg, and the whole layout (for the massless variant's transition).
+    body_kg: f64,
+    full: Parts,
+    model_poses: Vec<(f64, WorldPose)>,
+}
+
+/// The pose of a model at a hip angle.
+fn world_at(design: &Design, model: Model, hip_rad: f64) -> Option<WorldPose> {
+    match model {
+        Model::Gear => Some(gear_pose(design, hip_rad)),
+        Model::Linkage(l) => l.solve(hip_rad).map(|st| l.pose_world(&st)),
+    }
+}
+
+/// (centre of mass, angle) of a part at a pose.
+fn place(parts: &Parts, p: &Part, w: &WorldPose) -> (Point2<f64>, f64) {
+    let pl = parts.place(p, w);
+    (pl.com, pl.angle_rad)
+}
+
+impl Table {
+    /// The table of a model; `massed`: every part with its mass (else only the body).
+    /// `None` where the model does not assemble at the crouch or the extended posture.
+    pub fn new(design: &Design, model: Model, massed: bool) -> Option<Table> {
+        let full = match model {
+            Model::Gear => Parts::for_gear(design),
+            Model::Linkage(l) => Parts::for_linkage(design, l.link_lengths()),
+        };
+        let parts: Vec<Part> =
+            full.parts.iter().filter(|p| (massed || p.kind == PartKind::Body) && p.mass_kg > 0.0).cloned().collect();
+        let (hc, he) = (design.gear.crouch.hip_rad, design.gear.extended.hip_rad);
+        let (lo, hi) = (hc.min(he), hc.max(he));
+        let margin = 0.03 * (hi - lo);
+        let (lo, hi) = (lo - margin, hi + margin);
+        let n = TABLE_NODES;
+        let step = (hi - lo) / (n - 1) as f64;
+        let fd = 1e-5;
+        let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(n); 10];
+        let mut last_good: Option<usize> = None;
+        let mut model_poses = Vec::new();
+        for k in 0..n {
+            let th = lo + step * k as f64;
+            let ws = (world_at(design, model, th - fd), world_at(design, model, th), world_at(design, model, th + fd));
+            let (Some(wm), Some(w0), Some(wp)) = ws else {
+                // Outside where the linkage assembles (beyond the stroke): hold the last values.
+                for c in cols.iter_mut() {
+                    let v = c.last().copied();
+                    c.push(v.unwrap_or(f64::NAN));
+                }
+                continue;
+            };
+            last_good = Some(k);
+            if k % 40 == 0 {
+                model_poses.push((th, w0));
+            }
+            let (mut s, mut p) = (Vector2::zeros(), Vector2::zeros());
+            let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+            for part in &parts {
+                let (r0, a0) = place(&full, part, &w0);
+                let (rp, ap) = place(&full, part, &wp);
+                let (rm, am) = place(&full, part, &wm);
+                let dr = (rp - rm) / (2.0 * fd);
+                let da = crate::leg::wrap_pi(ap - am) / (2.0 * fd);
+                let _ = a0;
+                let m = part.mass_kg;
+                s += m * r0.coords;
+                p += m * dr;
+                a += m * r0.coords.norm_squared() + part.inertia_kgm2;
+                b += m * (r0.x * dr.y - r0.y * dr.x) + part.inertia_kgm2 * da;
+                c += m * dr.norm_squared() + part.inertia_kgm2 * da * da;
+            }
+            let vals = [s.x, s.y, p.x, p.y, a, b, c, w0.leg.cg.x, w0.leg.cg.y, w0.leg.dir.body_rad];
+            for (col, v) in cols.iter_mut().zip(vals) {
+                col.push(v);
+            }
+        }
+        last_good?;
+        // Fill any leading gap (before the first assembled node) with the first good values.
+        for col in cols.iter_mut() {
+            let first = col.iter().copied().find(|v| v.is_finite())?;
+            for v in col.iter_mut() {
+                if !v.is_finite() {
+                    *v = first;
+                } else {
+                    break;
+                }
+            }
+            // Body angle continuity.
+        }
+        {
+            let ba = &mut cols[9];
+            for i in 1..ba.len() {
+                ba[i] = ba[i - 1] + crate::leg::wrap_pi(ba[i] - ba[i - 1]);
+            }
+        }
+        // The crouch and the extended posture must both be inside the assembled range.
+        world_at(design, model, hc)?;
+        world_at(design, model, he)?;
+        let sp = |i: usize| Spline::new(lo, step, cols[i].clone());
+        Some(Table {
+            mass_kg: parts.iter().map(|p| p.mass_kg).sum(),
+            massed,
+            s: [sp(0), sp(1)],
+            p: [sp(2), sp(3)],
+            a: sp(4),
+            b: sp(5),
+            c: sp(6),
+            cg: [sp(7), sp(8)],
+            body_angle: sp(9),
+            hip_range_rad: (lo, hi),
+            body_kg: design.masses.body_kg,
+            full,
+            model_poses,
+        })
+    }
+
+    fn at(&self, th: f64) -> Inertia {
+        let (sx, sx_d) = self.s[0].eval(th);
+        let (sy, sy_d) = self.s[1].eval(th);
+        let (px, px_d) = self.p[0].eval(th);
+        let (py, py_d) = self.p[1].eval(th);
+        let (a, a_d) = self.a.eval(th);
+        let (b, b_d) = self.b.eval(th);
+        let (c, c_d) = self.c.eval(th);
+        Inertia {
+            s: Vector2::new(sx, sy),
+            s_d: Vector2::new(sx_d, sy_d),
+            p: Vector2::new(px, py),
+            p_d: Vector2::new(px_d, py_d),
+            a,
+            a_d,
+            b,
+            b_d,
+            c,
+            c_d,
+        }
+    }
+
+    /// Body Cg (toe frame) and body angle with its rate per hip angle.
+    fn body(&self, th: f64) -> (Vector2<f64>, f64, f64) {
+        let (x, _) = self.cg[0].eval(th);
+        let (z, _) = self.cg[1].eval(th);
+        let (a, da) = self.body_angle.eval(th);
+        (Vector2::new(x, z), a, da)
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Inertia {
+    s: Vector2<f64>,
+    s_d: Vector2<f64>,
+    p: Vector2<f64>,
+    p_d: Vector2<f64>,
+    a: f64,
+    a_d: f64,
+    b: f64,
+    b_d: f64,
+    c: f64,
+    c_d: f64,
+}
+
+#[inline]
+fn rot(beta: f64, v: Vector2<f64>) -> Vector2<f64> {
+    let (s, c) = beta.sin_cos();
+    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+#[inline]
+fn perp(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+// ---------------------------------------------------------------------------------------
+// Modes and dynamics.
+// ---------------------------------------------------------------------------------------
+
+/// What a contact point does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Contact {
+    /// Off the ground (or leaving it).
+    Off,
+    /// On the ground, not slipping.
+    Stick,
+    /// On the ground, slipping; the sign of the slip velocity (+x forward).
+    Slide(f64),
+}
+
+/// What the hip does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hip {
+    /// Held at the crouch (the tilt phase).
+    Held,
+    /// Free: the spring drives it.
+    Free,
+    /// Against its stop at the extended posture (after the take-off transition).
+    Stopped,
+}
+
+/// A contact mode: the hip and the two contact points (heel, toe tip).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// The hip.
+    pub hip: Hip,
+    /// Heel, toe tip.
+    pub contacts: [Contact; 2],
+}
+
+impl Mode {
+    /// Words for the phase list.
+    pub fn label(&self) -> &'static str {
+        match self.contacts {
+            [Contact::Off, Contact::Off] => "no contact",
+            [Contact::Off, Contact::Stick] => "pivot on the toe tip",
+            [Contact::Stick, Contact::Off] => "pivot on the heel",
+            [Contact::Stick, Contact::Stick] => "flat",
+            [Contact::Off, Contact::Slide(_)] => "toe tip slipping",
+            [Contact::Slide(_), Contact::Off] => "heel slipping",
+            _ => "flat, slipping",
+        }
+    }
+
+    fn on_ground(&self) -> bool {
+        self.contacts.iter().any(|c| *c != Contact::Off)
+    }
+}
+
+/// Settings of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Hold at the crouch before release, s.
+    pub delay_s: f64,
+    /// Coulomb coefficient.
+    pub friction: f64,
+    /// Radius of the contact circles at the heel and toe tip, m.
+    pub contact_radius_m: f64,
+    /// Clamp the toe flat (contacts never release or slip): the toe-flat estimate's assumption.
+    pub clamp_toe: bool,
+    /// Spacing of the recorded samples, s.
+    pub sample_dt_s: f64,
+}
+
+impl Settings {
+    /// The design's settings.
+    pub fn of(design: &Design) -> Settings {
+        Settings {
+            delay_s: design.jump.delay_s,
+            friction: design.jump.friction,
+            contact_radius_m: design.fabrication.link_width_m / 2.0,
+            clamp_toe: false,
+            sample_dt_s: 0.5e-3,
+        }
+    }
+}
+
+struct Dynamics<'a> {
+    table: &'a Table,
+    spring: f64,
+    hip_rest: f64,
+    hip_stop: f64,
+    /// +1 when the hip angle falls toward the stop (thesis designs).
+    stop_sign: f64,
+    points: [Vector2<f64>; 2],
+    r: f64,
+    mu: f64,
+    body_half_height: f64,
+}
+
+/// One constraint row: its Jacobian, the velocity-product term (ȧ·v), and the direction
+/// its force acts in (the row itself, or with friction for a sliding contact).
+struct Row {
+    a: [f64; 4],
+    bias: f64,
+    force: [f64; 4],
+}
+
+/// The solved accelerations and the multipliers of a mode.
+struct Solved {
+    acc: [f64; 4],
+    /// Per row, in the order of [`Dynamics::rows`].
+    lambda: Vec<f64>,
+}
+
+/// Heel and toe tip normal and tangential forces, N.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Forces {
+    /// Heel normal force.
+    pub heel_n: f64,
+    /// Heel tangential force (+x).
+    pub heel_t: f64,
+    /// Toe tip normal force.
+    pub tip_n: f64,
+    /// Toe tip tangential force (+x).
+    pub tip_t: f64,
+}
+
+impl Dynamics<'_> {
+    fn mass_matrix(&self, q: &[f64; 4], m: &Inertia) -> [[f64; 4]; 4] {
+        let beta = q[3];
+        let u = rot(beta, m.p);
+        let w = perp(rot(beta, m.s));
+        let mt = self.table.mass_kg;
+        [
+            [m.c, u.x, u.y, m.b],
+            [u.x, mt, 0.0, w.x],
+            [u.y, 0.0, mt, w.y],
+            [m.b, w.x, w.y, m.a],
+        ]
+    }
+
+    /// Generalised forces less the velocity terms: Q − h.
+    fn rhs(&self, q: &[f64; 4], v: &[f64; 4], m: &Inertia) -> [f64; 4] {
+        let (th_d, xd, zd, bd) = (v[0], v[1], v[2], v[3]);
+        let beta = q[3];
+        let xdot = Vector2::new(xd, zd);
+        let rjp_minus = perp(rot(beta, m.p - m.s_d));
+        let h_th = 0.5 * m.c_d * th_d * th_d - 0.5 * m.a_d * bd * bd + xdot.dot(&rjp_minus) * bd;
+        let hx = rot(beta, m.p_d) * th_d * th_d + perp(rot(beta, m.p + m.s_d)) * th_d * bd
+            - rot(beta, m.s) * bd * bd;
+        let h_b = m.b_d * th_d * th_d + m.a_d * th_d * bd - xdot.dot(&rjp_minus) * th_d;
+        let g = G_MPS2;
+        let q_th = -g * rot(beta, m.s_d).y - self.spring * (q[0] - self.hip_rest);
+        let q_z = -self.table.mass_kg * g;
+        let q_b = -g * rot(beta, m.s).x;
+        [q_th - h_th, -hx.x, q_z - hx.y, q_b - h_b]
+    }
+
+    /// Contact point k's centre offset R(β)c_k.
+    fn rc(&self, beta: f64, k: usize) -> Vector2<f64> {
+        rot(beta, self.points[k])
+    }
+
+    fn gap(&self, q: &[f64; 4], k: usize) -> f64 {
+        q[2] + self.rc(q[3], k).y - self.r
+    }
+
+    fn normal_row(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
+        let rc = self.rc(q[3], k);
+        ([0.0, 0.0, 1.0, rc.x], -rc.y * v[3] * v[3])
+    }
+
+    fn tangent_row(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
+        let rc = self.rc(q[3], k);
+        ([0.0, 1.0, 0.0, self.r - rc.y], -rc.x * v[3] * v[3])
+    }
+
+    fn rows(&self, q: &[f64; 4], v: &[f64; 4], mode: &Mode) -> Vec<Row> {
+        let mut rows = Vec::with_capacity(4);
+        if mode.hip != Hip::Free {
+            let e = [1.0, 0.0, 0.0, 0.0];
+            rows.push(Row { a: e, bias: 0.0, force: e });
+        }
+        let both = mode.contacts.iter().all(|c| *c != Contact::Off);
+        for k in 0..2 {
+            match mode.contacts[k] {
+                Contact::Off => {}
+                Contact::Stick => {
+                    let (n, nb) = self.normal_row(q, v, k);
+                    rows.push(Row { a: n, bias: nb, force: n });
+                    // Flat on both points, one tangential row (the two are the same).
+                    if !both || k == 1 {
+                        let (t, tb) = self.tangent_row(q, v, k);
+                        rows.push(Row { a: t, bias: tb, force: t });
+                    }
+                }
+                Contact::Slide(s) => {
+                    let (n, nb) = self.normal_row(q, v, k);
+                    let (t, _) = self.tangent_row(q, v, k);
+                    let f = std::array::from_fn(|i| n[i] - self.mu * s * t[i]);
+                    rows.push(Row { a: n, bias: nb, force: f });
+                }
+            }
+        }
+        rows
+    }
+
+    /// Accelerations and multipliers in a mode; `None` where the system is singular.
+    fn solve(&self, q: &[f64; 4], v: &[f64; 4], mode: &Mode) -> Option<(Solved, Vec<Row>)> {
+        let m = self.table.at(q[0]);
+        let mm = self.mass_matrix(q, &m);
+        let f = self.rhs(q, v, &m);
+        let rows = self.rows(q, v, mode);
+        let n = 4 + rows.len();
+        let mut k = DMatrix::<f64>::zeros(n, n);
+        let mut b = DVector::<f64>::zeros(n);
+        for i in 0..4 {
+            for j in 0..4 {
+                k[(i, j)] = mm[i][j];
+            }
+            b[i] = f[i];
+        }
+        for (r, row) in rows.iter().enumerate() {
+            for i in 0..4 {
+                k[(i, 4 + r)] = -row.force[i];
+                k[(4 + r, i)] = row.a[i];
+            }
+            b[4 + r] = -row.bias;
+        }
+        let x = k.lu().solve(&b)?;
+        if !x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let acc = [x[0], x[1], x[2], x[3]];
+        let lambda = (0..rows.len()).map(|r| x[4 + r]).collect();
+        Some((Solved { acc, lambda }, rows))
+    }
+
+    /// Contact forces of a solved mode.
+    fn forces(&self, mode: &Mode, s: &Solved) -> Forces {
+        let mut f = Forces::default();
+        let mut i = usize::from(mode.hip != Hip::Free);
+        let both = mode.contacts.iter().all(|c| *c != Contact::Off);
+        for k in 0..2 {
+            let (n, t) = match mode.contacts[k] {
+                Contact::Off => (0.0, 0.0),
+                Contact::Stick => {
+                    let n = s.lambda[i];
+                    i += 1;
+                    if !both || k == 1 {
+                        let t = s.lambda[i];
+                        i += 1;
+                        (n, t)
+                    } else {
+                        (n, 0.0)
+                    }
+                }
+                Contact::Slide(sg) => {
+                    let n = s.lambda[i];
+                    i += 1;
+                    (n, -self.mu * sg * n)
+                }
+            };
+            if k == 0 {
+                (f.heel_n, f.heel_t) = (n, t);
+            } else {
+                (f.tip_n, f.tip_t) = (n, t);
+            }
+        }
+        f
+    }
+
+    fn slip_velocity(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> f64 {
+        let (t, _) = self.tangent_row(q, v, k);
+        (0..4).map(|i| t[i] * v[i]).sum()
+    }
+
+    fn normal_velocity(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> f64 {
+        let (n, _) = self.normal_row(q, v, k);
+        (0..4).map(|i| n[i] * v[i]).sum()
+    }
+
+    /// The event functions of a mode: each is positive while the mode holds and crosses
+    /// zero where it ends. (value, what happens).
+    fn events(&self, y: &State, mode: &Mode, clamp: bool) -> Vec<(f64, Event)> {
+        let (q, v) = split(y);
+        let mut ev = Vec::with_capacity(6);
+        if mode.hip == Hip::Free {
+            ev.push((self.stop_sign * (q[0] - self.hip_stop), Event::Stop));
+        }
+        // The body falls onto the ground: its Cg within half the body's height of it.
+        let (cg, _, _) = self.table.body(q[0]);
+        let cgw = Vector2::new(q[1], q[2]) + rot(q[3], cg);
+        ev.push((cgw.y - self.body_half_height, Event::Fell));
+        if clamp {
+            return ev;
+        }
+        let solved = self.solve(&q, &v, mode);
+        let f = solved.as_ref().map(|(s, _)| self.forces(mode, s));
+        for k in 0..2 {
+            match mode.contacts[k] {
+                Contact::Off => ev.push((self.gap(&q, k), Event::Touchdown(k))),
+                Contact::Stick | Contact::Slide(_) => {
+                    let Some(f) = f else { continue };
+                    let (n, t) = if k == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+                    ev.push((n, Event::Release(k)));
+                    match mode.contacts[k] {
+                        Contact::Stick => {
+                            let both = mode.contacts.iter().all(|c| *c == Contact::Stick);
+                            if !both {
+                                ev.push((self.mu * n - t.abs(), Event::Slip));
+                            } else if k == 1 {
+                                let total_n = f.heel_n + f.tip_n;
+                                ev.push((self.mu * total_n - (f.heel_t + f.tip_t).abs(), Event::Slip));
+                            }
+                        }
+                        Contact::Slide(s) => ev.push((s * self.slip_velocity(&q, &v, k), Event::StopSliding)),
+                        Contact::Off => {}
+                    }
+                }
+            }
+        }
+        ev
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    Stop,
+    Fell,
+    Touchdown(usize),
+    Release(usize),
+    Slip,
+    StopSliding,
+}
+
+fn split(y: &State) -> ([f64; 4], [f64; 4]) {
+    ([y[0], y[1], y[2], y[3]], [y[4], y[5], y[6], y[7]])
+}
+
+fn join(q: &[f64; 4], v: &[f64; 4]) -> State {
+    State::from_column_slice(&[q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3]])
+}
+
+/// The ODE of one mode, with event detection after each accepted step.
+struct Segment<'a, 'b> {
+    dyn_: &'a Dynamics<'b>,
+    mode: Mode,
+    clamp: bool,
+    log: &'a RefCell<EventLog>,
+}
+
+#[derive(Debug, Default)]
+struct EventLog {
+    /// Values at the last accepted step, and whether each is armed (has been clearly positive).
+    last: Vec<(f64, bool)>,
+    last_t: f64,
+    /// The interval where an event function changed sign.
+    hit: Option<(f64, f64)>,
+}
+
+const ARM: f64 = 1e-9;
+
+impl System<f64, State> for Segment<'_, '_> {
+    fn system(&self, _t: f64, y: &State, dy: &mut State) {
+        let (q, v) = split(y);
+        let acc = match self.dyn_.solve(&q, &v, &self.mode) {
+            Some((s, _)) => s.acc,
+            None => [f64::NAN; 4],
+        };
+        for i in 0..4 {
+            dy[i] = v[i];
+            dy[4 + i] = if acc[i].is_finite() { acc[i] } else { 0.0 };
+        }
+    }
+
+    fn solout(&mut self, t: f64, y: &State, _dy: &State) -> bool {
+        let mut log = self.log.borrow_mut();
+        let now = self.dyn_.events(y, &self.mode, self.clamp);
+        let mut hit = false;
+        if log.last.len() == now.len() {
+            for (i, (v, _)) in now.iter().enumerate() {
+                let (_, armed) = log.last[i];
+                if armed && *v <= 0.0 {
+                    hit = true;
+                }
+            }
+        }
+        let prev_t = log.last_t;
+        let next: Vec<(f64, bool)> = now
+            .iter()
+            .enumerate()
+            .map(|(i, (v, _))| (*v, log.last.get(i).is_some_and(|x| x.1) || *v > ARM))
+            .collect();
+        log.last = next;
+        log.last_t = t;
+        if hit {
+            log.hit = Some((prev_t, t));
+        }
+        hit
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The simulation.
+// ---------------------------------------------------------------------------------------
+
+/// One recorded instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time from the release of the hip, s.
+    pub t_s: f64,
+    /// Phase index into [`Jump::phases`].
+    pub phase: usize,
+    /// Hip angle, rad.
+    pub hip_rad: f64,
+    /// Toe pitch, rad (CCW +; negative: tipped forward).
+    pub tilt_rad: f64,
+    /// Toe frame origin (the Tmt joint's centre line), m.
+    pub toe_xz_m: Vector2<f64>,
+    /// System Cg, m.
+    pub cg_m: Vector2<f64>,
+    /// System Cg velocity, m/s.
+    pub cg_v_mps: Vector2<f64>,
+    /// Body pitch rate, rad/s.
+    pub omega_body_radps: f64,
+    /// Contact forces.
+    pub forces: Forces,
+}
+
+/// How a simulation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// No contact carries load any more.
+    LiftOff,
+    /// The body came down onto the ground before lift-off (the leg fell over).
+    Fell,
+    /// Still on the ground at the time limit.
+    Timeout,
+    /// The equations of motion could not be solved (a singular or chattering state).
+    Failed,
+}
+
+/// The simulated take-off.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jump {
+    /// Hold at the crouch, s.
+    pub delay_s: f64,
+    /// How it ended.
+    pub ending: Ending,
+    /// Lift-off time from the release, s.
+    pub liftoff_s: f64,
+    /// System Cg velocity at lift-off, m/s.
+    pub v_mps: Vector2<f64>,
+    /// Body pitch rate at lift-off (after the transition), rad/s.
+    pub omega_radps: f64,
+    /// Hip angle at lift-off, rad.
+    pub hip_at_liftoff_rad: f64,
+    /// Toe pitch at the release of the hip, rad (CCW +).
+    pub tilt_at_release_rad: f64,
+    /// Both contact points left the ground together.
+    pub dynamically_stable: bool,
+    /// Largest |F_t|/F_n needed while sticking (μ while sliding).
+    pub max_friction_ratio: f64,
+    /// Whether a contact slipped.
+    pub slips: bool,
+    /// The thesis's phases: (name, start from the release, s).
+    pub phases: Vec<(String, f64)>,
+    /// Contact modes: (label, start s).
+    pub contacts: Vec<(String, f64)>,
+    /// Recorded samples.
+    pub samples: Vec<Sample>,
+    /// Whether the take-off transition (the hip stop) came before lift-off.
+    pub reached_stop: bool,
+    /// Body velocity just before the stop, m/s (when it was reached).
+    pub v_body_at_stop_mps: Option<Vector2<f64>>,
+}
+
+impl Jump {
+    /// |V| at lift-off, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.v_mps.norm()
+    }
+
+    /// Direction of V from +x, degrees.
+    pub fn angle_deg(&self) -> f64 {
+        self.v_mps.y.atan2(self.v_mps.x).to_degrees()
+    }
+}
+
+/// Errors of a simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JumpError {
+    /// No spring: the hip has nothing to drive it.
+    #[error("no spring: give [actuator] spring or target_takeoff_speed")]
+    NoSpring,
+    /// The integrator failed.
+    #[error("the integrator failed at t = {t_s:.6} s: {message}")]
+    Integrator {
+        /// Where.
+        t_s: f64,
+        /// What it said.
+        message: String,
+    },
+}
+
+fn dense(model: &ContinuousOutputModel<f64, State>, t: f64) -> Option<State> {
+    if !t.is_finite() {
+        return None;
+    }
+    model.evaluate(t)
+}
+
+fn body_omega(table: &Table, y: &State) -> f64 {
+    let (_, _, da) = table.body(y[0]);
+    y[7] + da * y[4]
+}
+
+fn system_cg(table: &Table, y: &State) -> (Vector2<f64>, Vector2<f64>) {
+    let m = table.at(y[0]);
+    let x = Vector2::new(y[1], y[2]);
+    let xd = Vector2::new(y[5], y[6]);
+    let pos = x + rot(y[3], m.s) / table.mass_kg;
+    let vel = xd + (perp(rot(y[3], m.s)) * y[7] + rot(y[3], m.p) * y[4]) / table.mass_kg;
+    (pos, vel)
+}
+
+/// Simulates the take-off of a leg from rest in the crouch (see the module doc). The
+/// spring is the design's, or the one sized for the target speed.
+pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<Jump, JumpError> {
+    let spring = design
+        .actuator
+        .spring_nm_per_rad
+        .or_else(|| {
+            let layout = Parts::for_gear(design);
+            crate::takeoff::estimate(design, crate::takeoff::Kinematics::Gear, &layout, false)
+                .map(|t| t.spring_nm_per_rad)
+        })
+        .ok_or(JumpError::NoSpring)?;
+    let g = &design.gear;
+    let (hc, he) = (g.crouch.hip_rad, g.extended.hip_rad);
+    let dy = Dynamics {
+        table,
+        spring,
+        hip_rest: he,
+        hip_stop: he,
+        stop_sign: if hc > he { 1.0 } else { -1.0 },
+        points: [Vector2::new(-design.segments.heel_m, 0.0), Vector2::new(design.segments.toe_m, 0.0)],
+        r: settings.contact_radius_m,
+        mu: settings.friction,
+        body_half_height: design.body.height_m / 2.0,
+    };
+    let delay = settings.delay_s.max(0.0);
+    // Internal time τ = t + delay (τ ≥ 0 for the integrator's dense output).
+    let q0 = [hc, 0.0, settings.contact_radius_m, 0.0];
+    let mut y = join(&q0, &[0.0; 4]);
+    let mut tau = 0.0;
+    let mut hip = if delay > 0.0 { Hip::Held } else { Hip::Free };
+    let mut mode = choose_mode(&dy, &y, hip, settings.clamp_toe).unwrap_or(Mode {
+        hip,
+        contacts: [Contact::Stick, Contact::Stick],
+    });
+    let mut jump = Jump {
+        delay_s: delay,
+        ending: Ending::Timeout,
+        liftoff_s: f64::NAN,
+        v_mps: Vector2::zeros(),
+        omega_radps: 0.0,
+        hip_at_liftoff_rad: f64::NAN,
+        tilt_at_release_rad: 0.0,
+        dynamically_stable: false,
+        max_friction_ratio: 0.0,
+        slips: false,
+        phases: vec![],
+        contacts: vec![(mode.label().to_string(), -delay)],
+        samples: vec![],
+        reached_stop: false,
+        v_body_at_stop_mps: None,
+    };
+    if delay > 0.0 {
+        jump.phases.push(("tilt".into(), -delay));
+    } else {
+        jump.phases.push(("extension".into(), 0.0));
+    }
+    let mut next_sample = 0.0;
+    let mut switches = 0usize;
+    let mut prev_contacts = mode.contacts;
+    let t_max = delay + MAX_TIME_S;
+    loop {
+        switches += 1;
+        if switches > 2000 {
+            jump.ending = Ending::Failed;
+            break;
+        }
+        let t_end = if hip == Hip::Held { delay } else { t_max };
+        if t_end - tau <= 0.0 && hip == Hip::Held {
+            // Release now.
+            hip = Hip::Free;
+            jump.tilt_at_release_rad = y[3];
+            jump.phases.push(("extension".into(), 0.0));
+            mode = choose_mode(&dy, &y, hip, settings.clamp_toe).unwrap_or(Mode { hip, ..mode });
+            continue;
+        }
+        let log = RefCell::new(EventLog::default());
+        {
+            let mut l = log.borrow_mut();
+            l.last = dy.events(&y, &mode, settings.clamp_toe).iter().map(|(v, _)| (*v, *v > ARM)).collect();
+            l.last_t = tau;
+        }
+        let seg = Segment { dyn_: &dy, mode, clamp: settings.clamp_toe, log: &log };
+        let mut stepper = Dopri5::from_param(
+            seg,
+            tau,
+            t_end,
+            1e-3,
+            y,
+            RTOL,
+            ATOL,
+            0.9,
+            0.04,
+            0.2,
+            10.0,
+            MAX_STEP_S,
+            0.0,
+            200_000,
+            1000,
+            OutputType::Continuous,
+        );
+        let mut cont = ContinuousOutputModel::default();
+        if let Err(e) = stepper.integrate_with_continuous_output_model(&mut cont) {
+            return Err(JumpError::Integrator { t_s: tau - delay, message: e.to_string() });
+        }
+        let hit = log.borrow().hit;
+        let seg_end = match hit {
+            Some((a, b)) => {
+                // Bisection for the earliest event on the dense output.
+                let armed: Vec<bool> = {
+                    let st0 = dense(&cont, a).unwrap_or(y);
+                    dy.events(&st0, &mode, settings.clamp_toe).iter().map(|(v, _)| *v > ARM).collect()
+                };
+                let crossed = |t: f64| -> Option<Event> {
+                    let st = dense(&cont, t)?;
+                    dy.events(&st, &mode, settings.clamp_toe)
+                        .iter()
+                        .zip(&armed)
+                        .find(|((v, _), arm)| **arm && *v <= 0.0)
+                        .map(|((_, e), _)| *e)
+                };
+                let (mut lo, mut hi) = (a, b);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if crossed(mid).is_some() {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                    if hi - lo < 1e-12 {
+                        break;
+                    }
+                }
+                let ev = crossed(hi);
+                (hi, ev)
+            }
+            None => (t_end, None),
+        };
+        // Record samples over this segment.
+        let (t_stop, event) = seg_end;
+        while next_sample <= t_stop {
+            if let Some(st) = dense(&cont, next_sample.max(tau)) {
+                push_sample(&dy, &mut jump, &st, next_sample - delay, &mode, settings.clamp_toe);
+            }
+            next_sample += settings.sample_dt_s;
+        }
+        let last = stepper.y_out().last().copied();
+        let y_end = if event.is_some() { dense(&cont, t_stop) } else { dense(&cont, t_stop).or(last) };
+        let Some(y_end) = y_end.or(if t_stop <= tau { Some(y) } else { None }) else {
+            jump.ending = Ending::Failed;
+            break;
+        };
+        // Friction demand over the segment (at the samples and the end).
+        track_friction(&dy, &mut jump, &y_end, &mode, settings.clamp_toe);
+        y = y_end;
+        tau = t_stop;
+        let t_now = tau - delay;
+        match event {
+            None => {
+                if hip == Hip::Held {
+                    continue; // the release, at the top of the loop
+                }
+                jump.ending = Ending::Timeout;
+                break;
+            }
+            Some(Event::Fell) => {
+                jump.ending = Ending::Fell;
+                break;
+            }
+            Some(Event::Stop) => {
+                jump.reached_stop = true;
+                let (_, vb) = body_velocity(table, &y);
+                jump.v_body_at_stop_mps = Some(vb);
+                jump.phases.push(("take-off transition".into(), t_now));
+                hip = Hip::Stopped;
+                if !table.massed {
+                    // The thesis's transition: the leg's mass joins the body by momentum.
+                    finish_massless(design, table, &mut jump, &y, t_now);
+                    jump.dynamically_stable = mode.contacts.iter().all(|c| *c != Contact::Off);
+                    break;
+                }
+                y = impact(&dy, &y, hip, settings.clamp_toe);
+            }
+            Some(Event::Touchdown(_)) => {
+                y = impact(&dy, &y, hip, settings.clamp_toe);
+            }
+            Some(_) => {}
+        }
+        let before = mode;
+        mode = match choose_mode(&dy, &y, hip, settings.clamp_toe) {
+            Some(m) => m,
+            None if !table.massed && !settings.clamp_toe => Mode { hip, contacts: [Contact::Off; 2] },
+            None => {
+                jump.ending = Ending::Failed;
+                break;
+            }
+        };
+        if mode.contacts.iter().any(|c| matches!(c, Contact::Slide(_))) {
+            jump.slips = true;
+            jump.max_friction_ratio = jump.max_friction_ratio.max(settings.friction);
+        }
+        if mode.contacts != prev_contacts {
+            jump.contacts.push((mode.label().to_string(), t_now));
+            prev_contacts = mode.contacts;
+        }
+        if !mode.on_ground() {
+            jump.dynamically_stable = before.contacts.iter().all(|c| *c != Contact::Off);
+            jump.phases.push(("lift-off".into(), t_now));
+            if table.massed {
+                let (_, v) = system_cg(table, &y);
+                jump.v_mps = v;
+                jump.omega_radps = body_omega(table, &y);
+                jump.liftoff_s = t_now;
+                jump.hip_at_liftoff_rad = y[0];
+                jump.ending = Ending::LiftOff;
+            } else {
+                finish_massless(design, table, &mut jump, &y, t_now);
+            }
+            push_sample(&dy, &mut jump, &y, t_now, &mode, settings.clamp_toe);
+            break;
+        }
+    }
+    Ok(jump)
+}
+
+/// The body's Cg position and velocity (world).
+fn body_velocity(table: &Table, y: &State) -> (Vector2<f64>, Vector2<f64>) {
+    let (cg, _, _) = table.body(y[0]);
+    let h = 1e-6;
+    let (cgp, _, _) = table.body(y[0] + h);
+    let (cgm, _, _) = table.body(y[0] - h);
+    let dcg = (cgp - cgm) / (2.0 * h);
+    let pos = Vector2::new(y[1], y[2]) + rot(y[3], cg);
+    let vel = Vector2::new(y[5], y[6]) + perp(rot(y[3], cg)) * y[7] + rot(y[3], dcg) * y[4];
+    (pos, vel)
+}
+
+/// The massless variant's take-off: the leg (at rest, massless until now) joins the body
+/// by conservation of linear momentum (eq. 3.8) and of angular momentum about the whole
+/// robot's Cg (eq. 3.9).
+fn finish_massless(design: &Design, table: &Table, jump: &mut Jump, y: &State, t_now: f64) {
+    let (pb, vb) = body_velocity(table, y);
+    let wb = body_omega(table, y);
+    let mb = table.body_kg;
+    let full = &table.full;
+    let m_total = full.total_mass_kg();
+    jump.v_mps = vb * mb / m_total;
+    // The whole layout at this hip angle, placed in the world.
+    let w = nearest_pose(design, table, y[0]);
+    let to_world = |p: Point2<f64>| Vector2::new(y[1], y[2]) + rot(y[3], p.coords);
+    let rg = to_world(full.total_com(&w));
+    let mut i_g = 0.0;
+    for p in &full.parts {
+        let pl = full.place(p, &w);
+        i_g += p.inertia_kgm2 + p.mass_kg * (to_world(pl.com) - rg).norm_squared();
+    }
+    let d = pb - rg;
+    let l = design.masses.body_inertia_kgm2 * wb + mb * (d.x * vb.y - d.y * vb.x);
+    jump.omega_radps = l / i_g;
+    jump.liftoff_s = t_now;
+    jump.hip_at_liftoff_rad = y[0];
+    jump.ending = Ending::LiftOff;
+}
+
+fn nearest_pose(design: &Design, table: &Table, hip: f64) -> WorldPose {
+    table
+        .model_poses
+        .iter()
+        .min_by(|a, b| (a.0 - hip).abs().total_cmp(&(b.0 - hip).abs()))
+        .map(|p| p.1)
+        .unwrap_or_else(|| gear_pose(design, hip))
+}
+
+fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, clamp: bool) {
+    let (pos, vel) = system_cg(dy.table, y);
+    let forces = if mode.on_ground() || clamp {
+        let (q, v) = split(y);
+        dy.solve(&q, &v, mode).map(|(s, _)| dy.forces(mode, &s)).unwrap_or_default()
+    } else {
+        Forces::default()
+    };
+    jump.samples.push(Sample {
+        t_s: t,
+        phase: jump.phases.len().saturating_sub(1),
+        hip_rad: y[0],
+        tilt_rad: y[3],
+        toe_xz_m: Vector2::new(y[1], y[2]),
+        cg_m: pos,
+        cg_v_mps: vel,
+        omega_body_radps: body_omega(dy.table, y),
+        forces,
+    });
+}
+
+fn track_friction(dy: &Dynamics, jump: &mut Jump, y: &State, mode: &Mode, clamp: bool) {
+    let (q, v) = split(y);
+    let Some((s, _)) = dy.solve(&q, &v, mode) else { return };
+    let f = dy.forces(mode, &s);
+    let n = f.heel_n + f.tip_n;
+    if n > 1e-9 && !clamp {
+        jump.max_friction_ratio = jump.max_friction_ratio.max((f.heel_t + f.tip_t).abs() / n);
+    }
+    for smp in jump.samples.iter().rev().take(64) {
+        let n = smp.forces.heel_n + smp.forces.tip_n;
+        if n > 1e-6 && !clamp {
+            jump.max_friction_ratio = jump.max_friction_ratio.max((smp.forces.heel_t + smp.forces.tip_t).abs() / n);
+        }
+    }
+}
+
+/// The candidate contact states of each point at a state.
+fn candidates(dy: &Dynamics, q: &[f64; 4], v: &[f64; 4], k: usize) -> Vec<Contact> {
+    let tol_gap = 1e-9;
+    let tol_v = 1e-7;
+    if dy.gap(q, k) > tol_gap || dy.normal_velocity(q, v, k) > tol_v {
+        return vec![Contact::Off];
+    }
+    let vt = dy.slip_velocity(q, v, k);
+    if vt.abs() > tol_v {
+        vec![Contact::Slide(vt.signum()), Contact::Off]
+    } else {
+        vec![Contact::Stick, Contact::Slide(1.0), Contact::Slide(-1.0), Contact::Off]
+    }
+}
+
+/// The consistent contact mode at a state (see the module doc); `None` if none is.
+fn choose_mode(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> Option<Mode> {
+    let (q, v) = split(y);
+    if clamp {
+        return Some(Mode { hip, contacts: [Contact::Stick, Contact::Stick] });
+    }
+    let (c0, c1) = (candidates(dy, &q, &v, 0), candidates(dy, &q, &v, 1));
+    let mut modes = Vec::new();
+    for a in &c0 {
+        for b in &c1 {
+            let both = *a != Contact::Off && *b != Contact::Off;
+            let ok = match (a, b) {
+                _ if !both => true,
+                (Contact::Stick, Contact::Stick) => true,
+                (Contact::Slide(x), Contact::Slide(y)) => x == y,
+                _ => false,
+            };
+            if ok {
+                modes.push(Mode { hip, contacts: [*a, *b] });
+            }
+        }
+    }
+    // More contacts first, sticking before sliding.
+    let rank = |m: &Mode| {
+        let on = m.contacts.iter().filter(|c| **c != Contact::Off).count();
+        let slide = m.contacts.iter().filter(|c| matches!(c, Contact::Slide(_))).count();
+        (2 - on) * 10 + slide
+    };
+    modes.sort_by_key(rank);
+    // The massless variant has no inertia of its own off the ground: flight is lift-off.
+    if !dy.table.massed {
+        modes.retain(|m| m.on_ground());
+    }
+    // Strict: at an event the state is just past the crossing (a force a hair below zero),
+    // and only rounding is forgiven.
+    let tol_f = 1e-12 * dy.table.mass_kg * G_MPS2;
+    let mut best: Option<(f64, Mode)> = None;
+    for m in modes {
+        let Some((s, _)) = dy.solve(&q, &v, &m) else { continue };
+        let f = dy.forces(&m, &s);
+        let mut viol = 0.0_f64;
+        for k in 0..2 {
+            let (n, t) = if k == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+            match m.contacts[k] {
+                Contact::Off => {
+                    // A point at the ground must not accelerate into it.
+                    if dy.gap(&q, k) <= 1e-9 && dy.normal_velocity(&q, &v, k) <= 1e-7 {
+                        let (row, bias) = dy.normal_row(&q, &v, k);
+                        let an: f64 = (0..4).map(|i| row[i] * s.acc[i]).sum::<f64>() + bias;
+                        viol += (-an - 1e-12).max(0.0) * dy.table.mass_kg;
+                    }
+                }
+                Contact::Stick => {
+                    viol += (-n - tol_f).max(0.0);
+                    let both = m.contacts.iter().all(|c| *c == Contact::Stick);
+                    if !both {
+                        viol += (t.abs() - dy.mu * n - tol_f).max(0.0);
+                    } else if k == 1 {
+                        viol += ((f.heel_t + f.tip_t).abs() - dy.mu * (f.heel_n + f.tip_n) - tol_f).max(0.0);
+                    }
+                }
+                Contact::Slide(sg) => {
+                    viol += (-n - tol_f).max(0.0);
+                    if dy.slip_velocity(&q, &v, k).abs() <= 1e-7 {
+                        let (row, bias) = dy.tangent_row(&q, &v, k);
+                        let at: f64 = (0..4).map(|i| row[i] * s.acc[i]).sum::<f64>() + bias;
+                        viol += (-sg * at - 1e-12).max(0.0) * dy.table.mass_kg;
+                    }
+                }
+            }
+        }
+        if viol <= 0.0 {
+            return Some(m);
+        }
+        if best.as_ref().is_none_or(|b| viol < b.0) {
+            best = Some((viol, m));
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// A plastic impact: the post-impact velocity with the hip (if stopped or held) and the
+/// contacts at the ground, by enumeration of the impulse modes.
+fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
+    let (q, v) = split(y);
+    let m = dy.table.at(q[0]);
+    let mm = dy.mass_matrix(&q, &m);
+    let at_ground: Vec<usize> = (0..2).filter(|k| dy.gap(&q, *k) <= 1e-9).collect();
+    let options = [Contact::Stick, Contact::Off, Contact::Slide(1.0), Contact::Slide(-1.0)];
+    let mut combos: Vec<[Contact; 2]> = Vec::new();
+    for a in options {
+        for b in options {
+            let c = [a, b];
+            if (0..2).any(|k| !at_ground.contains(&k) && c[k] != Contact::Off) {
+                continue;
+            }
+            let both = c.iter().all(|x| *x != Contact::Off);
+            if both && !(matches!(c, [Contact::Stick, Contact::Stick]) || matches!(c, [Contact::Slide(x), Contact::Slide(y)] if x == y)) {
+                continue;
+            }
+            if clamp && c != [Contact::Stick, Contact::Stick] {
+                continue;
+            }
+            if !combos.contains(&c) {
+                combos.push(c);
+            }
+        }
+    }
+    let mut best: Option<(f64, [f64; 4])> = None;
+    for c in combos {
+        let mode = Mode { hip, contacts: c };
+        let rows = dy.rows(&q, &v, &mode);
+        let n = 4 + rows.len();
+        let mut k = DMatrix::<f64>::zeros(n, n);
+        let mut b = DVector::<f64>::zeros(n);
+        for i in 0..4 {
+            for j in 0..4 {
+                k[(i, j)] = mm[i][j];
+                b[i] += mm[i][j] * v[j];
+            }
+        }
+        for (r, row) in rows.iter().enumerate() {
+            for i in 0..4 {
+                k[(i, 4 + r)] = -row.force[i];
+                k[(4 + r, i)] = row.a[i];
+            }
+        }
+        let Some(x) = k.lu().solve(&b) else { continue };
+        if !x.iter().all(|v| v.is_finite()) {
+            continue;
+        }
+        let vp = [x[0], x[1], x[2], x[3]];
+        let lam: Vec<f64> = (0..rows.len()).map(|r| x[4 + r]).collect();
+        let s = Solved { acc: vp, lambda: lam };
+        let f = dy.forces(&mode, &s);
+        let mut viol = 0.0_f64;
+        for kk in 0..2 {
+            let (nn, tt) = if kk == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+            match c[kk] {
+                Contact::Off => {
+                    if at_ground.contains(&kk) {
+                        viol += (-dy.normal_velocity(&q, &vp, kk)).max(0.0);
+                    }
+                }
+                Contact::Stick => {
+                    viol += (-nn).max(0.0);
+                    if !c.iter().all(|x| *x == Contact::Stick) {
+                        viol += (tt.abs() - dy.mu * nn).max(0.0);
+                    } else if kk == 1 {
+                        viol += ((f.heel_t + f.tip_t).abs() - dy.mu * (f.heel_n + f.tip_n)).max(0.0);
+                    }
+                }
+                Contact::Slide(sg) => {
+                    viol += (-nn).max(0.0);
+                    viol += (-sg * dy.slip_velocity(&q, &vp, kk)).max(0.0);
+                }
+            }
+        }
+        if best.as_ref().is_none_or(|bb| viol < bb.0 - 1e-12) {
+            best = Some((viol, vp));
+        }
+        if viol <= 1e-10 {
+            break;
+        }
+    }
+    match best {
+        Some((_, vp)) => join(&q, &vp),
+        None => *y,
+    }
+}
+
+/// The delay that gives a take-off angle.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DelaySolve {
+    /// Found: the delay and its simulated jump.
+    Found(f64, Box<Jump>),
+    /// No hold reaches the angle; why, in words.
+    Unreachable(String),
+}
+
+/// Solves the hold at the crouch for a take-off angle (rad from +x) by bracketing the
+/// angle over holds from 0 and refining by the Illinois method to 0.01°.
+pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<DelaySolve, JumpError> {
+    let target = target_rad.to_degrees();
+    let mut s = Settings::of(design);
+    let mut run = |d: f64| -> Result<Jump, JumpError> {
+        s.delay_s = d;
+        simulate(design, table, &s)
+    };
+    let j0 = run(0.0)?;
+    if j0.ending != Ending::LiftOff {
+        return Ok(DelaySolve::Unreachable("the leg does not leave the ground with no hold".into()));
+    }
+    let f0 = j0.angle_deg() - target;
+    if f0.abs() < 0.01 {
+        return Ok(DelaySolve::Found(0.0, Box::new(j0)));
+    }
+    let probe = run(0.1)?;
+    if probe.tilt_at_release_rad.abs() < 1e-9 {
+        return Ok(DelaySolve::Unreachable(format!(
+            "no hold reaches {target:.1}°: the crouch is stable (the whole robot's Cg is inside the contact span), so a hold changes nothing: the take-off angle is {:.1}° at any hold",
+            j0.angle_deg()
+        )));
+    }
+    let step = 0.02;
+    let (mut a, mut fa, mut ja) = (0.0, f0, j0);
+    let mut d = step;
+    while d <= crate::design::MAX_DELAY_S {
+        let j = run(d)?;
+        if j.ending != Ending::LiftOff {
+            return Ok(DelaySolve::Unreachable(format!(
+                "no hold reaches {target:.1}°: the leg falls before it leaves at a hold of {d:.2} s (the lowest angle reached is {:.1}° at {a:.2} s)",
+                ja.angle_deg()
+            )));
+        }
+        let f = j.angle_deg() - target;
+        if f.abs() < 0.01 {
+            return Ok(DelaySolve::Found(d, Box::new(j)));
+        }
+        if f.signum() != fa.signum() {
+            // Illinois (regula falsi) between a and d.
+            let (mut b, mut fb, mut jb) = (d, f, j);
+            let mut side = 0;
+            for _ in 0..60 {
+                let c = (a * fb - b * fa) / (fb - fa);
+                let jc = run(c)?;
+                if jc.ending != Ending::LiftOff {
+                    break;
+                }
+                let fc = jc.angle_deg() - target;
+                if fc.abs() < 0.01 || (b - a).abs() < 1e-6 {
+                    return Ok(DelaySolve::Found(c, Box::new(jc)));
+                }
+                if fc.signum() == fb.signum() {
+                    (b, fb, jb) = (c, fc, jc);
+                    if side == -1 {
+                        fa /= 2.0;
+                    }
+                    side = -1;
+                } else {
+                    (a, fa, ja) = (c, fc, jc);
+                    if side == 1 {
+                        fb /= 2.0;
+                    }
+                    side = 1;
+                }
+            }
+            let best = if fa.abs() < fb.abs() { (a, ja) } else { (b, jb) };
+            return Ok(DelaySolve::Found(best.0, Box::new(best.1)));
+        }
+        (a, fa, ja) = (d, f, j);
+        d += step;
+    }
+    Ok(DelaySolve::Unreachable(format!("no hold up to {} s reaches {target:.1}°", crate::design::MAX_DELAY_S)))
+}
+
+/// Whether the crouch tips when held: the whole robot's Cg outside the contact span.
+pub fn crouch_tips(design: &Design, table: &Table) -> bool {
+    let (cg, _) = {
+        let m = table.at(design.gear.crouch.hip_rad);
+        (m.s / table.mass_kg, ())
+    };
+    cg.x > design.segments.toe_m || cg.x < -design.segments.heel_m
+}
+
+/// The whole robot's Cg at the crouch in the toe frame, m.
+pub fn crouch_cg(design: &Design, table: &Table) -> Vector2<f64> {
+    table.at(design.gear.crouch.hip_rad).s / table.mass_kg
+}
+
+/// The parts placed in the world at a sample (for drawings): each part's bar ends.
+pub fn world_bars(
+    design: &Design,
+    model: Model,
+    parts: &Parts,
+    sample: &Sample,
+) -> Option<Vec<(Rigid, Vector2<f64>, Vector2<f64>)>> {
+    let w = world_at(design, model, sample.hip_rad)?;
+    let to_world = |p: Point2<f64>| sample.toe_xz_m + rot(sample.tilt_rad, p.coords);
+    Some(
+        parts
+            .parts
+            .iter()
+            .map(|p| (p.rigid, to_world(p.a.at(&w, parts.heel_m)), to_world(p.b.at(&w, parts.heel_m))))
+            .collect(),
+    )
+}
+
+/// A point of the leg in the world at a sample.
+pub fn world_point(design: &Design, model: Model, sample: &Sample, a: Anchor) -> Option<Vector2<f64>> {
+    let w = world_at(design, model, sample.hip_rad)?;
+    Some(sample.toe_xz_m + rot(sample.tilt_rad, a.at(&w, design.segments.heel_m).coords))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spline_interpolates_a_cubic_exactly_inside() {
+        // A natural spline reproduces a straight line exactly, and a smooth function to h⁴.
+        let h = 0.01;
+        let f = |x: f64| (1.3 * x).sin();
+        let s = Spline::new(0.0, h, (0..=200).map(|k| f(k as f64 * h)).collect());
+        for k in 10..190 {
+            let x = k as f64 * h + 0.37 * h;
+            let (v, d) = s.eval(x);
+            assert!((v - f(x)).abs() < 1e-9, "{x}");
+            assert!((d - 1.3 * (1.3 * x).cos()).abs() < 1e-6, "{x}");
+        }
+        let l = Spline::new(1.0, 0.5, vec![1.0, 2.0, 3.0, 4.0]);
+        assert!((l.eval(1.8).0 - 2.6).abs() < 1e-12 && (l.eval(1.8).1 - 2.0).abs() < 1e-12);
+    }
+}
