@@ -62,6 +62,9 @@ pub const ATOL: f64 = 1e-11;
 pub const MAX_STEP_S: f64 = 2e-3;
 /// Longest simulated time after the release, s.
 pub const MAX_TIME_S: f64 = 2.0;
+/// Heel and toe tip leave "together" (a dynamically stable take-off) when they leave
+/// the ground within this time of each other, s.
+pub const TOGETHER_S: f64 = 1e-4;
 /// Nodes of the kinematic table over the stroke.
 pub const TABLE_NODES: usize = 401;
 
@@ -175,8 +178,12 @@ impl Table {
             Model::Gear => Parts::for_gear(design),
             Model::Linkage(l) => Parts::for_linkage(design, l.link_lengths()),
         };
-        let parts: Vec<Part> =
-            full.parts.iter().filter(|p| (massed || p.kind == PartKind::Body) && p.mass_kg > 0.0).cloned().collect();
+        let parts: Vec<Part> = full
+            .parts
+            .iter()
+            .filter(|p| (massed || p.kind == PartKind::Body) && p.mass_kg > 0.0)
+            .cloned()
+            .collect();
         let (hc, he) = (design.gear.crouch.hip_rad, design.gear.extended.hip_rad);
         let (lo, hi) = (hc.min(he), hc.max(he));
         let margin = 0.03 * (hi - lo);
@@ -189,7 +196,11 @@ impl Table {
         let mut model_poses = Vec::new();
         for k in 0..n {
             let th = lo + step * k as f64;
-            let ws = (world_at(design, model, th - fd), world_at(design, model, th), world_at(design, model, th + fd));
+            let ws = (
+                world_at(design, model, th - fd),
+                world_at(design, model, th),
+                world_at(design, model, th + fd),
+            );
             let (Some(wm), Some(w0), Some(wp)) = ws else {
                 // Outside where the linkage assembles (beyond the stroke): hold the last values.
                 for c in cols.iter_mut() {
@@ -448,12 +459,7 @@ impl Dynamics<'_> {
         let u = rot(beta, m.p);
         let w = perp(rot(beta, m.s));
         let mt = self.table.mass_kg;
-        [
-            [m.c, u.x, u.y, m.b],
-            [u.x, mt, 0.0, w.x],
-            [u.y, 0.0, mt, w.y],
-            [m.b, w.x, w.y, m.a],
-        ]
+        [[m.c, u.x, u.y, m.b], [u.x, mt, 0.0, w.x], [u.y, 0.0, mt, w.y], [m.b, w.x, w.y, m.a]]
     }
 
     /// Generalised forces less the velocity terms: Q − h.
@@ -651,6 +657,15 @@ enum Event {
     StopSliding,
 }
 
+impl Event {
+    /// Events whose function only ever falls through zero once (the hip reaching its
+    /// stop, the body reaching the ground) count even when they start at zero; the
+    /// others must first move clear of it (a point just released starts at the ground).
+    fn always_armed(self) -> bool {
+        matches!(self, Event::Stop | Event::Fell)
+    }
+}
+
 fn split(y: &State) -> ([f64; 4], [f64; 4]) {
     ([y[0], y[1], y[2], y[3]], [y[4], y[5], y[6], y[7]])
 }
@@ -707,7 +722,7 @@ impl System<f64, State> for Segment<'_, '_> {
         let next: Vec<(f64, bool)> = now
             .iter()
             .enumerate()
-            .map(|(i, (v, _))| (*v, log.last.get(i).is_some_and(|x| x.1) || *v > ARM))
+            .map(|(i, (v, e))| (*v, log.last.get(i).is_some_and(|x| x.1) || *v > ARM || e.always_armed()))
             .collect();
         log.last = next;
         log.last_t = t;
@@ -743,6 +758,10 @@ pub struct Sample {
     pub omega_body_radps: f64,
     /// Contact forces.
     pub forces: Forces,
+    /// Kinetic energy, J.
+    pub kinetic_j: f64,
+    /// Potential energy (gravity, from the toe frame's origin at z = 0, and the hip spring), J.
+    pub potential_j: f64,
 }
 
 /// How a simulation ended.
@@ -873,10 +892,8 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
     let mut y = join(&q0, &[0.0; 4]);
     let mut tau = 0.0;
     let mut hip = if delay > 0.0 { Hip::Held } else { Hip::Free };
-    let mut mode = choose_mode(&dy, &y, hip, settings.clamp_toe).unwrap_or(Mode {
-        hip,
-        contacts: [Contact::Stick, Contact::Stick],
-    });
+    let mut mode = choose_mode(&dy, &y, hip, settings.clamp_toe)
+        .unwrap_or(Mode { hip, contacts: [Contact::Stick, Contact::Stick] });
     let mut jump = Jump {
         delay_s: delay,
         ending: Ending::Timeout,
@@ -901,6 +918,8 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
     }
     let mut next_sample = 0.0;
     let mut switches = 0usize;
+    // When each point (heel, toe tip) last left the ground.
+    let mut left = [f64::NAN; 2];
     let mut prev_contacts = mode.contacts;
     let t_max = delay + MAX_TIME_S;
     loop {
@@ -915,15 +934,34 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             hip = Hip::Free;
             jump.tilt_at_release_rad = y[3];
             jump.phases.push(("extension".into(), 0.0));
-            mode = choose_mode(&dy, &y, hip, settings.clamp_toe).unwrap_or(Mode { hip, ..mode });
+            mode = next_mode(&dy, &mut y, hip, settings.clamp_toe, None).unwrap_or(Mode { hip, ..mode });
+            if mode.contacts != prev_contacts {
+                jump.contacts.push((mode.label().to_string(), 0.0));
+                for k in 0..2 {
+                    if prev_contacts[k] != Contact::Off && mode.contacts[k] == Contact::Off {
+                        left[k] = 0.0;
+                    }
+                }
+                prev_contacts = mode.contacts;
+            }
             continue;
         }
         let log = RefCell::new(EventLog::default());
         {
             let mut l = log.borrow_mut();
-            l.last = dy.events(&y, &mode, settings.clamp_toe).iter().map(|(v, _)| (*v, *v > ARM)).collect();
+            l.last = dy
+                .events(&y, &mode, settings.clamp_toe)
+                .iter()
+                .map(|(v, e)| (*v, *v > ARM || e.always_armed()))
+                .collect();
             l.last_t = tau;
         }
+        // An event that holds already (the hip at its stop as a contact changes): now.
+        let due = dy
+            .events(&y, &mode, settings.clamp_toe)
+            .iter()
+            .find(|(v, e)| e.always_armed() && *v <= 0.0)
+            .map(|(_, e)| *e);
         let seg = Segment { dyn_: &dy, mode, clamp: settings.clamp_toe, log: &log };
         let mut stepper = Dopri5::from_param(
             seg,
@@ -944,52 +982,64 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             OutputType::Continuous,
         );
         let mut cont = ContinuousOutputModel::default();
-        if let Err(e) = stepper.integrate_with_continuous_output_model(&mut cont) {
+        if due.is_none()
+            && let Err(e) = stepper.integrate_with_continuous_output_model(&mut cont)
+        {
             return Err(JumpError::Integrator { t_s: tau - delay, message: e.to_string() });
         }
         let hit = log.borrow().hit;
-        let seg_end = match hit {
-            Some((a, b)) => {
-                // Bisection for the earliest event on the dense output.
-                let armed: Vec<bool> = {
-                    let st0 = dense(&cont, a).unwrap_or(y);
-                    dy.events(&st0, &mode, settings.clamp_toe).iter().map(|(v, _)| *v > ARM).collect()
-                };
-                let crossed = |t: f64| -> Option<Event> {
-                    let st = dense(&cont, t)?;
-                    dy.events(&st, &mode, settings.clamp_toe)
-                        .iter()
-                        .zip(&armed)
-                        .find(|((v, _), arm)| **arm && *v <= 0.0)
-                        .map(|((_, e), _)| *e)
-                };
-                let (mut lo, mut hi) = (a, b);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if crossed(mid).is_some() {
-                        hi = mid;
-                    } else {
-                        lo = mid;
+        let seg_end = match (due, hit) {
+            (Some(e), _) => (tau, Some(e)),
+            (None, None) => (t_end, None),
+            (None, Some(hit)) => match Some(hit) {
+                Some((a, b)) => {
+                    // Bisection for the earliest event on the dense output.
+                    let armed: Vec<bool> = {
+                        let st0 = dense(&cont, a).unwrap_or(y);
+                        dy.events(&st0, &mode, settings.clamp_toe).iter().map(|(v, _)| *v > ARM).collect()
+                    };
+                    let crossed = |t: f64| -> Option<Event> {
+                        let st = dense(&cont, t)?;
+                        dy.events(&st, &mode, settings.clamp_toe)
+                            .iter()
+                            .zip(&armed)
+                            .find(|((v, _), arm)| **arm && *v <= 0.0)
+                            .map(|((_, e), _)| *e)
+                    };
+                    let (mut lo, mut hi) = (a, b);
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if crossed(mid).is_some() {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                        if hi - lo < 1e-12 {
+                            break;
+                        }
                     }
-                    if hi - lo < 1e-12 {
-                        break;
-                    }
+                    let ev = crossed(hi);
+                    (hi, ev)
                 }
-                let ev = crossed(hi);
-                (hi, ev)
-            }
-            None => (t_end, None),
+                None => (t_end, None),
+            },
         };
         // Record samples over this segment.
         let (t_stop, event) = seg_end;
-        while next_sample <= t_stop {
+        while next_sample <= t_stop && due.is_none() {
             if let Some(st) = dense(&cont, next_sample.max(tau)) {
                 push_sample(&dy, &mut jump, &st, next_sample - delay, &mode, settings.clamp_toe);
             }
             next_sample += settings.sample_dt_s;
         }
         let last = stepper.y_out().last().copied();
-        let y_end = if event.is_some() { dense(&cont, t_stop) } else { dense(&cont, t_stop).or(last) };
+        let y_end = if due.is_some() {
+            Some(y)
+        } else if event.is_some() {
+            dense(&cont, t_stop)
+        } else {
+            dense(&cont, t_stop).or(last)
+        };
         let Some(y_end) = y_end.or(if t_stop <= tau { Some(y) } else { None }) else {
             jump.ending = Ending::Failed;
             break;
@@ -1020,7 +1070,12 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 if !table.massed {
                     // The thesis's transition: the leg's mass joins the body by momentum.
                     finish_massless(design, table, &mut jump, &y, t_now);
-                    jump.dynamically_stable = mode.contacts.iter().all(|c| *c != Contact::Off);
+                    for k in 0..2 {
+                        if mode.contacts[k] != Contact::Off {
+                            left[k] = t_now;
+                        }
+                    }
+                    jump.dynamically_stable = (left[0] - left[1]).abs() <= TOGETHER_S;
                     break;
                 }
                 y = impact(&dy, &y, hip, settings.clamp_toe);
@@ -1031,7 +1086,8 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             Some(_) => {}
         }
         let before = mode;
-        mode = match choose_mode(&dy, &y, hip, settings.clamp_toe) {
+        let ended = event.map(|e| (&before, e));
+        mode = match next_mode(&dy, &mut y, hip, settings.clamp_toe, ended) {
             Some(m) => m,
             None if !table.massed && !settings.clamp_toe => Mode { hip, contacts: [Contact::Off; 2] },
             None => {
@@ -1045,10 +1101,16 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         }
         if mode.contacts != prev_contacts {
             jump.contacts.push((mode.label().to_string(), t_now));
+            for k in 0..2 {
+                if prev_contacts[k] != Contact::Off && mode.contacts[k] == Contact::Off {
+                    left[k] = t_now;
+                }
+            }
             prev_contacts = mode.contacts;
         }
+        let _ = before;
         if !mode.on_ground() {
-            jump.dynamically_stable = before.contacts.iter().all(|c| *c != Contact::Off);
+            jump.dynamically_stable = (left[0] - left[1]).abs() <= TOGETHER_S;
             jump.phases.push(("lift-off".into(), t_now));
             if table.massed {
                 let (_, v) = system_cg(table, &y);
@@ -1115,8 +1177,26 @@ fn nearest_pose(design: &Design, table: &Table, hip: f64) -> WorldPose {
         .unwrap_or_else(|| gear_pose(design, hip))
 }
 
+impl Dynamics<'_> {
+    /// Kinetic and potential energy at a state, J.
+    fn energy(&self, y: &State) -> (f64, f64) {
+        let (q, v) = split(y);
+        let m = self.table.at(q[0]);
+        let mm = self.mass_matrix(&q, &m);
+        let mut t = 0.0;
+        for i in 0..4 {
+            for j in 0..4 {
+                t += 0.5 * v[i] * mm[i][j] * v[j];
+            }
+        }
+        let vg = G_MPS2 * (self.table.mass_kg * q[2] + rot(q[3], m.s).y);
+        (t, vg + 0.5 * self.spring * (q[0] - self.hip_rest).powi(2))
+    }
+}
+
 fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, clamp: bool) {
     let (pos, vel) = system_cg(dy.table, y);
+    let (kinetic_j, potential_j) = dy.energy(y);
     let forces = if mode.on_ground() || clamp {
         let (q, v) = split(y);
         dy.solve(&q, &v, mode).map(|(s, _)| dy.forces(mode, &s)).unwrap_or_default()
@@ -1133,6 +1213,8 @@ fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, c
         cg_v_mps: vel,
         omega_body_radps: body_omega(dy.table, y),
         forces,
+        kinetic_j,
+        potential_j,
     });
 }
 
@@ -1147,7 +1229,8 @@ fn track_friction(dy: &Dynamics, jump: &mut Jump, y: &State, mode: &Mode, clamp:
     for smp in jump.samples.iter().rev().take(64) {
         let n = smp.forces.heel_n + smp.forces.tip_n;
         if n > 1e-6 && !clamp {
-            jump.max_friction_ratio = jump.max_friction_ratio.max((smp.forces.heel_t + smp.forces.tip_t).abs() / n);
+            jump.max_friction_ratio =
+                jump.max_friction_ratio.max((smp.forces.heel_t + smp.forces.tip_t).abs() / n);
         }
     }
 }
@@ -1167,11 +1250,53 @@ fn candidates(dy: &Dynamics, q: &[f64; 4], v: &[f64; 4], k: usize) -> Vec<Contac
     }
 }
 
+/// Whether a mode may follow `prev` after `event` ended it: the contact whose force
+/// reached zero leaves, a sticking contact that reached the friction cone does not stick
+/// on, a sliding one that stopped does not slide on the same way (the state is a hair
+/// past the event, within rounding of it, so this is decided by the event, not by the
+/// rounding).
+fn may_follow(m: &Mode, prev: Option<(&Mode, Event)>) -> bool {
+    let Some((p, e)) = prev else { return true };
+    match e {
+        Event::Release(k) => m.contacts[k] == Contact::Off,
+        Event::Slip => (0..2).all(|k| !(p.contacts[k] == Contact::Stick && m.contacts[k] == Contact::Stick)),
+        Event::StopSliding => (0..2).all(|k| match (p.contacts[k], m.contacts[k]) {
+            (Contact::Slide(a), Contact::Slide(b)) => a != b,
+            _ => true,
+        }),
+        _ => true,
+    }
+}
+
 /// The consistent contact mode at a state (see the module doc); `None` if none is.
 fn choose_mode(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> Option<Mode> {
+    choose_mode_after(dy, y, hip, clamp, None)
+}
+
+fn choose_mode_after(
+    dy: &Dynamics,
+    y: &State,
+    hip: Hip,
+    clamp: bool,
+    prev: Option<(&Mode, Event)>,
+) -> Option<Mode> {
+    match choose_mode_or_best(dy, y, hip, clamp, prev) {
+        Some((m, true)) => Some(m),
+        _ => None,
+    }
+}
+
+/// The consistent contact mode at a state, or the least inconsistent one (`false`).
+fn choose_mode_or_best(
+    dy: &Dynamics,
+    y: &State,
+    hip: Hip,
+    clamp: bool,
+    prev: Option<(&Mode, Event)>,
+) -> Option<(Mode, bool)> {
     let (q, v) = split(y);
     if clamp {
-        return Some(Mode { hip, contacts: [Contact::Stick, Contact::Stick] });
+        return Some((Mode { hip, contacts: [Contact::Stick, Contact::Stick] }, true));
     }
     let (c0, c1) = (candidates(dy, &q, &v, 0), candidates(dy, &q, &v, 1));
     let mut modes = Vec::new();
@@ -1196,6 +1321,7 @@ fn choose_mode(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> Option<Mode> 
         (2 - on) * 10 + slide
     };
     modes.sort_by_key(rank);
+    modes.retain(|m| may_follow(m, prev));
     // The massless variant has no inertia of its own off the ground: flight is lift-off.
     if !dy.table.massed {
         modes.retain(|m| m.on_ground());
@@ -1239,13 +1365,35 @@ fn choose_mode(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> Option<Mode> 
             }
         }
         if viol <= 0.0 {
-            return Some(m);
+            return Some((m, true));
         }
         if best.as_ref().is_none_or(|b| viol < b.0) {
             best = Some((viol, m));
         }
     }
-    best.map(|b| b.1)
+    best.map(|b| (b.1, false))
+}
+
+/// The mode after an event: the consistent one; where the accelerations admit none
+/// (Painlevé's paradox of rigid contact with friction), the contacts at the ground
+/// jam: a plastic impact at the velocity level, then the choice again.
+fn next_mode(
+    dy: &Dynamics,
+    y: &mut State,
+    hip: Hip,
+    clamp: bool,
+    prev: Option<(&Mode, Event)>,
+) -> Option<Mode> {
+    if let Some(m) = choose_mode_after(dy, y, hip, clamp, prev) {
+        return Some(m);
+    }
+    *y = impact(dy, y, hip, clamp);
+    match choose_mode_or_best(dy, y, hip, clamp, prev) {
+        Some((m, true)) => Some(m),
+        // The massless variant cannot fly: no consistent mode on the ground is lift-off.
+        _ if !dy.table.massed && !clamp => Some(Mode { hip, contacts: [Contact::Off; 2] }),
+        other => other.map(|m| m.0),
+    }
 }
 
 /// A plastic impact: the post-impact velocity with the hip (if stopped or held) and the
@@ -1264,7 +1412,10 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
                 continue;
             }
             let both = c.iter().all(|x| *x != Contact::Off);
-            if both && !(matches!(c, [Contact::Stick, Contact::Stick]) || matches!(c, [Contact::Slide(x), Contact::Slide(y)] if x == y)) {
+            if both
+                && !(matches!(c, [Contact::Stick, Contact::Stick])
+                    || matches!(c, [Contact::Slide(x), Contact::Slide(y)] if x == y))
+            {
                 continue;
             }
             if clamp && c != [Contact::Stick, Contact::Stick] {
@@ -1420,7 +1571,10 @@ pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<De
         (a, fa, ja) = (d, f, j);
         d += step;
     }
-    Ok(DelaySolve::Unreachable(format!("no hold up to {} s reaches {target:.1}°", crate::design::MAX_DELAY_S)))
+    Ok(DelaySolve::Unreachable(format!(
+        "no hold up to {} s reaches {target:.1}°",
+        crate::design::MAX_DELAY_S
+    )))
 }
 
 /// Whether the crouch tips when held: the whole robot's Cg outside the contact span.

@@ -117,7 +117,9 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
         let table = Table::new(design, model, massed)?;
         match design.jump.target_angle_rad {
             Some(target) => match solve_delay(design, &table, target).ok()? {
-                DelaySolve::Found(d, j) => Some(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None }),
+                DelaySolve::Found(d, j) => {
+                    Some(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None })
+                }
                 DelaySolve::Unreachable(why) => {
                     let jump = simulate(design, &table, &Settings::of(design)).ok()?;
                     Some(JumpRun { jump, solved_delay_s: None, unreachable: Some(why) })

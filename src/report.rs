@@ -599,7 +599,11 @@ type JumpField = fn(&JumpReport) -> String;
 impl Report {
     fn jump_markdown(&self, o: &mut String) {
         let j = &self.jump;
-        let _ = writeln!(o, "## Take-off, simulated (ground contact at heel and toe tip, friction {:.2})\n", j.friction);
+        let _ = writeln!(
+            o,
+            "## Take-off, simulated (ground contact at heel and toe tip, friction {:.2})\n",
+            j.friction
+        );
         let cols = [&j.gear, &j.gear_massed, &j.linkage, &j.linkage_massed];
         if cols.iter().all(|c| c.is_none()) {
             let _ = writeln!(o, "No simulation: give [actuator] spring or target_takeoff_speed.\n");
@@ -635,7 +639,12 @@ impl Report {
         let _ = opt;
         if let Some(t) = j.target_angle_deg {
             let _ = writeln!(o, "\nHold solved for a take-off angle of {t:.1}°.");
-            for (name, c) in [("gear", &j.gear), ("gear, massed", &j.gear_massed), ("linkage", &j.linkage), ("linkage, massed", &j.linkage_massed)] {
+            for (name, c) in [
+                ("gear", &j.gear),
+                ("gear, massed", &j.gear_massed),
+                ("linkage", &j.linkage),
+                ("linkage, massed", &j.linkage_massed),
+            ] {
                 if let Some(why) = c.as_ref().and_then(|r| r.unreachable.as_ref()) {
                     let _ = writeln!(o, "- {name}: {why}");
                 }
@@ -650,7 +659,10 @@ impl Report {
             ("linkage, massed", t.linkage_massed.as_ref(), j.linkage_massed.as_ref()),
         ];
         let _ = writeln!(o, "\nSimulated against the toe-flat estimate (V⁺ and the direction of V⁻):\n");
-        let _ = writeln!(o, "| | toe-flat V⁺ m/s | simulated V m/s | toe-flat angle ° | simulated angle ° | Δ angle ° |");
+        let _ = writeln!(
+            o,
+            "| | toe-flat V⁺ m/s | simulated V m/s | toe-flat angle ° | simulated angle ° | Δ angle ° |"
+        );
         let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|");
         let mut off = Vec::new();
         for (name, est, sim) in pairs {
