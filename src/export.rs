@@ -86,6 +86,54 @@ pub enum ExportError {
     Mjcf(String),
 }
 
+/// `jump.csv`: the simulated take-off of the linkage with every part's mass, one row per
+/// sample (every 0.5 ms and at lift-off), written with the csv crate.
+pub fn jump_csv(an: &Analysis) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.write_record([
+        "t_s",
+        "phase",
+        "hip_deg",
+        "toe_tilt_deg",
+        "cg_x_m",
+        "cg_z_m",
+        "cg_vx_mps",
+        "cg_vz_mps",
+        "omega_body_radps",
+        "heel_normal_n",
+        "heel_tangential_n",
+        "toe_normal_n",
+        "toe_tangential_n",
+        "kinetic_j",
+        "potential_j",
+    ]);
+    if let Some(run) = &an.jump.linkage_massed {
+        let j = &run.jump;
+        for s in &j.samples {
+            let phase = j.phases.get(s.phase).map_or("", |p| p.0.as_str());
+            let row = [
+                format!("{}", s.t_s),
+                phase.to_string(),
+                format!("{}", s.hip_rad.to_degrees()),
+                format!("{}", s.tilt_rad.to_degrees()),
+                format!("{}", s.cg_m.x),
+                format!("{}", s.cg_m.y),
+                format!("{}", s.cg_v_mps.x),
+                format!("{}", s.cg_v_mps.y),
+                format!("{}", s.omega_body_radps),
+                format!("{}", s.forces.heel_n),
+                format!("{}", s.forces.heel_t),
+                format!("{}", s.forces.tip_n),
+                format!("{}", s.forces.tip_t),
+                format!("{}", s.kinetic_j),
+                format!("{}", s.potential_j),
+            ];
+            let _ = w.write_record(&row);
+        }
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
 /// Every robot description and drawing of an analysis (the report is added by
 /// [`crate::output_files`]).
 pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
@@ -101,5 +149,7 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
         OutputFile::text("parts.svg", svg::parts(an)),
         OutputFile::text("construction.svg", svg::construction(an)),
         OutputFile::text("error.svg", svg::error_plot(an)),
+        OutputFile::text("jump.svg", svg::jump(an)),
+        OutputFile::text("jump.csv", jump_csv(an)),
     ])
 }

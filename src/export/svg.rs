@@ -604,3 +604,173 @@ pub fn error_plot(an: &Analysis) -> String {
     ));
     finish(doc)
 }
+
+/// `jump.svg`: the simulated take-off of the linkage with every part's mass (thesis Figs.
+/// 5.22, 5.27): snapshots of the leg from the release to lift-off with the system Cg's
+/// path, the contact points and the lift-off velocity, then the Cg speed and the contact
+/// forces against time.
+pub fn jump(an: &Analysis) -> String {
+    use crate::jump::{Model, Sample, world_bars};
+    let d = &an.design;
+    let Some(run) = &an.jump.linkage_massed else {
+        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no simulated take-off: no spring")));
+    };
+    let j = &run.jump;
+    let parts = crate::parts::Parts::for_linkage(d, an.linkage.link_lengths());
+    let model = Model::Linkage(&an.linkage);
+    let samples = &j.samples;
+    if samples.is_empty() {
+        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples")));
+    }
+    // Snapshot times: the start of the hold, the release, the extension in quarters, lift-off.
+    let t_end = samples.last().map_or(0.0, |s| s.t_s);
+    let mut times = vec![samples[0].t_s];
+    if j.delay_s > 0.0 {
+        times.push(0.0);
+    }
+    for f in [0.25, 0.5, 0.75, 1.0] {
+        times.push(f * t_end.max(0.0));
+    }
+    times.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let at = |t: f64| -> &Sample {
+        samples.iter().min_by(|a, b| (a.t_s - t).abs().total_cmp(&(b.t_s - t).abs())).unwrap_or(&samples[0])
+    };
+    // The frame every cell shares: everything any snapshot reaches, at 1:2.
+    let scale = 0.5;
+    let (mut lo, mut hi) =
+        (Vector2::new(f64::INFINITY, 0.0), Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+    for t in &times {
+        if let Some(bars) = world_bars(d, model, &parts, at(*t)) {
+            for (_, a, b) in bars {
+                lo = lo.inf(&a).inf(&b);
+                hi = hi.sup(&a).sup(&b);
+            }
+        }
+    }
+    let pad = 0.01;
+    let (lo, hi) = (lo - Vector2::new(pad, 0.0), hi + Vector2::new(pad, pad));
+    // One frame, the snapshots overlaid from the first (faint) to lift-off (bold), as in
+    // thesis Fig. 5.22; the legend gives each one's time and phase.
+    let m = 12.0;
+    let legend_w = 62.0;
+    let frame_w = (hi.x - lo.x) * 1e3 * scale;
+    let frame_h = (hi.y - lo.y.min(0.0)) * 1e3 * scale;
+    let w_mm = (m * 2.0 + frame_w + legend_w).max(240.0);
+    let colors = ["#9ecae1", "#6baed6", "#4292c6", "#2171b5", "#08519c", "#08306b"];
+    let top = 22.0;
+    let to = |p: Vector2<f64>| {
+        (m + (p.x - lo.x) * 1e3 * scale, top + frame_h - (p.y - lo.y.min(0.0)) * 1e3 * scale)
+    };
+    let mut doc_parts = Group::new().set("id", "snapshots");
+    doc_parts = doc_parts.add(line(to(Vector2::new(lo.x, 0.0)), to(Vector2::new(hi.x, 0.0)), "#555", 0.5));
+    let mut path = Data::new();
+    for (k, p) in samples.iter().enumerate() {
+        let q = to(p.cg_m);
+        path = if k == 0 { path.move_to((f(q.0), f(q.1))) } else { path.line_to((f(q.0), f(q.1))) };
+    }
+    doc_parts = doc_parts.add(
+        Path::new()
+            .set("d", path)
+            .set("fill", "none")
+            .set("stroke", "#c00")
+            .set("stroke-width", 0.35)
+            .set("stroke-dasharray", "1 0.6"),
+    );
+    let n = times.len();
+    for (ci, t) in times.iter().enumerate() {
+        let s = at(*t);
+        let col = colors[(ci * (colors.len() - 1)) / (n - 1).max(1)];
+        let mut g = Group::new().set("id", format!("snapshot-{ci}"));
+        if let Some(bars) = world_bars(d, model, &parts, s) {
+            for (rigid, a, b) in bars {
+                let width = if matches!(rigid, Rigid::Coupler(_)) { 0.4 } else { 0.9 };
+                g = g.add(line(to(a), to(b), col, width));
+            }
+        }
+        for (x, load) in [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)] {
+            let p = s.toe_xz_m + nalgebra::Rotation2::new(s.tilt_rad) * Vector2::new(x, 0.0);
+            let fill = if load > 1e-6 { "#000" } else { "white" };
+            g = g.add(circle(to(p), 0.9, "#000", fill, 0.25));
+        }
+        g = g.add(circle(to(s.cg_m), 1.2, col, "white", 0.4));
+        if ci + 1 == n && j.ending == crate::jump::Ending::LiftOff {
+            // The lift-off velocity, 10 mm per m/s on the sheet.
+            let c = to(s.cg_m);
+            let v = j.v_mps;
+            let tip = (c.0 + v.x * 10.0, c.1 - v.y * 10.0);
+            g = g.add(line(c, tip, "#c00", 0.6));
+        }
+        let phase = j.phases.get(s.phase).map_or("", |p| p.0.as_str());
+        let ly = top + 4.0 + 5.0 * ci as f64;
+        let lx = m + frame_w + 6.0;
+        g = g.add(line((lx, ly), (lx + 6.0, ly), col, 1.2)).add(text(
+            lx + 8.0,
+            ly + 1.0,
+            2.6,
+            format!("{:+.1} ms, {phase}", s.t_s * 1e3),
+        ));
+        doc_parts = doc_parts.add(g);
+    }
+    let lx = m + frame_w + 6.0;
+    if j.ending == crate::jump::Ending::LiftOff {
+        doc_parts = doc_parts.add(
+            text(
+                lx,
+                top + 14.0 + 5.0 * n as f64,
+                2.6,
+                format!(
+                    "lift-off: V {:.2} m/s at {:.1}°, ω {:.1} rad/s (red arrow)",
+                    j.speed_mps(),
+                    j.angle_deg(),
+                    j.omega_radps
+                ),
+            )
+            .set("fill", "#c00"),
+        );
+    }
+    doc_parts = doc_parts
+        .add(text(lx, top + 6.0 + 5.0 * n as f64, 2.4, "dashed red: system Cg path"))
+        .add(text(lx, top + 10.0 + 5.0 * n as f64, 2.4, "dots: heel, toe tip (filled: on the ground)"));
+    let cell_h = frame_h;
+    // Speed and forces against time.
+    let ts: Vec<f64> = samples.iter().map(|s| s.t_s * 1e3).collect();
+    let speed: Vec<f64> = samples.iter().map(|s| s.cg_v_mps.norm()).collect();
+    let series = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
+    let panels = [
+        crate::plot::Panel {
+            title: "system Cg speed (m/s)".into(),
+            series: vec![("speed".into(), speed)],
+            ..Default::default()
+        },
+        crate::plot::Panel {
+            title: "contact forces (N)".into(),
+            series: vec![
+                ("heel normal".into(), series(|s| s.forces.heel_n)),
+                ("heel tangential".into(), series(|s| s.forces.heel_t)),
+                ("toe tip normal".into(), series(|s| s.forces.tip_n)),
+                ("toe tip tangential".into(), series(|s| s.forces.tip_t)),
+            ],
+            ..Default::default()
+        },
+    ];
+    let t_lo = ts.first().copied().unwrap_or(0.0);
+    let t_hi = ts.last().copied().unwrap_or(1.0);
+    let plot_top = top + cell_h + 18.0;
+    let (pg, ph) = crate::plot::panels(
+        &ts,
+        (t_lo, t_hi),
+        "time from the release of the hip (ms)",
+        &panels,
+        w_mm.min(240.0).max(200.0),
+        plot_top,
+        45.0,
+    );
+    let h_mm = plot_top + ph + 14.0;
+    let title = format!(
+        "{}: simulated take-off, linkage with every part's mass (hold {:.3} s, friction {:.2}), scale 1:2",
+        d.name,
+        run.solved_delay_s.unwrap_or(j.delay_s),
+        d.jump.friction
+    );
+    finish(document(w_mm.max(240.0), h_mm).add(text(m, 10.0, 3.2, title)).add(doc_parts).add(pg))
+}
