@@ -1,6 +1,6 @@
 //! Benchmarks (`cargo bench`): four-bar position solves, one four-bar's full synthesis,
 //! the whole-stroke interference check, `synth templates/rook.toml` end to end as a
-//! process, and a sweep.
+//! process, a sweep, and the take-off simulation (one take-off; the hold for an angle).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -91,5 +91,29 @@ fn sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep);
+fn jump(c: &mut Criterion) {
+    use synth::jump::{Model, Settings, Table, simulate, solve_delay};
+    let d = rook();
+    let an = analyse(&d, &Options::default()).unwrap();
+    let mut g = c.benchmark_group("jump");
+    g.bench_function("table: rook linkage, every part's mass", |b| {
+        b.iter(|| Table::new(&d, Model::Linkage(&an.linkage), true).unwrap())
+    });
+    let table = Table::new(&d, Model::Linkage(&an.linkage), true).unwrap();
+    g.bench_function("one take-off: rook linkage, every part's mass", |b| {
+        b.iter(|| simulate(&d, &table, &Settings::of(&d)).unwrap())
+    });
+    // The rook with a 40 mm toe tips in its crouch: the hold for 45°.
+    let text = synth::templates::template("rook").unwrap().replacen("toe = 54", "toe = 40", 1);
+    let short = Design::from_toml_str(&text, "short").unwrap();
+    let an = analyse(&short, &Options::default()).unwrap();
+    let table = Table::new(&short, Model::Linkage(&an.linkage), true).unwrap();
+    g.sample_size(20);
+    g.bench_function("hold for 45°: short-toe rook linkage, every part's mass", |b| {
+        b.iter(|| solve_delay(&short, &table, 45f64.to_radians()).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep, jump);
 criterion_main!(benches);

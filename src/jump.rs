@@ -191,7 +191,7 @@ impl Table {
         let n = TABLE_NODES;
         let step = (hi - lo) / (n - 1) as f64;
         let fd = 1e-5;
-        let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(n); 10];
+        let mut cols: Vec<Vec<f64>> = (0..10).map(|_| Vec::with_capacity(n)).collect();
         let mut last_good: Option<usize> = None;
         let mut model_poses = Vec::new();
         for k in 0..n {
@@ -1070,9 +1070,9 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 if !table.massed {
                     // The thesis's transition: the leg's mass joins the body by momentum.
                     finish_massless(design, table, &mut jump, &y, t_now);
-                    for k in 0..2 {
-                        if mode.contacts[k] != Contact::Off {
-                            left[k] = t_now;
+                    for (l, c) in left.iter_mut().zip(mode.contacts) {
+                        if c != Contact::Off {
+                            *l = t_now;
                         }
                     }
                     jump.dynamically_stable = (left[0] - left[1]).abs() <= TOGETHER_S;
@@ -1591,13 +1591,16 @@ pub fn crouch_cg(design: &Design, table: &Table) -> Vector2<f64> {
     table.at(design.gear.crouch.hip_rad).s / table.mass_kg
 }
 
+/// A part's rigid body and the two ends of its bar, world frame, m.
+pub type Bar = (Rigid, Vector2<f64>, Vector2<f64>);
+
 /// The parts placed in the world at a sample (for drawings): each part's bar ends.
 pub fn world_bars(
     design: &Design,
     model: Model,
     parts: &Parts,
     sample: &Sample,
-) -> Option<Vec<(Rigid, Vector2<f64>, Vector2<f64>)>> {
+) -> Option<Vec<Bar>> {
     let w = world_at(design, model, sample.hip_rad)?;
     let to_world = |p: Point2<f64>| sample.toe_xz_m + rot(sample.tilt_rad, p.coords);
     Some(

@@ -144,6 +144,12 @@ pub struct PointResult {
     pub v_plus_mps: Option<f64>,
     /// Its direction from +x, degrees.
     pub angle_deg: Option<f64>,
+    /// Simulated take-off (linkage, every part's mass): speed at lift-off, m/s.
+    pub jump_v_mps: Option<f64>,
+    /// Its angle from +x, degrees.
+    pub jump_angle_deg: Option<f64>,
+    /// The body's pitch rate at lift-off, rad/s.
+    pub jump_omega_radps: Option<f64>,
     /// Every check passed.
     pub passed: bool,
     /// The first failing check.
@@ -186,12 +192,17 @@ fn evaluate(
     let v = &an.verification;
     let failures = an.failures();
     let lk = an.takeoff.linkage.as_ref();
+    let jump =
+        an.jump.linkage_massed.as_ref().map(|r| &r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
     Ok(PointResult {
         worst_error_deg: [0, 1, 2].map(|i| v.joints[i].worst_error_rad.to_degrees()),
         mu_min_deg: [0, 1, 2].map(|i| v.fourbars[i].mu_range_rad.map_or(f64::NAN, |m| m.0.to_degrees())),
         interference: an.interference.interference.len(),
         v_plus_mps: lk.map(|t| t.v_plus_mps),
         angle_deg: lk.map(|t| t.angle_deg),
+        jump_v_mps: jump.map(|j| j.speed_mps()),
+        jump_angle_deg: jump.map(|j| j.angle_deg()),
+        jump_omega_radps: jump.map(|j| j.omega_radps),
         passed: failures.is_empty(),
         reason: failures.first().map(ToString::to_string),
     })
@@ -255,7 +266,7 @@ fn num(x: f64) -> String {
 }
 
 /// The columns of sweep.csv after the varied keys.
-pub const CSV_COLUMNS: [&str; 11] = [
+pub const CSV_COLUMNS: [&str; 14] = [
     "knee_worst_error_deg",
     "ankle_worst_error_deg",
     "tmt_worst_error_deg",
@@ -265,6 +276,9 @@ pub const CSV_COLUMNS: [&str; 11] = [
     "interferences",
     "v_plus_mps",
     "takeoff_angle_deg",
+    "jump_v_mps",
+    "jump_angle_deg",
+    "jump_omega_radps",
     "passed",
     "reason",
 ];
@@ -285,11 +299,14 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> String {
                 row.push(r.interference.to_string());
                 row.push(r.v_plus_mps.map_or(String::new(), num));
                 row.push(r.angle_deg.map_or(String::new(), num));
+                for x in [r.jump_v_mps, r.jump_angle_deg, r.jump_omega_radps] {
+                    row.push(x.map_or(String::new(), num));
+                }
                 row.push(r.passed.to_string());
                 row.push(r.reason.clone().unwrap_or_default());
             }
             Err(e) => {
-                row.extend((0..9).map(|_| String::new()));
+                row.extend((0..12).map(|_| String::new()));
                 row.push("false".into());
                 row.push(e.to_string().replace('\n', " "));
             }
@@ -352,8 +369,19 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
                 None,
             ),
             panel(
-                "take-off direction from +x, linkage, toe flat (°)",
-                vec![("angle".into(), get(&|r| r.angle_deg.unwrap_or(f64::NAN)))],
+                "take-off direction from +x, linkage (°)",
+                vec![
+                    ("toe flat".into(), get(&|r| r.angle_deg.unwrap_or(f64::NAN))),
+                    ("simulated".into(), get(&|r| r.jump_angle_deg.unwrap_or(f64::NAN))),
+                ],
+                None,
+            ),
+            panel(
+                "simulated take-off speed (m/s) and body ω (rad/s)",
+                vec![
+                    ("speed".into(), get(&|r| r.jump_v_mps.unwrap_or(f64::NAN))),
+                    ("ω".into(), get(&|r| r.jump_omega_radps.unwrap_or(f64::NAN))),
+                ],
                 None,
             ),
         ];

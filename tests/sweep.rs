@@ -53,7 +53,8 @@ fn each_point_is_what_a_single_run_gives() {
             assert_eq!(csv, f["mu_min_deg"].as_f64().unwrap(), "foot {foot} four-bar {i}");
         }
         assert_eq!(row[8].parse::<f64>().unwrap(), r["takeoff"]["linkage"]["v_plus_mps"].as_f64().unwrap());
-        assert_eq!(row[10], r["passed"].to_string());
+        assert_eq!(row[10], r["jump"]["linkage_massed"]["v_mps"].as_f64().unwrap().to_string());
+        assert_eq!(row[13], r["passed"].to_string());
     }
 }
 
@@ -89,11 +90,11 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
     synth().args(args).arg("--out").arg(&out).assert().success();
     let rows = read_csv(&out.join("sweep.csv"));
     assert_eq!(rows.len(), 4);
-    assert_eq!(rows[1][10], "false");
+    assert_eq!(rows[1][13], "false");
     assert!(rows[1].last().unwrap().contains("segments.thigh = 0"), "{:?}", rows[1]);
-    assert_eq!(rows[2][10], "false");
+    assert_eq!(rows[2][13], "false");
     assert!(!rows[2].last().unwrap().is_empty());
-    assert_eq!(rows[3][10], "false");
+    assert_eq!(rows[3][13], "false");
     // 53 mm, the design itself, passes.
     let ok = dir.path().join("ok");
     synth()
@@ -101,7 +102,7 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
         .arg(&ok)
         .assert()
         .success();
-    assert_eq!(read_csv(&ok.join("sweep.csv"))[1][10], "true");
+    assert_eq!(read_csv(&ok.join("sweep.csv"))[1][13], "true");
     synth().args(args).arg("--out").arg(&out).arg("--fail-on-any").assert().code(1);
 }
 
@@ -110,4 +111,26 @@ fn bad_vary_is_a_usage_error() {
     synth().args(["sweep", "templates/rook.toml", "--vary", "segments.fot=1:2:3"]).assert().code(2);
     synth().args(["sweep", "templates/rook.toml", "--vary", "segments.foot=1:2"]).assert().code(2);
     synth().args(["sweep", "templates/rook.toml", "--vary", "segments.foot=1:2:0"]).assert().code(2);
+}
+
+#[test]
+fn a_sweep_over_the_hold_draws_figure_5_21() {
+    // The rook with a 40 mm toe tips in its crouch: the longer the hold, the lower the
+    // simulated take-off (thesis Fig. 5.21). jump.delay_s is a sweep key.
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("short.toml");
+    std::fs::write(&design, ROOK.replacen("toe = 54", "toe = 40", 1)).unwrap();
+    let out = dir.path().join("s");
+    synth()
+        .arg("sweep")
+        .arg(&design)
+        .args(["--vary", "jump.delay_s=0:0.3:4", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let rows = read_csv(&out.join("sweep.csv"));
+    let col = rows[0].iter().position(|c| c == "jump_angle_deg").unwrap();
+    let angles: Vec<f64> = rows[1..].iter().map(|r| r[col].parse().unwrap()).collect();
+    assert_eq!(angles.len(), 4);
+    assert!(angles.windows(2).all(|w| w[1] < w[0]), "{angles:?}");
 }

@@ -761,7 +761,7 @@ pub fn jump(an: &Analysis) -> String {
         (t_lo, t_hi),
         "time from the release of the hip (ms)",
         &panels,
-        w_mm.min(240.0).max(200.0),
+        w_mm.clamp(200.0, 240.0),
         plot_top,
         45.0,
     );

@@ -54,7 +54,9 @@ def test_mjcf_defined_closed_at_the_crouch(outputs):
     for j, v in design["postures"]["crouch"].items():
         assert abs(math.degrees(qpos(model, data, j)) - v) < 1e-9
     assert loop_residual(mujoco, model, data) < 1e-9
-    assert model.neq == 3
+    # Three loop closures and the hip hold (inactive unless the design asks for a hold).
+    assert sum(model.eq_type[i] == mujoco.mjtEq.mjEQ_CONNECT for i in range(model.neq)) == 3
+    assert model.neq == 4 and model.equality("hip_hold").id >= 0
 
 
 def test_mjcf_driven_hip_moves_the_passive_joints_as_synth_does(outputs):

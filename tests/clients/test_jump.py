@@ -1,0 +1,128 @@
+"""synth's take-off simulation against MuJoCo on synth's own MJCF (SPEC section 10).
+
+The MJCF as written is stiff (solref 1e-4 s on the floor, the contact spheres, the loops
+and the joint limits, a 1e-5 s step). Released from the crouch (after a hold, where the
+design asks for one: the hip_hold equality, switched off with eq_active at the delay),
+MuJoCo's system Cg velocity at lift-off must match synth's `jump.linkage_massed`.
+
+Lift-off in MuJoCo is the start of the first contact-free interval of at least 1 ms:
+MuJoCo's stiff contacts chatter, dropping the contact for a single 10 us step while the
+toe tip still carries 8 to 12 N (seen on the rook at 0.0968 s, hip 85 deg), so the first
+step without a contact is not yet the take-off.
+"""
+
+import json
+import math
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, TEMPLATES, record, synth_binary
+
+SHORT_TOE_HOLDS = [0.0, 0.1, 0.2]
+
+
+def mujoco_jump(xml, delay=0.0, refine=1.0, tmax=1.0, free_s=1e-3):
+    """MuJoCo's take-off: (lift-off time from release, speed, angle from +x, hip at lift-off, tilt at release), degrees."""
+    import mujoco
+
+    if refine != 1.0:
+        xml = re.sub(r'(solref(?:limit)?)="0.0001 1"', lambda m: f'{m.group(1)}="{1e-4 / refine} 1"', xml)
+        xml = xml.replace('timestep="1e-5"', f'timestep="{1e-5 / refine}"')
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    hold = model.equality("hip_hold").id
+    data.eq_active[hold] = 1 if delay > 0 else 0
+    mujoco.mj_forward(model, data)
+    body, toe, floor = model.body("body").id, model.body("toe").id, model.geom("floor").id
+    hip = model.jnt_qposadr[model.joint("hip").id]
+    had, tilt, cand = False, None, None
+    while data.time < delay + tmax:
+        if tilt is None and data.time >= delay - 1e-12:
+            r = data.xmat[toe].reshape(3, 3)
+            tilt = math.degrees(math.atan2(r[2, 0], r[0, 0]))
+            data.eq_active[hold] = 0
+        mujoco.mj_step(model, data)
+        touching = any(floor in (data.contact[i].geom1, data.contact[i].geom2) for i in range(data.ncon))
+        had |= touching
+        if not had or data.time < delay:
+            continue
+        if touching:
+            cand = None
+            continue
+        if cand is None:
+            mujoco.mj_subtreeVel(model, data)
+            v = data.subtree_linvel[body].copy()
+            cand = {
+                "t_s": data.time - delay,
+                "speed_mps": float(np.hypot(v[0], v[2])),
+                "angle_deg": math.degrees(math.atan2(v[2], v[0])),
+                "hip_deg": math.degrees(data.qpos[hip]),
+                "tilt_deg": tilt,
+            }
+        elif data.time - delay - cand["t_s"] >= free_s:
+            return cand
+    return None
+
+
+def synth_run(text, name, tmp_path):
+    design = tmp_path / f"{name}.toml"
+    design.write_text(text)
+    out = tmp_path / name
+    proc = subprocess.run([str(synth_binary()), str(design), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    assert proc.returncode in (0, 1), proc.stderr
+    return out, json.loads((out / "report.json").read_text())
+
+
+def short_toe(delay):
+    text = (ROOT / "templates" / "rook.toml").read_text()
+    text = text.replace("toe = 54", "toe = 40", 1).replace('name = "rook"', 'name = "short"', 1)
+    return text + f"\n[jump]\ndelay_s = {delay}\n"
+
+
+def compare(label, sim, mj):
+    record(f"{label}.synth_linkage_massed", sim)
+    record(f"{label}.mujoco", mj)
+    assert mj is not None, "MuJoCo's leg never left the ground"
+    assert sim["ending"] == "lift-off"
+    assert abs(sim["v_mps"] - mj["speed_mps"]) / mj["speed_mps"] < 0.03, (sim["v_mps"], mj)
+    assert abs(sim["angle_deg"] - mj["angle_deg"]) < 3.0, (sim["angle_deg"], mj)
+    assert abs(sim["hip_at_liftoff_deg"] - mj["hip_deg"]) < 3.0, (sim["hip_at_liftoff_deg"], mj)
+    assert abs(sim["tilt_at_release_deg"] - mj["tilt_deg"]) < 1.0, (sim["tilt_at_release_deg"], mj)
+
+
+@pytest.mark.parametrize("name", TEMPLATES)
+def test_templates_jump_as_mujoco_says(name, tmp_path):
+    out, report = synth_run((ROOT / "templates" / f"{name}.toml").read_text(), name, tmp_path)
+    mj = mujoco_jump((out / f"{name}.xml").read_text())
+    compare(f"{name}.jump", report["jump"]["linkage_massed"], mj)
+
+
+@pytest.mark.parametrize("delay", SHORT_TOE_HOLDS)
+def test_short_toe_rook_tilts_and_jumps_as_mujoco_says(delay, tmp_path):
+    # The rook with a 40 mm toe: its crouch Cg (46.4 mm with the leg's mass) is ahead of
+    # the toe tip, so a hold tips it forward and lowers the take-off.
+    out, report = synth_run(short_toe(delay), "short", tmp_path)
+    mj = mujoco_jump((out / "short.xml").read_text(), delay)
+    compare(f"short_toe.hold_{delay}", report["jump"]["linkage_massed"], mj)
+
+
+@pytest.mark.parametrize("case", ["rook", "short-0.2"])
+def test_the_mjcf_as_written_is_converged(case, tmp_path):
+    # Twice the stiffness and half the step change the take-off by under 1 % and 1 deg:
+    # a user who runs the file as it is gets the rigid model's jump.
+    if case == "rook":
+        out, _ = synth_run((ROOT / "templates" / "rook.toml").read_text(), "rook", tmp_path)
+        xml, delay = (out / "rook.xml").read_text(), 0.0
+    else:
+        out, _ = synth_run(short_toe(0.2), "short", tmp_path)
+        xml, delay = (out / "short.xml").read_text(), 0.2
+    a = mujoco_jump(xml, delay)
+    b = mujoco_jump(xml, delay, refine=2.0)
+    record(f"{case}.mujoco_as_written", a)
+    record(f"{case}.mujoco_refined_2x", b)
+    assert a is not None and b is not None
+    assert abs(a["speed_mps"] - b["speed_mps"]) / b["speed_mps"] < 0.01, (a, b)
+    assert abs(a["angle_deg"] - b["angle_deg"]) < 1.0, (a, b)
