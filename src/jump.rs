@@ -1595,12 +1595,7 @@ pub fn crouch_cg(design: &Design, table: &Table) -> Vector2<f64> {
 pub type Bar = (Rigid, Vector2<f64>, Vector2<f64>);
 
 /// The parts placed in the world at a sample (for drawings): each part's bar ends.
-pub fn world_bars(
-    design: &Design,
-    model: Model,
-    parts: &Parts,
-    sample: &Sample,
-) -> Option<Vec<Bar>> {
+pub fn world_bars(design: &Design, model: Model, parts: &Parts, sample: &Sample) -> Option<Vec<Bar>> {
     let w = world_at(design, model, sample.hip_rad)?;
     let to_world = |p: Point2<f64>| sample.toe_xz_m + rot(sample.tilt_rad, p.coords);
     Some(
