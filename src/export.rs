@@ -6,6 +6,7 @@
 pub mod mjcf;
 pub mod svg;
 pub mod urdf;
+pub mod view;
 
 use crate::output::OutputFile;
 use crate::pipeline::Analysis;
@@ -151,5 +152,6 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
         OutputFile::text("error.svg", svg::error_plot(an)),
         OutputFile::text("jump.svg", svg::jump(an)),
         OutputFile::text("jump.csv", jump_csv(an)),
+        OutputFile::text("view.html", view::view_html(an)),
     ])
 }

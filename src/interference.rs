@@ -279,6 +279,31 @@ impl Layout {
         }
     }
 
+    /// The closest checked pair (the ground included) at one geometry: the two names and
+    /// their signed distance, m; `None` where the parts cannot be placed.
+    pub fn closest(&self, g: &LegGeometry) -> Option<([String; 2], f64)> {
+        let placed = self.place(g)?;
+        let mut best: Option<([String; 2], f64)> = None;
+        let mut consider = |names: [String; 2], d: f64| {
+            if best.as_ref().is_none_or(|b| d < b.1) {
+                best = Some((names, d));
+            }
+        };
+        for &(i, j) in &self.pairs {
+            consider(
+                [self.parts[i].name.clone(), self.parts[j].name.clone()],
+                self.distance(&placed[i], &placed[j]),
+            );
+        }
+        for &i in &self.grounded {
+            consider(
+                [self.parts[i].name.clone(), "ground".into()],
+                self.ground_distance(&self.parts[i], &placed[i]),
+            );
+        }
+        best
+    }
+
     /// Signed distance between two placed parts, m (negative when they overlap).
     fn distance(&self, a: &Placed, b: &Placed) -> f64 {
         let id = Pose::IDENTITY;

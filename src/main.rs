@@ -17,6 +17,7 @@ Examples:
   synth templates/rook.toml --json          the report as JSON on stdout
   synth check my-leg.toml                   validate and print the gear model only
   synth init --template rook-initial leg.toml   start a design from a shipped template
+  synth view templates/rook.toml            write out/rook/view.html (the leg moving) and open it
   synth sweep templates/rook.toml --vary segments.foot=62:76:15
                                             a parametric study: out/rook/sweep.csv, sweep.svg
 
@@ -80,6 +81,17 @@ enum Command {
         #[arg(long)]
         fail_on_any: bool,
     },
+    /// Write view.html (the leg moving through its stroke and its simulated jump) and open it.
+    View {
+        /// The design file.
+        design: PathBuf,
+        /// Output folder [default: out/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Do not open a browser.
+        #[arg(long)]
+        no_open: bool,
+    },
     /// Write a commented starting design.
     Init {
         /// Where to write it.
@@ -117,6 +129,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Check { design, json }) => check(&design, json),
         Some(Command::Init { path, template, force }) => init(&path, &template, force),
+        Some(Command::View { design, out, no_open }) => view(&design, out, no_open),
         Some(Command::Sweep { design, vary, out, jobs, fail_on_any }) => {
             sweep(&design, &vary, out, jobs, fail_on_any)
         }
@@ -155,6 +168,33 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
         println!("\nWrote {} files to {}", files.len(), out.display());
     }
     Ok(if analysis.passed() { 0 } else { 1 })
+}
+
+fn view(path: &Path, out: Option<PathBuf>, no_open: bool) -> Result<u8, Failure> {
+    let design = Design::load(path)?;
+    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure { code: 1, err: e.into() })?;
+    let out = out.unwrap_or_else(|| Path::new("out").join(&design.name));
+    let html = synth::export::view::view_html(&analysis);
+    let written = write_files(&out, &[OutputFile::text("view.html", html)])
+        .with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    let file = written.first().cloned().unwrap_or_else(|| out.join("view.html"));
+    println!("{}", file.display());
+    // Open it where a desktop can: a display and an opener on the PATH.
+    let desktop = std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
+    if !no_open && desktop {
+        for opener in ["xdg-open", "open"] {
+            if std::process::Command::new(opener)
+                .arg(&file)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .is_ok()
+            {
+                break;
+            }
+        }
+    }
+    Ok(0)
 }
 
 fn check(path: &Path, json: bool) -> Result<u8, Failure> {

@@ -1,0 +1,318 @@
+//! `view.html`: one self-contained page (no network, no external scripts or fonts) that
+//! shows the leg move. The poses are computed here and embedded as data; the page only
+//! draws them.
+//!
+//! - **Stroke**: the linkage at the report's 201 hip angles from crouch to extended, drawn
+//!   to scale in the sagittal plane (segments, horns, couplers, the body outline, the
+//!   ground, the contact span, the Cg), with the gear model's ghost beside it; a slider
+//!   and a play button; the joint errors against the gear model, μ of each four-bar and
+//!   the closest pair of parts at the current angle.
+//! - **Jump**: the simulated take-off of the linkage with every part's mass, played in
+//!   real time or slowed: the tilt, the extension, lift-off, the system Cg's path and the
+//!   velocity at lift-off.
+//!
+//! Coordinates are millimetres in the leg frame (x forward, z up, origin at the Tmt
+//! joint, the ground at z = −link_width/2). Each joint marker is an SVG circle with the id
+//! `marker-<joint>` whose centre is the joint.
+//!
+//! Entry point: [`view_html`].
+
+use crate::interference::{Layout, linkage_geometry};
+use crate::jump::{Model, world_bars};
+use crate::parts::{PartKind, Parts};
+use crate::pipeline::Analysis;
+use crate::topology::{Anchor, FOURBARS, WorldPose};
+use serde_json::{Value, json};
+
+fn mm(x: f64) -> f64 {
+    (x * 1e5).round() / 1e2
+}
+
+fn kind(k: PartKind) -> u8 {
+    match k {
+        PartKind::Segment => 0,
+        PartKind::InHorn(_) | PartKind::OutHorn(_) => 1,
+        PartKind::Coupler(_) => 2,
+        PartKind::Body => 3,
+    }
+}
+
+fn bars(parts: &Parts, w: &WorldPose) -> Value {
+    Value::Array(
+        parts
+            .parts
+            .iter()
+            .map(|p| {
+                let (a, b) = (p.a.at(w, parts.heel_m), p.b.at(w, parts.heel_m));
+                json!([mm(a.x), mm(a.y), mm(b.x), mm(b.y), kind(p.kind)])
+            })
+            .collect(),
+    )
+}
+
+fn joints(w: &WorldPose, heel_m: f64) -> Value {
+    let p = |a: Anchor| {
+        let q = a.at(w, heel_m);
+        json!([mm(q.x), mm(q.y)])
+    };
+    json!({ "hip": p(Anchor::Hip), "knee": p(Anchor::Knee), "ankle": p(Anchor::Ankle), "tmt": p(Anchor::Tmt) })
+}
+
+/// The page for an analysis.
+pub fn view_html(an: &Analysis) -> String {
+    let d = &an.design;
+    let l = &an.linkage;
+    let parts = Parts::for_linkage(d, l.link_lengths());
+    let gear_parts = Parts::for_gear(d);
+    let layout = Layout::new(d, [true; 3]);
+    let mut frames = Vec::new();
+    let mut hips = Vec::new();
+    for k in 0..=crate::pipeline::PATH_INTERVALS {
+        let h = d.gear.hip_at_fraction(k as f64 / crate::pipeline::PATH_INTERVALS as f64);
+        let Some(st) = l.solve(h) else { continue };
+        let w = l.pose_world(&st);
+        let ideal = d.gear.posture_at(h);
+        let gw = crate::takeoff::gear_pose(d, h);
+        let err: Vec<f64> = crate::leg::Joint::DRIVEN
+            .iter()
+            .map(|j| ((st.posture.get(*j) - ideal.get(*j)).to_degrees() * 1e3).round() / 1e3)
+            .collect();
+        let mu: Vec<f64> =
+            st.fourbars.iter().map(|p| (p.mu_rad.to_degrees() * 100.0).round() / 100.0).collect();
+        let closest = linkage_geometry(l, h)
+            .and_then(|g| layout.closest(&g))
+            .map_or(Value::Null, |(n, dist)| json!([n[0], n[1], mm(dist)]));
+        hips.push((h.to_degrees() * 1e4).round() / 1e4);
+        frames.push(json!({
+            "bars": bars(&parts, &w),
+            "joints": joints(&w, d.segments.heel_m),
+            "cg": [mm(w.leg.cg.x), mm(w.leg.cg.y)],
+            "body": [mm(w.leg.cg.x), mm(w.leg.cg.y), (w.leg.dir.body_rad.to_degrees() * 100.0).round() / 100.0],
+            "gear": bars(&gear_parts, &gw),
+            "gear_cg": [mm(gw.leg.cg.x), mm(gw.leg.cg.y)],
+            "err": err,
+            "mu": mu,
+            "closest": closest,
+        }));
+    }
+    let r = d.fabrication.link_width_m / 2.0;
+    let jump = an.jump.linkage_massed.as_ref().map(|run| {
+        let j = &run.jump;
+        let model = Model::Linkage(l);
+        let mut out = Vec::new();
+        let mut times = Vec::new();
+        let mut phases = Vec::new();
+        let n = j.samples.len();
+        for (i, s) in j.samples.iter().enumerate() {
+            // Every millisecond, and the last (lift-off).
+            if i % 2 != 0 && i + 1 != n {
+                continue;
+            }
+            let Some(bs) = world_bars(d, model, &parts, s) else { continue };
+            // The simulation's world has the floor at z = 0; the leg frame has it at −r.
+            let b: Vec<Value> = bs
+                .iter()
+                .zip(&parts.parts)
+                .map(|((_, a, b), p)| json!([mm(a.x), mm(a.y - r), mm(b.x), mm(b.y - r), kind(p.kind)]))
+                .collect();
+            let contacts: Vec<Value> = [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)]
+                .iter()
+                .map(|(x, f)| {
+                    let p = s.toe_xz_m + nalgebra::Rotation2::new(s.tilt_rad) * nalgebra::Vector2::new(*x, 0.0);
+                    json!([mm(p.x), mm(p.y - r), *f > 1e-6])
+                })
+                .collect();
+            let body = crate::jump::world_point(d, model, s, Anchor::Cg);
+            let angle = s.tilt_rad.to_degrees()
+                + l.solve(s.hip_rad).map_or(0.0, |st| l.pose_world(&st).leg.dir.body_rad.to_degrees());
+            times.push((s.t_s * 1e6).round() / 1e3);
+            phases.push(j.phases.get(s.phase).map_or(String::new(), |p| p.0.clone()));
+            out.push(json!({
+                "bars": b,
+                "cg": [mm(s.cg_m.x), mm(s.cg_m.y - r)],
+                "contacts": contacts,
+                "body": body.map_or(Value::Null, |p| json!([mm(p.x), mm(p.y - r), (angle * 100.0).round() / 100.0])),
+                "v": (s.cg_v_mps.norm() * 1e3).round() / 1e3,
+            }));
+        }
+        json!({
+            "t_ms": times,
+            "phase": phases,
+            "frames": out,
+            "liftoff": (j.ending == crate::jump::Ending::LiftOff).then(|| json!({
+                "v_mps": (j.speed_mps() * 1e3).round() / 1e3,
+                "angle_deg": (j.angle_deg() * 100.0).round() / 100.0,
+                "omega_radps": (j.omega_radps * 100.0).round() / 100.0,
+                "vx": j.v_mps.x, "vz": j.v_mps.y,
+                "t_ms": (j.liftoff_s * 1e6).round() / 1e3,
+                "hip_deg": (j.hip_at_liftoff_rad.to_degrees() * 100.0).round() / 100.0,
+            })),
+            "delay_s": run.solved_delay_s.unwrap_or(j.delay_s),
+        })
+    });
+    let data = json!({
+        "name": d.name,
+        "fourbars": FOURBARS.iter().map(|s| s.label).collect::<Vec<_>>(),
+        "ground_z": mm(-r),
+        "span": [mm(-d.segments.heel_m), mm(d.segments.toe_m)],
+        "width": mm(d.fabrication.link_width_m),
+        "body": { "rx": mm(d.body.length_m / 2.0), "rz": mm(d.body.height_m / 2.0),
+                  "shape": match d.body.shape { crate::design::BodyShape::Ellipse => "ellipse", crate::design::BodyShape::Box => "box" } },
+        "max_error_deg": d.linkage.max_error_rad.to_degrees(),
+        "stroke": { "hip_deg": hips, "frames": frames },
+        "jump": jump.unwrap_or(Value::Null),
+    });
+    // `</` cannot end the data block early: JSON has no such sequence but a name could.
+    let data = data.to_string().replace("</", "<\\/");
+    PAGE.replace("{{NAME}}", &html_escape(&d.name)).replace("{{DATA}}", &data)
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+const PAGE: &str = r##"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{{NAME}}: the leg, moving</title>
+<style>
+  body { font-family: system-ui, sans-serif; margin: 0; display: flex; flex-wrap: wrap; background: #fafafa; color: #222; }
+  #stage { flex: 1 1 640px; min-width: 480px; }
+  svg { width: 100%; height: calc(100vh - 70px); background: white; display: block; }
+  #side { flex: 0 0 300px; padding: 12px; font-size: 13px; }
+  #controls { padding: 8px 12px; display: flex; gap: 10px; align-items: center; flex-wrap: wrap; }
+  #slider { flex: 1; min-width: 200px; }
+  pre { font: 12px ui-monospace, monospace; white-space: pre-wrap; margin: 6px 0; }
+  .legend span { display: inline-block; width: 18px; height: 4px; vertical-align: middle; margin-right: 4px; }
+</style>
+</head>
+<body>
+<div id="stage">
+  <div id="controls">
+    <select id="mode"><option value="stroke">stroke</option><option value="jump">jump</option></select>
+    <button id="play">play</button>
+    <select id="speed"><option value="1">real time</option><option value="0.1" selected>10× slower</option><option value="0.02">50× slower</option></select>
+    <input id="slider" type="range" min="0" max="0" value="0" step="1">
+    <span id="label"></span>
+  </div>
+  <svg id="view" xmlns="http://www.w3.org/2000/svg">
+    <g id="world">
+      <line id="ground" stroke="#555" stroke-width="0.6"/>
+      <line id="span" stroke="#000" stroke-width="0.8" stroke-dasharray="3 2"/>
+      <g id="ghost" opacity="0.35"></g>
+      <polyline id="cgpath" fill="none" stroke="#c00" stroke-width="0.5" stroke-dasharray="2 1.2"/>
+      <ellipse id="body" fill="none" stroke="#555" stroke-width="0.5" stroke-dasharray="2 1"/>
+      <g id="leg"></g>
+      <g id="markers"></g>
+      <line id="vel" stroke="#c00" stroke-width="1.2" visibility="hidden"/>
+    </g>
+  </svg>
+</div>
+<div id="side">
+  <h3 id="title">{{NAME}}</h3>
+  <div class="legend"><span style="background:#1f4e79"></span>segments <span style="background:#e07b00"></span>horns <span style="background:#2a9d2a"></span>couplers<br><span style="background:#999"></span>gear model (ghost) <span style="background:#c00"></span>Cg path, lift-off velocity</div>
+  <pre id="readout"></pre>
+  <p>Millimetres, leg frame: x forward, z up, origin at the Tmt joint. Angles in degrees.</p>
+</div>
+<script id="data" type="application/json">{{DATA}}</script>
+<script>
+"use strict";
+const D = JSON.parse(document.getElementById("data").textContent);
+const NS = "http://www.w3.org/2000/svg";
+const svg = document.getElementById("view"), world = document.getElementById("world");
+const slider = document.getElementById("slider"), label = document.getElementById("label");
+const readout = document.getElementById("readout"), modeSel = document.getElementById("mode");
+const COLORS = ["#1f4e79", "#e07b00", "#2a9d2a", "#1f4e79"];
+const WIDTHS = [D.width * 0.8, D.width * 0.45, D.width * 0.35, D.width * 0.5];
+function pool(g, n, make) { while (g.childNodes.length < n) g.appendChild(make()); while (g.childNodes.length > n) g.removeChild(g.lastChild); return g.childNodes; }
+function mkLine() { const l = document.createElementNS(NS, "line"); l.setAttribute("stroke-linecap", "round"); return l; }
+function setBars(g, bars, ghost) {
+  const ls = pool(g, bars.length, mkLine);
+  bars.forEach((b, i) => { const l = ls[i]; l.setAttribute("x1", b[0]); l.setAttribute("y1", b[1]); l.setAttribute("x2", b[2]); l.setAttribute("y2", b[3]);
+    l.setAttribute("stroke", ghost ? "#999" : COLORS[b[4]]); l.setAttribute("stroke-width", WIDTHS[b[4]]); l.setAttribute("stroke-opacity", b[4] === 0 && !ghost ? 0.8 : 1); });
+}
+const markers = document.getElementById("markers");
+const names = ["hip", "knee", "ankle", "tmt"];
+for (const n of names) { const c = document.createElementNS(NS, "circle"); c.id = "marker-" + n; c.setAttribute("r", D.width * 0.35); c.setAttribute("fill", "white"); c.setAttribute("stroke", "#000"); c.setAttribute("stroke-width", 0.4); markers.appendChild(c); }
+const cgm = document.createElementNS(NS, "circle"); cgm.id = "marker-cg"; cgm.setAttribute("r", 2.2); cgm.setAttribute("fill", "none"); cgm.setAttribute("stroke", "#c00"); cgm.setAttribute("stroke-width", 0.6); markers.appendChild(cgm);
+const contactG = document.createElementNS(NS, "g"); markers.appendChild(contactG);
+// The frame: everything either mode reaches, z up.
+let xs = [D.span[0], D.span[1]], zs = [D.ground_z];
+const r = Math.max(D.body.rx, D.body.rz);
+function grow(frames) { for (const f of frames) { for (const b of f.bars) { xs.push(b[0], b[2]); zs.push(b[1], b[3]); } if (f.cg) { xs.push(f.cg[0] - r, f.cg[0] + r); zs.push(f.cg[1] + r, f.cg[1] - r); } } }
+grow(D.stroke.frames); if (D.jump) grow(D.jump.frames);
+const x0 = Math.min(...xs) - 15, x1 = Math.max(...xs) + 15, z0 = Math.min(...zs) - 10, z1 = Math.max(...zs) + 15;
+svg.setAttribute("viewBox", `${x0} ${-z1} ${x1 - x0} ${z1 - z0}`);
+world.setAttribute("transform", "scale(1,-1)");
+const ground = document.getElementById("ground");
+ground.setAttribute("x1", x0); ground.setAttribute("x2", x1); ground.setAttribute("y1", D.ground_z); ground.setAttribute("y2", D.ground_z);
+const span = document.getElementById("span");
+span.setAttribute("x1", D.span[0]); span.setAttribute("x2", D.span[1]); span.setAttribute("y1", D.ground_z - 3); span.setAttribute("y2", D.ground_z - 3);
+const bodyEl = document.getElementById("body"); bodyEl.setAttribute("rx", D.body.rx); bodyEl.setAttribute("ry", D.body.rz);
+const cgpath = document.getElementById("cgpath"), vel = document.getElementById("vel");
+function setBody(b) { if (!b) return; bodyEl.setAttribute("cx", b[0]); bodyEl.setAttribute("cy", b[1]); bodyEl.setAttribute("transform", `rotate(${b[2]} ${b[0]} ${b[1]})`); }
+function fmt(x, n) { return (x >= 0 ? " " : "") + x.toFixed(n); }
+function drawStroke(i) {
+  const f = D.stroke.frames[i];
+  setBars(document.getElementById("leg"), f.bars, false);
+  setBars(document.getElementById("ghost"), f.gear, true);
+  for (const n of names) { const c = document.getElementById("marker-" + n); c.setAttribute("cx", f.joints[n][0]); c.setAttribute("cy", f.joints[n][1]); c.setAttribute("visibility", "visible"); }
+  cgm.setAttribute("cx", f.cg[0]); cgm.setAttribute("cy", f.cg[1]); setBody(f.body);
+  pool(contactG, 0, mkLine); vel.setAttribute("visibility", "hidden");
+  cgpath.setAttribute("points", D.stroke.frames.slice(0, i + 1).map(g => g.cg.join(",")).join(" "));
+  const hip = D.stroke.hip_deg[i];
+  label.textContent = `hip ${hip.toFixed(2)}°`;
+  let t = `${D.name}: stroke, hip ${hip.toFixed(2)}°\n\njoint errors vs gear model (°):\n`;
+  ["knee", "ankle", "tmt"].forEach((j, k) => t += `  ${j.padEnd(6)}${fmt(f.err[k], 3)}\n`);
+  t += `  bound ±${D.max_error_deg.toFixed(1)}\n\ntransmission angle μ (°):\n`;
+  D.fourbars.forEach((n, k) => t += `  ${n.padEnd(6)} ${f.mu[k].toFixed(1)}\n`);
+  if (f.closest) t += `\nclosest pair:\n  ${f.closest[0]} × ${f.closest[1]}\n  ${f.closest[2].toFixed(2)} mm\n`;
+  t += `\nCg: linkage (${f.cg[0].toFixed(1)}, ${f.cg[1].toFixed(1)}), gear (${f.gear_cg[0].toFixed(1)}, ${f.gear_cg[1].toFixed(1)})`;
+  readout.textContent = t;
+}
+function drawJump(i) {
+  const J = D.jump, f = J.frames[i];
+  setBars(document.getElementById("leg"), f.bars, false);
+  pool(document.getElementById("ghost"), 0, mkLine);
+  for (const n of names) document.getElementById("marker-" + n).setAttribute("visibility", "hidden");
+  cgm.setAttribute("cx", f.cg[0]); cgm.setAttribute("cy", f.cg[1]); setBody(f.body);
+  const cs = pool(contactG, f.contacts.length, () => document.createElementNS(NS, "circle"));
+  f.contacts.forEach((c, k) => { const e = cs[k]; e.setAttribute("cx", c[0]); e.setAttribute("cy", c[1]); e.setAttribute("r", 1.6); e.setAttribute("fill", c[2] ? "#000" : "white"); e.setAttribute("stroke", "#000"); e.setAttribute("stroke-width", 0.4); });
+  cgpath.setAttribute("points", J.frames.slice(0, i + 1).map(g => g.cg.join(",")).join(" "));
+  const last = i === J.frames.length - 1 && J.liftoff;
+  if (last) { const L = J.liftoff; vel.setAttribute("x1", f.cg[0]); vel.setAttribute("y1", f.cg[1]); vel.setAttribute("x2", f.cg[0] + L.vx * 20); vel.setAttribute("y2", f.cg[1] + L.vz * 20); vel.setAttribute("visibility", "visible"); }
+  else vel.setAttribute("visibility", "hidden");
+  label.textContent = `t ${J.t_ms[i].toFixed(1)} ms (${J.phase[i]})`;
+  let t = `${D.name}: simulated take-off\nlinkage, every part's mass\nhold ${J.delay_s.toFixed(3)} s\n\nt ${J.t_ms[i].toFixed(1)} ms from release\nphase: ${J.phase[i]}\nCg speed ${f.v.toFixed(3)} m/s\n`;
+  if (J.liftoff) { const L = J.liftoff; t += `\nlift-off at ${L.t_ms.toFixed(1)} ms:\n  ${L.v_mps.toFixed(3)} m/s at ${L.angle_deg.toFixed(1)}° from +x\n  ω ${L.omega_radps.toFixed(2)} rad/s\n  hip ${L.hip_deg.toFixed(1)}°\n`; }
+  readout.textContent = t;
+}
+let mode = "stroke";
+function frames() { return mode === "stroke" ? D.stroke.frames : D.jump.frames; }
+function draw() { const i = +slider.value; if (mode === "stroke") drawStroke(i); else drawJump(i); }
+function setMode(m) { mode = (m === "jump" && D.jump) ? "jump" : "stroke"; modeSel.value = mode; slider.max = frames().length - 1; slider.value = 0; draw(); }
+slider.addEventListener("input", draw);
+modeSel.addEventListener("change", () => setMode(modeSel.value));
+if (!D.jump) modeSel.options[1].disabled = true;
+let playing = null;
+document.getElementById("play").addEventListener("click", () => {
+  if (playing) { cancelAnimationFrame(playing); playing = null; return; }
+  const start = performance.now(), speed = +document.getElementById("speed").value;
+  const n = frames().length;
+  const step = now => {
+    const el = (now - start) / 1000;
+    let i;
+    if (mode === "stroke") i = Math.min(n - 1, Math.floor(el / 2.0 * (n - 1)));
+    else { const t = D.jump.t_ms[0] + el * 1000 * speed; i = D.jump.t_ms.findIndex(x => x >= t); if (i < 0) i = n - 1; }
+    slider.value = i; draw();
+    playing = i < n - 1 ? requestAnimationFrame(step) : null;
+  };
+  playing = requestAnimationFrame(step);
+});
+setMode("stroke");
+</script>
+</body>
+</html>
+"##;
