@@ -69,6 +69,41 @@ pub const NUMERIC_KEYS: &[&str] = &[
     "jump.friction",
 ];
 
+/// The range each number of design.toml must lie in, in the file's units: what a
+/// bird-sized leg can physically be, with a wide margin. Outside it a design is unusable
+/// input (and would ask the search for unbounded work).
+pub const LIMITS: &[(&str, f64, f64, &str)] = &[
+    ("segments.", 0.01, 10_000.0, "mm"),
+    ("segments.heel", 0.0, 10_000.0, "mm"),
+    ("postures.", -360.0, 360.0, "°"),
+    ("gear.hip_extended", -360.0, 360.0, "°"),
+    ("gear.ratios.", -100.0, 100.0, ""),
+    ("mass.body", 0.001, 1e6, "g"),
+    ("mass.leg", 0.001, 1e6, "g"),
+    ("mass.parts.", 0.001, 1e6, "g"),
+    ("mass.body_inertia", 1e-12, 1e3, "kg·m²"),
+    ("actuator.spring", 1e-9, 1e4, "N·m/rad"),
+    ("actuator.target_takeoff_speed", 1e-6, 100.0, "m/s"),
+    ("linkage.min_transmission", 0.0, 89.999, "°"),
+    ("linkage.max_link", 0.01, 20.0, "× the ground segment"),
+    ("linkage.max_error", 0.001, 90.0, "°"),
+    ("fabrication.link_width", 0.1, 1000.0, "mm"),
+    ("fabrication.pin_diameter", 0.05, 500.0, "mm"),
+    ("fabrication.clearance", 0.0, 100.0, "mm"),
+    ("fabrication.thickness", 0.01, 1000.0, "mm"),
+    ("fabrication.density", 1.0, 1e5, "kg/m³"),
+    ("body.", 0.1, 10_000.0, "mm"),
+];
+
+/// The range of a key, from [`LIMITS`] (the longest matching prefix).
+pub fn limits_of(key: &str) -> Option<(f64, f64, &'static str)> {
+    LIMITS
+        .iter()
+        .filter(|(k, ..)| if k.ends_with('.') { key.starts_with(k) } else { key == *k })
+        .max_by_key(|(k, ..)| k.len())
+        .map(|(_, lo, hi, u)| (*lo, *hi, *u))
+}
+
 /// Longest hold at the crouch `[jump] delay_s` may ask for, s.
 pub const MAX_DELAY_S: f64 = 5.0;
 /// Largest Coulomb coefficient `[jump] friction` may give.
@@ -318,26 +353,50 @@ impl Source<'_> {
         self.error_at(v.span(), key, message.into())
     }
 
-    /// A finite number.
+    /// A finite number, inside the key's range of [`LIMITS`] if it has one.
     fn finite(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
         let x = *v.get_ref();
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.error_for(v, key, format!("must be a finite number, not {x}")))
+        if !x.is_finite() {
+            return Err(self.error_for(v, key, format!("must be a finite number, not {x}")));
         }
+        if let Some((lo, hi, unit)) = limits_of(key)
+            && !(x >= lo && x <= hi)
+        {
+            let unit = match unit {
+                "" => String::new(),
+                "°" => "°".to_string(),
+                u => format!(" {u}"),
+            };
+            return Err(self.error_for(
+                v,
+                key,
+                format!("{} is out of range: give a value from {lo} to {hi}{unit}", short(x)),
+            ));
+        }
+        Ok(x)
     }
 
     /// A positive finite number.
     fn positive(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
-        let x = self.finite(v, key)?;
-        if x > 0.0 { Ok(x) } else { Err(self.error_for(v, key, format!("must be positive, not {x}"))) }
+        let x = *v.get_ref();
+        if x.is_finite() && x <= 0.0 {
+            return Err(self.error_for(v, key, format!("must be positive, not {x}")));
+        }
+        self.finite(v, key)
     }
 
     fn nonnegative(&self, v: &Num, key: &str) -> Result<f64, DesignError> {
-        let x = self.finite(v, key)?;
-        if x >= 0.0 { Ok(x) } else { Err(self.error_for(v, key, format!("must not be negative, not {x}"))) }
+        let x = *v.get_ref();
+        if x.is_finite() && x < 0.0 {
+            return Err(self.error_for(v, key, format!("must not be negative, not {x}")));
+        }
+        self.finite(v, key)
     }
+}
+
+/// A number for a message: short, whatever its size.
+fn short(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) { format!("{x:.3e}") } else { format!("{x}") }
 }
 
 /// Maps a TOML or serde error onto the file, line, column and key.
@@ -361,43 +420,107 @@ fn toml_error(src: &Source, e: &toml::de::Error) -> DesignError {
             Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
         }
         (Some(k), Some(s)) => {
-            let table = enclosing_table(src.text, s.start);
-            Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
+            // An unknown table `[zzz]`: its span is in the header.
+            let ls = src.text[..s.start.min(src.text.len())].rfind('\n').map_or(0, |i| i + 1);
+            if src.text[ls..].trim_start().starts_with('[') {
+                key_at(src.text, s.start)
+            } else {
+                let table = enclosing_table(src.text, s.start);
+                Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
+            }
         }
+        // Wrong types, duplicate keys and the like: the key the span's value belongs to.
+        (None, Some(s)) => key_at(src.text, s.start).or_else(|| {
+            let t = enclosing_table(src.text, s.start);
+            (!t.is_empty()).then_some(t)
+        }),
         _ => key,
     };
     DesignError { file: src.file.to_string(), line, column, key, message: msg }
 }
 
-/// The `[table]` header in force at a byte offset, plus an inline-table key when the
-/// offset sits inside `key = { … }` on its line.
+/// The `[table]` header in force at a byte offset, plus the keys of the inline tables
+/// (`key = { … }`, on this line or opened on an earlier one) the offset sits inside.
 fn enclosing_table(text: &str, offset: usize) -> String {
     let offset = offset.min(text.len());
     let before = &text[..offset];
     let mut table = String::new();
-    for line in before.lines() {
+    let mut header_end = 0;
+    let mut pos = 0;
+    for line in before.split_inclusive('\n') {
         let t = line.trim();
         if t.starts_with('[')
             && !t.starts_with("[[")
             && let Some(end) = t.find(']')
         {
             table = t[1..end].trim().to_string();
+            header_end = pos + line.len();
+        }
+        pos += line.len();
+    }
+    // Unclosed `{` between the header and the offset, each after its `key =`.
+    let body = &before[header_end.min(before.len())..];
+    let mut stack: Vec<String> = Vec::new();
+    let mut in_str = false;
+    for (i, ch) in body.char_indices() {
+        match ch {
+            '"' => in_str = !in_str,
+            '{' if !in_str => {
+                let head = &body[..i];
+                let k = head.rfind('=').map(|e| {
+                    let k = head[..e].trim_end();
+                    let from = k
+                        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
+                        .map_or(0, |j| j + 1);
+                    k[from..].to_string()
+                });
+                stack.push(k.unwrap_or_default());
+            }
+            '}' if !in_str => {
+                stack.pop();
+            }
+            _ => {}
         }
     }
-    // Inline table: `crouch = { … }` on the offset's line.
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next().unwrap_or("");
-    let col = offset - line_start;
-    if let Some(brace) = line.find('{')
-        && brace <= col
-        && let Some(eq) = line[..brace].find('=')
-    {
-        let k = line[..eq].trim();
-        if !k.is_empty() {
-            return if table.is_empty() { k.to_string() } else { format!("{table}.{k}") };
-        }
+    let mut path: Vec<String> = Vec::new();
+    if !table.is_empty() {
+        path.push(table);
     }
-    table
+    path.extend(stack.into_iter().filter(|k| !k.is_empty()));
+    path.join(".")
+}
+
+/// The dotted key of the value at a byte offset: the key before `=` that the offset
+/// follows (on its line, or inside an inline table), in its table.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = &text[line_start..];
+    // An unknown table: its header is the key.
+    let t = line.trim_start();
+    if t.starts_with('[') && !t.starts_with("[[") {
+        return t.find(']').map(|e| t[1..e].trim().to_string());
+    }
+    let head = &text[line_start..offset];
+    let Some(eq) = head.rfind('=') else {
+        // At the key itself (a duplicate): the key is what follows, up to its `=`.
+        let rest = &text[offset..];
+        let e = rest.find('=')?;
+        let k = rest[..e].trim();
+        let table = enclosing_table(text, offset);
+        return (!k.is_empty())
+            .then(|| if table.is_empty() { k.to_string() } else { format!("{table}.{k}") });
+    };
+    let k = head[..eq].trim_end();
+    let from = k
+        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
+        .map_or(0, |j| j + 1);
+    let k = &k[from..];
+    if k.is_empty() {
+        return None;
+    }
+    let table = enclosing_table(text, offset);
+    Some(if table.is_empty() { k.to_string() } else { format!("{table}.{k}") })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -685,12 +808,48 @@ impl Design {
                 ));
             }
         }
+        // A joint may turn at most a full turn over the stroke.
+        for i in 0..4 {
+            if (extended[i] - crouch[i]).abs() > 360.0 {
+                let span = raw.postures.extended.as_ref().map_or(raw.postures.crouch.span(), |e| {
+                    [&e.get_ref().hip, &e.get_ref().knee, &e.get_ref().ankle, &e.get_ref().tmt][i].span()
+                });
+                return Err(src.error_at(
+                    span,
+                    &format!("postures.extended.{}", names[i]),
+                    format!(
+                        "the {} turns {:.1}° from the crouch: a joint's stroke may be at most 360°",
+                        names[i],
+                        (extended[i] - crouch[i]).abs()
+                    ),
+                ));
+            }
+        }
+        for (label, p) in [("crouch", &crouch), ("extended", &extended)] {
+            for (i, a) in p.iter().enumerate() {
+                if !(0.0..=360.0).contains(a) {
+                    warnings.push(format!(
+                        "{label} posture: the {} angle {a}° is outside 0–360° (the thesis's tables use 0–360°)",
+                        names[i]
+                    ));
+                }
+            }
+        }
         let gear = GearModel::new(posture_from_deg(crouch), posture_from_deg(extended));
 
         let stand = match &raw.postures.stand {
             Some(st) => {
-                let p = posture_deg(src, st.get_ref(), "postures.stand")?;
-                let p = posture_from_deg(p);
+                let pd = posture_deg(src, st.get_ref(), "postures.stand")?;
+                let (lo, hi) = (crouch[0].min(extended[0]), crouch[0].max(extended[0]));
+                if pd[0] == crouch[0] {
+                    warnings.push("stand posture: its hip angle equals the crouch's".to_string());
+                } else if !(lo..=hi).contains(&pd[0]) {
+                    warnings.push(format!(
+                        "stand posture: its hip angle {}° is outside the stroke ({lo}° to {hi}°); it is not checked against the linkage",
+                        pd[0]
+                    ));
+                }
+                let p = posture_from_deg(pd);
                 let on_line = gear.posture_at(p.hip_rad);
                 let off = [
                     p.knee_rad - on_line.knee_rad,

@@ -106,21 +106,58 @@ enum Command {
     },
 }
 
-/// An error with the exit code it maps to.
+/// An error with the exit code it maps to; `quiet`: end without a message (a closed pipe).
 struct Failure {
     code: u8,
     err: anyhow::Error,
+    quiet: bool,
+}
+
+/// Exit status when the outputs cannot be written (the output folder or standard output).
+const EXIT_OUTPUT: u8 = 3;
+
+impl Failure {
+    fn new(code: u8, err: anyhow::Error) -> Failure {
+        Failure { code, err, quiet: false }
+    }
+
+    /// The output folder or standard output failed.
+    fn output(err: anyhow::Error) -> Failure {
+        Failure::new(EXIT_OUTPUT, err)
+    }
+}
+
+/// Writes to standard output. A closed pipe ends the run quietly with exit 0 (the outputs
+/// are written before anything is printed); any other failure (a full disk) is exit 3.
+fn emit(s: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut o = std::io::stdout().lock();
+    match o.write_all(s.as_bytes()).and_then(|_| o.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            Err(Failure { code: 0, err: anyhow::anyhow!("standard output closed"), quiet: true })
+        }
+        Err(e) => Err(Failure::output(anyhow::anyhow!("cannot write to standard output: {e}"))),
+    }
+}
+
+macro_rules! out {
+    ($($t:tt)*) => { emit(&format!($($t)*))? };
+}
+
+macro_rules! outln {
+    ($($t:tt)*) => { emit(&(format!($($t)*) + "\n"))? };
 }
 
 impl From<DesignError> for Failure {
     fn from(e: DesignError) -> Self {
-        Failure { code: 2, err: e.into() }
+        Failure::new(2, e.into())
     }
 }
 
 impl From<anyhow::Error> for Failure {
     fn from(e: anyhow::Error) -> Self {
-        Failure { code: 2, err: e }
+        Failure::new(2, e)
     }
 }
 
@@ -135,50 +172,64 @@ fn main() -> ExitCode {
         }
         None => match cli.run.design {
             Some(ref d) => run(d, &cli.run),
-            None => Err(Failure {
-                code: 2,
-                err: anyhow::anyhow!("no design given: try `synth templates/rook.toml`, or `synth --help`"),
-            }),
+            None => Err(Failure::new(
+                2,
+                anyhow::anyhow!("no design given: try `synth templates/rook.toml`, or `synth --help`"),
+            )),
         },
     };
     match result {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("error: {:#}", f.err);
+            if !f.quiet {
+                eprintln!("error: {:#}", f.err);
+            }
             ExitCode::from(f.code)
         }
     }
 }
 
+/// The output folder, checked before any work.
+fn out_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
+    let dir = out.unwrap_or_else(|| Path::new("out").join(name));
+    synth::output::check_dir(&dir).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", dir.display()))
+    })?;
+    Ok(dir)
+}
+
 fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
     let design = Design::load(path)?;
-    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure { code: 1, err: e.into() })?;
-    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&design.name));
+    let out = out_dir(args.out.clone(), &design.name)?;
+    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure::new(1, e.into()))?;
     // An export that fails its own check is a broken design check: exit 1, nothing written.
-    let files = synth::output_files(&analysis).map_err(|e| Failure { code: 1, err: e.into() })?;
+    let files = synth::output_files(&analysis).map_err(|e| Failure::new(1, e.into()))?;
     let text = |name: &str| {
         files.iter().find(|f| f.name == name).map(|f| String::from_utf8_lossy(&f.bytes).into_owned())
     };
     let (json, markdown) = (text("report.json").unwrap_or_default(), text("report.md").unwrap_or_default());
-    write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    write_files(&out, &files).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
+    })?;
     if args.json {
-        print!("{json}");
+        out!("{json}");
     } else if !args.quiet {
-        print!("{markdown}");
-        println!("\nWrote {} files to {}", files.len(), out.display());
+        out!("{markdown}");
+        outln!("\nWrote {} files to {}", files.len(), out.display());
     }
     Ok(if analysis.passed() { 0 } else { 1 })
 }
 
 fn view(path: &Path, out: Option<PathBuf>, no_open: bool) -> Result<u8, Failure> {
     let design = Design::load(path)?;
-    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure { code: 1, err: e.into() })?;
-    let out = out.unwrap_or_else(|| Path::new("out").join(&design.name));
+    let out = out_dir(out, &design.name)?;
+    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure::new(1, e.into()))?;
     let html = synth::export::view::view_html(&analysis);
-    let written = write_files(&out, &[OutputFile::text("view.html", html)])
-        .with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    let written = write_files(&out, &[OutputFile::text("view.html", html)]).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
+    })?;
     let file = written.first().cloned().unwrap_or_else(|| out.join("view.html"));
-    println!("{}", file.display());
+    outln!("{}", file.display());
     // Open it where a desktop can: a display and an opener on the PATH.
     let desktop = std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
     if !no_open && desktop {
@@ -224,16 +275,16 @@ fn check(path: &Path, json: bool) -> Result<u8, Failure> {
             "postures": ps,
             "warnings": d.warnings,
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        outln!("{}", serde_json::to_string_pretty(&v).map_err(anyhow::Error::from)?);
         return Ok(0);
     }
-    println!("{}: design `{}` is valid", path.display(), d.name);
-    println!("gear ratios: knee {:.4}, ankle {:.4}, tmt {:.4}", r[0], r[1], r[2]);
-    println!("| posture | hip ° | knee ° | ankle ° | tmt ° | Cg x mm | Cg z mm |");
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    outln!("{}: design `{}` is valid", path.display(), d.name);
+    outln!("gear ratios: knee {:.4}, ankle {:.4}, tmt {:.4}", r[0], r[1], r[2]);
+    outln!("| posture | hip ° | knee ° | ankle ° | tmt ° | Cg x mm | Cg z mm |");
+    outln!("|---|---:|---:|---:|---:|---:|---:|");
     for (n, p) in &postures {
         let lp = pose(&d.segments, p);
-        println!(
+        outln!(
             "| {n} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             p.hip_rad.to_degrees(),
             p.knee_rad.to_degrees(),
@@ -244,7 +295,7 @@ fn check(path: &Path, json: bool) -> Result<u8, Failure> {
         );
     }
     for w in &d.warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}");
     }
     Ok(0)
 }
@@ -254,14 +305,21 @@ fn init(path: &Path, template: &str, force: bool) -> Result<u8, Failure> {
         let names: Vec<_> = synth::templates::TEMPLATES.iter().map(|(n, _)| *n).collect();
         return Err(anyhow::anyhow!("no template `{template}`: choose one of {}", names.join(", ")).into());
     };
+    if path.is_dir() {
+        return Err(anyhow::anyhow!(
+            "{} is a folder: give the path of the design file to write",
+            path.display()
+        )
+        .into());
+    }
     if path.exists() && !force {
         return Err(anyhow::anyhow!("{} exists already: pass --force to overwrite it", path.display()).into());
     }
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().context("the path names no file")?.to_string_lossy().into_owned();
     write_files(dir, &[OutputFile::text(name, text)])
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    println!("Wrote {} (from template `{template}`); run `synth {}`", path.display(), path.display());
+        .map_err(|e| Failure::output(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
+    outln!("Wrote {} (from template `{template}`); run `synth {}`", path.display(), path.display());
     Ok(0)
 }
 
@@ -285,6 +343,7 @@ fn sweep(
     let file = path.display().to_string();
     let text = Design::read_text(path)?;
     let design = Design::from_toml_str(&text, &file)?;
+    let out = out_dir(out, &design.name)?;
     let start = std::time::Instant::now();
     let tty = std::io::stderr().is_terminal();
     let progress = move |done: usize, total: usize| {
@@ -299,19 +358,26 @@ fn sweep(
     };
     let points =
         run(&text, &file, &vary, &Options::default(), jobs, &progress).map_err(anyhow::Error::from)?;
-    let out = out.unwrap_or_else(|| Path::new("out").join(&design.name));
     let files = [
         OutputFile::text("sweep.csv", csv(&vary, &points)),
         OutputFile::text("sweep.svg", svg(&vary, &points, design.linkage.max_error_rad.to_degrees())),
     ];
-    write_files(&out, &files).with_context(|| format!("cannot write the outputs to {}", out.display()))?;
+    write_files(&out, &files).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
+    })?;
     let failed = points.iter().filter(|p| !matches!(&p.result, Ok(r) if r.passed)).count();
-    println!(
+    let unusable = points.iter().filter(|p| p.result.is_err()).count();
+    outln!(
         "{} points in {:.2} s: {} pass, {failed} fail; wrote sweep.csv and sweep.svg to {}",
         points.len(),
         start.elapsed().as_secs_f64(),
         points.len() - failed,
         out.display()
     );
+    if unusable == points.len() {
+        let why =
+            points.first().and_then(|p| p.result.as_ref().err()).map(ToString::to_string).unwrap_or_default();
+        return Err(anyhow::anyhow!("every point of the sweep is unusable, e.g. {why}").into());
+    }
     Ok(if fail_on_any && failed > 0 { 1 } else { 0 })
 }

@@ -473,6 +473,10 @@ impl Report {
         );
         let _ = writeln!(
             o,
+            "a: input horn (O_in to A), b: output horn (O_out to B), c: coupler (A to B), d: ground (the segment, O_in to O_out); φ₁, ψ₁: the horns' angles at the crouch.\n"
+        );
+        let _ = writeln!(
+            o,
             "| four-bar | ground | d mm | a mm | b mm | c mm | φ₁ ° | ψ₁ ° | Δφ ° | Δψ ° | worst err ° | μ range ° | class |"
         );
         let _ = writeln!(o, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|");

@@ -34,7 +34,18 @@ pub enum SweepError {
     /// The base design is unusable.
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// More points than a sweep may have.
+    #[error(
+        "the grid has {points} points; a sweep may have at most {MAX_POINTS} (split it with fewer STEPS)"
+    )]
+    TooMany {
+        /// Points asked for (saturated).
+        points: usize,
+    },
 }
+
+/// Most points a sweep may have.
+pub const MAX_POINTS: usize = 100_000;
 
 /// Why one grid point has no result.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -231,6 +242,10 @@ pub fn run(
         if !NUMERIC_KEYS.contains(&v.key.as_str()) {
             return Err(SweepError::UnknownKey { key: v.key.clone() });
         }
+    }
+    let points = vary.iter().fold(1usize, |n, v| n.saturating_mul(v.steps));
+    if points > MAX_POINTS {
+        return Err(SweepError::TooMany { points });
     }
     let axes: Vec<Vec<f64>> = vary.iter().map(Vary::values).collect();
     let mut grid: Vec<Vec<f64>> = vec![vec![]];
