@@ -692,6 +692,7 @@ impl Design {
         let mut warnings = Vec::new();
         let name = raw.name.get_ref().trim().to_string();
         if name.is_empty()
+            || name.len() > 100
             || !name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
             || name.starts_with('.')
         {
@@ -699,7 +700,7 @@ impl Design {
                 &raw.name,
                 "name",
                 format!(
-                    "`{}` cannot name output files: use letters, digits, `-`, `_` or `.`",
+                    "`{}` cannot name output files: use at most 100 letters, digits, `-`, `_` or `.`",
                     raw.name.get_ref()
                 ),
             ));

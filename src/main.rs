@@ -201,9 +201,17 @@ fn out_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
 fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
     let design = Design::load(path)?;
     let out = out_dir(args.out.clone(), &design.name)?;
-    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure::new(1, e.into()))?;
-    // An export that fails its own check is a broken design check: exit 1, nothing written.
-    let files = synth::output_files(&analysis).map_err(|e| Failure::new(1, e.into()))?;
+    // A design from which no linkage, or no valid file, can be made is unusable (exit 2):
+    // nothing is written, and a report of an earlier run in the folder is taken away, so
+    // no stale report stands beside a failing run.
+    let retire = |e: anyhow::Error| {
+        for f in ["report.json", "report.md"] {
+            let _ = std::fs::remove_file(out.join(f));
+        }
+        Failure::new(2, e)
+    };
+    let analysis = analyse(&design, &Options::default()).map_err(|e| retire(e.into()))?;
+    let files = synth::output_files(&analysis).map_err(|e| retire(e.into()))?;
     let text = |name: &str| {
         files.iter().find(|f| f.name == name).map(|f| String::from_utf8_lossy(&f.bytes).into_owned())
     };
@@ -223,7 +231,7 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
 fn view(path: &Path, out: Option<PathBuf>, no_open: bool) -> Result<u8, Failure> {
     let design = Design::load(path)?;
     let out = out_dir(out, &design.name)?;
-    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure::new(1, e.into()))?;
+    let analysis = analyse(&design, &Options::default()).map_err(|e| Failure::new(2, e.into()))?;
     let html = synth::export::view::view_html(&analysis);
     let written = write_files(&out, &[OutputFile::text("view.html", html)]).map_err(|e| {
         Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
