@@ -331,7 +331,7 @@ struct Source<'a> {
 
 impl Source<'_> {
     fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
+        let offset = floor_boundary(self.text, offset);
         let before = &self.text[..offset];
         let line = before.matches('\n').count() + 1;
         let col = before.rfind('\n').map_or(offset, |i| offset - i - 1) + 1;
@@ -415,13 +415,14 @@ fn toml_error(src: &Source, e: &toml::de::Error) -> DesignError {
         (Some(k), Some(s)) if msg.starts_with("missing field") => {
             // The span is the table the key is missing from, starting at its header:
             // read the table name up to the end of that line.
-            let end = src.text[s.start..].find('\n').map_or(src.text.len(), |i| s.start + i);
+            let start = floor_boundary(src.text, s.start);
+            let end = src.text[start..].find('\n').map_or(src.text.len(), |i| start + i);
             let table = enclosing_table(src.text, end);
             Some(if table.is_empty() { k.clone() } else { format!("{table}.{k}") })
         }
         (Some(k), Some(s)) => {
             // An unknown table `[zzz]`: its span is in the header.
-            let ls = src.text[..s.start.min(src.text.len())].rfind('\n').map_or(0, |i| i + 1);
+            let ls = src.text[..floor_boundary(src.text, s.start)].rfind('\n').map_or(0, |i| i + 1);
             if src.text[ls..].trim_start().starts_with('[') {
                 key_at(src.text, s.start)
             } else {
@@ -442,7 +443,7 @@ fn toml_error(src: &Source, e: &toml::de::Error) -> DesignError {
 /// The `[table]` header in force at a byte offset, plus the keys of the inline tables
 /// (`key = { … }`, on this line or opened on an earlier one) the offset sits inside.
 fn enclosing_table(text: &str, offset: usize) -> String {
-    let offset = offset.min(text.len());
+    let offset = floor_boundary(text, offset);
     let before = &text[..offset];
     let mut table = String::new();
     let mut header_end = 0;
@@ -469,9 +470,7 @@ fn enclosing_table(text: &str, offset: usize) -> String {
                 let head = &body[..i];
                 let k = head.rfind('=').map(|e| {
                     let k = head[..e].trim_end();
-                    let from = k
-                        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
-                        .map_or(0, |j| j + 1);
+                    let from = key_start(k);
                     k[from..].to_string()
                 });
                 stack.push(k.unwrap_or_default());
@@ -490,10 +489,27 @@ fn enclosing_table(text: &str, offset: usize) -> String {
     path.join(".")
 }
 
+/// Where the bare key that ends a text starts (the text may hold any characters).
+fn key_start(k: &str) -> usize {
+    k.char_indices()
+        .rev()
+        .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_' || *c == '-' || *c == '.'))
+        .map_or(0, |(j, c)| j + c.len_utf8())
+}
+
+/// The largest char boundary of a text at or below an offset.
+fn floor_boundary(text: &str, offset: usize) -> usize {
+    let mut o = offset.min(text.len());
+    while !text.is_char_boundary(o) {
+        o -= 1;
+    }
+    o
+}
+
 /// The dotted key of the value at a byte offset: the key before `=` that the offset
 /// follows (on its line, or inside an inline table), in its table.
 fn key_at(text: &str, offset: usize) -> Option<String> {
-    let offset = offset.min(text.len());
+    let offset = floor_boundary(text, offset);
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = &text[line_start..];
     // An unknown table: its header is the key.
@@ -512,9 +528,7 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
             .then(|| if table.is_empty() { k.to_string() } else { format!("{table}.{k}") });
     };
     let k = head[..eq].trim_end();
-    let from = k
-        .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.'))
-        .map_or(0, |j| j + 1);
+    let from = key_start(k);
     let k = &k[from..];
     if k.is_empty() {
         return None;
