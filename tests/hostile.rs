@@ -246,3 +246,13 @@ fn odd_postures_are_reported() {
     assert!(s.contains("outside the stroke"), "{s}");
     assert!(s.contains("outside 0–360°"), "{s}");
 }
+
+#[test]
+fn tables_nested_deep_name_their_key() {
+    // 100 inline tables deep once gave "cannot recurse further" with no key.
+    let dir = tempfile::tempdir().unwrap();
+    let deep = format!("{ROOK}\n[body]\nshape = {}1{}\n", "{ a = ".repeat(100), " }".repeat(100));
+    let (code, err, _, _) = run(&deep, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("key `body.shape.a.a"), "{err}");
+}
