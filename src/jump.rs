@@ -810,6 +810,8 @@ pub struct Jump {
     pub reached_stop: bool,
     /// Body velocity just before the stop, m/s (when it was reached).
     pub v_body_at_stop_mps: Option<Vector2<f64>>,
+    /// Why the simulation stopped short, when it did (ending `Failed`).
+    pub failure: Option<String>,
 }
 
 impl Jump {
@@ -910,6 +912,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         samples: vec![],
         reached_stop: false,
         v_body_at_stop_mps: None,
+        failure: None,
     };
     if delay > 0.0 {
         jump.phases.push(("tilt".into(), -delay));
@@ -926,6 +929,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         switches += 1;
         if switches > 2000 {
             jump.ending = Ending::Failed;
+            jump.failure = Some("the contact mode changed over 2000 times (chatter)".into());
             break;
         }
         let t_end = if hip == Hip::Held { delay } else { t_max };
@@ -985,7 +989,16 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         if due.is_none()
             && let Err(e) = stepper.integrate_with_continuous_output_model(&mut cont)
         {
-            return Err(JumpError::Integrator { t_s: tau - delay, message: e.to_string() });
+            // A state the rigid model cannot carry on from (a singular or stiff one): the
+            // simulation ends there and says so, rather than failing the whole analysis.
+            jump.ending = Ending::Failed;
+            jump.failure = Some(format!(
+                "the integrator stopped at t = {:.4} s ({}) in mode {}",
+                tau - delay,
+                e,
+                mode.label()
+            ));
+            break;
         }
         let hit = log.borrow().hit;
         let seg_end = match (due, hit) {
@@ -1509,7 +1522,10 @@ pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<De
     };
     let j0 = run(0.0)?;
     if j0.ending != Ending::LiftOff {
-        return Ok(DelaySolve::Unreachable("the leg does not leave the ground with no hold".into()));
+        return Ok(DelaySolve::Unreachable(format!(
+            "the leg does not leave the ground with no hold ({})",
+            j0.failure.as_deref().unwrap_or("it stays down")
+        )));
     }
     let f0 = j0.angle_deg() - target;
     if f0.abs() < 0.01 {
@@ -1528,8 +1544,15 @@ pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<De
     while d <= crate::design::MAX_DELAY_S {
         let j = run(d)?;
         if j.ending != Ending::LiftOff {
+            let why = match j.ending {
+                Ending::Fell => "the leg falls over before it leaves".to_string(),
+                Ending::Failed => {
+                    format!("the simulation stops short ({})", j.failure.as_deref().unwrap_or(""))
+                }
+                _ => "the leg does not leave the ground".to_string(),
+            };
             return Ok(DelaySolve::Unreachable(format!(
-                "no hold reaches {target:.1}°: the leg falls before it leaves at a hold of {d:.2} s (the lowest angle reached is {:.1}° at {a:.2} s)",
+                "no hold reaches {target:.1}°: at a hold of {d:.2} s {why}; the lowest angle reached is {:.1}° at {a:.2} s",
                 ja.angle_deg()
             )));
         }

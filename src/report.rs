@@ -195,6 +195,8 @@ pub struct JumpReport {
     pub solved_delay_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unreachable: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 /// The four simulated take-offs.
@@ -239,6 +241,7 @@ fn jump_report(r: &crate::pipeline::JumpRun) -> JumpReport {
         contacts: j.contacts.iter().map(|(n, t)| PhaseReport { name: n.clone(), start_s: *t }).collect(),
         solved_delay_s: r.solved_delay_s,
         unreachable: r.unreachable.clone(),
+        failure: j.failure.clone(),
     }
 }
 
