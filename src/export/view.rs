@@ -103,9 +103,10 @@ pub fn view_html(an: &Analysis) -> String {
         let mut times = Vec::new();
         let mut phases = Vec::new();
         let n = j.samples.len();
+        // Every millisecond (and never more than about 800 frames), and the last (lift-off).
+        let stride = (n / 800).max(2);
         for (i, s) in j.samples.iter().enumerate() {
-            // Every millisecond, and the last (lift-off).
-            if i % 2 != 0 && i + 1 != n {
+            if i % stride != 0 && i + 1 != n {
                 continue;
             }
             let Some(bs) = world_bars(d, model, &parts, s) else { continue };
