@@ -256,3 +256,37 @@ fn tables_nested_deep_name_their_key() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("key `body.shape.a.a"), "{err}");
 }
+
+#[test]
+fn a_name_too_long_for_a_file_is_refused_up_front() {
+    // A 230-character name once failed only after the whole synthesis, at the write.
+    let dir = tempfile::tempdir().unwrap();
+    let name = "n".repeat(230);
+    let (code, err, secs, _) =
+        run(&ROOK.replacen("name = \"rook\"", &format!("name = \"{name}\""), 1), dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("key `name`") && secs < 1.0, "{err}");
+}
+
+#[test]
+fn sweep_and_view_end_quietly_on_a_closed_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        vec!["sweep", "templates/rook.toml", "--vary", "segments.foot=68:70:2", "--out"],
+        vec!["view", "templates/rook.toml", "--no-open", "--out"],
+    ] {
+        let out = dir.path().join(args[0]);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_synth"))
+            .args(&args)
+            .arg(&out)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+        assert!(std::fs::read_dir(&out).unwrap().count() >= 2, "{args:?} wrote nothing");
+    }
+}
