@@ -148,12 +148,18 @@ pub struct Table {
     c: Spline,
     cg: [Spline; 2],
     body_angle: Spline,
+    /// Σ m r and Σ (m|r|² + I) of the whole layout, every part massive whatever `massed`
+    /// says: the robot the massless variant's leg mass joins at the transition.
+    full_s: [Spline; 2],
+    full_a: Spline,
     /// Hip angle range covered, rad (lo, hi).
     pub hip_range_rad: (f64, f64),
-    /// Body mass, kg, and the whole layout (for the massless variant's transition).
+    /// Body mass, kg.
     body_kg: f64,
-    full: Parts,
-    model_poses: Vec<(f64, WorldPose)>,
+    /// Body inertia about its Cg, kg·m².
+    body_inertia_kgm2: f64,
+    /// Mass of the whole layout, kg.
+    full_mass_kg: f64,
 }
 
 /// The pose of a model at a hip angle.
@@ -191,9 +197,8 @@ impl Table {
         let n = TABLE_NODES;
         let step = (hi - lo) / (n - 1) as f64;
         let fd = 1e-5;
-        let mut cols: Vec<Vec<f64>> = (0..10).map(|_| Vec::with_capacity(n)).collect();
-        let mut last_good: Option<usize> = None;
-        let mut model_poses = Vec::new();
+        let mut cols: Vec<Vec<f64>> = (0..13).map(|_| Vec::with_capacity(n)).collect();
+        let mut assembled = false;
         for k in 0..n {
             let th = lo + step * k as f64;
             let ws = (
@@ -209,19 +214,15 @@ impl Table {
                 }
                 continue;
             };
-            last_good = Some(k);
-            if k % 40 == 0 {
-                model_poses.push((th, w0));
-            }
+            assembled = true;
             let (mut s, mut p) = (Vector2::zeros(), Vector2::zeros());
             let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
             for part in &parts {
-                let (r0, a0) = place(&full, part, &w0);
+                let r0 = full.place(part, &w0).com;
                 let (rp, ap) = place(&full, part, &wp);
                 let (rm, am) = place(&full, part, &wm);
                 let dr = (rp - rm) / (2.0 * fd);
                 let da = crate::leg::wrap_pi(ap - am) / (2.0 * fd);
-                let _ = a0;
                 let m = part.mass_kg;
                 s += m * r0.coords;
                 p += m * dr;
@@ -229,12 +230,21 @@ impl Table {
                 b += m * (r0.x * dr.y - r0.y * dr.x) + part.inertia_kgm2 * da;
                 c += m * dr.norm_squared() + part.inertia_kgm2 * da * da;
             }
-            let vals = [s.x, s.y, p.x, p.y, a, b, c, w0.leg.cg.x, w0.leg.cg.y, w0.leg.dir.body_rad];
+            let (mut fs, mut fa) = (Vector2::zeros(), 0.0);
+            for part in full.parts.iter().filter(|p| p.mass_kg > 0.0) {
+                let r0 = full.place(part, &w0).com;
+                fs += part.mass_kg * r0.coords;
+                fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
+            }
+            let vals =
+                [s.x, s.y, p.x, p.y, a, b, c, w0.leg.cg.x, w0.leg.cg.y, w0.leg.dir.body_rad, fs.x, fs.y, fa];
             for (col, v) in cols.iter_mut().zip(vals) {
                 col.push(v);
             }
         }
-        last_good?;
+        if !assembled {
+            return None;
+        }
         // Fill any leading gap (before the first assembled node) with the first good values.
         for col in cols.iter_mut() {
             let first = col.iter().copied().find(|v| v.is_finite())?;
@@ -245,8 +255,8 @@ impl Table {
                     break;
                 }
             }
-            // Body angle continuity.
         }
+        // Body angle continuity.
         {
             let ba = &mut cols[9];
             for i in 1..ba.len() {
@@ -267,10 +277,12 @@ impl Table {
             c: sp(6),
             cg: [sp(7), sp(8)],
             body_angle: sp(9),
+            full_s: [sp(10), sp(11)],
+            full_a: sp(12),
             hip_range_rad: (lo, hi),
             body_kg: design.masses.body_kg,
-            full,
-            model_poses,
+            body_inertia_kgm2: design.masses.body_inertia_kgm2,
+            full_mass_kg: full.total_mass_kg(),
         })
     }
 
@@ -296,12 +308,12 @@ impl Table {
         }
     }
 
-    /// Body Cg (toe frame) and body angle with its rate per hip angle.
-    fn body(&self, th: f64) -> (Vector2<f64>, f64, f64) {
-        let (x, _) = self.cg[0].eval(th);
-        let (z, _) = self.cg[1].eval(th);
-        let (a, da) = self.body_angle.eval(th);
-        (Vector2::new(x, z), a, da)
+    /// Body Cg (toe frame) and its rate per hip angle, and the body angle's rate.
+    fn body(&self, th: f64) -> (Vector2<f64>, Vector2<f64>, f64) {
+        let (x, dx) = self.cg[0].eval(th);
+        let (z, dz) = self.cg[1].eval(th);
+        let (_, da) = self.body_angle.eval(th);
+        (Vector2::new(x, z), Vector2::new(dx, dz), da)
     }
 }
 
@@ -1082,7 +1094,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 hip = Hip::Stopped;
                 if !table.massed {
                     // The thesis's transition: the leg's mass joins the body by momentum.
-                    finish_massless(design, table, &mut jump, &y, t_now);
+                    finish_massless(table, &mut jump, &y, t_now);
                     for (l, c) in left.iter_mut().zip(mode.contacts) {
                         if c != Contact::Off {
                             *l = t_now;
@@ -1133,7 +1145,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 jump.hip_at_liftoff_rad = y[0];
                 jump.ending = Ending::LiftOff;
             } else {
-                finish_massless(design, table, &mut jump, &y, t_now);
+                finish_massless(table, &mut jump, &y, t_now);
             }
             push_sample(&dy, &mut jump, &y, t_now, &mode, settings.clamp_toe);
             break;
@@ -1144,11 +1156,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
 
 /// The body's Cg position and velocity (world).
 fn body_velocity(table: &Table, y: &State) -> (Vector2<f64>, Vector2<f64>) {
-    let (cg, _, _) = table.body(y[0]);
-    let h = 1e-6;
-    let (cgp, _, _) = table.body(y[0] + h);
-    let (cgm, _, _) = table.body(y[0] - h);
-    let dcg = (cgp - cgm) / (2.0 * h);
+    let (cg, dcg, _) = table.body(y[0]);
     let pos = Vector2::new(y[1], y[2]) + rot(y[3], cg);
     let vel = Vector2::new(y[5], y[6]) + perp(rot(y[3], cg)) * y[7] + rot(y[3], dcg) * y[4];
     (pos, vel)
@@ -1157,37 +1165,21 @@ fn body_velocity(table: &Table, y: &State) -> (Vector2<f64>, Vector2<f64>) {
 /// The massless variant's take-off: the leg (at rest, massless until now) joins the body
 /// by conservation of linear momentum (eq. 3.8) and of angular momentum about the whole
 /// robot's Cg (eq. 3.9).
-fn finish_massless(design: &Design, table: &Table, jump: &mut Jump, y: &State, t_now: f64) {
+fn finish_massless(table: &Table, jump: &mut Jump, y: &State, t_now: f64) {
     let (pb, vb) = body_velocity(table, y);
     let wb = body_omega(table, y);
-    let mb = table.body_kg;
-    let full = &table.full;
-    let m_total = full.total_mass_kg();
+    let (mb, m_total) = (table.body_kg, table.full_mass_kg);
     jump.v_mps = vb * mb / m_total;
-    // The whole layout at this hip angle, placed in the world.
-    let w = nearest_pose(design, table, y[0]);
-    let to_world = |p: Point2<f64>| Vector2::new(y[1], y[2]) + rot(y[3], p.coords);
-    let rg = to_world(full.total_com(&w));
-    let mut i_g = 0.0;
-    for p in &full.parts {
-        let pl = full.place(p, &w);
-        i_g += p.inertia_kgm2 + p.mass_kg * (to_world(pl.com) - rg).norm_squared();
-    }
+    // The whole robot's Cg and its inertia about it (parallel axes, from the toe frame).
+    let c = Vector2::new(table.full_s[0].eval(y[0]).0, table.full_s[1].eval(y[0]).0) / m_total;
+    let i_g = table.full_a.eval(y[0]).0 - m_total * c.norm_squared();
+    let rg = Vector2::new(y[1], y[2]) + rot(y[3], c);
     let d = pb - rg;
-    let l = design.masses.body_inertia_kgm2 * wb + mb * (d.x * vb.y - d.y * vb.x);
+    let l = table.body_inertia_kgm2 * wb + mb * (d.x * vb.y - d.y * vb.x);
     jump.omega_radps = l / i_g;
     jump.liftoff_s = t_now;
     jump.hip_at_liftoff_rad = y[0];
     jump.ending = Ending::LiftOff;
-}
-
-fn nearest_pose(design: &Design, table: &Table, hip: f64) -> WorldPose {
-    table
-        .model_poses
-        .iter()
-        .min_by(|a, b| (a.0 - hip).abs().total_cmp(&(b.0 - hip).abs()))
-        .map(|p| p.1)
-        .unwrap_or_else(|| gear_pose(design, hip))
 }
 
 impl Dynamics<'_> {
@@ -1598,20 +1590,6 @@ pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<De
         "no hold up to {} s reaches {target:.1}°",
         crate::design::MAX_DELAY_S
     )))
-}
-
-/// Whether the crouch tips when held: the whole robot's Cg outside the contact span.
-pub fn crouch_tips(design: &Design, table: &Table) -> bool {
-    let (cg, _) = {
-        let m = table.at(design.gear.crouch.hip_rad);
-        (m.s / table.mass_kg, ())
-    };
-    cg.x > design.segments.toe_m || cg.x < -design.segments.heel_m
-}
-
-/// The whole robot's Cg at the crouch in the toe frame, m.
-pub fn crouch_cg(design: &Design, table: &Table) -> Vector2<f64> {
-    table.at(design.gear.crouch.hip_rad).s / table.mass_kg
 }
 
 /// A part's rigid body and the two ends of its bar, world frame, m.

@@ -76,6 +76,15 @@ fn clamped_flat_the_massless_model_reaches_eq_3_20() {
         let v = j.v_body_at_stop_mps.expect("reaches the stop");
         let rel = (v - est.v_minus_mps).norm() / est.speed_minus_mps;
         assert!(rel < 1e-4, "{name}: {v:?} vs eq. 3.20 {:?} ({rel:e})", est.v_minus_mps);
+        // The leg's mass joins at the stop: V⁺ by eq. 3.8 and ω⁺ by eq. 3.9, as the
+        // estimate (takeoff.rs, its own code) computes them at the extended posture.
+        assert!(
+            (j.speed_mps() - est.v_plus_mps).abs() / est.v_plus_mps < 1e-4,
+            "{name}: V⁺ {}",
+            j.speed_mps()
+        );
+        let dw = (j.omega_radps - est.omega_plus_radps).abs() / est.omega_plus_radps.abs();
+        assert!(dw < 1e-4, "{name}: ω⁺ {} vs eq. 3.9 {}", j.omega_radps, est.omega_plus_radps);
     }
 }
 
