@@ -445,6 +445,46 @@ struct Row {
     force: [f64; 4],
 }
 
+/// Solves [M −Fᵀ; A 0][x; λ] = [b; c]: the equations of motion with the rows as
+/// constraints (x the accelerations, λ the forces), or at the velocity level an impact
+/// (b = M v⁻, c = 0: x the velocities after it, λ the impulses). `None` where singular.
+fn kkt(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solved> {
+    let n = 4 + rows.len();
+    let mut k = DMatrix::<f64>::zeros(n, n);
+    let mut rhs = DVector::<f64>::zeros(n);
+    for i in 0..4 {
+        for j in 0..4 {
+            k[(i, j)] = mm[i][j];
+        }
+        rhs[i] = b[i];
+    }
+    for (r, row) in rows.iter().enumerate() {
+        for i in 0..4 {
+            k[(i, 4 + r)] = -row.force[i];
+            k[(4 + r, i)] = row.a[i];
+        }
+        rhs[4 + r] = c[r];
+    }
+    let x = k.lu().solve(&rhs)?;
+    if !x.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(Solved { acc: [x[0], x[1], x[2], x[3]], lambda: (0..rows.len()).map(|r| x[4 + r]).collect() })
+}
+
+/// How far a sticking contact's force lies outside the friction cone, N (≤ 0 inside).
+/// Flat on both points, the cone is the total's, counted once (at the toe tip, k = 1).
+fn cone_excess(contacts: &[Contact; 2], f: &Forces, mu: f64, k: usize) -> Option<f64> {
+    if contacts[k] != Contact::Stick {
+        return None;
+    }
+    if contacts.iter().all(|c| *c == Contact::Stick) {
+        return (k == 1).then(|| (f.heel_t + f.tip_t).abs() - mu * (f.heel_n + f.tip_n));
+    }
+    let (n, t) = if k == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+    Some(t.abs() - mu * n)
+}
+
 /// The solved accelerations and the multipliers of a mode.
 struct Solved {
     acc: [f64; 4],
@@ -546,29 +586,9 @@ impl Dynamics<'_> {
         let mm = self.mass_matrix(q, &m);
         let f = self.rhs(q, v, &m);
         let rows = self.rows(q, v, mode);
-        let n = 4 + rows.len();
-        let mut k = DMatrix::<f64>::zeros(n, n);
-        let mut b = DVector::<f64>::zeros(n);
-        for i in 0..4 {
-            for j in 0..4 {
-                k[(i, j)] = mm[i][j];
-            }
-            b[i] = f[i];
-        }
-        for (r, row) in rows.iter().enumerate() {
-            for i in 0..4 {
-                k[(i, 4 + r)] = -row.force[i];
-                k[(4 + r, i)] = row.a[i];
-            }
-            b[4 + r] = -row.bias;
-        }
-        let x = k.lu().solve(&b)?;
-        if !x.iter().all(|v| v.is_finite()) {
-            return None;
-        }
-        let acc = [x[0], x[1], x[2], x[3]];
-        let lambda = (0..rows.len()).map(|r| x[4 + r]).collect();
-        Some((Solved { acc, lambda }, rows))
+        let rhs: Vec<f64> = rows.iter().map(|r| -r.bias).collect();
+        let s = kkt(&mm, f, &rows, &rhs)?;
+        Some((s, rows))
     }
 
     /// Contact forces of a solved mode.
@@ -637,16 +657,12 @@ impl Dynamics<'_> {
                 Contact::Off => ev.push((self.gap(&q, k), Event::Touchdown(k))),
                 Contact::Stick | Contact::Slide(_) => {
                     let Some(f) = f else { continue };
-                    let (n, t) = if k == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+                    let n = if k == 0 { f.heel_n } else { f.tip_n };
                     ev.push((n, Event::Release(k)));
                     match mode.contacts[k] {
                         Contact::Stick => {
-                            let both = mode.contacts.iter().all(|c| *c == Contact::Stick);
-                            if !both {
-                                ev.push((self.mu * n - t.abs(), Event::Slip));
-                            } else if k == 1 {
-                                let total_n = f.heel_n + f.tip_n;
-                                ev.push((self.mu * total_n - (f.heel_t + f.tip_t).abs(), Event::Slip));
+                            if let Some(e) = cone_excess(&mode.contacts, &f, self.mu, k) {
+                                ev.push((-e, Event::Slip));
                             }
                         }
                         Contact::Slide(s) => ev.push((s * self.slip_velocity(&q, &v, k), Event::StopSliding)),
@@ -1133,7 +1149,6 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             }
             prev_contacts = mode.contacts;
         }
-        let _ = before;
         if !mode.on_ground() {
             jump.dynamically_stable = (left[0] - left[1]).abs() <= TOGETHER_S;
             jump.phases.push(("lift-off".into(), t_now));
@@ -1208,6 +1223,9 @@ fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, c
     } else {
         Forces::default()
     };
+    if let Some(r) = friction_ratio(&forces).filter(|_| !clamp) {
+        jump.max_friction_ratio = jump.max_friction_ratio.max(r);
+    }
     jump.samples.push(Sample {
         t_s: t,
         phase: jump.phases.len().saturating_sub(1),
@@ -1223,20 +1241,18 @@ fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, c
     });
 }
 
+/// |F_t|/F_n over both contacts, where the ground carries a load (1 µN or more).
+fn friction_ratio(f: &Forces) -> Option<f64> {
+    let n = f.heel_n + f.tip_n;
+    (n > 1e-6).then(|| (f.heel_t + f.tip_t).abs() / n)
+}
+
+/// The friction needed at a segment's end (an event), beside the samples'.
 fn track_friction(dy: &Dynamics, jump: &mut Jump, y: &State, mode: &Mode, clamp: bool) {
     let (q, v) = split(y);
     let Some((s, _)) = dy.solve(&q, &v, mode) else { return };
-    let f = dy.forces(mode, &s);
-    let n = f.heel_n + f.tip_n;
-    if n > 1e-9 && !clamp {
-        jump.max_friction_ratio = jump.max_friction_ratio.max((f.heel_t + f.tip_t).abs() / n);
-    }
-    for smp in jump.samples.iter().rev().take(64) {
-        let n = smp.forces.heel_n + smp.forces.tip_n;
-        if n > 1e-6 && !clamp {
-            jump.max_friction_ratio =
-                jump.max_friction_ratio.max((smp.forces.heel_t + smp.forces.tip_t).abs() / n);
-        }
+    if let Some(r) = friction_ratio(&dy.forces(mode, &s)).filter(|_| !clamp) {
+        jump.max_friction_ratio = jump.max_friction_ratio.max(r);
     }
 }
 
@@ -1340,7 +1356,7 @@ fn choose_mode_or_best(
         let f = dy.forces(&m, &s);
         let mut viol = 0.0_f64;
         for k in 0..2 {
-            let (n, t) = if k == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+            let n = if k == 0 { f.heel_n } else { f.tip_n };
             match m.contacts[k] {
                 Contact::Off => {
                     // A point at the ground must not accelerate into it.
@@ -1352,12 +1368,7 @@ fn choose_mode_or_best(
                 }
                 Contact::Stick => {
                     viol += (-n - tol_f).max(0.0);
-                    let both = m.contacts.iter().all(|c| *c == Contact::Stick);
-                    if !both {
-                        viol += (t.abs() - dy.mu * n - tol_f).max(0.0);
-                    } else if k == 1 {
-                        viol += ((f.heel_t + f.tip_t).abs() - dy.mu * (f.heel_n + f.tip_n) - tol_f).max(0.0);
-                    }
+                    viol += cone_excess(&m.contacts, &f, dy.mu, k).map_or(0.0, |e| (e - tol_f).max(0.0));
                 }
                 Contact::Slide(sg) => {
                     viol += (-n - tol_f).max(0.0);
@@ -1435,32 +1446,13 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
     for c in combos {
         let mode = Mode { hip, contacts: c };
         let rows = dy.rows(&q, &v, &mode);
-        let n = 4 + rows.len();
-        let mut k = DMatrix::<f64>::zeros(n, n);
-        let mut b = DVector::<f64>::zeros(n);
-        for i in 0..4 {
-            for j in 0..4 {
-                k[(i, j)] = mm[i][j];
-                b[i] += mm[i][j] * v[j];
-            }
-        }
-        for (r, row) in rows.iter().enumerate() {
-            for i in 0..4 {
-                k[(i, 4 + r)] = -row.force[i];
-                k[(4 + r, i)] = row.a[i];
-            }
-        }
-        let Some(x) = k.lu().solve(&b) else { continue };
-        if !x.iter().all(|v| v.is_finite()) {
-            continue;
-        }
-        let vp = [x[0], x[1], x[2], x[3]];
-        let lam: Vec<f64> = (0..rows.len()).map(|r| x[4 + r]).collect();
-        let s = Solved { acc: vp, lambda: lam };
+        let momentum: [f64; 4] = std::array::from_fn(|i| (0..4).map(|j| mm[i][j] * v[j]).sum());
+        let Some(s) = kkt(&mm, momentum, &rows, &vec![0.0; rows.len()]) else { continue };
+        let vp = s.acc;
         let f = dy.forces(&mode, &s);
         let mut viol = 0.0_f64;
         for kk in 0..2 {
-            let (nn, tt) = if kk == 0 { (f.heel_n, f.heel_t) } else { (f.tip_n, f.tip_t) };
+            let nn = if kk == 0 { f.heel_n } else { f.tip_n };
             match c[kk] {
                 Contact::Off => {
                     if at_ground.contains(&kk) {
@@ -1469,11 +1461,7 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
                 }
                 Contact::Stick => {
                     viol += (-nn).max(0.0);
-                    if !c.iter().all(|x| *x == Contact::Stick) {
-                        viol += (tt.abs() - dy.mu * nn).max(0.0);
-                    } else if kk == 1 {
-                        viol += ((f.heel_t + f.tip_t).abs() - dy.mu * (f.heel_n + f.tip_n)).max(0.0);
-                    }
+                    viol += cone_excess(&c, &f, dy.mu, kk).map_or(0.0, |e| e.max(0.0));
                 }
                 Contact::Slide(sg) => {
                     viol += (-nn).max(0.0);
