@@ -643,7 +643,6 @@ impl Report {
                 cell(&j.linkage_massed)
             );
         }
-        let _ = opt;
         if let Some(t) = j.target_angle_deg {
             let _ = writeln!(o, "\nHold solved for a take-off angle of {t:.1}°.");
             for (name, c) in [

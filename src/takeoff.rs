@@ -269,8 +269,3 @@ pub fn stability(
         verdict,
     })
 }
-
-/// Link lengths [a, b, c] of each four-bar, m.
-pub fn link_lengths(l: &LegLinkage) -> [[f64; 3]; 3] {
-    l.link_lengths()
-}

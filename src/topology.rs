@@ -213,39 +213,14 @@ impl FourBarName {
         self as usize
     }
 
-    /// Input joint (pivot O_in).
-    pub fn input(self) -> Joint {
-        self.spec().input
-    }
-
-    /// Output joint (pivot O_out).
-    pub fn output(self) -> Joint {
-        self.spec().output
-    }
-
-    /// σ: rocker angle change per joint angle change.
-    pub fn sign(self) -> f64 {
-        self.spec().sign
-    }
-
     /// Name of the ground segment.
     pub fn ground(self) -> &'static str {
         self.spec().ground.segment_name()
     }
 
-    /// Ground length d, m.
-    pub fn ground_length_m(self, s: &Segments) -> f64 {
-        self.spec().ground_length_m(s)
-    }
-
     /// The synthesis task this four-bar must meet for a gear model.
     pub fn task(self, s: &Segments, g: &GearModel) -> Task {
         self.spec().task(s, g)
-    }
-
-    /// Placement of the four-bar frame in the leg frame at a leg pose.
-    pub fn frame(self, p: &LegPose) -> Isometry2<f64> {
-        self.spec().frame(p)
     }
 }
 

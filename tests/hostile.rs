@@ -34,6 +34,20 @@ fn run(text: &str, dir: &Path) -> (i32, String, f64, std::path::PathBuf) {
     )
 }
 
+/// Runs synth with its stdout closed before it writes anything: (exit, stderr).
+fn with_stdout_closed(args: &[&str], out: Option<&Path>) -> (Option<i32>, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_synth"));
+    cmd.args(args);
+    if let Some(o) = out {
+        cmd.arg(o);
+    }
+    let mut child =
+        cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
 fn unusable(edit: (&str, &str), key: &str) {
     let dir = tempfile::tempdir().unwrap();
     assert!(ROOK.contains(edit.0), "{}", edit.0);
@@ -102,32 +116,14 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     // stdout closed before synth writes: exit 0, outputs intact, no message.
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_synth"))
-        .args(["templates/rook.toml", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+    let (code, err) = with_stdout_closed(&["templates/rook.toml", "--out"], Some(&out));
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("panicked"));
     assert!(out.join("report.json").exists());
-    for args in [vec!["check", "templates/rook.toml"], vec!["init", "--force"]] {
-        let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-        if args[0] == "init" {
-            args.push(dir.path().join("d.toml").display().to_string());
-        }
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_synth"))
-            .args(&args)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let o = child.wait_with_output().unwrap();
-        assert_eq!(o.status.code(), Some(0), "{args:?}");
+    let d = dir.path().join("d.toml");
+    for args in [vec!["check", "templates/rook.toml"], vec!["init", "--force", d.to_str().unwrap()]] {
+        let (code, err) = with_stdout_closed(&args, None);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
     }
     // /dev/full: a message and exit 3, not a panic.
     if Path::new("/dev/full").exists() {
@@ -276,17 +272,9 @@ fn sweep_and_view_end_quietly_on_a_closed_pipe() {
         vec!["view", "templates/rook.toml", "--no-open", "--out"],
     ] {
         let out = dir.path().join(args[0]);
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_synth"))
-            .args(&args)
-            .arg(&out)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let o = child.wait_with_output().unwrap();
-        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-        assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+        let (code, err) = with_stdout_closed(&args, Some(&out));
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"));
         assert!(std::fs::read_dir(&out).unwrap().count() >= 2, "{args:?} wrote nothing");
     }
 }

@@ -4,7 +4,7 @@ use synth::design::Design;
 use synth::leg::pose;
 use synth::parts::Parts;
 use synth::pipeline::{Options, analyse};
-use synth::takeoff::{G_MPS2, Kinematics, estimate, link_lengths};
+use synth::takeoff::{G_MPS2, Kinematics, estimate};
 use synth::templates::template;
 
 fn load(name: &str, edit: &[(&str, &str)]) -> Design {
@@ -74,7 +74,7 @@ fn jacobian_speed_matches_a_finite_difference_energy_check() {
     let d = load("rook", &[]);
     let an = analyse(&d, &Options::default()).unwrap();
     let l = &an.linkage;
-    let t = estimate(&d, Kinematics::Linkage(l), &Parts::for_linkage(&d, link_lengths(l)), false).unwrap();
+    let t = estimate(&d, Kinematics::Linkage(l), &Parts::for_linkage(&d, l.link_lengths()), false).unwrap();
     let (hc, he) = (d.gear.crouch.hip_rad, d.gear.extended.hip_rad);
     let h = 1e-6;
     let at = |x: f64| l.solve(x).unwrap().posture;

@@ -19,19 +19,11 @@ use crate::topology::{CHAIN, FOURBARS, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 use svg::Document;
 use svg::node::element::path::Data;
-use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
+use svg::node::element::{Circle, Group, Line, Path, Rectangle};
 
 /// Rounds a number for the file (0.001 mm is far below any tolerance that matters).
-fn f(x: f64) -> f64 {
-    let r = (x * 1e4).round() / 1e4;
-    if r == 0.0 { 0.0 } else { r }
-}
-
-const FONT: &str = "DejaVu Sans, Arial, sans-serif";
-
-fn text(x: f64, y: f64, size: f64, s: impl Into<String>) -> Text {
-    Text::new(s.into()).set("x", f(x)).set("y", f(y)).set("font-size", size).set("font-family", FONT)
-}
+// The coordinate rounding and the text of the plots (one place for both).
+use crate::plot::{r as f, text};
 
 fn line(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
     Line::new()
