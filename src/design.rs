@@ -62,6 +62,7 @@ pub const NUMERIC_KEYS: &[&str] = &[
     "fabrication.clearance",
     "fabrication.thickness",
     "fabrication.density",
+    "fabrication.layer_gap",
     "body.length",
     "body.height",
     "jump.delay_s",
@@ -92,6 +93,7 @@ pub const LIMITS: &[(&str, f64, f64, &str)] = &[
     ("fabrication.clearance", 0.0, 100.0, "mm"),
     ("fabrication.thickness", 0.01, 1000.0, "mm"),
     ("fabrication.density", 1.0, 1e5, "kg/m³"),
+    ("fabrication.layer_gap", 0.0, 100.0, "mm"),
     ("body.", 0.1, 10_000.0, "mm"),
 ];
 
@@ -139,6 +141,17 @@ pub struct DesignFile {
     pub body: Option<BodyFile>,
     /// `[jump]`: the take-off simulation.
     pub jump: Option<JumpFile>,
+    /// `[export]`: what the robot descriptions carry.
+    pub export: Option<ExportFile>,
+}
+
+/// `[export]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct ExportFile {
+    /// `"layers"`, `"ground-only"` or `"none"`.
+    pub collisions: Option<Spanned<String>>,
 }
 
 /// `[jump]`.
@@ -274,6 +287,7 @@ pub struct FabricationFile {
     pub clearance: Option<Num>,
     pub thickness: Option<Num>,
     pub density: Option<Num>,
+    pub layer_gap: Option<Num>,
 }
 
 /// `[body]`.
@@ -594,6 +608,35 @@ pub struct Fabrication {
     pub thickness_m: f64,
     /// Plate density, kg/m³.
     pub density_kg_m3: f64,
+    /// Axial gap between two neighbouring layers (a washer's thickness), m: layer k's
+    /// plates are centred at y = k × (thickness + layer_gap).
+    pub layer_gap_m: f64,
+}
+
+impl Fabrication {
+    /// The lateral (y) position of a layer's mid-plane, m.
+    pub fn layer_y_m(&self, layer: i64) -> f64 {
+        layer as f64 * (self.thickness_m + self.layer_gap_m)
+    }
+}
+
+/// What collision geometry the robot descriptions carry (`[export] collisions`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Collisions {
+    /// Every part at its layer's depth, pin-joined pairs filtered, the heel and toe tip
+    /// as the ground contacts.
+    Layers,
+    /// Only the heel and the toe tip, for the ground.
+    GroundOnly,
+    /// No collision geometry.
+    None,
+}
+
+/// Export settings (`[export]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportSettings {
+    /// The robot descriptions' collision geometry.
+    pub collisions: Collisions,
 }
 
 /// The body's outline.
@@ -653,6 +696,8 @@ pub struct Design {
     pub body: Body,
     /// The take-off simulation's settings.
     pub jump: JumpSettings,
+    /// Export settings.
+    pub export: ExportSettings,
     /// Things worth telling the user that do not stop the run.
     pub warnings: Vec<String>,
 }
@@ -999,6 +1044,7 @@ impl Design {
             clearance_m: get(f.and_then(|f| f.clearance.as_ref()), "fabrication.clearance", 1.0, false)? * MM,
             thickness_m: get(f.and_then(|f| f.thickness.as_ref()), "fabrication.thickness", 3.0, true)? * MM,
             density_kg_m3: get(f.and_then(|f| f.density.as_ref()), "fabrication.density", 1600.0, true)?,
+            layer_gap_m: get(f.and_then(|f| f.layer_gap.as_ref()), "fabrication.layer_gap", 0.5, false)? * MM,
         };
         if fabrication.pin_diameter_m >= fabrication.link_width_m {
             let v = f.and_then(|f| f.pin_diameter.as_ref()).or(f.and_then(|f| f.link_width.as_ref()));
@@ -1070,6 +1116,25 @@ impl Design {
             },
         };
 
+        let collisions = match raw.export.as_ref().and_then(|e| e.collisions.as_ref()) {
+            None => Collisions::Layers,
+            Some(c) => {
+                match c.get_ref().as_str() {
+                    "layers" => Collisions::Layers,
+                    "ground-only" => Collisions::GroundOnly,
+                    "none" => Collisions::None,
+                    other => {
+                        return Err(src.error_for(
+                        c,
+                        "export.collisions",
+                        format!("`{other}` is not a collision mode: use \"layers\", \"ground-only\" or \"none\""),
+                    ));
+                    }
+                }
+            }
+        };
+        let export = ExportSettings { collisions };
+
         Ok(Design {
             name,
             segments,
@@ -1081,6 +1146,7 @@ impl Design {
             fabrication,
             body,
             jump,
+            export,
             warnings,
         })
     }

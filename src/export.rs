@@ -3,6 +3,7 @@
 //!
 //! Entry point: [`files`] (every output of an analysis, all or nothing).
 
+pub mod collision;
 pub mod mjcf;
 pub mod svg;
 pub mod urdf;
@@ -144,7 +145,7 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
     Ok(vec![
         OutputFile::text(format!("{n}.urdf"), urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?),
-        OutputFile::text(format!("{n}_loops.json"), urdf::loops_json(d, &an.linkage)?),
+        OutputFile::text(format!("{n}_loops.json"), urdf::loops_json(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text(format!("{n}.xml"), mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text("assembly.svg", svg::assembly(an)),
         OutputFile::text("parts.svg", svg::parts(an)),

@@ -16,7 +16,11 @@
 //!   relative to qpos0, the crouch), holds the hip for `[jump] delay_s`: it is active
 //!   when the design asks for a hold; switch it off with `data.eq_active[i] = 0` at the
 //!   delay.
-//! - Visual boxes are the parts of the interference check; they do not collide.
+//! - Visual boxes are the parts of the interference check at their layers' depths; they
+//!   do not collide. The collision geometry is [`super::collision`]'s (classes `part` and
+//!   `toe_part`, MuJoCo group 3), the pin-joined pairs excluded: the parts meet each
+//!   other and the floor, the parts rigid with the toe and the contact spheres do not
+//!   meet the parts, so the floor carries the leg on the two spheres alone.
 //!
 //! The text is read back before it is returned ([`check`]): the bodies and joints the
 //! leg needs, three connects between existing bodies, finite positive masses and
@@ -25,6 +29,8 @@
 //! Entry point: [`mjcf`].
 
 use super::ExportError;
+use super::collision::{CollisionModel, Role, Solid, body_outline_y, collision_model, linkage_stroke};
+use crate::design::Collisions;
 use crate::design::Design;
 use crate::frames::{Frame2, coupler_angle, crouch_pose, frame, input_rigid, link_inertia, output_rigid};
 use crate::leg::Joint;
@@ -57,6 +63,7 @@ struct Xml<'a> {
     design: &'a Design,
     layout: &'a Parts,
     pose: &'a WorldPose,
+    collisions: &'a CollisionModel,
 }
 
 fn io(e: std::io::Error) -> ExportError {
@@ -118,6 +125,7 @@ impl Xml<'_> {
         for p in parts {
             if p.is_body() {
                 let c = f.local(self.pose.leg.cg);
+                let (y, depth) = body_outline_y(self.design, self.layout);
                 let (hl, hh) = (self.design.body.length_m / 2.0, self.design.body.height_m / 2.0);
                 let kind = match self.design.body.shape {
                     crate::design::BodyShape::Ellipse => "ellipsoid",
@@ -128,8 +136,9 @@ impl Xml<'_> {
                     &[
                         ("name", "body_outline".into()),
                         ("type", kind.into()),
-                        ("size", format!("{} {} {}", g(hl), g(hh), g(hh))),
-                        ("pos", format!("{} 0 {}", g(c.x), g(c.y))),
+                        ("size", format!("{} {} {}", g(hl), g(depth / 2.0), g(hh))),
+                        ("pos", format!("{} {} {}", g(c.x), g(y), g(c.y))),
+                        ("quat", quat(self.pose.leg.dir.body_rad - f.angle_rad)),
                         ("class", "visual".into()),
                     ],
                 )?;
@@ -153,11 +162,46 @@ impl Xml<'_> {
                             g(fab.link_width_m / 2.0)
                         ),
                     ),
-                    ("pos", format!("{} 0 {}", g(m.x), g(m.y))),
+                    ("pos", format!("{} {} {}", g(m.x), g(fab.layer_y_m(p.layer)), g(m.y))),
                     ("quat", quat(d.y.atan2(d.x))),
                     ("class", "visual".into()),
                 ],
             )?;
+        }
+        // Collision geometry; the heel and toe-tip contacts are the spheres of the toe.
+        let pieces: Vec<_> = self
+            .collisions
+            .pieces
+            .iter()
+            .filter(|c| c.rigid == r && c.role != Role::Ground)
+            .cloned()
+            .collect();
+        for c in pieces {
+            let class = if c.role == Role::ToePart { "toe_part" } else { "part" };
+            let pos = format!("{} {} {}", g(c.at_m.x), g(c.y_m), g(c.at_m.y));
+            let attrs = match c.solid {
+                Solid::Box([x, y, z]) => [
+                    ("type", "box".to_string()),
+                    ("size", format!("{} {} {}", g(x / 2.0), g(y / 2.0), g(z / 2.0))),
+                    ("quat", quat(c.angle_rad)),
+                ],
+                // A cylinder's axis is its z: a quarter turn about x puts it on y.
+                Solid::Cylinder { radius_m, length_m } => [
+                    ("type", "cylinder".to_string()),
+                    ("size", format!("{} {}", g(radius_m), g(length_m / 2.0))),
+                    (
+                        "quat",
+                        format!(
+                            "{} {} 0 0",
+                            g(std::f64::consts::FRAC_1_SQRT_2),
+                            g(std::f64::consts::FRAC_1_SQRT_2)
+                        ),
+                    ),
+                ],
+            };
+            let mut all = vec![("name", c.name.clone()), ("pos", pos), ("class", class.to_string())];
+            all.extend(attrs);
+            self.empty("geom", &all)?;
         }
         Ok(())
     }
@@ -207,8 +251,15 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, E
     let r = design.fabrication.link_width_m / 2.0;
     let spring = design.actuator.spring_nm_per_rad.unwrap_or(0.0);
     let mu = design.jump.friction;
-    let mut x =
-        Xml { w: Writer::new_with_indent(Vec::new(), b' ', 2), open: vec![], design, layout, pose: &w };
+    let collisions = collision_model(design, layout, &w, &linkage_stroke(l));
+    let mut x = Xml {
+        w: Writer::new_with_indent(Vec::new(), b' ', 2),
+        open: vec![],
+        design,
+        layout,
+        pose: &w,
+        collisions: &collisions,
+    };
     x.w.write_event(Event::Decl(BytesDecl::new("1.0", None, None))).map_err(io)?;
     x.start("mujoco", &[("model", design.name.clone())])?;
     x.comment(
@@ -239,11 +290,31 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, E
         ],
     )?;
     x.end()?;
+    // Contact bits: the floor (1/1) meets the heel and toe-tip spheres (4/1) and the
+    // parts (2/3); the parts meet each other; the parts rigid with the toe (2/2) lie on
+    // the floor's plane by definition and do not meet it; the spheres meet only the floor.
+    for (class, contype, conaffinity, rgba) in
+        [("part", "2", "3", "0.3 0.5 0.8 0.4"), ("toe_part", "2", "2", "0.3 0.5 0.8 0.4")]
+    {
+        x.start("default", &[("class", class.into())])?;
+        x.empty(
+            "geom",
+            &[
+                ("contype", contype.into()),
+                ("conaffinity", conaffinity.into()),
+                ("group", "3".into()),
+                ("density", "0".into()),
+                ("friction", format!("{} 0.005 0.0001", g(mu))),
+                ("rgba", rgba.into()),
+            ],
+        )?;
+        x.end()?;
+    }
     x.start("default", &[("class", "contact".into())])?;
     x.empty(
         "geom",
         &[
-            ("contype", "1".into()),
+            ("contype", "4".into()),
             ("conaffinity", "1".into()),
             ("density", "0".into()),
             ("friction", format!("{} 0.005 0.0001", g(mu))),
@@ -294,7 +365,7 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, E
         }
         x.contents(rig)?;
         x.couplers_of(rig)?;
-        if rig == Rigid::Toe {
+        if rig == Rigid::Toe && design.export.collisions != Collisions::None {
             for (name, at) in [("toe_tip", design.segments.toe_m), ("heel", -design.segments.heel_m)] {
                 x.empty(
                     "geom",
@@ -315,6 +386,13 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, E
         x.end()?;
     }
     x.end()?;
+    if !collisions.pinned.is_empty() {
+        x.start("contact", &[])?;
+        for (a, b) in &collisions.pinned {
+            x.empty("exclude", &[("body1", a.name()), ("body2", b.name())])?;
+        }
+        x.end()?;
+    }
     x.start("equality", &[])?;
     for spec in &FOURBARS {
         let cl = l.fourbars[spec.name.index()].fourbar.c_m;

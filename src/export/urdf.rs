@@ -12,6 +12,7 @@
 //! Entry points: [`mechanism_urdf`], [`gear_urdf`], [`loops_json`].
 
 use super::ExportError;
+use super::collision::{self, CollisionModel, Solid, collision_model, linkage_stroke};
 use crate::design::Design;
 use crate::frames::{
     FRAME_INERTIA_KGM2, FRAME_MASS_KG, Frame2, LinkInertia, coupler_angle, crouch_pose, frame, input_rigid,
@@ -31,11 +32,6 @@ pub const MAX_LOOP_RESIDUAL_M: f64 = 1e-6;
 
 fn v3(x: f64, y: f64, z: f64) -> u::Vec3 {
     u::Vec3([x, y, z])
-}
-
-fn pose_uv(uv: Vector2<f64>, pitch_ccw_rad: f64) -> u::Pose {
-    // A CCW turn in the sagittal view is a turn about −y: rpy pitch = −angle.
-    u::Pose { xyz: v3(uv.x, 0.0, uv.y), rpy: v3(0.0, -pitch_ccw_rad, 0.0) }
 }
 
 fn inertial(li: &LinkInertia) -> u::Inertial {
@@ -66,34 +62,99 @@ fn frame_link(name: &str) -> u::Link {
     }
 }
 
-/// Box visuals and collisions of a link's parts, matching the interference check.
-fn geometry(layout: &Parts, r: Rigid, w: &WorldPose, design: &Design) -> (Vec<u::Visual>, Vec<u::Collision>) {
+fn pose_3d(uv: Vector2<f64>, y_m: f64, pitch_ccw_rad: f64) -> u::Pose {
+    u::Pose { xyz: v3(uv.x, y_m, uv.y), rpy: v3(0.0, -pitch_ccw_rad, 0.0) }
+}
+
+/// Box visuals of a link's parts at their layers' depths, and its collision geometry
+/// ([`collision::collision_model`]).
+fn geometry(
+    layout: &Parts,
+    r: Rigid,
+    w: &WorldPose,
+    design: &Design,
+    collisions: &CollisionModel,
+) -> (Vec<u::Visual>, Vec<u::Collision>) {
     let f = frame(r, w);
     let fab = &design.fabrication;
     let mut vis = Vec::new();
-    let mut col = Vec::new();
     for p in layout.of(r) {
         let (origin, size) = if p.is_body() {
             let c = f.local(w.leg.cg);
-            (pose_uv(c, 0.0), v3(design.body.length_m, design.body.height_m, design.body.height_m))
+            let (y, depth) = collision::body_outline_y(design, layout);
+            (
+                pose_3d(c, y, w.leg.dir.body_rad - f.angle_rad),
+                v3(design.body.length_m, depth, design.body.height_m),
+            )
         } else {
             let (a, b) = (f.local(p.a.at(w, layout.heel_m)), f.local(p.b.at(w, layout.heel_m)));
             let d = b - a;
             (
-                (pose_uv((a + b) * 0.5, d.y.atan2(d.x))),
+                pose_3d((a + b) * 0.5, fab.layer_y_m(p.layer), d.y.atan2(d.x)),
                 v3(d.norm() + fab.link_width_m, fab.thickness_m, fab.link_width_m),
             )
         };
-        let geometry = u::Geometry::Box { size };
         vis.push(u::Visual {
             name: Some(p.name.clone()),
-            origin: origin.clone(),
-            geometry: geometry.clone(),
+            origin,
+            geometry: u::Geometry::Box { size },
             material: None,
         });
-        col.push(u::Collision { name: Some(format!("{}_collision", p.name)), origin, geometry });
     }
+    let col = collisions
+        .pieces
+        .iter()
+        .filter(|c| c.rigid == r)
+        .map(|c| {
+            let (origin, geometry) = match c.solid {
+                Solid::Box([x, y, z]) => {
+                    (pose_3d(c.at_m, c.y_m, c.angle_rad), u::Geometry::Box { size: v3(x, y, z) })
+                }
+                // A URDF cylinder's axis is its z: turned a quarter about x onto y.
+                Solid::Cylinder { radius_m, length_m } => (
+                    u::Pose { xyz: v3(c.at_m.x, c.y_m, c.at_m.y), rpy: v3(PI / 2.0, 0.0, 0.0) },
+                    u::Geometry::Cylinder { radius: radius_m, length: length_m },
+                ),
+            };
+            u::Collision { name: Some(c.name.clone()), origin, geometry }
+        })
+        .collect();
     (vis, col)
+}
+
+/// Drake's collision filter groups, one per pair of rigid bodies joined by a pin.
+fn drake_filters(collisions: &CollisionModel) -> String {
+    let mut out = String::new();
+    for (a, b) in &collisions.pinned {
+        let (a, b) = (a.name(), b.name());
+        out.push_str(&format!(
+            "  <drake:collision_filter_group name=\"pin_{a}_{b}\">\n    <drake:member link=\"{a}\"/>\n    <drake:member link=\"{b}\"/>\n    <drake:ignored_collision_filter_group name=\"pin_{a}_{b}\"/>\n  </drake:collision_filter_group>\n"
+        ));
+    }
+    out
+}
+
+/// Gazebo's model block: self-collision on when the parts carry collision geometry (the
+/// pins are all joints in SDFormat: the chain, the couplers' and the loops').
+fn gazebo_block(collisions: &CollisionModel) -> String {
+    if collisions.pinned.is_empty() {
+        return String::new();
+    }
+    "  <gazebo>\n    <self_collide>true</self_collide>\n  </gazebo>\n".into()
+}
+
+/// The MuJoCo block: compiler settings, and the pin-joined pairs excluded from contact.
+fn mujoco_block(collisions: &CollisionModel) -> String {
+    let mut out = String::from("  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n");
+    if !collisions.pinned.is_empty() {
+        out.push_str("    <contact>\n");
+        for (a, b) in &collisions.pinned {
+            out.push_str(&format!("      <exclude body1=\"{}\" body2=\"{}\"/>\n", a.name(), b.name()));
+        }
+        out.push_str("    </contact>\n");
+    }
+    out.push_str("  </mujoco>\n");
+    out
 }
 
 fn limit(lo: f64, hi: f64) -> u::JointLimit {
@@ -134,13 +195,19 @@ fn chain_joints(design: &Design) -> Vec<u::Joint> {
     (0..4).map(|i| j(CHAIN[i], CHAIN[i + 1], turn[i].0, turn[i].1, CHAIN_JOINTS[i])).collect()
 }
 
-fn rigid_link(layout: &Parts, r: Rigid, w: &WorldPose, design: &Design) -> Result<u::Link, ExportError> {
+fn rigid_link(
+    layout: &Parts,
+    r: Rigid,
+    w: &WorldPose,
+    design: &Design,
+    collisions: &CollisionModel,
+) -> Result<u::Link, ExportError> {
     let fab = &design.fabrication;
     let li = link_inertia(layout, r, w, fab.link_width_m, fab.thickness_m, design.body.height_m);
     if !li.is_valid() {
         return Err(ExportError::Inertia { link: r.name(), mass_kg: li.mass_kg, iyy: li.iyy });
     }
-    let (visual, collision) = geometry(layout, r, w, design);
+    let (visual, collision) = geometry(layout, r, w, design, collisions);
     Ok(u::Link { name: r.name(), inertial: inertial(&li), visual, collision })
 }
 
@@ -167,8 +234,16 @@ fn mechanism_positions(
     Some((q, w))
 }
 
-fn robot_text(robot: &u::Robot, head: &str, tail: &str) -> Result<String, ExportError> {
+/// The URDF text: urdf-rs's, with the extension blocks `head` and `tail`, and Drake's
+/// friction (the design's `[jump] friction`) in every collision element.
+fn robot_text(robot: &u::Robot, head: &str, tail: &str, friction: f64) -> Result<String, ExportError> {
     let body = u::write_to_string(robot).map_err(|e| ExportError::Writer(e.to_string()))?;
+    let body = body.replace(
+        "    </collision>",
+        &format!(
+            "      <drake:proximity_properties>\n        <drake:mu_dynamic value=\"{friction}\"/>\n        <drake:mu_static value=\"{friction}\"/>\n      </drake:proximity_properties>\n    </collision>"
+        ),
+    );
     let open = format!("<robot name=\"{}\">", robot.name);
     let Some(rest) = body.strip_prefix(&open) else {
         return Err(ExportError::Writer("unexpected urdf-rs output".into()));
@@ -184,15 +259,13 @@ fn robot_text(robot: &u::Robot, head: &str, tail: &str) -> Result<String, Export
     ))
 }
 
-const MUJOCO_BLOCK: &str =
-    "  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n  </mujoco>\n";
-
 /// `<name>.urdf`: the mechanism with its four-bars, the loops cut at the output pins.
 pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, ExportError> {
     let crouch = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
+    let collisions = collision_model(design, layout, &crouch, &linkage_stroke(l));
     let mut links = Vec::new();
     for r in CHAIN {
-        links.push(rigid_link(layout, r, &crouch, design)?);
+        links.push(rigid_link(layout, r, &crouch, design, &collisions)?);
     }
     let mut joints = chain_joints(design);
     // Coupler joint ranges over the stroke (with a margin).
@@ -207,12 +280,12 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result
             }
         }
     }
-    let mut tail = String::new();
+    let mut tail = drake_filters(&collisions) + &gazebo_block(&collisions);
     for spec in &FOURBARS {
         let f = spec.name;
         let n = spec.label;
         let coupler = Rigid::Coupler(f);
-        links.push(rigid_link(layout, coupler, &crouch, design)?);
+        links.push(rigid_link(layout, coupler, &crouch, design, &collisions)?);
         links.push(frame_link(&format!("{n}_coupler_end")));
         links.push(frame_link(&format!("{n}_pin")));
         let pins = &crouch.pins[f.index()];
@@ -256,12 +329,18 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result
         tail.push_str(&format!(
             "  <drake:ball_constraint>\n    <drake:ball_constraint_body_A name=\"{n}_coupler_end\"/>\n    <drake:ball_constraint_body_B name=\"{n}_pin\"/>\n    <drake:ball_constraint_p_AP value=\"0 0 0\"/>\n    <drake:ball_constraint_p_BQ value=\"0 0 0\"/>\n  </drake:ball_constraint>\n"
         ));
+        // SDFormat lumps the fixed frame links into their parents, so the loop joint
+        // names the coupler and the output body, its pose the pin in the child's frame.
         tail.push_str(&format!(
-            "  <gazebo>\n    <joint name=\"{n}_loop\" type=\"revolute\">\n      <parent>{n}_coupler_end</parent>\n      <child>{n}_pin</child>\n      <axis>\n        <xyz>0 1 0</xyz>\n      </axis>\n    </joint>\n  </gazebo>\n"
+            "  <gazebo>\n    <joint name=\"{n}_loop\" type=\"revolute\">\n      <pose>{} 0 {} 0 0 0</pose>\n      <parent>{}</parent>\n      <child>{}</child>\n      <axis>\n        <xyz>0 1 0</xyz>\n      </axis>\n    </joint>\n  </gazebo>\n",
+            b_local.x,
+            b_local.y,
+            coupler.name(),
+            output_rigid(f).name(),
         ));
     }
     let robot = u::Robot { name: design.name.clone(), version: None, links, joints, materials: vec![] };
-    let text = robot_text(&robot, MUJOCO_BLOCK, &tail)?;
+    let text = robot_text(&robot, &mujoco_block(&collisions), &tail, design.jump.friction)?;
     self_check(&text, design, Some(l), &crouch)?;
     Ok(text)
 }
@@ -269,9 +348,10 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result
 /// `<name>_gear.urdf`: the ideal gear model, knee, ankle and tmt mimicking the hip.
 pub fn gear_urdf(design: &Design, layout: &Parts) -> Result<String, ExportError> {
     let w = crate::takeoff::gear_pose(design, design.gear.crouch.hip_rad);
+    let collisions = collision_model(design, layout, &w, &[]);
     let mut links = Vec::new();
     for r in CHAIN {
-        links.push(rigid_link(layout, r, &w, design)?);
+        links.push(rigid_link(layout, r, &w, design, &collisions)?);
     }
     let mut joints = chain_joints(design);
     let c = &design.gear.crouch;
@@ -285,7 +365,12 @@ pub fn gear_urdf(design: &Design, layout: &Parts) -> Result<String, ExportError>
     }
     let robot =
         u::Robot { name: format!("{}_gear", design.name), version: None, links, joints, materials: vec![] };
-    let text = robot_text(&robot, MUJOCO_BLOCK, "")?;
+    let text = robot_text(
+        &robot,
+        &mujoco_block(&collisions),
+        &(drake_filters(&collisions) + &gazebo_block(&collisions)),
+        design.jump.friction,
+    )?;
     self_check(&text, design, None, &w)?;
     Ok(text)
 }
@@ -424,7 +509,7 @@ fn self_check(
 }
 
 /// `<name>_loops.json`: each closure's two links and anchors in their frames.
-pub fn loops_json(design: &Design, l: &LegLinkage) -> Result<String, ExportError> {
+pub fn loops_json(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, ExportError> {
     let crouch = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
     let loops: Vec<_> = FOURBARS
         .iter()
@@ -446,9 +531,13 @@ pub fn loops_json(design: &Design, l: &LegLinkage) -> Result<String, ExportError
             })
         })
         .collect();
+    let pinned: Vec<[String; 2]> =
+        collision::pinned_pairs(layout).iter().map(|(a, b)| [a.name(), b.name()]).collect();
     let v = serde_json::json!({
         "robot": design.name,
         "urdf": format!("{}.urdf", design.name),
+        "collision_filter_pairs": pinned,
+        "collision_filter_note": "pairs of links joined by a pin. The segments' outlines overlap at their joints, each a parent and its child (left unchecked by MuJoCo, PyBullet, Drake and Gazebo by default); the couplers' outlines stop short of their pins. To filter them all in PyBullet: setCollisionFilterPair(robot, robot, linkA, linkB, enableCollision=0) for each pair",
         "note": "anchors are in the named link frames of the URDF, metres; PyBullet's createConstraint takes them relative to each link's centre of mass",
         "loops": loops,
     });

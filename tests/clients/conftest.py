@@ -38,6 +38,52 @@ def outputs(request, tmp_path_factory):
     return name, out, design, report
 
 
+# Two designs generated from the rook by other segment lengths (fixed, so that a failure
+# can be rerun): both synthesise with interference on and pass.
+GENERATED = {
+    "gen-a": {"foot": 62, "shin": 96},
+    "gen-b": {"toe": 48, "foot": 72, "shin": 98},
+}
+
+
+def generated_text(name):
+    """The rook's design.toml with the segment lengths of GENERATED[name]."""
+    lines = []
+    section = None
+    for line in (ROOT / "templates" / "rook.toml").read_text().splitlines():
+        stripped = line.strip()
+        if stripped.startswith("["):
+            section = stripped[1:].split("]")[0]
+        key = stripped.split("=")[0].strip()
+        if stripped.startswith("name ="):
+            line = f'name = "{name.replace("-", "_")}"'
+        elif section == "segments" and key in GENERATED[name]:
+            line = f"{key} = {GENERATED[name][key]}"
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="session", params=TEMPLATES + list(GENERATED))
+def sim_outputs(request, tmp_path_factory):
+    """(file stem, output folder, design dict, report dict) for the templates and the
+    generated designs: the designs the simulators run."""
+    name = request.param
+    out = tmp_path_factory.mktemp(name)
+    if name in GENERATED:
+        path = out / f"{name}.toml"
+        path.write_text(generated_text(name))
+    else:
+        path = ROOT / "templates" / f"{name}.toml"
+    proc = subprocess.run([str(synth_binary()), str(path), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    # rook-initial misses max_error (thesis Table 5.2, exit 1); every design here is free
+    # of interference, which is what the simulators' contacts are held to.
+    assert proc.returncode in (0, 1), proc.stdout + proc.stderr
+    design = tomllib.loads(path.read_text())
+    report = json.loads((out / "report.json").read_text())
+    assert report["interference"] == [], report["interference"]
+    return design["name"], out, design, report
+
+
 def postures(design):
     p = design["postures"]
     out = {"crouch": p["crouch"], "extended": p["extended"]}

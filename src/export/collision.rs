@@ -1,0 +1,281 @@
+//! The robot descriptions' collision geometry (`[export] collisions`), made from the
+//! parts of the interference check so that parts that never meet there never meet in a
+//! simulator either.
+//!
+//! - **Depth.** Every part is a plate of `thickness` in its layer, centred at
+//!   y = layer × (thickness + layer_gap) ([`crate::design::Fabrication::layer_y_m`]).
+//!   Two neighbouring layers are `layer_gap` apart, so parts in different layers never
+//!   touch.
+//! - **Outline.** A link's planar outline is the capsule of the interference check
+//!   (`link_width` wide about its pin-to-pin line), extruded: a box between the pins and
+//!   a cylinder (axis y) at each pin. Two parts in one layer are as far apart as the
+//!   check measured.
+//! - **The body.** Its outline (a box of its length and height) sits beside the leg, past
+//!   the last layer on the −y side, where it meets only the ground, unless `[body] layer`
+//!   puts it in a layer (then it is a plate of that layer). Its hip → Cg strut is a line
+//!   inside the body, not a plate: it has no collision of its own.
+//! - **Lap joints.** A coupler lies over the horns it is pinned to (the same layer in
+//!   the interference check, stacked where they meet). Its collision outline stops short
+//!   of each pin by the length over which the horn covers it,
+//!   ρ = (link_width + clearance) / sin α, α the least angle between the coupler and the
+//!   horn at that pin over the stroke (at most 90°): the two outlines stay `clearance`
+//!   apart at every pose, and no client needs a filter for them. A coupler shorter than
+//!   its two ρ has no collision.
+//! - **Pins.** The segments meet at the joints in layer 0, each joint between a parent and
+//!   its child, which every client leaves unchecked. Every pair of rigid bodies joined by
+//!   a pin is also listed in [`CollisionModel::pinned`] for the filters of the formats
+//!   that have them (Drake's collision filter groups, MJCF `<exclude>`, PyBullet's
+//!   `setCollisionFilterPair` from the loop sidecar).
+//! - **Ground.** The heel and the toe tip carry the ground contacts: cylinders of the
+//!   link width at the toe's two ends, their undersides on the toe's underside. Parts
+//!   pinned to the toe at the Tmt (the foot) touch the ground there by construction; as
+//!   in the interference check they are exempt within one link width of the pin, so
+//!   their collision outline starts one link width from it.
+//!
+//! Modes: `layers` (all of the above), `ground-only` (the two ground contacts), `none`.
+//!
+//! Entry point: [`collision_model`].
+
+use crate::design::{Collisions, Design};
+use crate::frames::frame;
+use crate::linkage::LegLinkage;
+use crate::parts::{Part, PartKind, Parts};
+use crate::topology::{Anchor, Rigid, WorldPose};
+use nalgebra::{Point2, Vector2};
+use std::f64::consts::FRAC_PI_2;
+
+/// A solid of the collision geometry, in its piece's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solid {
+    /// A box: along the piece's x, across the plane (y), and its height (z), m.
+    Box([f64; 3]),
+    /// A cylinder with its axis across the plane (y).
+    Cylinder {
+        /// Radius, m.
+        radius_m: f64,
+        /// Length along y, m.
+        length_m: f64,
+    },
+}
+
+/// What a piece is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// The heel or toe-tip ground contact.
+    Ground,
+    /// A part's outline (self-collision, and the ground if it ever gets there).
+    Part,
+    /// An outline of a part rigid with the toe: it lies on the ground plane by
+    /// definition, so formats that can (MJCF) keep it off the floor.
+    ToePart,
+}
+
+/// One solid of one rigid body's collision geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    /// Unique name (`shin_box`, `heel_contact`, …).
+    pub name: String,
+    /// The rigid body it belongs to.
+    pub rigid: Rigid,
+    /// Its centre in the rigid body's frame: sagittal (x, z), m.
+    pub at_m: Vector2<f64>,
+    /// Its lateral position, m.
+    pub y_m: f64,
+    /// Its turn in the sagittal view (CCW), rad.
+    pub angle_rad: f64,
+    /// Its shape.
+    pub solid: Solid,
+    /// What it is for.
+    pub role: Role,
+}
+
+/// The collision geometry of a robot description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollisionModel {
+    /// Every piece.
+    pub pieces: Vec<Piece>,
+    /// Pairs of rigid bodies joined by a pin (each once), to be filtered.
+    pub pinned: Vec<(Rigid, Rigid)>,
+}
+
+/// The lateral centre of the body outline beside the leg, m: past the leg's last plate
+/// on the −y side by one layer gap.
+fn beside_leg_y_m(design: &Design, layout: &Parts) -> f64 {
+    let fab = &design.fabrication;
+    let lowest = layout.parts.iter().map(|p| fab.layer_y_m(p.layer)).fold(0.0, f64::min);
+    lowest - fab.thickness_m / 2.0 - fab.layer_gap_m - design.body.height_m / 2.0
+}
+
+/// Pairs of different rigid bodies whose parts share a pin, in part order.
+pub fn pinned_pairs(layout: &Parts) -> Vec<(Rigid, Rigid)> {
+    let mut out: Vec<(Rigid, Rigid)> = Vec::new();
+    for (i, p) in layout.parts.iter().enumerate() {
+        for q in &layout.parts[i + 1..] {
+            if p.rigid != q.rigid && p.pins.iter().any(|x| q.pins.contains(x)) {
+                let pair = (p.rigid, q.rigid);
+                if !out.contains(&pair) && !out.contains(&(pair.1, pair.0)) {
+                    out.push(pair);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A part's outline between two points of its rigid body's frame: a box and two
+/// cylinders (the toe's end cylinders are the ground contacts).
+fn capsule(p: &Part, a: Vector2<f64>, b: Vector2<f64>, design: &Design, out: &mut Vec<Piece>) {
+    let fab = &design.fabrication;
+    let (w, t) = (fab.link_width_m, fab.thickness_m);
+    let y = fab.layer_y_m(p.layer);
+    let d = b - a;
+    let role = if p.rigid == Rigid::Toe { Role::ToePart } else { Role::Part };
+    if d.norm() > 0.0 {
+        out.push(Piece {
+            name: format!("{}_box", p.name),
+            rigid: p.rigid,
+            at_m: (a + b) * 0.5,
+            y_m: y,
+            angle_rad: d.y.atan2(d.x),
+            solid: Solid::Box([d.norm(), t, w]),
+            role,
+        });
+    }
+    if p.is_toe_segment() {
+        return;
+    }
+    for (end, c) in [("a", a), ("b", b)] {
+        out.push(Piece {
+            name: format!("{}_end_{end}", p.name),
+            rigid: p.rigid,
+            at_m: c,
+            y_m: y,
+            angle_rad: 0.0,
+            solid: Solid::Cylinder { radius_m: w / 2.0, length_m: t },
+            role,
+        });
+    }
+}
+
+/// Poses of the linkage at 201 hip angles over the stroke (those that assemble).
+pub fn linkage_stroke(l: &LegLinkage) -> Vec<WorldPose> {
+    (0..=200)
+        .filter_map(|k| l.solve(l.gear.hip_at_fraction(k as f64 / 200.0)))
+        .map(|st| l.pose_world(&st))
+        .collect()
+}
+
+/// The least angle between two rays from a pin over the stroke, rad (π/2 at most).
+fn least_angle(stroke: &[WorldPose], heel_m: f64, pin: Anchor, a: Anchor, b: Anchor) -> f64 {
+    let mut least = FRAC_PI_2;
+    for w in stroke {
+        let p = pin.at(w, heel_m);
+        let (u, v) = (a.at(w, heel_m) - p, b.at(w, heel_m) - p);
+        if u.norm() > 0.0 && v.norm() > 0.0 {
+            least = least.min(u.angle(&v));
+        }
+    }
+    least
+}
+
+/// How far a coupler's collision outline stops short of its pin at `end` (the horn's
+/// other point `horn_from`), m.
+fn lap_trim_m(
+    design: &Design,
+    stroke: &[WorldPose],
+    heel_m: f64,
+    end: Anchor,
+    other: Anchor,
+    horn_from: Anchor,
+) -> f64 {
+    let fab = &design.fabrication;
+    let alpha = least_angle(stroke, heel_m, end, other, horn_from);
+    if alpha <= 1e-6 {
+        return f64::INFINITY;
+    }
+    (fab.link_width_m + fab.clearance_m) / alpha.sin()
+}
+
+/// The collision geometry of the parts `layout` at the pose `w` (the pose the robot
+/// description's frames are defined in), by the design's `[export] collisions`. `stroke`
+/// holds poses along the stroke, for the couplers' lap joints.
+pub fn collision_model(
+    design: &Design,
+    layout: &Parts,
+    w: &WorldPose,
+    stroke: &[WorldPose],
+) -> CollisionModel {
+    let mode = design.export.collisions;
+    let fab = &design.fabrication;
+    let (lw, t) = (fab.link_width_m, fab.thickness_m);
+    let mut pieces = Vec::new();
+    if mode == Collisions::None {
+        return CollisionModel { pieces, pinned: vec![] };
+    }
+    // The ground contacts, in the toe's frame (the leg frame).
+    let toe = frame(Rigid::Toe, w);
+    let s = &design.segments;
+    for (name, x) in [("heel_contact", -s.heel_m), ("toe_tip_contact", s.toe_m)] {
+        pieces.push(Piece {
+            name: name.into(),
+            rigid: Rigid::Toe,
+            at_m: toe.local(Point2::new(x, 0.0)),
+            y_m: 0.0,
+            angle_rad: 0.0,
+            solid: Solid::Cylinder { radius_m: lw / 2.0, length_m: t },
+            role: Role::Ground,
+        });
+    }
+    if mode == Collisions::GroundOnly {
+        return CollisionModel { pieces, pinned: vec![] };
+    }
+    for p in &layout.parts {
+        let f = frame(p.rigid, w);
+        let (mut pa, mut pb) = (p.a.at(w, layout.heel_m), p.b.at(w, layout.heel_m));
+        // Pinned to the toe at the Tmt: exempt from the ground within one link width.
+        if p.rigid != Rigid::Toe && p.pins.contains(&Anchor::Tmt) {
+            let (tmt_end, other) = if p.a == Anchor::Tmt { (&mut pa, pb) } else { (&mut pb, pa) };
+            let d = other - *tmt_end;
+            if d.norm() <= lw {
+                continue;
+            }
+            *tmt_end += d * (lw / d.norm());
+        }
+        if let PartKind::Coupler(fb) = p.kind {
+            let spec = fb.spec();
+            let d = pb - pa;
+            let ta = lap_trim_m(design, stroke, layout.heel_m, p.a, p.b, Anchor::joint(spec.input));
+            let tb = lap_trim_m(design, stroke, layout.heel_m, p.b, p.a, Anchor::joint(spec.output));
+            if !(ta + tb < d.norm()) {
+                continue;
+            }
+            let u = d / d.norm();
+            (pa, pb) = (pa + u * ta, pb - u * tb);
+        }
+        if !p.is_body() {
+            capsule(p, f.local(pa), f.local(pb), design, &mut pieces);
+        }
+        if p.is_body() {
+            let (y, depth) = body_outline_y(design, layout);
+            let c = f.local(Anchor::Cg.at(w, layout.heel_m));
+            pieces.push(Piece {
+                name: "body_outline_box".into(),
+                rigid: Rigid::Body,
+                at_m: c,
+                y_m: y,
+                angle_rad: w.leg.dir.body_rad - f.angle_rad,
+                solid: Solid::Box([design.body.length_m, depth, design.body.height_m]),
+                role: Role::Part,
+            });
+        }
+    }
+    CollisionModel { pieces, pinned: pinned_pairs(layout) }
+}
+
+/// Where the body's outline is drawn and collides: (lateral centre, lateral depth), m.
+pub fn body_outline_y(design: &Design, layout: &Parts) -> (f64, f64) {
+    match design.body.layer {
+        Some(layer) => (design.fabrication.layer_y_m(layer), design.fabrication.thickness_m),
+        None => (beside_leg_y_m(design, layout), design.body.height_m),
+    }
+}
