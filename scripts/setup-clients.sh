@@ -3,7 +3,8 @@
 # (ignored by git): check_urdf from Debian's liburdfdom-tools, Debian's Chromium (for
 # view.html), Debian's SDFormat parser (the one Gazebo converts URDF with; a small
 # loader in tests/clients/sdf is built against it into .tools/), and a Python venv with MuJoCo, PyBullet, Pinocchio, yourdfpy, Drake,
-# Playwright (it drives the system Chromium; it downloads no browser) and pytest.
+# Playwright (it drives the system Chromium; it downloads no browser), ezdxf and shapely
+# (the DXF files) and pytest.
 # Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,12 +24,13 @@ if [ ${#NEED[@]} -gt 0 ]; then
 fi
 
 VENV=.tools/venv
-STAMP=$VENV/.synth-clients-v2
+STAMP=$VENV/.synth-clients-v3
 if [ ! -f "$STAMP" ]; then
   python3 -m venv "$VENV"
   "$VENV/bin/pip" install -q --disable-pip-version-check \
     pytest==8.3.4 numpy==2.2.6 mujoco==4.0.1 pybullet==3.2.7 pin==4.1.0 \
-    yourdfpy==0.0.60 drake==1.51.1 playwright==1.66.0
+    yourdfpy==0.0.60 drake==1.51.1 playwright==1.66.0 \
+    ezdxf==1.4.3 shapely==2.1.2
   touch "$STAMP"
 fi
 

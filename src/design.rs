@@ -63,6 +63,8 @@ pub const NUMERIC_KEYS: &[&str] = &[
     "fabrication.thickness",
     "fabrication.density",
     "fabrication.layer_gap",
+    "fabrication.pin_fit",
+    "fabrication.kerf",
     "body.length",
     "body.height",
     "jump.delay_s",
@@ -94,6 +96,8 @@ pub const LIMITS: &[(&str, f64, f64, &str)] = &[
     ("fabrication.thickness", 0.01, 1000.0, "mm"),
     ("fabrication.density", 1.0, 1e5, "kg/m³"),
     ("fabrication.layer_gap", 0.0, 100.0, "mm"),
+    ("fabrication.pin_fit", -1.0, 10.0, "mm"),
+    ("fabrication.kerf", 0.0, 5.0, "mm"),
     ("body.", 0.1, 10_000.0, "mm"),
 ];
 
@@ -288,6 +292,18 @@ pub struct FabricationFile {
     pub thickness: Option<Num>,
     pub density: Option<Num>,
     pub layer_gap: Option<Num>,
+    pub pin_fit: Option<Num>,
+    pub kerf: Option<Num>,
+    pub sheet: Option<Spanned<SheetFile>>,
+}
+
+/// `[fabrication] sheet`: a paper size by name, or `[width, height]` in mm.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+#[allow(missing_docs)]
+pub enum SheetFile {
+    Named(String),
+    Size([f64; 2]),
 }
 
 /// `[body]`.
@@ -611,7 +627,27 @@ pub struct Fabrication {
     /// Axial gap between two neighbouring layers (a washer's thickness), m: layer k's
     /// plates are centred at y = k × (thickness + layer_gap).
     pub layer_gap_m: f64,
+    /// Hole diameter less pin diameter (a running clearance), m.
+    pub pin_fit_m: f64,
+    /// Width of the cutter's cut, m: contours are offset outward and holes inward by half.
+    pub kerf_m: f64,
+    /// The stock sheet the parts are nested on.
+    pub sheet: Sheet,
 }
+
+/// A stock sheet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sheet {
+    /// `A4`, `A3` or `W×H`.
+    pub name: String,
+    /// Width (the longer side), m.
+    pub width_m: f64,
+    /// Height, m.
+    pub height_m: f64,
+}
+
+/// The default running clearance of a pin in its hole, mm: hole = pin + 0.1 mm.
+pub const DEFAULT_PIN_FIT_MM: f64 = 0.1;
 
 impl Fabrication {
     /// The lateral (y) position of a layer's mid-plane, m.
@@ -1045,7 +1081,61 @@ impl Design {
             thickness_m: get(f.and_then(|f| f.thickness.as_ref()), "fabrication.thickness", 3.0, true)? * MM,
             density_kg_m3: get(f.and_then(|f| f.density.as_ref()), "fabrication.density", 1600.0, true)?,
             layer_gap_m: get(f.and_then(|f| f.layer_gap.as_ref()), "fabrication.layer_gap", 0.5, false)? * MM,
+            pin_fit_m: match f.and_then(|f| f.pin_fit.as_ref()) {
+                Some(v) => src.finite(v, "fabrication.pin_fit")?,
+                None => DEFAULT_PIN_FIT_MM,
+            } * MM,
+            kerf_m: get(f.and_then(|f| f.kerf.as_ref()), "fabrication.kerf", 0.0, false)? * MM,
+            sheet: match f.and_then(|f| f.sheet.as_ref()) {
+                None => Sheet { name: "A4".into(), width_m: 0.297, height_m: 0.210 },
+                Some(s) => match s.get_ref() {
+                    SheetFile::Named(n) if n.eq_ignore_ascii_case("a4") => {
+                        Sheet { name: "A4".into(), width_m: 0.297, height_m: 0.210 }
+                    }
+                    SheetFile::Named(n) if n.eq_ignore_ascii_case("a3") => {
+                        Sheet { name: "A3".into(), width_m: 0.420, height_m: 0.297 }
+                    }
+                    SheetFile::Size([w, h])
+                        if w.is_finite() && h.is_finite() && w.min(*h) >= 20.0 && w.max(*h) <= 5000.0 =>
+                    {
+                        Sheet {
+                            name: format!("{}x{}", w.max(*h), w.min(*h)),
+                            width_m: w.max(*h) * MM,
+                            height_m: w.min(*h) * MM,
+                        }
+                    }
+                    SheetFile::Size(_) => {
+                        return Err(src.error_for(
+                            s,
+                            "fabrication.sheet",
+                            "a sheet's sides must be from 20 to 5000 mm",
+                        ));
+                    }
+                    SheetFile::Named(other) => {
+                        return Err(src.error_for(
+                            s,
+                            "fabrication.sheet",
+                            format!("`{other}` is not a sheet: use \"A4\", \"A3\" or [width, height] in mm"),
+                        ));
+                    }
+                },
+            },
         };
+        let hole_m = fabrication.pin_diameter_m + fabrication.pin_fit_m - fabrication.kerf_m;
+        if !(hole_m > 0.0 && hole_m < fabrication.link_width_m) {
+            let message = "the cut hole (pin_diameter + pin_fit − kerf) must be wider than nothing and narrower than the link";
+            let e = DesignError {
+                file: src.file.to_string(),
+                line: None,
+                column: None,
+                key: Some("fabrication.pin_fit".into()),
+                message: message.into(),
+            };
+            return Err(match f.and_then(|f| f.pin_fit.as_ref().or(f.kerf.as_ref())) {
+                Some(v) => src.error_for(v, "fabrication.pin_fit", message),
+                None => e,
+            });
+        }
         if fabrication.pin_diameter_m >= fabrication.link_width_m {
             let v = f.and_then(|f| f.pin_diameter.as_ref()).or(f.and_then(|f| f.link_width.as_ref()));
             let e = DesignError {

@@ -4,6 +4,8 @@
 //! Entry point: [`files`] (every output of an analysis, all or nothing).
 
 pub mod collision;
+pub mod cut;
+pub mod dxf;
 pub mod mjcf;
 pub mod svg;
 pub mod urdf;
@@ -83,6 +85,9 @@ pub enum ExportError {
         /// Where, rad of hip.
         hip_rad: f64,
     },
+    /// The parts cannot be made cut-ready or nested.
+    #[error("fabrication: {0}")]
+    Cut(#[from] cut::CutError),
     /// The MJCF read back breaks a rule.
     #[error("export check failed: MJCF: {0}")]
     Mjcf(String),
@@ -142,17 +147,27 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
     let d = &an.design;
     let n = &d.name;
     let gear_layout = crate::parts::Parts::for_gear(d);
-    Ok(vec![
+    let cut = cut::fabrication(an)?;
+    let mut out = vec![
         OutputFile::text(format!("{n}.urdf"), urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?),
         OutputFile::text(format!("{n}_loops.json"), urdf::loops_json(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text(format!("{n}.xml"), mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)?),
         OutputFile::text("assembly.svg", svg::assembly(an)),
-        OutputFile::text("parts.svg", svg::parts(an)),
+        OutputFile::text(format!("parts_{}.dxf", cut.sheet_name.to_lowercase()), dxf::sheets_dxf(&cut)?),
         OutputFile::text("construction.svg", svg::construction(an)),
         OutputFile::text("error.svg", svg::error_plot(an)),
         OutputFile::text("jump.svg", svg::jump(an)),
         OutputFile::text("jump.csv", jump_csv(an)),
         OutputFile::text("view.html", view::view_html(an)),
-    ])
+    ];
+    // parts.svg is the first sheet, parts_2.svg the second, …, each at the sheet's size.
+    for k in 0..cut.sheets.len() {
+        let name = if k == 0 { "parts.svg".to_string() } else { format!("parts_{}.svg", k + 1) };
+        out.push(OutputFile::text(name, svg::sheet(an, &cut, k)));
+    }
+    for (i, p) in cut.parts.iter().enumerate() {
+        out.push(OutputFile::text(format!("part_{}.dxf", p.name), dxf::part_dxf(&cut, i)?));
+    }
+    Ok(out)
 }

@@ -419,7 +419,8 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
     } else {
         let (nx, ny) = (vary[0].steps, vary[1].steps);
         let cell = (160.0 / nx.max(ny) as f64).clamp(1.0, 12.0);
-        let (m, w, h) = (25.0, (25.0 + nx as f64 * cell + 50.0).max(190.0), 25.0 + ny as f64 * cell + 30.0);
+        let (m, w, h) =
+            (25.0, (25.0 + nx as f64 * cell + 60.0).max(190.0), (25.0 + ny as f64 * cell + 30.0).max(105.0));
         doc = Document::new()
             .set("width", format!("{w}mm"))
             .set("height", format!("{h}mm"))
@@ -430,19 +431,15 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
         let hi = points.iter().filter_map(worst).fold(f64::NEG_INFINITY, f64::max);
         let lo = points.iter().filter_map(worst).fold(f64::INFINITY, f64::min);
         let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+        let colour = |e: f64| {
+            let f = ((e - lo) / (hi - lo)).clamp(0.0, 1.0);
+            format!("rgb({},{},{})", (255.0 * f) as u8, (200.0 * (1.0 - f)) as u8, (255.0 * (1.0 - f)) as u8)
+        };
         for (k, p) in points.iter().enumerate() {
             let (ix, iy) = (k / ny, k % ny);
             let (x, y) = (m + ix as f64 * cell, m + (ny - 1 - iy) as f64 * cell);
             let fill = match worst(p) {
-                Some(e) => {
-                    let f = ((e - lo) / (hi - lo)).clamp(0.0, 1.0);
-                    format!(
-                        "rgb({},{},{})",
-                        (255.0 * f) as u8,
-                        (200.0 * (1.0 - f)) as u8,
-                        (255.0 * (1.0 - f)) as u8
-                    )
-                }
+                Some(e) => colour(e),
                 None => "#888".to_string(),
             };
             doc = doc.add(
@@ -484,10 +481,66 @@ pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
                 2.6,
                 format!("{} (up): {} → {}", vary[1].key, vary[1].from, vary[1].to),
             ))
-            .add(t(gx + 4.0, m + 4.0, 2.6, format!("blue {lo:.3}° … red {hi:.3}°")))
-            .add(t(gx + 4.0, m + 19.0, 2.6, format!("bound: {max_error_deg:.2}°")))
-            .add(t(gx + 4.0, m + 9.0, 2.6, "crossed: fails a check".into()))
-            .add(t(gx + 4.0, m + 14.0, 2.6, "grey: unusable design".into()));
+            .add(t(gx + 4.0, m + 2.0, 2.6, "worst joint error (°)".into()));
+        // The colour bar: lo at the bottom, hi at the top, with round ticks.
+        let (bx, by, bw, bh) = (gx + 4.0, m + 5.0, 5.0, 40.0);
+        let n = 40;
+        for i in 0..n {
+            let e = lo + (hi - lo) * (i as f64 + 0.5) / n as f64;
+            doc = doc.add(
+                Rectangle::new()
+                    .set("x", bx)
+                    .set("y", crate::plot::r(by + bh * (1.0 - (i + 1) as f64 / n as f64)))
+                    .set("width", bw)
+                    .set("height", crate::plot::r(bh / n as f64 + 0.05))
+                    .set("fill", colour(e)),
+            );
+        }
+        doc = doc.add(
+            Rectangle::new()
+                .set("x", bx)
+                .set("y", by)
+                .set("width", bw)
+                .set("height", bh)
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.2),
+        );
+        let ticks = crate::plot::ticks(lo, hi, 5);
+        let step = if ticks.len() > 1 { ticks[1] - ticks[0] } else { (hi - lo).max(1e-9) };
+        let digits = (-step.log10().floor()).max(0.0) as usize;
+        for v in ticks {
+            let y = crate::plot::r(by + bh * (1.0 - (v - lo) / (hi - lo)));
+            doc = doc
+                .add(
+                    Line::new()
+                        .set("x1", bx + bw)
+                        .set("y1", y)
+                        .set("x2", bx + bw + 1.2)
+                        .set("y2", y)
+                        .set("stroke", "#000")
+                        .set("stroke-width", 0.2),
+                )
+                .add(t(bx + bw + 2.0, y + 0.9, 2.4, format!("{v:.digits$}")));
+        }
+        if (lo..=hi).contains(&max_error_deg) {
+            let y = crate::plot::r(by + bh * (1.0 - (max_error_deg - lo) / (hi - lo)));
+            doc = doc.add(
+                Line::new()
+                    .set("x1", bx - 1.0)
+                    .set("y1", y)
+                    .set("x2", bx + bw + 1.0)
+                    .set("y2", y)
+                    .set("stroke", "#000")
+                    .set("stroke-width", 0.5)
+                    .set("stroke-dasharray", "1 0.5"),
+            );
+        }
+        doc = doc
+            .add(t(bx, by + bh + 5.0, 2.6, format!("range {lo:.3}° … {hi:.3}°")))
+            .add(t(bx, by + bh + 10.0, 2.6, format!("bound max_error {max_error_deg:.2}° (dashed)")))
+            .add(t(bx, by + bh + 15.0, 2.6, "crossed: fails a check".into()))
+            .add(t(bx, by + bh + 20.0, 2.6, "grey: unusable design".into()));
     }
     let mut s = doc.to_string();
     s.push('\n');

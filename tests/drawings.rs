@@ -56,3 +56,41 @@ fn two_runs_give_the_same_bytes() {
         assert!(x.bytes == y.bytes, "{} differs between runs", x.name);
     }
 }
+
+/// The boxes of every element of class `label` (their `data-box`: x y w h, mm).
+fn label_boxes(svg: &str) -> Vec<(String, [f64; 4])> {
+    let mut out = Vec::new();
+    for chunk in svg.split("<text").skip(1) {
+        let head = chunk.split('>').next().unwrap_or("");
+        if !head.contains("class=\"label\"") {
+            continue;
+        }
+        let Some(b) = head.split("data-box=\"").nth(1).and_then(|r| r.split('"').next()) else { continue };
+        let v: Vec<f64> = b.split_whitespace().map(|x| x.parse().unwrap()).collect();
+        let body = chunk.split('>').nth(1).unwrap_or("").split('<').next().unwrap_or("").to_string();
+        out.push((body, [v[0], v[1], v[2], v[3]]));
+    }
+    out
+}
+
+#[test]
+fn labels_of_the_assembly_and_the_sheets_do_not_overlap() {
+    for name in ["rook", "rook-initial"] {
+        for f in outputs(name).iter().filter(|f| f.name == "assembly.svg" || f.name.starts_with("parts")) {
+            if !f.name.ends_with(".svg") {
+                continue;
+            }
+            let boxes = label_boxes(std::str::from_utf8(&f.bytes).unwrap());
+            assert!(boxes.len() > 10, "{} {}: {} labels", name, f.name, boxes.len());
+            for (i, (ta, a)) in boxes.iter().enumerate() {
+                for (tb, b) in &boxes[i + 1..] {
+                    let apart = a[0] + a[2] <= b[0]
+                        || b[0] + b[2] <= a[0]
+                        || a[1] + a[3] <= b[1]
+                        || b[1] + b[3] <= a[1];
+                    assert!(apart, "{name} {}: {ta:?} and {tb:?} overlap", f.name);
+                }
+            }
+        }
+    }
+}

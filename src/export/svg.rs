@@ -12,15 +12,15 @@
 //!
 //! Nothing in a drawing depends on the date or the machine, so two runs give the same bytes.
 
-use crate::frames::{crouch_pose, frame};
 use crate::leg::Joint;
 use crate::pipeline::Analysis;
-use crate::topology::{CHAIN, FOURBARS, Rigid, WorldPose};
+use crate::topology::{FOURBARS, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 use svg::Document;
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Line, Path, Rectangle};
 
+use super::cut::{Fabrication, SHEET_MARGIN_MM, placed_outline, placed_point, segment_meets_box, text_width};
 /// Rounds a number for the file (0.001 mm is far below any tolerance that matters).
 // The coordinate rounding and the text of the plots (one place for both).
 use crate::plot::{r as f, text};
@@ -85,60 +85,109 @@ fn pose_points(w: &WorldPose) -> Vec<Point2<f64>> {
     v
 }
 
-/// `assembly.svg`.
+/// Places a label of `size` near `at` (page mm) where its box crosses no obstacle line
+/// (each with its half-width), no placed label and stays in `frame`; records its box.
+fn place_label(
+    at: (f64, f64),
+    label: &str,
+    size: f64,
+    obstacles: &[((f64, f64), (f64, f64), f64)],
+    placed: &mut Vec<(f64, f64, f64, f64)>,
+    frame: (f64, f64, f64, f64),
+) -> Option<(f64, f64)> {
+    let (tw, th) = (text_width(label, size), size);
+    for r in [2.5, 4.0, 6.0, 9.0, 13.0, 18.0] {
+        for k in 0..16 {
+            let t = std::f64::consts::PI * 2.0 * k as f64 / 16.0;
+            let (cx, cy) = (at.0 + t.cos() * (r + tw / 2.0 * t.cos().abs()), at.1 - t.sin() * (r + th / 2.0));
+            let b = (cx - tw / 2.0, cy - th / 2.0, tw, th);
+            let inside = b.0 >= frame.0
+                && b.1 >= frame.1
+                && b.0 + b.2 <= frame.0 + frame.2
+                && b.1 + b.3 <= frame.1 + frame.3;
+            let clear = obstacles.iter().all(|(p, q, hw)| {
+                let g = (b.0 - hw - 0.3, b.1 - hw - 0.3, b.2 + 2.0 * hw + 0.6, b.3 + 2.0 * hw + 0.6);
+                !segment_meets_box(Vector2::new(p.0, p.1), Vector2::new(q.0, q.1), g)
+            }) && placed
+                .iter()
+                .all(|q| !super::cut::boxes_overlap(*q, (b.0 - 0.4, b.1 - 0.4, b.2 + 0.8, b.3 + 0.8)));
+            if inside && clear {
+                placed.push(b);
+                return Some((b.0, b.1 + 0.78 * th));
+            }
+        }
+    }
+    None
+}
+
+/// `assembly.svg`: one panel per posture (crouch, stand, extended) at 1:1 on one ground
+/// line, the joints and parts labelled, the segments dimensioned, and each posture's Cg
+/// from the design (gear model) and from the linkage.
 pub fn assembly(an: &Analysis) -> String {
     let d = &an.design;
     let l = &an.linkage;
-    let mut poses: Vec<(&str, &str, WorldPose)> = Vec::new();
-    let mut add = |name: &'static str, color: &'static str, hip: f64| {
+    let mut poses: Vec<(&str, &str, f64, crate::leg::Posture, WorldPose)> = Vec::new();
+    let mut add = |name: &'static str, color: &'static str, hip: f64, frac: f64| {
         if let Some(st) = l.solve(hip) {
-            poses.push((name, color, l.pose_world(&st)));
+            poses.push((name, color, frac, st.posture, l.pose_world(&st)));
         }
     };
-    add("crouch", "#1f77b4", d.gear.crouch.hip_rad);
+    add("crouch", "#1f77b4", d.gear.crouch.hip_rad, 0.0);
     if let Some(s) = d.stand {
-        add("stand", "#2ca02c", s.hip_rad);
+        let frac = (s.hip_rad - d.gear.crouch.hip_rad) / (d.gear.extended.hip_rad - d.gear.crouch.hip_rad);
+        add("stand", "#2ca02c", s.hip_rad, frac);
     }
-    add("extended", "#d62728", d.gear.extended.hip_rad);
+    add("extended", "#d62728", d.gear.extended.hip_rad, 1.0);
     let (bl, bh) = (d.body.length_m * 1e3 / 2.0, d.body.height_m * 1e3 / 2.0);
-    let mut xs = vec![-d.segments.heel_m * 1e3, d.segments.toe_m * 1e3];
-    let mut zs = vec![0.0];
-    for (_, _, w) in &poses {
+    let r = bl.max(bh);
+    // Vertical extent shared by the panels (one ground line); each panel's own width.
+    let mut zs = vec![-10.0];
+    let mut xr = Vec::new();
+    for (_, _, _, _, w) in &poses {
+        let mut xs = vec![-d.segments.heel_m * 1e3, d.segments.toe_m * 1e3];
         for p in pose_points(w) {
             xs.push(p.x * 1e3);
             zs.push(p.y * 1e3);
         }
-        // The outline turns with the body: frame it by its larger semi-axis every way.
-        let r = bl.max(bh);
         xs.push(w.leg.cg.x * 1e3 - r);
         xs.push(w.leg.cg.x * 1e3 + r);
         zs.push(w.leg.cg.y * 1e3 + r);
         zs.push(w.leg.cg.y * 1e3 - r);
+        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+        xr.push((lo, hi));
     }
-    let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
     let (zmin, zmax) = zs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
-    let m = 15.0;
-    let title_h = 28.0;
-    let sheet = Sheet { x0_mm: xmin, z_top_mm: zmax, margin_mm: m };
-    let (w_mm, h_mm) = (xmax - xmin + 2.0 * m + 60.0, zmax - zmin + 2.0 * m + title_h + 10.0);
-    let mut doc = document(w_mm, h_mm);
-    // Ground and contact span.
-    let g0 = sheet.p(Point2::new(xmin * 1e-3 - 0.01, -d.fabrication.link_width_m / 2.0));
-    let g1 = sheet.p(Point2::new(xmax * 1e-3 + 0.01, -d.fabrication.link_width_m / 2.0));
-    doc = doc.add(line(g0, g1, "#555", 0.5));
-    let (h0, t0) =
-        (sheet.p(Point2::new(-d.segments.heel_m, -0.006)), sheet.p(Point2::new(d.segments.toe_m, -0.006)));
-    doc = doc.add(line(h0, t0, "#000", 0.4).set("stroke-dasharray", "2 1")).add(text(
-        h0.0,
-        h0.1 + 4.5,
-        3.0,
-        format!("contact span {:.1} mm", (d.segments.toe_m + d.segments.heel_m) * 1e3),
+    let (m, top, gap, cap_h, title_h) = (16.0, 14.0, 6.0, 22.0, 30.0);
+    let panel_h = zmax - zmin + 2.0 * m;
+    let widths: Vec<f64> = xr.iter().map(|(lo, hi)| hi - lo + 2.0 * m).collect();
+    let w_mm = (widths.iter().sum::<f64>() + gap * (widths.len() + 1) as f64).max(200.0);
+    let h_mm = top + panel_h + cap_h + title_h + 12.0;
+    let mut doc = document(w_mm, h_mm).add(text(
+        gap,
+        9.0,
+        4.0,
+        format!("{}: the linkage at the crouch, stand and extended postures", d.name),
     ));
     let w = d.fabrication.link_width_m * 1e3;
-    for (name, color, pw) in &poses {
-        let mut grp = Group::new().set("id", format!("posture-{name}")).set("opacity", 0.8);
+    let s = &d.segments;
+    let mut x_off = gap;
+    for ((name, color, frac, posture, pw), ((xlo, _), wpanel)) in poses.iter().zip(xr.iter().zip(&widths)) {
+        let sheet = Sheet { x0_mm: xlo - x_off, z_top_mm: zmax + top, margin_mm: m };
+        let frame = (x_off, top, *wpanel, panel_h);
+        let mut grp = Group::new().set("id", format!("posture-{name}"));
+        grp = grp.add(
+            Rectangle::new()
+                .set("x", f(frame.0))
+                .set("y", f(frame.1))
+                .set("width", f(frame.2))
+                .set("height", f(frame.3))
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.3),
+        );
         let lp = &pw.leg;
-        // Body outline about the Cg.
+        let gy = sheet.p(Point2::new(0.0, -d.fabrication.link_width_m / 2.0)).1;
+        grp = grp.add(line((frame.0, gy), (frame.0 + frame.2, gy), "#555", 0.5));
         let c = sheet.p(lp.cg);
         grp = grp.add(
             svg::node::element::Ellipse::new()
@@ -155,19 +204,24 @@ pub fn assembly(an: &Analysis) -> String {
                 .set("stroke-width", 0.3)
                 .set("stroke-dasharray", "1.5 1"),
         );
-        let toe_back = Point2::new(-d.segments.heel_m, 0.0);
-        for (a, b) in [
-            (toe_back, lp.toe_tip),
-            (lp.tmt, lp.ankle),
-            (lp.ankle, lp.knee),
-            (lp.knee, lp.hip),
-            (lp.hip, lp.cg),
-        ] {
-            grp = grp.add(line(sheet.p(a), sheet.p(b), color, w).set("stroke-opacity", 0.35));
+        let toe_back = Point2::new(-s.heel_m, 0.0);
+        let segs = [
+            ("toe", toe_back, lp.toe_tip, s.toe_m + s.heel_m),
+            ("foot", lp.tmt, lp.ankle, s.foot_m),
+            ("shin", lp.ankle, lp.knee, s.shin_m),
+            ("thigh", lp.knee, lp.hip, s.thigh_m),
+            ("hip - Cg", lp.hip, lp.cg, s.hip_cg_m),
+        ];
+        let mut obstacles = Vec::new();
+        for (_, a, b, _) in &segs {
+            let (pa, pb) = (sheet.p(*a), sheet.p(*b));
+            grp = grp.add(line(pa, pb, color, w).set("stroke-opacity", 0.35));
+            obstacles.push((pa, pb, w / 2.0));
         }
-        for p in &pw.pins {
-            for (a, b) in [(p.o_in, p.a), (p.a, p.b), (p.o_out, p.b)] {
-                grp = grp.add(line(sheet.p(a), sheet.p(b), color, 0.8));
+        for (k, p) in pw.pins.iter().enumerate() {
+            for (u, v) in [(p.o_in, p.a), (p.a, p.b), (p.o_out, p.b)] {
+                grp = grp.add(line(sheet.p(u), sheet.p(v), color, 0.8));
+                obstacles.push((sheet.p(u), sheet.p(v), 0.6));
             }
             grp = grp.add(circle(sheet.p(p.a), 0.8, color, "white", 0.3)).add(circle(
                 sheet.p(p.b),
@@ -176,41 +230,94 @@ pub fn assembly(an: &Analysis) -> String {
                 "white",
                 0.3,
             ));
+            let _ = k;
         }
         for j in [lp.tmt, lp.ankle, lp.knee, lp.hip] {
             grp = grp.add(circle(sheet.p(j), 1.2, "#000", "white", 0.3));
         }
-        // Cg mark: a circle with a cross.
         grp = grp
             .add(circle(c, 2.0, "#000", "none", 0.3))
             .add(line((c.0 - 2.5, c.1), (c.0 + 2.5, c.1), "#000", 0.25))
             .add(line((c.0, c.1 - 2.5), (c.0, c.1 + 2.5), "#000", 0.25));
+        // Labels: joints, then parts with their lengths, then the couplers.
+        let mut placed = Vec::new();
+        let mut labels: Vec<(String, (f64, f64), f64, &str)> = vec![
+            ("Tmt".into(), sheet.p(lp.tmt), 2.8, "#000"),
+            ("ankle".into(), sheet.p(lp.ankle), 2.8, "#000"),
+            ("knee".into(), sheet.p(lp.knee), 2.8, "#000"),
+            ("hip".into(), sheet.p(lp.hip), 2.8, "#000"),
+            ("Cg".into(), c, 2.8, "#000"),
+            ("toe tip".into(), sheet.p(lp.toe_tip), 2.4, "#000"),
+        ];
+        if s.heel_m > 0.0 {
+            labels.push(("heel".into(), sheet.p(toe_back), 2.4, "#000"));
+        }
+        for (part, a, b, len) in &segs {
+            let mid = sheet.p(Point2::from((a.coords + b.coords) / 2.0));
+            labels.push((format!("{part} {:.1}", len * 1e3), mid, 2.4, "#444"));
+        }
+        for (spec, p) in FOURBARS.iter().zip(&pw.pins) {
+            let mid = sheet.p(Point2::from((p.a.coords + p.b.coords) / 2.0));
+            labels.push((format!("{} coupler", spec.label), mid, 2.2, *color));
+        }
+        for (txt, at, size, col) in labels {
+            if let Some((x, y)) = place_label(at, &txt, size, &obstacles, &mut placed, frame) {
+                let b = placed.last().copied().unwrap_or_default();
+                grp = grp.add(
+                    text(x, y, size, txt)
+                        .set("fill", col)
+                        .set("class", "label")
+                        .set("data-box", format!("{} {} {} {}", f(b.0), f(b.1), f(b.2), f(b.3))),
+                );
+            }
+        }
+        // The caption: the posture, its joint angles, and both Cg figures.
+        let gear_cg = crate::takeoff::gear_pose(d, posture.hip_rad).leg.cg;
+        let y0 = top + panel_h + 5.0;
+        let deg = |j: Joint| posture.get(j).to_degrees();
+        grp = grp
+            .add(
+                text(x_off + 1.0, y0, 3.6, format!("{name} ({:.0} % of the stroke)", frac * 100.0))
+                    .set("fill", *color),
+            )
+            .add(text(
+                x_off + 1.0,
+                y0 + 5.0,
+                2.6,
+                format!(
+                    "linkage: hip {:.1}°, knee {:.1}°, ankle {:.1}°, Tmt {:.1}°",
+                    deg(Joint::Hip),
+                    deg(Joint::Knee),
+                    deg(Joint::Ankle),
+                    deg(Joint::Tmt)
+                ),
+            ))
+            .add(text(
+                x_off + 1.0,
+                y0 + 9.5,
+                2.6,
+                format!(
+                    "Cg x from the Tmt: {:.1} mm design (gear model), {:.1} mm linkage",
+                    gear_cg.x * 1e3,
+                    lp.cg.x * 1e3
+                ),
+            ));
         doc = doc.add(grp);
-    }
-    // Legend.
-    let lx = w_mm - 55.0;
-    for (i, (name, color, pw)) in poses.iter().enumerate() {
-        let y = m + 6.0 * i as f64;
-        doc = doc.add(line((lx, y), (lx + 8.0, y), color, 1.5)).add(text(
-            lx + 10.0,
-            y + 1.2,
-            3.0,
-            format!("{name}: Cg x {:.1} mm", pw.leg.cg.x * 1e3),
-        ));
+        x_off += wpanel + gap;
     }
     // Scale bar: 50 mm.
     let sy = h_mm - title_h - 4.0;
     doc = doc
-        .add(line((m, sy), (m + 50.0, sy), "#000", 0.6).set("stroke-linecap", "butt"))
-        .add(line((m, sy - 1.5), (m, sy + 1.5), "#000", 0.4))
-        .add(line((m + 50.0, sy - 1.5), (m + 50.0, sy + 1.5), "#000", 0.4))
-        .add(text(m + 18.0, sy - 2.0, 3.0, "50 mm"));
+        .add(line((gap, sy), (gap + 50.0, sy), "#000", 0.6).set("stroke-linecap", "butt"))
+        .add(line((gap, sy - 1.5), (gap, sy + 1.5), "#000", 0.4))
+        .add(line((gap + 50.0, sy - 1.5), (gap + 50.0, sy + 1.5), "#000", 0.4))
+        .add(text(gap + 18.0, sy - 2.0, 3.0, "50 mm"));
     doc = title_block(
         doc,
         w_mm,
         h_mm,
         &format!("{}: assembly, crouch / stand / extended", d.name),
-        "scale 1:1, mm; x forward, z up, origin at the Tmt joint",
+        "scale 1:1, mm; x forward, z up, origin at the Tmt joint; segment lengths in mm",
     );
     finish(doc)
 }
@@ -233,174 +340,131 @@ fn title_block(doc: Document, w_mm: f64, h_mm: f64, title: &str, sub: &str) -> D
     .add(text(x + 3.0, y + 18.0, 2.5, format!("synth {}", env!("CARGO_PKG_VERSION"))))
 }
 
-/// A part to cut: bars between holes, in its own frame (mm).
-struct PartDraw {
-    name: String,
-    bars: Vec<(Vector2<f64>, Vector2<f64>)>,
-    holes: Vec<(String, Vector2<f64>)>,
-    marks: Vec<(String, Vector2<f64>)>,
-}
-
-fn rigid_parts(an: &Analysis, w: &WorldPose) -> Vec<PartDraw> {
-    let layout = &an.takeoff.layout;
-    let mut out = Vec::new();
-    // Every rigid body but the body itself is cut as its own part; the body's is the bracket.
-    let groups: Vec<(Rigid, String)> = CHAIN
-        .iter()
-        .map(|r| (*r, if *r == Rigid::Body { "body_bracket".to_string() } else { r.name() }))
-        .chain(FOURBARS.iter().map(|s| (Rigid::Coupler(s.name), Rigid::Coupler(s.name).name())))
-        .collect();
-    for (r, name) in groups {
-        let fr = frame(r, w);
-        let mut pd = PartDraw { name, bars: vec![], holes: vec![], marks: vec![] };
-        for p in layout.of(r).filter(|p| !p.is_body()) {
-            let (a, b) = (fr.local(p.a.at(w, layout.heel_m)) * 1e3, fr.local(p.b.at(w, layout.heel_m)) * 1e3);
-            pd.bars.push((a, b));
-            for (anc, pt) in [(p.a, a), (p.b, b)] {
-                if let Some(h) = anc.hole_name()
-                    && !pd.holes.iter().any(|(n, _)| *n == h)
-                {
-                    pd.holes.push((h, pt));
-                }
-            }
+/// SVG path data of a closed polyline on a sheet (y up, height `sh`): lines and arcs.
+fn pline_path(p: &cavalier_contours::polyline::Polyline<f64>, sh: f64) -> Data {
+    use cavalier_contours::polyline::PlineSource;
+    let n = p.vertex_count();
+    let mut data = Data::new();
+    for i in 0..n {
+        let v = p.at(i);
+        if i == 0 {
+            data = data.move_to((f(v.x), f(sh - v.y)));
         }
-        if r == Rigid::Body {
-            // The bracket: hip to the Cg mark along the body line, and the knee horn.
-            let cg = fr.local(w.leg.cg) * 1e3;
-            pd.bars.push((Vector2::zeros(), cg));
-            pd.marks.push(("Cg".into(), cg));
-            if !pd.holes.iter().any(|(n, _)| n == "hip") {
-                pd.holes.insert(0, ("hip".into(), Vector2::zeros()));
-            }
+        let w = p.at((i + 1) % n);
+        if v.bulge.abs() < 1e-12 {
+            data = data.line_to((f(w.x), f(sh - w.y)));
+        } else {
+            let sweep = 4.0 * v.bulge.atan();
+            let chord = ((w.x - v.x).powi(2) + (w.y - v.y).powi(2)).sqrt();
+            let r = chord / 2.0 / (sweep / 2.0).sin().abs();
+            // y flips on the page: a counter-clockwise arc is drawn with sweep-flag 0.
+            let large = u8::from(sweep.abs() > std::f64::consts::PI);
+            let flag = u8::from(sweep < 0.0);
+            data = data.elliptical_arc_to((f(r), f(r), 0, large, flag, f(w.x), f(sh - w.y)));
         }
-        if r == Rigid::Toe {
-            pd.marks.push(("toe tip".into(), Vector2::new(an.design.segments.toe_m * 1e3, 0.0)));
-        }
-        out.push(pd);
     }
-    out
+    data.close()
 }
 
-/// `parts.svg`.
-pub fn parts(an: &Analysis) -> String {
+/// `parts.svg` (sheet 1), `parts_2.svg`, …: one stock sheet at 1:1, every part one closed
+/// cut contour with its holes, its centre lines, its hole names and its label block
+/// (see [`super::cut`]).
+pub fn sheet(an: &Analysis, cut: &Fabrication, k: usize) -> String {
     let d = &an.design;
-    let Some(w) = crouch_pose(&an.linkage) else { return finish(document(10.0, 10.0)) };
-    let lw = d.fabrication.link_width_m * 1e3;
-    let hole_d = d.fabrication.pin_diameter_m * 1e3;
-    let parts = rigid_parts(an, &w);
-    // Shelf packing in rows of at most 420 mm, 12 mm apart, each part with room for its labels.
-    let (sheet_w, gap, label_h) = (420.0, 12.0, 14.0);
-    let (mut x, mut y, mut row_h) = (gap, gap + 12.0, 0.0_f64);
-    let mut placed = Vec::new();
-    for p in &parts {
-        let (mut lo, mut hi) =
-            (Vector2::new(f64::INFINITY, f64::INFINITY), Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
-        for (a, b) in &p.bars {
-            for q in [a, b] {
-                lo = lo.inf(q);
-                hi = hi.sup(q);
-            }
-        }
-        let r = lw / 2.0;
-        let (bw, bh) = (hi.x - lo.x + 2.0 * r, hi.y - lo.y + 2.0 * r + label_h);
-        if x + bw > sheet_w && x > gap {
-            x = gap;
-            y += row_h + gap;
-            row_h = 0.0;
-        }
-        // Part frame (u, v up) → sheet: u − lo.x + r + x, (hi.y + r − v) + y.
-        placed.push((x - lo.x + r, y + hi.y + r, (x, y, bw, bh)));
-        x += bw + gap;
-        row_h = row_h.max(bh);
-    }
-    let h_total = y + row_h + gap + 30.0;
-    let mut doc = document(sheet_w + gap, h_total).add(text(
-        gap,
-        gap,
-        5.0,
-        format!(
-            "{}: parts at 1:1 (print at 100 %) - plate {:.1} mm, links {:.1} mm wide, holes Ø{:.2} mm",
-            d.name,
-            d.fabrication.thickness_m * 1e3,
-            lw,
-            hole_d
-        ),
-    ));
-    for (p, (ox, oy, bbox)) in parts.iter().zip(&placed) {
-        let to = |v: &Vector2<f64>| (ox + v.x, oy - v.y);
+    let sheet = &cut.sheets[k];
+    let (sw, sh) = sheet.size_mm;
+    let mut doc = document(sw, sh).add(
+        Rectangle::new()
+            .set("x", 0)
+            .set("y", 0)
+            .set("width", f(sw))
+            .set("height", f(sh))
+            .set("fill", "none")
+            .set("stroke", "#999")
+            .set("stroke-width", 0.2),
+    );
+    for pl in &sheet.placed {
+        let p = &cut.parts[pl.part];
+        let (x, y, w, h) = pl.outline_box;
         let mut g = Group::new()
             .set("class", "part")
             .set("id", format!("part-{}", p.name))
-            .set("data-bbox", format!("{} {} {} {}", f(bbox.0), f(bbox.1), f(bbox.2), f(bbox.3)));
-        // Outline: the union of the bars' capsules, drawn as filled round-capped strokes
-        // under a thin cut line.
-        for (a, b) in &p.bars {
-            g = g.add(line(to(a), to(b), "#dde6f0", lw));
+            .set("data-bbox", format!("{} {} {} {}", f(x), f(sh - y - h), f(w), f(h)));
+        g = g.add(
+            Path::new()
+                .set("class", "cut")
+                .set("d", pline_path(&placed_outline(cut, pl), sh))
+                .set("fill", "#dde6f0")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.2),
+        );
+        for (a, b) in &p.arms {
+            let (a, b) = (placed_point(pl, *a), placed_point(pl, *b));
+            g = g.add(line((a.x, sh - a.y), (b.x, sh - b.y), "#c33", 0.15).set("stroke-dasharray", "1 0.6"));
         }
-        for (a, b) in &p.bars {
-            g = g.add(capsule_outline(to(a), to(b), lw / 2.0));
-        }
-        for (name, h) in &p.holes {
-            let c = to(h);
+        for hole in &p.holes {
+            let c = placed_point(pl, hole.centre_mm);
+            let c = (c.x, sh - c.y);
             g = g
                 .add(
-                    circle(c, hole_d / 2.0, "#000", "white", 0.2)
+                    circle(c, hole.diameter_mm / 2.0, "#000", "white", 0.2)
                         .set("class", "hole")
-                        .set("data-name", name.clone()),
+                        .set("data-name", hole.name.clone()),
                 )
                 .add(line((c.0 - 1.2, c.1), (c.0 + 1.2, c.1), "#000", 0.1))
                 .add(line((c.0, c.1 - 1.2), (c.0, c.1 + 1.2), "#000", 0.1));
         }
-        for (name, mk) in &p.marks {
-            let c = to(mk);
-            g = g.add(text(c.0 + 1.0, c.1 - 1.0, 2.2, format!("+ {name}")));
+        for (_, m) in &p.marks {
+            let c = placed_point(pl, *m);
+            let c = (c.x, sh - c.y);
+            g = g.add(line((c.0 - 1.5, c.1), (c.0 + 1.5, c.1), "#c33", 0.2)).add(line(
+                (c.0, c.1 - 1.5),
+                (c.0, c.1 + 1.5),
+                "#c33",
+                0.2,
+            ));
         }
-        // Centre-to-centre dimensions of each bar between two holes, below the part.
-        let mut dims = Vec::new();
-        for (a, b) in &p.bars {
-            let ha = p.holes.iter().find(|(_, h)| (h - a).norm() < 1e-9);
-            let hb = p.holes.iter().find(|(_, h)| (h - b).norm() < 1e-9);
-            if let (Some((na, _)), Some((nb, _))) = (ha, hb) {
-                dims.push(format!("{na}-{nb} {:.2}", (b - a).norm()));
-                let (pa, pb) = (to(a), to(b));
-                let mid = ((pa.0 + pb.0) / 2.0, (pa.1 + pb.1) / 2.0);
-                g = g.add(line(pa, pb, "#c33", 0.15).set("stroke-dasharray", "1 0.6")).add(
-                    text(mid.0 + 1.0, mid.1 - 1.0, 2.2, format!("{:.2}", (b - a).norm())).set("fill", "#c33"),
-                );
-            }
-        }
-        let ty = bbox.1 + bbox.3 - 9.0;
-        g = g.add(text(bbox.0, ty, 3.2, format!("{} - qty 1", p.name))).add(text(
-            bbox.0,
-            ty + 4.0,
-            2.4,
-            format!("holes Ø{hole_d:.2}: {}", dims.join(", ")),
-        ));
         doc = doc.add(g);
     }
-    doc = title_block(
-        doc,
-        sheet_w + gap,
-        h_total,
-        &format!("{}: parts", d.name),
-        "scale 1:1, mm; centre-to-centre dimensions in red",
-    );
+    for l in &sheet.labels {
+        doc = doc.add(
+            text(l.at_mm.x, sh - l.at_mm.y - 0.22 * l.height_mm, l.height_mm, l.text.clone())
+                .set("class", "label")
+                .set(
+                    "data-box",
+                    format!(
+                        "{} {} {} {}",
+                        f(l.at_mm.x),
+                        f(sh - l.at_mm.y - l.height_mm),
+                        f(text_width(&l.text, l.height_mm)),
+                        f(l.height_mm)
+                    ),
+                ),
+        );
+    }
+    let parts: usize = cut.sheets.iter().map(|s| s.placed.len()).sum();
+    doc = doc.add(text(
+        SHEET_MARGIN_MM,
+        sh - 1.8,
+        2.2,
+        format!(
+            "{}: sheet {} of {}, {} {} × {} mm at 1:1 (print at 100 %) - {} parts in all, {:.1} mm plate ({:.0} kg/m³), cut contours black, holes Ø{:.2}, centre lines red",
+            d.name,
+            k + 1,
+            cut.sheets.len(),
+            match &sheet.oversize {
+                Some(part) => format!("{part} is larger than {}: this sheet is", cut.sheet_name),
+                None => cut.sheet_name.clone(),
+            },
+            f(sw),
+            f(sh),
+            parts,
+            d.fabrication.thickness_m * 1e3,
+            d.fabrication.density_kg_m3,
+            (d.fabrication.pin_diameter_m + d.fabrication.pin_fit_m - d.fabrication.kerf_m) * 1e3,
+        ),
+    ));
     finish(doc)
-}
-
-/// The outline of a capsule of radius r about segment a–b on the sheet.
-fn capsule_outline(a: (f64, f64), b: (f64, f64), r: f64) -> Path {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let len = (dx * dx + dy * dy).sqrt().max(1e-9);
-    let (nx, ny) = (-dy / len * r, dx / len * r);
-    let data = Data::new()
-        .move_to((f(a.0 + nx), f(a.1 + ny)))
-        .line_to((f(b.0 + nx), f(b.1 + ny)))
-        .elliptical_arc_to((f(r), f(r), 0, 0, 0, f(b.0 - nx), f(b.1 - ny)))
-        .line_to((f(a.0 - nx), f(a.1 - ny)))
-        .elliptical_arc_to((f(r), f(r), 0, 0, 0, f(a.0 + nx), f(a.1 + ny)))
-        .close();
-    Path::new().set("d", data).set("fill", "none").set("stroke", "#000").set("stroke-width", 0.2)
 }
 
 /// `construction.svg`.
@@ -425,27 +489,55 @@ pub fn construction(an: &Analysis) -> String {
         );
         panels.push((fb, s, lo, hi));
     }
-    let m = 18.0;
-    let widths: Vec<f64> = panels.iter().map(|(_, _, lo, hi)| (hi.x - lo.x) * 1e3 + 2.0 * m).collect();
-    let height = panels.iter().map(|(_, _, lo, hi)| (hi.y - lo.y) * 1e3).fold(0.0, f64::max) + 2.0 * m + 50.0;
-    let total_w: f64 = widths.iter().sum::<f64>().max(160.0);
-    let mut doc = document(total_w, height);
-    let mut x_off = 0.0;
-    for ((fb, s, lo, hi), wpanel) in panels.iter().zip(&widths) {
-        let sheet = Sheet { x0_mm: lo.x * 1e3 - x_off, z_top_mm: hi.y * 1e3, margin_mm: m };
+    // Each panel as large as its own content, framed; the lines clipped to the frame.
+    let (m, top, gap, cap_h) = (12.0, 14.0, 6.0, 20.0);
+    let widths: Vec<f64> =
+        panels.iter().map(|(_, _, lo, hi)| ((hi.x - lo.x) * 1e3 + 2.0 * m).max(95.0)).collect();
+    let heights: Vec<f64> = panels.iter().map(|(_, _, lo, hi)| (hi.y - lo.y) * 1e3 + 2.0 * m).collect();
+    let total_w: f64 = (widths.iter().sum::<f64>() + gap * (widths.len() + 1) as f64).max(200.0);
+    let height = top + heights.iter().fold(0.0, |a: f64, b| a.max(*b)) + cap_h + 52.0;
+    let mut doc = document(total_w, height).add(text(
+        gap,
+        9.0,
+        4.0,
+        format!(
+            "{}: two-position synthesis of the three four-bars by inversion (thesis section 3.2.3)",
+            an.design.name
+        ),
+    ));
+    let mut x_off = gap;
+    for (((fb, s, lo, hi), wpanel), hpanel) in panels.iter().zip(&widths).zip(&heights) {
+        let content_w = (hi.x - lo.x) * 1e3 + 2.0 * m;
+        let sheet = Sheet {
+            x0_mm: lo.x * 1e3 - x_off - (wpanel - content_w) / 2.0,
+            z_top_mm: hi.y * 1e3 + top,
+            margin_mm: m,
+        };
         let c = &s.construction;
         let p = |q: Point2<f64>| sheet.p(q);
         let (o_in, o_out) = (Point2::origin(), Point2::new(s.fourbar.d_m, 0.0));
         let clip_id = format!("clip-{}", fb.name());
-        doc = doc.add(
-            svg::node::element::ClipPath::new().set("id", clip_id.clone()).add(
+        doc = doc
+            .add(
+                svg::node::element::ClipPath::new().set("id", clip_id.clone()).add(
+                    Rectangle::new()
+                        .set("x", f(x_off))
+                        .set("y", f(top))
+                        .set("width", f(*wpanel))
+                        .set("height", f(*hpanel)),
+                ),
+            )
+            .add(
                 Rectangle::new()
                     .set("x", f(x_off))
-                    .set("y", 0)
+                    .set("y", f(top))
                     .set("width", f(*wpanel))
-                    .set("height", f(height - 45.0)),
-            ),
-        );
+                    .set("height", f(*hpanel))
+                    .set("fill", "none")
+                    .set("stroke", "#000")
+                    .set("stroke-width", 0.3)
+                    .set("class", "panel"),
+            );
         let mut g = Group::new().set("clip-path", format!("url(#{clip_id})"));
         // Perpendicular bisector of A₁A₂′, long enough to cross the panel.
         let span = ((hi - lo).norm() + 0.02) * 1.0;
@@ -498,8 +590,8 @@ pub fn construction(an: &Analysis) -> String {
             let (x, y) = p(q);
             g = g.add(circle((x, y), 1.0, "#000", "white", 0.3)).add(text(x + 1.6, y - 1.6, 3.0, name));
         }
-        let x0 = x_off + 4.0;
-        let y0 = height - 40.0;
+        let x0 = x_off + 1.0;
+        let y0 = top + hpanel + 6.0;
         let labels = Group::new()
             .add(text(x0, y0, 4.0, format!("{} four-bar (ground: {})", fb.name(), fb.ground())))
             .add(text(
@@ -525,16 +617,33 @@ pub fn construction(an: &Analysis) -> String {
                     s.task.dphi_rad.to_degrees(),
                     s.task.dpsi_rad.to_degrees()
                 ),
-            ))
-            .add(text(
-                x0,
-                y0 + 13.0,
-                2.6,
-                "blue: crouch; red dashed: extended; grey dashed: bisector of A₁A₂′",
             ));
         doc = doc.add(Group::new().set("id", format!("construction-{}", fb.name())).add(g).add(labels));
-        x_off += wpanel;
+        x_off += wpanel + gap;
     }
+    // The construction, step by step, and the scale.
+    let steps = [
+        "Each panel in its four-bar's frame: origin at the input pivot O_in, x toward the output pivot O_out (the ground link, black).",
+        "1. A₁ and A₂: the input horn's pin at the crouch and at the extended posture, on the circle of radius a about O_in (φ₁ and φ₁ + Δφ).",
+        "2. A₂′: A₂ turned about O_out by −Δψ (the grey dotted arc): the extended pin seen from the output horn, as if the output stood still.",
+        "3. The perpendicular bisector of A₁A₂′ (grey dashed): every point on it is as far from A₁ as from A₂′, so a coupler from A₁ reaches it in both.",
+        "4. B₁: the output horn's pin at the crouch, on the bisector at the output angle ψ₁; B₂ is B₁ turned by Δψ about O_out. Blue: crouch; red dashed: extended.",
+    ];
+    let y = top + heights.iter().fold(0.0, |a: f64, b| a.max(*b)) + cap_h;
+    for (k, line) in steps.iter().enumerate() {
+        doc = doc.add(text(gap, y + 5.0 * k as f64, 2.8, *line));
+    }
+    let sy = y + 5.0 * steps.len() as f64 + 3.0;
+    doc = doc
+        .add(line((gap, sy), (gap + 20.0, sy), "#000", 0.6))
+        .add(line((gap, sy - 1.2), (gap, sy + 1.2), "#000", 0.3))
+        .add(line((gap + 20.0, sy - 1.2), (gap + 20.0, sy + 1.2), "#000", 0.3))
+        .add(text(
+            gap + 23.0,
+            sy + 1.0,
+            2.8,
+            "20 mm - every panel at 1:1 (print at 100 %), lengths in mm, angles in degrees",
+        ));
     finish(doc)
 }
 

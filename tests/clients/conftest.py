@@ -144,3 +144,8 @@ def pinocchio_frames(model, data):
 
 
 os.environ.setdefault("MUJOCO_GL", "disable")
+
+
+def pytest_configure(config):
+    # ezdxf 1.4.3 calls pyparsing's old camelCase names; pyparsing warns on every query.
+    config.addinivalue_line("filterwarnings", "ignore:'\\w+' (argument is )?deprecated:Warning")

@@ -1,5 +1,6 @@
-"""The drawings: each SVG parses and renders (resvg); parts.svg is 1:1 in millimetres,
-with every coupler's hole centres its length apart and no two parts overlapping."""
+"""The drawings: each SVG parses and renders (resvg); parts.svg (the first stock sheet)
+is 1:1 in millimetres, with every coupler's hole centres its length apart and no two
+parts overlapping."""
 
 import itertools
 import math
@@ -21,8 +22,20 @@ def test_every_drawing_is_millimetre_svg(outputs):
         assert vb[2] == float(root.get("width")[:-2]) and vb[3] == float(root.get("height")[:-2])
 
 
-def parts_of(out):
-    root = ET.parse(out / "parts.svg").getroot()
+def sheets_of(out):
+    """parts.svg, parts_2.svg, …: the stock sheets in order."""
+    extra = sorted(out.glob("parts_*.svg"), key=lambda p: int(p.stem.split("_")[1]))
+    return [out / "parts.svg"] + extra
+
+
+def parts_of(out, sheet=None):
+    """Every part of every sheet (or of one sheet file)."""
+    if sheet is None:
+        merged = {}
+        for s in sheets_of(out):
+            merged.update(parts_of(out, s))
+        return merged
+    root = ET.parse(sheet).getroot()
     parts = {}
     for g in root.iter("{http://www.w3.org/2000/svg}g"):
         if g.get("class") == "part":
@@ -44,8 +57,8 @@ def test_coupler_holes_are_the_coupler_length_apart(outputs):
         assert len(holes) == 2
         (_, x1, y1, r1), (_, x2, y2, r2) = holes
         worst = max(worst, abs(math.hypot(x2 - x1, y2 - y1) - fb["c_mm"]))
-        # Hole diameter as designed.
-        assert abs(2 * r1 - design.get("fabrication", {}).get("pin_diameter", 3.0)) < 1e-3
+        # Hole diameter as designed: the pin and the default running fit of 0.1 mm.
+        assert abs(2 * r1 - design.get("fabrication", {}).get("pin_diameter", 3.0) - 0.1) < 1e-3
     record(f"{name}.parts_coupler_hole_error_mm", worst)
     assert worst < 0.01, worst
 
@@ -65,8 +78,12 @@ def test_horn_holes_match_the_synthesis(outputs):
 
 def test_parts_do_not_overlap(outputs):
     _, out, _, _ = outputs
-    boxes = [bbox for bbox, _ in parts_of(out).values()]
-    assert len(boxes) == 8
-    for (ax, ay, aw, ah), (bx, by, bw, bh) in itertools.combinations(boxes, 2):
-        apart = ax + aw <= bx or bx + bw <= ax or ay + ah <= by or by + bh <= ay
-        assert apart, ((ax, ay, aw, ah), (bx, by, bw, bh))
+    assert len(parts_of(out)) == 8
+    for sheet in sheets_of(out):
+        root = ET.parse(sheet).getroot()
+        # Each sheet at its stock size (A4 by default).
+        assert (root.get("width"), root.get("height")) == ("297mm", "210mm")
+        boxes = [bbox for bbox, _ in parts_of(out, sheet).values()]
+        for (ax, ay, aw, ah), (bx, by, bw, bh) in itertools.combinations(boxes, 2):
+            apart = ax + aw <= bx or bx + bw <= ax or ay + ah <= by or by + bh <= ay
+            assert apart, ((ax, ay, aw, ah), (bx, by, bw, bh))

@@ -1,0 +1,718 @@
+//! Cut-ready parts: one closed outer contour per part, its holes, its dimensions, and
+//! the parts nested onto stock sheets. The DXF and the parts drawing are both made from
+//! [`Fabrication`].
+//!
+//! - **A part** is one rigid body's plates: the segment and the horns fixed to it (the
+//!   body's bracket: the knee's input horn and the hip → Cg strut), or a coupler.
+//! - **Outline.** The union of its arms' capsules (`link_width` wide about each
+//!   pin-to-pin line), computed exactly with arcs by cavalier_contours, then closed by a
+//!   fillet of radius `link_width`/2 where arms meet (offset out and back in), then offset
+//!   outward by half the `kerf`. It is one closed polyline of lines and arcs (bulges).
+//! - **Holes.** Ø = pin_diameter + pin_fit − kerf (the cutter's beam takes half the kerf on
+//!   each side), at the pin centres.
+//! - **Dimensions.** Every hole-to-hole distance, the angle between two arms at every
+//!   hole they share, the toe tip from the Tmt and the Cg from the hip.
+//! - **Nesting.** Each part turned so that its bounding box is smallest, then packed in
+//!   shelves onto as many sheets as needed (a part larger than the stock gets a sheet of
+//!   its own, as large as it needs, and its drawing says so), with its label block (name, quantity, hole
+//!   size, dimensions) under it: [`SHEET_MARGIN_MM`] from the sheet's edges, [`PART_GAP_MM`]
+//!   between blocks. Hole names are placed next to their holes where they cross no
+//!   outline and no other label.
+//!
+//! Entry point: [`fabrication`].
+
+use crate::design::Design;
+use crate::frames::{crouch_pose, frame};
+use crate::pipeline::Analysis;
+use crate::topology::{CHAIN, FOURBARS, Rigid, WorldPose};
+use cavalier_contours::polyline::{BooleanOp, PlineSource, PlineSourceMut, Polyline};
+use nalgebra::{Rotation2, Vector2};
+
+/// Distance from the sheet's edges to any part or label, mm.
+pub const SHEET_MARGIN_MM: f64 = 6.0;
+/// Least distance between two parts' blocks, mm.
+pub const PART_GAP_MM: f64 = 5.0;
+/// Padding of a part's box over its 3° chords, mm (more than their sagitta for arcs of
+/// radius up to 25 mm).
+pub const BOX_PAD_MM: f64 = 0.02;
+/// Height of engraved text, mm.
+pub const TEXT_MM: f64 = 2.5;
+/// Line pitch of a label block, mm.
+pub const LINE_MM: f64 = 3.6;
+/// Width of a character of engraved text, as a multiple of its height (a safe bound for
+/// the sans-serif fonts that render the drawings).
+pub const CHAR_W: f64 = 0.62;
+
+/// A hole of a part.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hole {
+    /// Its name (`knee`, `ankle A`, …).
+    pub name: String,
+    /// Centre in the part's frame, mm.
+    pub centre_mm: Vector2<f64>,
+    /// Diameter as cut (pin + fit − kerf), mm.
+    pub diameter_mm: f64,
+}
+
+/// A dimension of a part.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dimension {
+    /// Centre-to-centre between two holes, or a hole and a mark, mm.
+    Distance {
+        /// From.
+        a: String,
+        /// To.
+        b: String,
+        /// The distance, mm.
+        mm: f64,
+    },
+    /// The angle between two arms at a hole, degrees.
+    Angle {
+        /// The hole the arms meet at.
+        at: String,
+        /// One arm's far end.
+        a: String,
+        /// The other's.
+        b: String,
+        /// The angle, degrees.
+        deg: f64,
+    },
+}
+
+impl Dimension {
+    /// Its text in a label block.
+    pub fn text(&self) -> String {
+        match self {
+            Dimension::Distance { a, b, mm } => format!("{a} - {b} {mm:.2}"),
+            Dimension::Angle { at, a, b, deg } => format!("angle {a} - {at} - {b} {deg:.1}°"),
+        }
+    }
+}
+
+/// One part to cut, in its own frame (mm, y up).
+#[derive(Debug, Clone)]
+pub struct CutPart {
+    /// Its name.
+    pub name: String,
+    /// The cut contour: closed, counter-clockwise, kerf applied.
+    pub outline: Polyline<f64>,
+    /// The contour as designed (no kerf).
+    pub nominal: Polyline<f64>,
+    /// Its holes.
+    pub holes: Vec<Hole>,
+    /// Points marked but not cut (`Cg`, `toe tip`).
+    pub marks: Vec<(String, Vector2<f64>)>,
+    /// The arms' pin-to-pin lines (for the drawing's centre lines).
+    pub arms: Vec<(Vector2<f64>, Vector2<f64>)>,
+    /// Every dimension.
+    pub dims: Vec<Dimension>,
+}
+
+/// A part placed on a sheet: sheet point = R(angle) · part point + offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placed {
+    /// Index into [`Fabrication::parts`].
+    pub part: usize,
+    /// Its turn, rad.
+    pub angle_rad: f64,
+    /// Its offset, mm.
+    pub offset_mm: Vector2<f64>,
+    /// Its outline's box on the sheet: (x, y, w, h), mm, y up from the sheet's corner.
+    pub outline_box: (f64, f64, f64, f64),
+    /// Its label block's box.
+    pub block_box: (f64, f64, f64, f64),
+}
+
+/// A line of engraved text on a sheet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// The text.
+    pub text: String,
+    /// Its lower-left corner on the sheet, mm (y up).
+    pub at_mm: Vector2<f64>,
+    /// Its height, mm.
+    pub height_mm: f64,
+}
+
+impl Label {
+    /// Its box (x, y, w, h), mm: the text's advance at [`CHAR_W`] and its height.
+    pub fn bbox(&self) -> (f64, f64, f64, f64) {
+        (self.at_mm.x, self.at_mm.y, text_width(&self.text, self.height_mm), self.height_mm)
+    }
+}
+
+/// One stock sheet with its parts and labels.
+#[derive(Debug, Clone)]
+pub struct SheetLayout {
+    /// Its size, mm: the stock's, or larger for a part that does not fit the stock.
+    pub size_mm: (f64, f64),
+    /// The part that needs this larger sheet, when that is why it is larger.
+    pub oversize: Option<String>,
+    /// The parts on it.
+    pub placed: Vec<Placed>,
+    /// Its engraved text.
+    pub labels: Vec<Label>,
+}
+
+/// The parts, nested.
+#[derive(Debug, Clone)]
+pub struct Fabrication {
+    /// Every part.
+    pub parts: Vec<CutPart>,
+    /// The sheets, in order.
+    pub sheets: Vec<SheetLayout>,
+    /// The sheet size, mm.
+    pub sheet_mm: (f64, f64),
+    /// The sheet's name (`A4`, …).
+    pub sheet_name: String,
+}
+
+/// Why the parts cannot be laid out.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CutError {
+    /// The linkage does not assemble at the crouch.
+    #[error("the linkage does not assemble at the crouch")]
+    NotAssembled,
+    /// The outline could not be made one closed contour.
+    #[error("part {0}: its arms do not make one closed outline")]
+    Outline(String),
+}
+
+/// The width of a line of text, mm.
+pub fn text_width(text: &str, height_mm: f64) -> f64 {
+    text.chars().count() as f64 * CHAR_W * height_mm
+}
+
+fn capsule(a: Vector2<f64>, b: Vector2<f64>, r: f64) -> Polyline<f64> {
+    let mut p = Polyline::new_closed();
+    let d = b - a;
+    if d.norm() < 1e-9 {
+        p.add(a.x - r, a.y, 1.0);
+        p.add(a.x + r, a.y, 1.0);
+        return p;
+    }
+    let n = Vector2::new(-d.y, d.x) * (r / d.norm());
+    // Counter-clockwise: the right side a → b, round b, the left side back, round a.
+    p.add(a.x - n.x, a.y - n.y, 0.0);
+    p.add(b.x - n.x, b.y - n.y, 1.0);
+    p.add(b.x + n.x, b.y + n.y, 0.0);
+    p.add(a.x + n.x, a.y + n.y, 1.0);
+    p
+}
+
+/// The one closed outer contour of a union of arms, filleted, offset outward by `grow`.
+fn outline_of(
+    arms: &[(Vector2<f64>, Vector2<f64>)],
+    r: f64,
+    fillet: f64,
+    grow: f64,
+) -> Option<Polyline<f64>> {
+    // Merge each arm's capsule into the pieces it meets (arms come in any order; the
+    // last ones may join pieces that were apart).
+    let mut pieces: Vec<Polyline<f64>> = Vec::new();
+    for (k, (a, b)) in arms.iter().enumerate() {
+        // Arms that share a hole share its end circle: exactly coincident arcs are the
+        // boolean's degenerate case, so each arm's radius differs from the next by 1 nm.
+        let mut c = capsule(*a, *b, r * (1.0 - 1e-7 * k as f64));
+        let mut rest = Vec::new();
+        for q in pieces {
+            let res = q.boolean(&c, BooleanOp::Or);
+            if res.pos_plines.len() == 1 {
+                c = res.pos_plines.into_iter().next()?.pline;
+            } else {
+                rest.push(q);
+            }
+        }
+        rest.push(c);
+        pieces = rest;
+    }
+    let [one] = pieces.as_slice() else { return None };
+    let mut p = one.clone();
+    // Closing: out by the fillet radius and back (cavalier: negative is outward for a
+    // counter-clockwise loop).
+    if fillet > 0.0 && arms.len() > 1 {
+        let out = p.parallel_offset(-fillet);
+        let [o] = out.as_slice() else { return None };
+        let back = o.parallel_offset(fillet);
+        let [b] = back.as_slice() else { return None };
+        p = b.clone();
+    }
+    if grow > 0.0 {
+        let out = p.parallel_offset(-grow);
+        let [o] = out.as_slice() else { return None };
+        p = o.clone();
+    }
+    if p.area() < 0.0 {
+        p.invert_direction_mut();
+    }
+    Some(p)
+}
+
+/// Points along a closed polyline, arcs split into chords of at most `step_rad`.
+pub fn polygon(p: &Polyline<f64>, step_rad: f64) -> Vec<Vector2<f64>> {
+    let n = p.vertex_count();
+    let mut out = Vec::new();
+    for i in 0..n {
+        let v = p.at(i);
+        let w = p.at((i + 1) % n);
+        let (a, b) = (Vector2::new(v.x, v.y), Vector2::new(w.x, w.y));
+        out.push(a);
+        if v.bulge.abs() > 1e-12 {
+            // Arc from a to b with sweep 4·atan(bulge), counter-clockwise when positive.
+            let sweep = 4.0 * v.bulge.atan();
+            let chord = b - a;
+            let half = chord.norm() / 2.0;
+            let radius = half / (sweep / 2.0).sin().abs();
+            let mid = (a + b) / 2.0;
+            let perp = Vector2::new(-chord.y, chord.x) / chord.norm();
+            let h = (radius * radius - half * half).max(0.0).sqrt();
+            // The centre lies left of a → b for a CCW sweep under π, right beyond π.
+            let sign = if (sweep > 0.0) == (sweep.abs() < std::f64::consts::PI) { 1.0 } else { -1.0 };
+            let c = mid + perp * (h * sign);
+            let a0 = (a.y - c.y).atan2(a.x - c.x);
+            let k = ((sweep.abs() / step_rad).ceil() as usize).max(1);
+            for j in 1..k {
+                let t = a0 + sweep * j as f64 / k as f64;
+                out.push(c + Vector2::new(t.cos(), t.sin()) * radius);
+            }
+        }
+    }
+    out
+}
+
+fn rotated(p: &Polyline<f64>, rot: &Rotation2<f64>, off: Vector2<f64>) -> Polyline<f64> {
+    let mut q = Polyline::new_closed();
+    for v in p.iter_vertexes() {
+        let w = rot * Vector2::new(v.x, v.y) + off;
+        q.add(w.x, w.y, v.bulge);
+    }
+    q
+}
+
+fn bounds(points: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+    let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
+    let mut hi = -lo;
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    (lo, hi)
+}
+
+/// Arms (pin-to-pin lines), holes and marks of a part, mm.
+type Arms = Vec<(Vector2<f64>, Vector2<f64>)>;
+/// Named points of a part, mm.
+type Named = Vec<(String, Vector2<f64>)>;
+
+/// One rigid body's arms, holes and marks at the crouch, in its frame (mm).
+fn rigid_geometry(an: &Analysis, w: &WorldPose) -> Vec<(String, Arms, Named, Named)> {
+    let layout = &an.takeoff.layout;
+    let groups: Vec<(Rigid, String)> = CHAIN
+        .iter()
+        .map(|r| (*r, if *r == Rigid::Body { "body_bracket".to_string() } else { r.name() }))
+        .chain(FOURBARS.iter().map(|s| (Rigid::Coupler(s.name), Rigid::Coupler(s.name).name())))
+        .collect();
+    let mut out = Vec::new();
+    for (r, name) in groups {
+        let fr = frame(r, w);
+        let (mut arms, mut holes, mut marks) = (vec![], vec![], vec![]);
+        for p in layout.of(r).filter(|p| !p.is_body()) {
+            let (a, b) = (fr.local(p.a.at(w, layout.heel_m)) * 1e3, fr.local(p.b.at(w, layout.heel_m)) * 1e3);
+            arms.push((a, b));
+            for (anc, pt) in [(p.a, a), (p.b, b)] {
+                if let Some(h) = anc.hole_name()
+                    && !holes.iter().any(|(n, _): &(String, Vector2<f64>)| *n == h)
+                {
+                    holes.push((h, pt));
+                }
+            }
+        }
+        if r == Rigid::Body {
+            // The bracket: hip to the Cg mark along the body line, and the knee horn.
+            let cg = fr.local(w.leg.cg) * 1e3;
+            arms.push((Vector2::zeros(), cg));
+            marks.push(("Cg".to_string(), cg));
+            if !holes.iter().any(|(n, _)| n == "hip") {
+                holes.insert(0, ("hip".to_string(), Vector2::zeros()));
+            }
+        }
+        if r == Rigid::Toe {
+            marks.push(("toe tip".to_string(), Vector2::new(an.design.segments.toe_m * 1e3, 0.0)));
+        }
+        out.push((name, arms, holes, marks));
+    }
+    out
+}
+
+/// The angle at `at` between the directions to `a` and `b`, degrees.
+fn angle_deg(at: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    (a - at).angle(&(b - at)).to_degrees()
+}
+
+fn dimensions(
+    arms: &[(Vector2<f64>, Vector2<f64>)],
+    holes: &[(String, Vector2<f64>)],
+    marks: &[(String, Vector2<f64>)],
+) -> Vec<Dimension> {
+    let mut dims = Vec::new();
+    for (i, (na, a)) in holes.iter().enumerate() {
+        for (nb, b) in &holes[i + 1..] {
+            dims.push(Dimension::Distance { a: na.clone(), b: nb.clone(), mm: (b - a).norm() });
+        }
+    }
+    // Each mark from the holes on its arm (the toe tip from the Tmt, the Cg from the hip).
+    for (nm, m) in marks {
+        for (a, b) in arms {
+            let (d, end) = (b - a, if (b - m).norm() < 1e-6 { *b } else { *a });
+            if (end - m).norm() > 1e-6 {
+                continue;
+            }
+            for (nh, h) in holes {
+                let t = (h - a).dot(&d) / d.norm_squared().max(1e-18);
+                if ((a + d * t) - h).norm() < 1e-6 && (-1e-9..=1.0 + 1e-9).contains(&t) {
+                    dims.push(Dimension::Distance { a: nh.clone(), b: nm.clone(), mm: (m - h).norm() });
+                }
+            }
+        }
+    }
+    // Angles between arms at a hole they share: the far ends of each arm through it.
+    let named = |p: Vector2<f64>| {
+        holes.iter().chain(marks).find(|(_, q)| (q - p).norm() < 1e-6).map(|(n, _)| n.clone())
+    };
+    for (nh, h) in holes {
+        let mut ends: Vec<(String, Vector2<f64>)> = Vec::new();
+        for (a, b) in arms {
+            for (here, there) in [(a, b), (b, a)] {
+                if (here - h).norm() < 1e-6
+                    && let Some(n) = named(*there)
+                    && !ends.iter().any(|(m, _)| *m == n)
+                {
+                    ends.push((n, *there));
+                }
+            }
+            // An arm that passes through the hole (the toe, heel to tip, through the Tmt).
+            let d = b - a;
+            let t = (h - a).dot(&d) / d.norm_squared().max(1e-18);
+            if t > 1e-6 && t < 1.0 - 1e-6 && ((a + d * t) - h).norm() < 1e-6 {
+                for there in [a, b] {
+                    if let Some(n) = named(*there).or(Some("heel".to_string()))
+                        && !ends.iter().any(|(m, _)| *m == n)
+                    {
+                        ends.push((n, *there));
+                    }
+                }
+            }
+        }
+        for i in 0..ends.len() {
+            for j in i + 1..ends.len() {
+                let deg = angle_deg(*h, ends[i].1, ends[j].1);
+                if deg > 0.05 && deg < 179.95 {
+                    dims.push(Dimension::Angle {
+                        at: nh.clone(),
+                        a: ends[i].0.clone(),
+                        b: ends[j].0.clone(),
+                        deg,
+                    });
+                }
+            }
+        }
+    }
+    dims
+}
+
+/// The label block of a part: its lines, wrapped to `width_mm`.
+fn block_lines(p: &CutPart, design: &Design, width_mm: f64) -> Vec<String> {
+    let fab = &design.fabrication;
+    let mut lines = vec![format!("{} - qty 1 - {:.1} mm plate", p.name, fab.thickness_m * 1e3)];
+    if let Some(h) = p.holes.first() {
+        lines.push(format!(
+            "{} holes Ø{:.2} (pin {:.2} + fit {:.2} - kerf {:.2})",
+            p.holes.len(),
+            h.diameter_mm,
+            fab.pin_diameter_m * 1e3,
+            fab.pin_fit_m * 1e3,
+            fab.kerf_m * 1e3
+        ));
+    }
+    let mut line = String::new();
+    for d in &p.dims {
+        let t = d.text();
+        let next = if line.is_empty() { t.clone() } else { format!("{line}; {t}") };
+        if !line.is_empty() && text_width(&next, TEXT_MM * 0.8) > width_mm {
+            lines.push(std::mem::take(&mut line));
+            line = t;
+        } else {
+            line = next;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// Whether two boxes (x, y, w, h) overlap.
+pub fn boxes_overlap(a: (f64, f64, f64, f64), b: (f64, f64, f64, f64)) -> bool {
+    a.0 < b.0 + b.2 && b.0 < a.0 + a.2 && a.1 < b.1 + b.3 && b.1 < a.1 + a.3
+}
+
+/// Whether segment p–q meets the box (x, y, w, h).
+pub fn segment_meets_box(p: Vector2<f64>, q: Vector2<f64>, b: (f64, f64, f64, f64)) -> bool {
+    // Liang–Barsky clipping.
+    let d = q - p;
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (den, num) in [(-d.x, p.x - b.0), (d.x, b.0 + b.2 - p.x), (-d.y, p.y - b.1), (d.y, b.1 + b.3 - p.y)] {
+        if den.abs() < 1e-15 {
+            if num < 0.0 {
+                return false;
+            }
+        } else {
+            let t = num / den;
+            if den < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+fn inside(poly: &[Vector2<f64>], p: Vector2<f64>) -> bool {
+    let mut c = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            c = !c;
+        }
+    }
+    c
+}
+
+/// Whether a box touches a closed polygon (its boundary or its inside).
+pub fn box_meets_polygon(poly: &[Vector2<f64>], b: (f64, f64, f64, f64)) -> bool {
+    let n = poly.len();
+    (0..n).any(|i| segment_meets_box(poly[i], poly[(i + 1) % n], b))
+        || inside(poly, Vector2::new(b.0 + b.2 / 2.0, b.1 + b.3 / 2.0))
+}
+
+/// The parts of an analysis, cut-ready and nested on the design's sheets.
+pub fn fabrication(an: &Analysis) -> Result<Fabrication, CutError> {
+    let d = &an.design;
+    let fab = &d.fabrication;
+    let w = crouch_pose(&an.linkage).ok_or(CutError::NotAssembled)?;
+    let lw = fab.link_width_m * 1e3;
+    let kerf = fab.kerf_m * 1e3;
+    let hole = (fab.pin_diameter_m + fab.pin_fit_m - fab.kerf_m) * 1e3;
+    let mut parts = Vec::new();
+    for (name, arms, holes, marks) in rigid_geometry(an, &w) {
+        let nominal =
+            outline_of(&arms, lw / 2.0, lw / 2.0, 0.0).ok_or_else(|| CutError::Outline(name.clone()))?;
+        let outline = if kerf > 0.0 {
+            outline_of(&arms, lw / 2.0, lw / 2.0, kerf / 2.0)
+                .ok_or_else(|| CutError::Outline(name.clone()))?
+        } else {
+            nominal.clone()
+        };
+        let dims = dimensions(&arms, &holes, &marks);
+        parts.push(CutPart {
+            name,
+            outline,
+            nominal,
+            holes: holes
+                .into_iter()
+                .map(|(name, c)| Hole { name, centre_mm: c, diameter_mm: hole })
+                .collect(),
+            marks,
+            arms,
+            dims,
+        });
+    }
+    let (sw, sh) = (fab.sheet.width_m * 1e3, fab.sheet.height_m * 1e3);
+    let usable = sw - 2.0 * SHEET_MARGIN_MM;
+    // Each part turned to its smallest box among its arms' directions (and square to them).
+    struct Block {
+        part: usize,
+        angle: f64,
+        lo: Vector2<f64>,
+        size: Vector2<f64>,
+        lines: Vec<String>,
+        block: Vector2<f64>,
+    }
+    let mut blocks = Vec::new();
+    for (i, p) in parts.iter().enumerate() {
+        let pts = polygon(&p.outline, 3f64.to_radians());
+        let mut best: Option<(f64, f64, Vector2<f64>, Vector2<f64>)> = None;
+        let mut cands = vec![0.0];
+        for (a, b) in &p.arms {
+            let t = (b.y - a.y).atan2(b.x - a.x);
+            cands.extend([-t, -t + std::f64::consts::FRAC_PI_2]);
+        }
+        for ang in cands {
+            let rot = Rotation2::new(ang);
+            let (lo, hi) = bounds(&pts.iter().map(|q| rot * q).collect::<Vec<_>>());
+            // The chords lie inside their arcs: pad by more than their sagitta.
+            let (lo, hi) = (lo - Vector2::repeat(BOX_PAD_MM), hi + Vector2::repeat(BOX_PAD_MM));
+            let area = (hi.x - lo.x + 0.0) * (hi.y - lo.y);
+            // Wide rather than tall: shelves pack better.
+            let (size, ok) = (hi - lo, hi.x - lo.x >= hi.y - lo.y - 1e-9);
+            if ok && best.as_ref().is_none_or(|b| area < b.0 - 1e-9) {
+                best = Some((area, ang, lo, size));
+            }
+        }
+        let (_, angle, lo, size) = best.unwrap_or((0.0, 0.0, Vector2::zeros(), Vector2::zeros()));
+        let width = size.x.max(70.0).min(usable);
+        let lines = block_lines(p, d, width);
+        let text_w = lines
+            .iter()
+            .enumerate()
+            .map(|(k, l)| text_width(l, if k == 0 { TEXT_MM } else { TEXT_MM * 0.8 }))
+            .fold(0.0, f64::max);
+        let block = Vector2::new(size.x.max(text_w), size.y + 2.0 + LINE_MM * lines.len() as f64);
+        blocks.push(Block { part: i, angle, lo, size, lines, block });
+    }
+    // Shelves, first fit by decreasing height: a block goes into the first row (on any
+    // sheet) with room left in it and the height for it, else a new row under the last
+    // one, else a new sheet. Rows run from the sheet's top down (y up).
+    blocks.sort_by(|a, b| b.block.y.total_cmp(&a.block.y).then(a.part.cmp(&b.part)));
+    let mut sheets: Vec<SheetLayout> = Vec::new();
+    // Puts a block with its outline's top-left corner at (x, top), its label lines under it.
+    let place = |sheet: &mut SheetLayout, b: &Block, x: f64, top: f64| {
+        let mut y = top - b.size.y - 2.0;
+        for (n, line) in b.lines.iter().enumerate() {
+            let h = if n == 0 { TEXT_MM } else { TEXT_MM * 0.8 };
+            y -= LINE_MM;
+            sheet.labels.push(Label {
+                text: line.clone(),
+                at_mm: Vector2::new(x, y + (LINE_MM - h) / 2.0),
+                height_mm: h,
+            });
+        }
+        sheet.placed.push(Placed {
+            part: b.part,
+            angle_rad: b.angle,
+            offset_mm: Vector2::new(x - b.lo.x, top - b.size.y - b.lo.y),
+            outline_box: (x, top - b.size.y, b.size.x, b.size.y),
+            block_box: (x, top - b.block.y, b.block.x, b.block.y),
+        });
+    };
+    // (sheet, top, height, next x)
+    let mut rows: Vec<(usize, f64, f64, f64)> = Vec::new();
+    for b in &blocks {
+        // A part larger than the stock: a sheet of its own, as large as it needs.
+        if b.block.x > usable + 1e-9 || b.block.y > sh - 2.0 * SHEET_MARGIN_MM + 1e-9 {
+            let size = (
+                (b.block.x + 2.0 * SHEET_MARGIN_MM).ceil().max(sw),
+                (b.block.y + 2.0 * SHEET_MARGIN_MM).ceil().max(sh),
+            );
+            let mut sheet = SheetLayout {
+                size_mm: size,
+                oversize: Some(parts[b.part].name.clone()),
+                placed: vec![],
+                labels: vec![],
+            };
+            place(&mut sheet, b, SHEET_MARGIN_MM, size.1 - SHEET_MARGIN_MM);
+            sheets.push(sheet);
+            continue;
+        }
+        let fits = |r: &(usize, f64, f64, f64)| {
+            r.3 + b.block.x <= sw - SHEET_MARGIN_MM + 1e-9 && b.block.y <= r.2 + 1e-9
+        };
+        let row = match rows.iter().position(fits) {
+            Some(k) => k,
+            None => {
+                let below = rows.last().filter(|r| r.0 + 1 == sheets.len()).map(|r| r.1 - r.2 - PART_GAP_MM);
+                match below {
+                    Some(top) if top - b.block.y >= SHEET_MARGIN_MM - 1e-9 => {
+                        rows.push((sheets.len() - 1, top, b.block.y, SHEET_MARGIN_MM))
+                    }
+                    _ => {
+                        sheets.push(SheetLayout {
+                            size_mm: (sw, sh),
+                            oversize: None,
+                            placed: vec![],
+                            labels: vec![],
+                        });
+                        rows.push((sheets.len() - 1, sh - SHEET_MARGIN_MM, b.block.y, SHEET_MARGIN_MM));
+                    }
+                }
+                rows.len() - 1
+            }
+        };
+        let (k, top, _, x) = rows[row];
+        rows[row].3 = x + b.block.x + PART_GAP_MM;
+        place(&mut sheets[k], b, x, top);
+    }
+    // Hole names beside their holes, clear of every outline and label.
+    for sheet in &mut sheets {
+        let (sw, sh) = sheet.size_mm;
+        let outlines: Vec<Vec<Vector2<f64>>> = sheet
+            .placed
+            .iter()
+            .map(|pl| {
+                let rot = Rotation2::new(pl.angle_rad);
+                polygon(&rotated(&parts[pl.part].outline, &rot, pl.offset_mm), 3f64.to_radians())
+            })
+            .collect();
+        for pl in sheet.placed.clone() {
+            let rot = Rotation2::new(pl.angle_rad);
+            let p = &parts[pl.part];
+            let named = p.holes.iter().map(|h| (h.name.clone(), h.centre_mm)).chain(p.marks.iter().cloned());
+            for (name, c) in named {
+                let c = rot * c + pl.offset_mm;
+                let h = TEXT_MM * 0.8;
+                let tw = text_width(&name, h);
+                let mut placed = None;
+                'search: for r in [lw * 0.5 + h * 0.5 + 0.4, lw * 0.5 + 3.0, lw + 4.0, lw + 8.0, lw + 14.0] {
+                    for k in 0..16 {
+                        let t = std::f64::consts::PI * 2.0 * k as f64 / 16.0 + std::f64::consts::FRAC_PI_2;
+                        let centre = c + Vector2::new(t.cos(), t.sin()) * (r + tw / 2.0 * t.cos().abs());
+                        let bx = (centre.x - tw / 2.0, centre.y - h / 2.0, tw, h);
+                        let on_sheet = bx.0 >= SHEET_MARGIN_MM / 2.0
+                            && bx.1 >= SHEET_MARGIN_MM / 2.0
+                            && bx.0 + bx.2 <= sw - SHEET_MARGIN_MM / 2.0
+                            && bx.1 + bx.3 <= sh - SHEET_MARGIN_MM / 2.0;
+                        let grown = (bx.0 - 0.3, bx.1 - 0.3, bx.2 + 0.6, bx.3 + 0.6);
+                        // Within half the gap of its own part, so that it reads as that part's.
+                        let (ox, oy, ow, oh) = pl.outline_box;
+                        let g = PART_GAP_MM / 2.0;
+                        let own = bx.0 >= ox - g
+                            && bx.1 >= oy - g
+                            && bx.0 + bx.2 <= ox + ow + g
+                            && bx.1 + bx.3 <= oy + oh + g;
+                        if on_sheet
+                            && own
+                            && !outlines.iter().any(|o| box_meets_polygon(o, grown))
+                            && !sheet.labels.iter().any(|l| boxes_overlap(l.bbox(), grown))
+                        {
+                            placed = Some(Label {
+                                text: name.clone(),
+                                at_mm: Vector2::new(bx.0, bx.1),
+                                height_mm: h,
+                            });
+                            break 'search;
+                        }
+                    }
+                }
+                if let Some(l) = placed {
+                    sheet.labels.push(l);
+                }
+            }
+        }
+    }
+    Ok(Fabrication { parts, sheets, sheet_mm: (sw, sh), sheet_name: fab.sheet.name.clone() })
+}
+
+/// A part's outline on its sheet.
+pub fn placed_outline(f: &Fabrication, pl: &Placed) -> Polyline<f64> {
+    rotated(&f.parts[pl.part].outline, &Rotation2::new(pl.angle_rad), pl.offset_mm)
+}
+
+/// A point of a part on its sheet.
+pub fn placed_point(pl: &Placed, p: Vector2<f64>) -> Vector2<f64> {
+    Rotation2::new(pl.angle_rad) * p + pl.offset_mm
+}

@@ -1,0 +1,145 @@
+"""The cutter's files in ezdxf (and shapely for the geometry), on both templates and the
+two generated designs: every DXF reads and audits clean; on the sheets, every part is one
+valid polygon with its holes, inside the sheet and apart from the others; the holes are
+where the linkage puts them (centre-to-centre distances equal the report's link lengths
+and the design's segment lengths to 1e-3 mm); kerf and fit move outlines and holes by the
+stated amounts."""
+
+import itertools
+import math
+import subprocess
+
+import pytest
+
+from conftest import ROOT, record, synth_binary
+
+# Holes of each part, from the leg's topology (SPEC section 2): each segment carries its
+# joints and the horns fixed to it, each coupler its two pins.
+HOLES = {"body_bracket": 2, "thigh": 3, "shin": 4, "foot": 3, "toe": 2, "knee_coupler": 2, "ankle_coupler": 2, "tmt_coupler": 2}
+
+
+def read(path):
+    import ezdxf
+
+    doc = ezdxf.readfile(str(path))
+    auditor = doc.audit()
+    assert not auditor.errors and not auditor.fixes, [f.message for f in auditor.errors + auditor.fixes]
+    assert doc.header["$INSUNITS"] == 4, "millimetres"
+    return doc
+
+
+def entities(doc, kind, layer):
+    return [e for e in doc.modelspace() if e.dxftype() == kind and e.dxf.layer == layer]
+
+
+def polygons(doc, layer):
+    """Each closed LWPOLYLINE of a layer as a shapely polygon, its arcs flattened to 1 um."""
+    from ezdxf import path
+    from shapely.geometry import Polygon
+
+    out = []
+    for e in entities(doc, "LWPOLYLINE", layer):
+        assert e.closed
+        pts = [(v.x, v.y) for v in path.make_path(e).flattening(0.001)]
+        out.append(Polygon(pts))
+    return out
+
+
+def circles(doc):
+    return [(e.dxf.center.x, e.dxf.center.y, e.dxf.radius) for e in entities(doc, "CIRCLE", "CUT")]
+
+
+def parts_with_holes(doc):
+    """[(outline polygon, [hole circles inside it])]."""
+    from shapely.geometry import Point
+
+    outs = polygons(doc, "CUT")
+    holes = circles(doc)
+    result = []
+    for poly in outs:
+        mine = [h for h in holes if poly.contains(Point(h[0], h[1]))]
+        result.append((poly, mine))
+    assert sum(len(m) for _, m in result) == len(holes), "every hole in one part"
+    return result
+
+
+def test_every_dxf_reads_clean_and_the_sheet_parts_are_cut_ready(sim_outputs):
+    from shapely.geometry import Point, Polygon
+
+    name, out, design, report = sim_outputs
+    files = sorted(out.glob("*.dxf"))
+    assert {f.name for f in files} == {"parts_a4.dxf"} | {f"part_{p}.dxf" for p in HOLES}
+    for f in files:
+        read(f)
+    doc = read(out / "parts_a4.dxf")
+    sheets = polygons(doc, "SHEET")
+    assert all(abs(s.area - 297 * 210) < 1e-6 for s in sheets)
+    parts = parts_with_holes(doc)
+    assert len(parts) == len(HOLES)
+    for poly, holes in parts:
+        # One valid polygon with its holes cut out: as many interiors as holes.
+        cut = poly
+        for x, y, r in holes:
+            cut = cut.difference(Point(x, y).buffer(r, quad_segs=64))
+        assert cut.geom_type == "Polygon" and cut.is_valid and len(cut.interiors) == len(holes)
+        assert any(s.contains(poly) for s in sheets), "inside a sheet"
+    for (a, _), (b, _) in itertools.combinations(parts, 2):
+        assert not a.intersects(b), "parts overlap"
+    # Hole counts per part, from the single-part files.
+    for part, n in HOLES.items():
+        single = parts_with_holes(read(out / f"part_{part}.dxf"))
+        assert len(single) == 1 and len(single[0][1]) == n, (part, len(single[0][1]))
+    record(f"{name}.dxf_sheets", len(sheets))
+
+
+def distances(out, part):
+    ((_, holes),) = parts_with_holes(read(out / f"part_{part}.dxf"))
+    return [math.dist(a[:2], b[:2]) for a, b in itertools.combinations(holes, 2)]
+
+
+def test_hole_centres_are_where_the_linkage_puts_them(sim_outputs):
+    name, out, design, report = sim_outputs
+    seg = design["segments"]
+    fb = {f["name"]: f for f in report["fourbars"]}
+    # Each part's pairs of holes that the design fixes: segment lengths and link lengths.
+    expect = {
+        "thigh": [seg["thigh"], fb["ankle"]["a_mm"]],
+        "shin": [seg["shin"], fb["knee"]["b_mm"], fb["tmt"]["a_mm"]],
+        "foot": [seg["foot"], fb["ankle"]["b_mm"]],
+        "toe": [fb["tmt"]["b_mm"]],
+        "body_bracket": [fb["knee"]["a_mm"]],
+        "knee_coupler": [fb["knee"]["c_mm"]],
+        "ankle_coupler": [fb["ankle"]["c_mm"]],
+        "tmt_coupler": [fb["tmt"]["c_mm"]],
+    }
+    worst = 0.0
+    for part, lengths in expect.items():
+        got = distances(out, part)
+        for length in lengths:
+            err = min(abs(g - length) for g in got)
+            worst = max(worst, err)
+            assert err < 1e-3, (part, length, got)
+    record(f"{name}.dxf_hole_distance_worst_mm", worst)
+
+
+def test_kerf_and_fit_change_outlines_and_holes_by_the_stated_amounts(tmp_path):
+    from shapely.geometry import Point
+
+    base = (ROOT / "templates" / "rook.toml").read_text()
+    runs = {}
+    for label, extra in [("nominal", ""), ("cut", "kerf = 0.2\npin_fit = 0.3\n")]:
+        text = base.replace("density = 1600", "density = 1600\n" + extra)
+        (tmp_path / f"{label}.toml").write_text(text)
+        out = tmp_path / label
+        proc = subprocess.run([str(synth_binary()), str(tmp_path / f"{label}.toml"), "--out", str(out), "--quiet"], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        runs[label] = out
+    for part in HOLES:
+        ((a, ha),) = parts_with_holes(read(runs["nominal"] / f"part_{part}.dxf"))
+        ((b, hb),) = parts_with_holes(read(runs["cut"] / f"part_{part}.dxf"))
+        # Holes: pin 3 + default fit 0.1 as designed; 3 + 0.3 - 0.2 with kerf and fit.
+        assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in ha)
+        assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in hb)
+        # The contour: half the kerf outside, everywhere.
+        assert a.buffer(0.1, quad_segs=64).symmetric_difference(b).area < 1e-3 * b.length
+        assert abs(b.exterior.hausdorff_distance(a.exterior) - 0.1) < 2e-3

@@ -1,0 +1,174 @@
+//! Cut-ready parts (`export::cut`): one closed contour per part, the holes as the pins
+//! need them, every dimension, and sheets whose labels cross no outline and no other
+//! label. Checked on both templates and on designs made from the rook with other
+//! segment lengths (the same two the client tests run).
+
+use nalgebra::Vector2;
+use synth::design::Design;
+use synth::export::cut::{
+    Dimension, Fabrication, SHEET_MARGIN_MM, box_meets_polygon, boxes_overlap, fabrication, placed_outline,
+    polygon,
+};
+use synth::pipeline::{Analysis, Options, analyse};
+use synth::templates::template;
+
+fn design(name: &str) -> Analysis {
+    let t = match name {
+        "gen-a" => {
+            template("rook").unwrap().replace("foot = 69", "foot = 62").replace("shin = 102", "shin = 96")
+        }
+        "gen-b" => template("rook")
+            .unwrap()
+            .replace("toe = 54", "toe = 48")
+            .replace("foot = 69", "foot = 72")
+            .replace("shin = 102", "shin = 98"),
+        n => template(n).unwrap().to_string(),
+    };
+    analyse(&Design::from_toml_str(&t, "d.toml").unwrap(), &Options::default()).unwrap()
+}
+
+const DESIGNS: [&str; 4] = ["rook", "rook-initial", "gen-a", "gen-b"];
+
+fn check_sheets(f: &Fabrication) {
+    for sheet in &f.sheets {
+        let (sw, sh) = sheet.size_mm;
+        let outlines: Vec<Vec<Vector2<f64>>> =
+            sheet.placed.iter().map(|pl| polygon(&placed_outline(f, pl), 2f64.to_radians())).collect();
+        for o in &outlines {
+            assert!(o.iter().all(|p| p.x >= SHEET_MARGIN_MM - 1e-9 && p.x <= sw - SHEET_MARGIN_MM + 1e-9));
+            assert!(o.iter().all(|p| p.y >= SHEET_MARGIN_MM - 1e-9 && p.y <= sh - SHEET_MARGIN_MM + 1e-9));
+        }
+        for (i, l) in sheet.labels.iter().enumerate() {
+            let b = l.bbox();
+            assert!(
+                b.0 >= 0.0 && b.1 >= 0.0 && b.0 + b.2 <= sw && b.1 + b.3 <= sh,
+                "{} off the sheet",
+                l.text
+            );
+            for o in &outlines {
+                assert!(!box_meets_polygon(o, b), "label {:?} crosses an outline", l.text);
+            }
+            for m in &sheet.labels[i + 1..] {
+                assert!(!boxes_overlap(b, m.bbox()), "labels {:?} and {:?} overlap", l.text, m.text);
+            }
+        }
+        // Blocks apart: parts and their label blocks never share room.
+        for (i, a) in sheet.placed.iter().enumerate() {
+            for b in &sheet.placed[i + 1..] {
+                assert!(!boxes_overlap(a.block_box, b.block_box));
+            }
+        }
+    }
+}
+
+#[test]
+fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
+    for name in DESIGNS {
+        let an = design(name);
+        let f = fabrication(&an).unwrap();
+        assert_eq!(f.parts.len(), 8, "{name}");
+        let placed: usize = f.sheets.iter().map(|s| s.placed.len()).sum();
+        assert_eq!(placed, 8, "{name}: every part on a sheet, once");
+        check_sheets(&f);
+        // Every hole and mark is named on the sheet, and every block line is there.
+        let names: usize = f.parts.iter().map(|p| p.holes.len() + p.marks.len()).sum();
+        let labels: usize = f.sheets.iter().map(|s| s.labels.len()).sum();
+        let lines: usize = f.sheets.iter().flat_map(|s| &s.labels).filter(|l| l.height_mm > 2.2).count();
+        assert!(labels >= names + 8, "{name}: {labels} labels for {names} names");
+        assert_eq!(lines, 8, "{name}: one title line per part");
+        let d = &an.design;
+        for p in &f.parts {
+            // Holes as cut: pin + the default fit (0.1 mm), no kerf.
+            for h in &p.holes {
+                assert!((h.diameter_mm - (d.fabrication.pin_diameter_m * 1e3 + 0.1)).abs() < 1e-9);
+            }
+            // Every pair of holes is dimensioned, and the distances are the holes'.
+            let n = p.holes.len();
+            let dists = p.dims.iter().filter(|x| matches!(x, Dimension::Distance { .. })).count();
+            assert!(dists >= n * (n - 1) / 2, "{}", p.name);
+            // The contour holds every hole with material round it.
+            let poly = polygon(&p.outline, 1f64.to_radians());
+            for h in &p.holes {
+                let b = (
+                    h.centre_mm.x - h.diameter_mm / 2.0,
+                    h.centre_mm.y - h.diameter_mm / 2.0,
+                    h.diameter_mm,
+                    h.diameter_mm,
+                );
+                assert!(box_meets_polygon(&poly, b));
+                let edge = (0..poly.len())
+                    .map(|i| {
+                        let (a, c) = (poly[i], poly[(i + 1) % poly.len()]);
+                        let t = ((h.centre_mm - a).dot(&(c - a)) / (c - a).norm_squared()).clamp(0.0, 1.0);
+                        (a + (c - a) * t - h.centre_mm).norm()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                // Half a link width round a hole, to the chords' sagitta.
+                assert!(
+                    edge > d.fabrication.link_width_m * 1e3 / 2.0 - 0.01,
+                    "{} {}: {edge}",
+                    p.name,
+                    h.name
+                );
+            }
+        }
+        // The toe tip from the Tmt and the Cg from the hip (thesis Table 5.3: 54 and 75 mm on the rook).
+        let toe = f.parts.iter().find(|p| p.name == "toe").unwrap();
+        let bracket = f.parts.iter().find(|p| p.name == "body_bracket").unwrap();
+        let has = |p: &synth::export::cut::CutPart, a: &str, b: &str, mm: f64| {
+            p.dims.iter().any(|x| matches!(x, Dimension::Distance { a: x, b: y, mm: v } if x == a && y == b && (v - mm).abs() < 1e-9))
+        };
+        assert!(has(toe, "Tmt", "toe tip", d.segments.toe_m * 1e3), "{name}");
+        assert!(has(bracket, "hip", "Cg", d.segments.hip_cg_m * 1e3), "{name}");
+        assert!(bracket.dims.iter().any(|x| matches!(x, Dimension::Angle { .. })));
+    }
+}
+
+#[test]
+fn kerf_and_fit_move_the_contours_and_holes_by_what_they_say() {
+    let base = fabrication(&design("rook")).unwrap();
+    let t = template("rook").unwrap().replace("density = 1600", "density = 1600\nkerf = 0.2\npin_fit = 0.3");
+    let an = analyse(&Design::from_toml_str(&t, "k.toml").unwrap(), &Options::default()).unwrap();
+    let k = fabrication(&an).unwrap();
+    for (a, b) in base.parts.iter().zip(&k.parts) {
+        assert_eq!(a.name, b.name);
+        // Holes: 3 + 0.3 − 0.2.
+        assert!(b.holes.iter().all(|h| (h.diameter_mm - 3.1).abs() < 1e-9));
+        // Contour: every point of the kerf contour lies 0.1 mm outside the nominal one.
+        let nominal = polygon(&a.nominal, 0.5f64.to_radians());
+        for p in polygon(&b.outline, 5f64.to_radians()) {
+            let d = (0..nominal.len())
+                .map(|i| {
+                    let (u, v) = (nominal[i], nominal[(i + 1) % nominal.len()]);
+                    let t = ((p - u).dot(&(v - u)) / (v - u).norm_squared()).clamp(0.0, 1.0);
+                    (u + (v - u) * t - p).norm()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!((d - 0.1).abs() < 2e-3, "{}: {d}", a.name);
+        }
+    }
+}
+
+#[test]
+fn a_part_too_big_for_the_stock_gets_a_sheet_of_its_own() {
+    let t = template("rook").unwrap().replace("density = 1600", "density = 1600\nsheet = [60, 40]");
+    let an = analyse(&Design::from_toml_str(&t, "s.toml").unwrap(), &Options::default()).unwrap();
+    // Every part is larger than a 60 × 40 mm stock: each gets a sheet of its own, as
+    // large as it needs, and says so.
+    let f = fabrication(&an).unwrap();
+    assert_eq!(f.sheets.len(), 8);
+    for s in &f.sheets {
+        assert!(s.oversize.is_some() && s.placed.len() == 1);
+        assert!(s.size_mm.0 >= 60.0 && s.size_mm.1 >= 40.0);
+    }
+    check_sheets(&f);
+    // And a named sheet: A3 takes everything on one.
+    let t = template("rook").unwrap().replace("density = 1600", "density = 1600\nsheet = \"A3\"");
+    let an = analyse(&Design::from_toml_str(&t, "s.toml").unwrap(), &Options::default()).unwrap();
+    let f = fabrication(&an).unwrap();
+    assert_eq!((f.sheet_mm, f.sheets.len()), ((420.0, 297.0), 1));
+    let bad = template("rook").unwrap().replace("density = 1600", "density = 1600\nsheet = \"B5\"");
+    let e = Design::from_toml_str(&bad, "s.toml").unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("fabrication.sheet"));
+    assert!(e.line.is_some());
+}
