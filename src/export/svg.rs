@@ -85,13 +85,16 @@ fn pose_points(w: &WorldPose) -> Vec<Point2<f64>> {
     v
 }
 
+/// A line on the page that labels keep clear of: its ends and its half-width, mm.
+type Obstacle = ((f64, f64), (f64, f64), f64);
+
 /// Places a label of `size` near `at` (page mm) where its box crosses no obstacle line
 /// (each with its half-width), no placed label and stays in `frame`; records its box.
 fn place_label(
     at: (f64, f64),
     label: &str,
     size: f64,
-    obstacles: &[((f64, f64), (f64, f64), f64)],
+    obstacles: &[Obstacle],
     placed: &mut Vec<(f64, f64, f64, f64)>,
     frame: (f64, f64, f64, f64),
 ) -> Option<(f64, f64)> {
@@ -218,7 +221,7 @@ pub fn assembly(an: &Analysis) -> String {
             grp = grp.add(line(pa, pb, color, w).set("stroke-opacity", 0.35));
             obstacles.push((pa, pb, w / 2.0));
         }
-        for (k, p) in pw.pins.iter().enumerate() {
+        for p in &pw.pins {
             for (u, v) in [(p.o_in, p.a), (p.a, p.b), (p.o_out, p.b)] {
                 grp = grp.add(line(sheet.p(u), sheet.p(v), color, 0.8));
                 obstacles.push((sheet.p(u), sheet.p(v), 0.6));
