@@ -233,7 +233,6 @@ pub fn assembly(an: &Analysis) -> String {
                 "white",
                 0.3,
             ));
-            let _ = k;
         }
         for j in [lp.tmt, lp.ankle, lp.knee, lp.hip] {
             grp = grp.add(circle(sheet.p(j), 1.2, "#000", "white", 0.3));
