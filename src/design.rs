@@ -1124,16 +1124,20 @@ impl Design {
         let hole_m = fabrication.pin_diameter_m + fabrication.pin_fit_m - fabrication.kerf_m;
         if !(hole_m > 0.0 && hole_m < fabrication.link_width_m) {
             let message = "the cut hole (pin_diameter + pin_fit − kerf) must be wider than nothing and narrower than the link";
-            let e = DesignError {
-                file: src.file.to_string(),
-                line: None,
-                column: None,
-                key: Some("fabrication.pin_fit".into()),
-                message: message.into(),
-            };
-            return Err(match f.and_then(|f| f.pin_fit.as_ref().or(f.kerf.as_ref())) {
-                Some(v) => src.error_for(v, "fabrication.pin_fit", message),
-                None => e,
+            let given = [
+                ("fabrication.pin_fit", f.and_then(|f| f.pin_fit.as_ref())),
+                ("fabrication.kerf", f.and_then(|f| f.kerf.as_ref())),
+                ("fabrication.pin_diameter", f.and_then(|f| f.pin_diameter.as_ref())),
+            ];
+            return Err(match given.iter().find_map(|(k, v)| v.map(|v| (*k, v))) {
+                Some((key, v)) => src.error_for(v, key, message),
+                None => DesignError {
+                    file: src.file.to_string(),
+                    line: None,
+                    column: None,
+                    key: Some("fabrication.pin_fit".into()),
+                    message: message.into(),
+                },
             });
         }
         if fabrication.pin_diameter_m >= fabrication.link_width_m {
