@@ -82,11 +82,14 @@ fn end_to_end(c: &mut Criterion) {
 fn sweep(c: &mut Criterion) {
     let text = synth::templates::template("rook").unwrap();
     let vary = [synth::sweep::Vary::parse("segments.foot=62:76:20").unwrap()];
+    let study = synth::sweep::Study::new(&vary, None).unwrap();
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);
     g.throughput(Throughput::Elements(20));
     g.bench_function("rook, 20 points, all cores", |b| {
-        b.iter(|| synth::sweep::run(text, "rook.toml", &vary, &Options::default(), None, &|_, _| {}).unwrap())
+        b.iter(|| {
+            synth::sweep::run(text, "rook.toml", &study, None, &Options::default(), None, &|_, _| {}).unwrap()
+        })
     });
     g.finish();
 }

@@ -64,23 +64,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Parametric study: synthesise and verify the design over a grid of one or two keys.
-    Sweep {
-        /// The design file.
-        design: PathBuf,
-        /// KEY=FROM:TO:STEPS, a dotted design key (segments.foot, postures.crouch.tmt, …); once or twice.
-        #[arg(long, required = true, value_name = "KEY=FROM:TO:STEPS")]
-        vary: Vec<String>,
-        /// Output folder [default: out/<name>/].
-        #[arg(long, short)]
-        out: Option<PathBuf>,
-        /// Threads [default: all cores]; 1 runs serially.
-        #[arg(long, short)]
-        jobs: Option<usize>,
-        /// Exit 1 when any point fails a check.
-        #[arg(long)]
-        fail_on_any: bool,
-    },
+    /// Parametric study: synthesise and verify the design over a grid of one or two keys,
+    /// or a Latin-hypercube sample of any number; `synth sweep merge DIR…` joins shards.
+    Sweep(SweepArgs),
     /// Write view.html (the leg moving through its stroke and its simulated jump) and open it.
     View {
         /// The design file.
@@ -103,6 +89,52 @@ enum Command {
         /// Overwrite an existing file.
         #[arg(long)]
         force: bool,
+    },
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    /// The design file.
+    design: Option<PathBuf>,
+    /// KEY=FROM:TO:STEPS for a grid (once or twice), or KEY=FROM:TO with --sample (any
+    /// number); KEY is a dotted design key (segments.foot, postures.crouch.tmt, …).
+    #[arg(long, value_name = "KEY=FROM:TO[:STEPS]")]
+    vary: Vec<String>,
+    /// Output folder [default: out/<name>/, a shard's out/<name>/shard-K-of-N/].
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Threads [default: all cores]; 1 runs serially.
+    #[arg(long, short)]
+    jobs: Option<usize>,
+    /// Exit 1 when any point fails a check.
+    #[arg(long)]
+    fail_on_any: bool,
+    /// Run the K-th of N interleaved slices of the study (points K−1, K−1+N, …): writes
+    /// its sweep.csv and sweep_shard.json, for `synth sweep merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// N designs of a Latin hypercube over the --vary ranges instead of a grid.
+    #[arg(long, value_name = "N")]
+    sample: Option<usize>,
+    /// Seed of the --sample draw: the same seed gives the same designs everywhere.
+    #[arg(long, default_value_t = 1, requires = "sample")]
+    seed: u64,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Join shard folders into one sweep.csv and sweep.svg, the same bytes as the study
+    /// run at once.
+    Merge {
+        /// The shard folders (each with sweep.csv and sweep_shard.json), every K of N once.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder [default: out/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -167,9 +199,10 @@ fn main() -> ExitCode {
         Some(Command::Check { design, json }) => check(&design, json),
         Some(Command::Init { path, template, force }) => init(&path, &template, force),
         Some(Command::View { design, out, no_open }) => view(&design, out, no_open),
-        Some(Command::Sweep { design, vary, out, jobs, fail_on_any }) => {
-            sweep(&design, &vary, out, jobs, fail_on_any)
-        }
+        Some(Command::Sweep(args)) => match args.action {
+            Some(SweepAction::Merge { ref dirs, ref out }) => sweep_merge(dirs, out.clone()),
+            None => sweep(&args),
+        },
         None => match cli.run.design {
             Some(ref d) => run(d, &cli.run),
             None => Err(Failure::new(
@@ -331,27 +364,33 @@ fn init(path: &Path, template: &str, force: bool) -> Result<u8, Failure> {
     Ok(0)
 }
 
-fn sweep(
-    path: &Path,
-    vary: &[String],
-    out: Option<PathBuf>,
-    jobs: Option<usize>,
-    fail_on_any: bool,
-) -> Result<u8, Failure> {
+fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
     use std::io::IsTerminal as _;
-    use synth::sweep::{Vary, csv, run, svg};
-    let vary: Vec<Vary> =
-        vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
-    if vary.len() > 2 {
-        return Err(anyhow::anyhow!("--vary: give one or two keys, not {}", vary.len()).into());
+    use synth::sweep::{Shard, ShardRecord, Study, Vary, csv, run, svg};
+    let Some(path) = args.design.as_deref() else {
+        return Err(anyhow::anyhow!("synth sweep: give the design file, or `synth sweep merge DIR…`").into());
+    };
+    if args.vary.is_empty() {
+        return Err(anyhow::anyhow!("synth sweep: give at least one --vary KEY=FROM:TO[:STEPS]").into());
     }
+    let vary: Vec<Vary> =
+        args.vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(anyhow::Error::from)?;
+    let study = Study::new(&vary, args.sample.map(|n| (n, args.seed))).map_err(anyhow::Error::from)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(anyhow::Error::from)?;
+    let (jobs, fail_on_any) = (args.jobs, args.fail_on_any);
     if jobs == Some(0) {
         return Err(anyhow::anyhow!("--jobs must be at least 1").into());
     }
     let file = path.display().to_string();
     let text = Design::read_text(path)?;
     let design = Design::from_toml_str(&text, &file)?;
-    let out = out_dir(out, &design.name)?;
+    let out = match (&args.out, shard) {
+        (None, Some(s)) => out_dir(
+            Some(Path::new("out").join(&design.name).join(format!("shard-{}-of-{}", s.k, s.n))),
+            &design.name,
+        )?,
+        _ => out_dir(args.out.clone(), &design.name)?,
+    };
     let start = std::time::Instant::now();
     let tty = std::io::stderr().is_terminal();
     let progress = move |done: usize, total: usize| {
@@ -364,28 +403,67 @@ fn sweep(
             }
         }
     };
-    let points =
-        run(&text, &file, &vary, &Options::default(), jobs, &progress).map_err(anyhow::Error::from)?;
-    let files = [
-        OutputFile::text("sweep.csv", csv(&vary, &points)),
-        OutputFile::text("sweep.svg", svg(&vary, &points, design.linkage.max_error_rad.to_degrees())),
-    ];
+    let points = run(&text, &file, &study, shard, &Options::default(), jobs, &progress)
+        .map_err(anyhow::Error::from)?;
+    let max_error_deg = design.linkage.max_error_rad.to_degrees();
+    let files = match shard {
+        // A shard: its rows and what they are a slice of; the plot comes with the merge.
+        Some(s) => {
+            let rec = ShardRecord {
+                design: design.name.clone(),
+                study: study.clone(),
+                shard: s,
+                total: study.points().len(),
+                max_error_deg,
+            };
+            let json = serde_json::to_string_pretty(&rec).map_err(anyhow::Error::from)? + "\n";
+            vec![
+                OutputFile::text("sweep.csv", csv(&vary, &points)),
+                OutputFile::text("sweep_shard.json", json),
+            ]
+        }
+        None => vec![
+            OutputFile::text("sweep.csv", csv(&vary, &points)),
+            OutputFile::text("sweep.svg", svg(&study, &points, max_error_deg)),
+        ],
+    };
     write_files(&out, &files).map_err(|e| {
         Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
     })?;
     let failed = points.iter().filter(|p| !matches!(&p.result, Ok(r) if r.passed)).count();
     let unusable = points.iter().filter(|p| p.result.is_err()).count();
     outln!(
-        "{} points in {:.2} s: {} pass, {failed} fail; wrote sweep.csv and sweep.svg to {}",
+        "{} points in {:.2} s: {} pass, {failed} fail; wrote {} to {}",
         points.len(),
         start.elapsed().as_secs_f64(),
         points.len() - failed,
+        if shard.is_some() { "sweep.csv and sweep_shard.json" } else { "sweep.csv and sweep.svg" },
         out.display()
     );
-    if unusable == points.len() {
+    if !points.is_empty() && unusable == points.len() {
         let why =
             points.first().and_then(|p| p.result.as_ref().err()).map(ToString::to_string).unwrap_or_default();
         return Err(anyhow::anyhow!("every point of the sweep is unusable, e.g. {why}").into());
     }
     Ok(if fail_on_any && failed > 0 { 1 } else { 0 })
+}
+
+fn sweep_merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<u8, Failure> {
+    use synth::sweep::{csv, merge, svg};
+    let (rec, points) = merge(dirs).map_err(anyhow::Error::from)?;
+    let out = out_dir(out, &rec.design)?;
+    let files = [
+        OutputFile::text("sweep.csv", csv(&rec.study.vary(), &points)),
+        OutputFile::text("sweep.svg", svg(&rec.study, &points, rec.max_error_deg)),
+    ];
+    write_files(&out, &files).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
+    })?;
+    outln!(
+        "joined {} shards, {} points; wrote sweep.csv and sweep.svg to {}",
+        dirs.len(),
+        points.len(),
+        out.display()
+    );
+    Ok(0)
 }

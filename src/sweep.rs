@@ -34,6 +34,15 @@ pub enum SweepError {
     /// The base design is unusable.
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// A `--shard` that does not parse.
+    #[error("--shard `{0}`: expected K/N with 1 ≤ K ≤ N")]
+    BadShard(String),
+    /// A study that asks for both or neither of a grid and a sample.
+    #[error("{0}")]
+    BadStudy(String),
+    /// Shards that do not make one sweep.
+    #[error("sweep merge: {0}")]
+    Merge(String),
     /// More points than a sweep may have.
     #[error(
         "the grid has {points} points; a sweep may have at most {MAX_POINTS} (split it with fewer STEPS)"
@@ -71,6 +80,9 @@ pub enum PointError {
     /// A bug: the point panicked.
     #[error("internal error at this point (please report it)")]
     Internal,
+    /// A reason read back from a shard's sweep.csv.
+    #[error("{0}")]
+    Recorded(String),
 }
 
 /// One varied key: `KEY=FROM:TO:STEPS`, STEPS values from FROM to TO inclusive.
@@ -82,7 +94,7 @@ pub struct Vary {
     pub from: f64,
     /// Last value.
     pub to: f64,
-    /// Number of values (≥ 1).
+    /// Number of values (≥ 1); 0 for a range that a sampled study draws from.
     pub steps: usize,
 }
 
@@ -92,8 +104,8 @@ impl Vary {
         let bad = |why: String| SweepError::BadVary { spec: s.to_string(), why };
         let (key, range) = s.split_once('=').ok_or_else(|| bad("expected KEY=FROM:TO:STEPS".into()))?;
         let parts: Vec<&str> = range.split(':').collect();
-        if parts.len() != 3 || key.trim().is_empty() {
-            return Err(bad("expected KEY=FROM:TO:STEPS".into()));
+        if !(parts.len() == 3 || parts.len() == 2) || key.trim().is_empty() {
+            return Err(bad("expected KEY=FROM:TO:STEPS (or KEY=FROM:TO with --sample)".into()));
         }
         let key = key.trim();
         if !NUMERIC_KEYS.contains(&key) {
@@ -106,10 +118,16 @@ impl Vary {
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| bad(format!("{what} `{x}` is not a finite number")))
         };
-        let steps: usize =
-            parts[2].trim().parse().ok().filter(|n| *n >= 1 && *n <= 100_000).ok_or_else(|| {
-                bad(format!("STEPS `{}` must be a whole number from 1 to 100000", parts[2]))
-            })?;
+        // No STEPS: a range for a sampled study (steps 0).
+        let steps: usize = match parts.get(2) {
+            None => 0,
+            Some(st) => st
+                .trim()
+                .parse()
+                .ok()
+                .filter(|n| *n >= 1 && *n <= 100_000)
+                .ok_or_else(|| bad(format!("STEPS `{st}` must be a whole number from 1 to 100000")))?,
+        };
         Ok(Vary { key: key.to_string(), from: num(parts[0], "FROM")?, to: num(parts[1], "TO")?, steps })
     }
 
@@ -219,12 +237,200 @@ fn evaluate(
     })
 }
 
-/// Runs the sweep. `jobs`: threads (`None`: all cores). `progress` is called with the
-/// number of points done, from a worker thread.
+/// How a study's points are chosen.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Plan {
+    /// Every combination of the keys' values (one or two keys, each `FROM:TO:STEPS`).
+    Grid,
+    /// `n` points of a Latin hypercube over the keys' ranges (any number of keys, each
+    /// `FROM:TO`), drawn from `seed`.
+    Sample {
+        /// Points.
+        n: usize,
+        /// Seed of the draw.
+        seed: u64,
+    },
+}
+
+/// A study: the keys and how its points are chosen.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Study {
+    /// The varied keys.
+    pub keys: Vec<VaryRecord>,
+    /// Grid or sample.
+    pub plan: Plan,
+}
+
+/// A [`Vary`] as the shard record holds it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VaryRecord {
+    /// Dotted key.
+    pub key: String,
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Values (0: a sampled range).
+    pub steps: usize,
+}
+
+/// SplitMix64 (Steele, Lea and Flood, 2014): a small, well-mixed generator, so that a
+/// seed gives the same sample on every machine and version.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1), 53 bits.
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in 0..n.
+    fn below(&mut self, n: usize) -> usize {
+        ((self.unit() * n as f64) as usize).min(n - 1)
+    }
+}
+
+impl Study {
+    /// A study from the parsed `--vary` keys: a grid (one or two keys with STEPS) or,
+    /// with `sample`, a Latin hypercube (ranges without STEPS).
+    pub fn new(vary: &[Vary], sample: Option<(usize, u64)>) -> Result<Study, SweepError> {
+        let keys: Vec<VaryRecord> = vary
+            .iter()
+            .map(|v| VaryRecord { key: v.key.clone(), from: v.from, to: v.to, steps: v.steps })
+            .collect();
+        let plan = match sample {
+            None => {
+                if vary.is_empty() || vary.len() > 2 {
+                    return Err(SweepError::BadStudy(format!(
+                        "--vary: give one or two keys, not {}",
+                        vary.len()
+                    )));
+                }
+                if let Some(v) = vary.iter().find(|v| v.steps == 0) {
+                    return Err(SweepError::BadStudy(format!(
+                        "--vary {}: a grid needs KEY=FROM:TO:STEPS (a range without STEPS is for --sample)",
+                        v.key
+                    )));
+                }
+                Plan::Grid
+            }
+            Some((n, seed)) => {
+                if vary.is_empty() || vary.len() > 16 {
+                    return Err(SweepError::BadStudy(format!(
+                        "--sample: give from 1 to 16 keys as KEY=FROM:TO, not {}",
+                        vary.len()
+                    )));
+                }
+                if let Some(v) = vary.iter().find(|v| v.steps != 0) {
+                    return Err(SweepError::BadStudy(format!(
+                        "--vary {}: with --sample give the range alone, KEY=FROM:TO",
+                        v.key
+                    )));
+                }
+                if n == 0 || n > MAX_POINTS {
+                    return Err(SweepError::BadStudy(format!(
+                        "--sample: from 1 to {MAX_POINTS} points, not {n}"
+                    )));
+                }
+                Plan::Sample { n, seed }
+            }
+        };
+        if plan == Plan::Grid {
+            let points = vary.iter().fold(1usize, |n, v| n.saturating_mul(v.steps));
+            if points > MAX_POINTS {
+                return Err(SweepError::TooMany { points });
+            }
+        }
+        Ok(Study { keys, plan })
+    }
+
+    /// The keys as [`Vary`].
+    pub fn vary(&self) -> Vec<Vary> {
+        self.keys
+            .iter()
+            .map(|k| Vary { key: k.key.clone(), from: k.from, to: k.to, steps: k.steps })
+            .collect()
+    }
+
+    /// Every point of the study, in order: the grid with the last key fastest, or the
+    /// sample in the order drawn. Each sampled key's range is cut into n equal strata,
+    /// and each stratum holds exactly one point, at a uniform place within it.
+    pub fn points(&self) -> Vec<Vec<f64>> {
+        match &self.plan {
+            Plan::Grid => {
+                let mut grid: Vec<Vec<f64>> = vec![vec![]];
+                for axis in self.vary().iter().map(Vary::values) {
+                    grid = grid
+                        .into_iter()
+                        .flat_map(|g| axis.iter().map(move |x| [g.clone(), vec![*x]].concat()))
+                        .collect();
+                }
+                grid
+            }
+            Plan::Sample { n, seed } => {
+                let mut rng = SplitMix64(*seed);
+                let mut cols = Vec::new();
+                for k in &self.keys {
+                    // Fisher–Yates shuffle of the strata.
+                    let mut strata: Vec<usize> = (0..*n).collect();
+                    for i in (1..*n).rev() {
+                        let j = rng.below(i + 1);
+                        strata.swap(i, j);
+                    }
+                    let col: Vec<f64> = strata
+                        .iter()
+                        .map(|&st| k.from + (k.to - k.from) * (st as f64 + rng.unit()) / *n as f64)
+                        .collect();
+                    cols.push(col);
+                }
+                (0..*n).map(|i| cols.iter().map(|c| c[i]).collect()).collect()
+            }
+        }
+    }
+}
+
+/// One slice of a study: the K-th of N interleaved slices (points K−1, K−1+N, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which, 1-based.
+    pub k: usize,
+    /// Of how many.
+    pub n: usize,
+}
+
+impl Shard {
+    /// Parses `K/N`.
+    pub fn parse(s: &str) -> Result<Shard, SweepError> {
+        let bad = || SweepError::BadShard(s.to_string());
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) =
+            (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if k == 0 || n == 0 || k > n || n > MAX_POINTS {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Whether point `i` is in this slice.
+    pub fn holds(&self, i: usize) -> bool {
+        i % self.n == self.k - 1
+    }
+}
+
+/// Runs the study (or one shard of it). `jobs`: threads (`None`: all cores). `progress`
+/// is called with the number of points done, from a worker thread.
 pub fn run(
     design_text: &str,
     file: &str,
-    vary: &[Vary],
+    study: &Study,
+    shard: Option<Shard>,
     opts: &Options,
     jobs: Option<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -238,27 +444,25 @@ pub fn run(
         key: None,
         message: e.to_string(),
     })?;
-    for v in vary {
+    let vary = study.vary();
+    for v in &vary {
         if !NUMERIC_KEYS.contains(&v.key.as_str()) {
             return Err(SweepError::UnknownKey { key: v.key.clone() });
         }
     }
-    let points = vary.iter().fold(1usize, |n, v| n.saturating_mul(v.steps));
-    if points > MAX_POINTS {
-        return Err(SweepError::TooMany { points });
-    }
-    let axes: Vec<Vec<f64>> = vary.iter().map(Vary::values).collect();
-    let mut grid: Vec<Vec<f64>> = vec![vec![]];
-    for axis in &axes {
-        grid =
-            grid.into_iter().flat_map(|g| axis.iter().map(move |x| [g.clone(), vec![*x]].concat())).collect();
-    }
+    let all = study.points();
+    let grid: Vec<Vec<f64>> = all
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| s.holds(*i)))
+        .map(|(_, p)| p)
+        .collect();
     let done = AtomicUsize::new(0);
     let total = grid.len();
     let work = |values: &Vec<f64>| {
         // A panic in one point must not stop the sweep: keep it as that row's reason.
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            evaluate(&base, file, vary, values, opts)
+            evaluate(&base, file, &vary, values, opts)
         }))
         .unwrap_or(Err(PointError::Internal));
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
@@ -274,6 +478,135 @@ pub fn run(
         None => grid.par_iter().map(work).collect(),
     };
     Ok(points)
+}
+
+/// `sweep_shard.json`: what a shard's sweep.csv is a slice of, for [`merge`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShardRecord {
+    /// The design's name.
+    pub design: String,
+    /// The study.
+    pub study: Study,
+    /// This slice.
+    pub shard: Shard,
+    /// Points in the whole study.
+    pub total: usize,
+    /// The design's `max_error`, degrees (the plots' bound).
+    pub max_error_deg: f64,
+}
+
+/// Reads a shard's sweep.csv back into its points.
+fn read_points(text: &str, n_keys: usize) -> Result<Vec<Point>, String> {
+    let mut r = ::csv::Reader::from_reader(text.as_bytes());
+    let mut out = Vec::new();
+    for row in r.records() {
+        let row = row.map_err(|e| e.to_string())?;
+        if row.len() != n_keys + CSV_COLUMNS.len() {
+            return Err(format!("a row has {} columns, not {}", row.len(), n_keys + CSV_COLUMNS.len()));
+        }
+        let f = |i: usize| -> Result<f64, String> {
+            let t = &row[i];
+            if t.is_empty() { Ok(f64::NAN) } else { t.parse().map_err(|_| format!("`{t}` is not a number")) }
+        };
+        let opt = |i: usize| -> Result<Option<f64>, String> { Ok(Some(f(i)?).filter(|x| !x.is_nan())) };
+        let values = (0..n_keys).map(f).collect::<Result<Vec<_>, _>>()?;
+        let c = n_keys;
+        let numbers_empty = (c..c + 12).all(|i| row[i].is_empty());
+        let reason = row[c + 13].to_string();
+        let result = if numbers_empty {
+            Err(PointError::Recorded(reason))
+        } else {
+            Ok(PointResult {
+                worst_error_deg: [f(c)?, f(c + 1)?, f(c + 2)?],
+                mu_min_deg: [f(c + 3)?, f(c + 4)?, f(c + 5)?],
+                interference: row[c + 6].parse().map_err(|_| format!("`{}` is not a count", &row[c + 6]))?,
+                v_plus_mps: opt(c + 7)?,
+                angle_deg: opt(c + 8)?,
+                jump_v_mps: opt(c + 9)?,
+                jump_angle_deg: opt(c + 10)?,
+                jump_omega_radps: opt(c + 11)?,
+                passed: &row[c + 12] == "true",
+                reason: Some(reason).filter(|r| !r.is_empty()),
+            })
+        };
+        out.push(Point { values, result });
+    }
+    Ok(out)
+}
+
+/// Joins shard folders (each with sweep.csv and sweep_shard.json) into the whole study's
+/// points, in order: the same points the study gives when run at once.
+pub fn merge(dirs: &[std::path::PathBuf]) -> Result<(ShardRecord, Vec<Point>), SweepError> {
+    let bad = |m: String| SweepError::Merge(m);
+    let mut shards = Vec::new();
+    for d in dirs {
+        let rec_path = d.join("sweep_shard.json");
+        let rec: ShardRecord = std::fs::read_to_string(&rec_path)
+            .map_err(|e| bad(format!("{}: {e}", rec_path.display())))
+            .and_then(|t| {
+                serde_json::from_str(&t).map_err(|e| bad(format!("{}: {e}", rec_path.display())))
+            })?;
+        let csv_path = d.join("sweep.csv");
+        let text =
+            std::fs::read_to_string(&csv_path).map_err(|e| bad(format!("{}: {e}", csv_path.display())))?;
+        let points = read_points(&text, rec.study.keys.len())
+            .map_err(|e| bad(format!("{}: {e}", csv_path.display())))?;
+        shards.push((d.clone(), rec, points));
+    }
+    let Some((_, first, _)) = shards.first() else {
+        return Err(bad("give the shard folders to join".into()));
+    };
+    let first = first.clone();
+    let n = first.shard.n;
+    let mut seen = vec![None; n];
+    for (d, rec, _) in &shards {
+        let same = rec.design == first.design
+            && rec.study == first.study
+            && rec.shard.n == n
+            && rec.total == first.total
+            && rec.max_error_deg.to_bits() == first.max_error_deg.to_bits();
+        if !same {
+            return Err(bad(format!(
+                "{} is a shard of another study than {}",
+                d.display(),
+                dirs[0].display()
+            )));
+        }
+        if let Some(other) = seen[rec.shard.k - 1].replace(d.clone()) {
+            return Err(bad(format!(
+                "shard {}/{n} is given twice ({} and {})",
+                rec.shard.k,
+                other.display(),
+                d.display()
+            )));
+        }
+    }
+    if let Some(k) = seen.iter().position(Option::is_none) {
+        return Err(bad(format!("shard {}/{n} is missing", k + 1)));
+    }
+    let expect = first.study.points();
+    if expect.len() != first.total {
+        return Err(bad("the shard record's point count does not match its study".into()));
+    }
+    let mut out: Vec<Option<Point>> = vec![None; first.total];
+    for (d, rec, points) in shards {
+        let idx: Vec<usize> = (0..first.total).filter(|i| rec.shard.holds(*i)).collect();
+        if idx.len() != points.len() {
+            return Err(bad(format!(
+                "{}: {} rows, not the shard's {}",
+                d.display(),
+                points.len(),
+                idx.len()
+            )));
+        }
+        for (i, p) in idx.into_iter().zip(points) {
+            if p.values.iter().zip(&expect[i]).any(|(a, b)| a.to_bits() != b.to_bits()) {
+                return Err(bad(format!("{}: a row's values are not the study's point {i}", d.display())));
+            }
+            out[i] = Some(p);
+        }
+    }
+    Ok((first, out.into_iter().flatten().collect()))
 }
 
 fn num(x: f64) -> String {
@@ -336,9 +669,95 @@ fn label(x: f64, y: f64, size: f64, txt: String) -> svg::node::element::Text {
     crate::plot::text(x, y, size, txt)
 }
 
-/// sweep.svg: each output against the key (one key), or a heat map of the worst joint
-/// error over the grid (two keys). Points that fail are marked.
-pub fn svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
+/// sweep.svg: for a grid, each output against the key (one key) or a heat map of the
+/// worst joint error (two keys); for a sample, the worst joint error against each key.
+/// Points that fail are marked.
+pub fn svg(study: &Study, points: &[Point], max_error_deg: f64) -> String {
+    match study.plan {
+        Plan::Grid => grid_svg(&study.vary(), points, max_error_deg),
+        Plan::Sample { .. } => sample_svg(&study.vary(), points, max_error_deg),
+    }
+}
+
+/// The sample's plot: one panel per key, the worst joint error of each point against it.
+fn sample_svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
+    use svg::Document;
+    use svg::node::element::{Circle, Line, Rectangle};
+    let r = crate::plot::r;
+    let (pw, ph, m, gap) = (80.0, 55.0, 18.0, 14.0);
+    let cols = vary.len().min(3);
+    let rows = vary.len().div_ceil(3);
+    let (w, h) = (m + cols as f64 * (pw + gap) + 10.0, 22.0 + rows as f64 * (ph + gap + 8.0) + 12.0);
+    let worst: Vec<Option<f64>> = points
+        .iter()
+        .map(|p| p.result.as_ref().ok().map(|r| r.worst_error_deg.iter().cloned().fold(0.0, f64::max)))
+        .collect();
+    let ymax = worst.iter().flatten().cloned().fold(max_error_deg, f64::max) * 1.1;
+    let yt = crate::plot::ticks(0.0, ymax, 5);
+    let mut doc = Document::new()
+        .set("width", format!("{w}mm"))
+        .set("height", format!("{h}mm"))
+        .set("viewBox", (0, 0, w, h))
+        .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "white"))
+        .add(label(
+            m,
+            10.0,
+            3.5,
+            format!("worst joint error (°) of {} sampled designs (Latin hypercube)", points.len()),
+        ));
+    for (k, v) in vary.iter().enumerate() {
+        let (x0, y0) = (m + (k % 3) as f64 * (pw + gap), 20.0 + (k / 3) as f64 * (ph + gap + 8.0));
+        let (lo, hi) = (v.from.min(v.to), v.from.max(v.to));
+        let sx = |x: f64| r(x0 + (x - lo) / (hi - lo).max(1e-300) * pw);
+        let sy = |y: f64| r(y0 + ph - y / ymax * ph);
+        doc = doc.add(
+            Rectangle::new()
+                .set("x", x0)
+                .set("y", y0)
+                .set("width", pw)
+                .set("height", ph)
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.3),
+        );
+        for t in &yt {
+            doc = doc.add(label(x0 - 8.0, sy(*t) + 0.8, 2.2, format!("{t}")));
+        }
+        for t in crate::plot::ticks(lo, hi, 4) {
+            doc = doc.add(label(sx(t) - 2.0, y0 + ph + 4.0, 2.2, format!("{t}")));
+        }
+        doc = doc.add(label(x0, y0 + ph + 8.5, 2.6, v.key.clone())).add(
+            Line::new()
+                .set("x1", x0)
+                .set("y1", sy(max_error_deg))
+                .set("x2", x0 + pw)
+                .set("y2", sy(max_error_deg))
+                .set("stroke", "#d62728")
+                .set("stroke-width", 0.3)
+                .set("stroke-dasharray", "1.5 1"),
+        );
+        for (p, e) in points.iter().zip(&worst) {
+            let (fill, y) = match (e, &p.result) {
+                (Some(e), Ok(res)) => (if res.passed { "#1f77b4" } else { "#d62728" }, *e),
+                _ => ("#888", 0.0),
+            };
+            doc = doc.add(
+                Circle::new().set("cx", sx(p.values[k])).set("cy", sy(y)).set("r", 0.7).set("fill", fill),
+            );
+        }
+    }
+    doc = doc.add(label(
+        m,
+        h - 5.0,
+        2.6,
+        format!("blue: passes; red: fails a check; grey (on the axis): unusable; dashed: max_error {max_error_deg:.2}°"),
+    ));
+    let mut s = doc.to_string();
+    s.push('\n');
+    s
+}
+
+fn grid_svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
     use svg::Document;
     use svg::node::element::{Line, Rectangle};
     let t = label;

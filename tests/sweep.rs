@@ -134,3 +134,132 @@ fn a_sweep_over_the_hold_draws_figure_5_21() {
     assert_eq!(angles.len(), 4);
     assert!(angles.windows(2).all(|w| w[1] < w[0]), "{angles:?}");
 }
+
+/// Runs `synth sweep` with `args` on the rook, into `out`.
+fn sweep_into(dir: &Path, out: &Path, args: &[&str]) {
+    let design = dir.join("rook.toml");
+    std::fs::write(&design, ROOK).unwrap();
+    synth().arg("sweep").arg(&design).args(args).arg("--out").arg(out).assert().success();
+}
+
+#[test]
+fn shards_merged_give_the_same_bytes_as_the_study_run_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (label, study) in [
+        ("grid", vec!["--vary", "segments.foot=64:72:3", "--vary", "segments.shin=98:104:2"]),
+        (
+            "sample",
+            vec![
+                "--sample",
+                "5",
+                "--seed",
+                "11",
+                "--vary",
+                "segments.foot=62:76",
+                "--vary",
+                "segments.shin=96:108",
+            ],
+        ),
+    ] {
+        let all = d.join(format!("{label}-all"));
+        sweep_into(d, &all, &study);
+        // Four shards of six (or five) points: one shard has a single point.
+        let mut dirs = Vec::new();
+        for k in [3, 1, 4, 2] {
+            let s = d.join(format!("{label}-s{k}"));
+            let mut args = study.clone();
+            let shard = format!("{k}/4");
+            args.extend(["--shard", shard.as_str()]);
+            sweep_into(d, &s, &args);
+            assert!(s.join("sweep_shard.json").exists() && !s.join("sweep.svg").exists());
+            dirs.push(s);
+        }
+        let merged = d.join(format!("{label}-merged"));
+        synth().args(["sweep", "merge"]).args(&dirs).arg("--out").arg(&merged).assert().success();
+        for f in ["sweep.csv", "sweep.svg"] {
+            let (a, b) = (std::fs::read(all.join(f)).unwrap(), std::fs::read(merged.join(f)).unwrap());
+            assert!(a == b, "{label}: merged {f} differs from the single run");
+        }
+        // A missing shard is named; a shard of another study is refused.
+        let o =
+            synth().args(["sweep", "merge"]).args(&dirs[..3]).arg("--out").arg(d.join("x")).output().unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("shard 2/4 is missing"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let o = synth()
+        .args(["sweep", "merge"])
+        .arg(d.join("grid-s1"))
+        .arg(d.join("sample-s2"))
+        .arg("--out")
+        .arg(d.join("y"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another study"));
+}
+
+#[test]
+fn a_latin_hypercube_puts_one_point_in_every_stratum_of_every_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 7;
+    let out = dir.path().join("lhs");
+    let args = [
+        "--sample",
+        "7",
+        "--seed",
+        "3",
+        "--vary",
+        "segments.foot=62:76",
+        "--vary",
+        "postures.crouch.tmt=150:165",
+    ];
+    sweep_into(dir.path(), &out, &args);
+    let rows = read_csv(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), n + 1);
+    for (col, (lo, hi)) in [(0, (62.0, 76.0)), (1, (150.0, 165.0))] {
+        let mut strata: Vec<usize> = rows[1..]
+            .iter()
+            .map(|r| {
+                let x: f64 = r[col].parse().unwrap();
+                assert!((lo..hi).contains(&x));
+                ((x - lo) / (hi - lo) * n as f64) as usize
+            })
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..n).collect::<Vec<_>>(), "column {col}");
+    }
+    // The same seed, the same designs; another seed, others.
+    let again = dir.path().join("again");
+    sweep_into(dir.path(), &again, &args);
+    assert_eq!(
+        std::fs::read(out.join("sweep.csv")).unwrap(),
+        std::fs::read(again.join("sweep.csv")).unwrap()
+    );
+    let other = dir.path().join("other");
+    let mut args2 = args;
+    args2[3] = "4";
+    sweep_into(dir.path(), &other, &args2);
+    assert_ne!(read_csv(&out.join("sweep.csv"))[1][0], read_csv(&other.join("sweep.csv"))[1][0]);
+    // A grid key with --sample, and a range without STEPS in a grid, are refused.
+    for bad in [
+        vec!["--sample", "4", "--vary", "segments.foot=62:76:3"],
+        vec!["--vary", "segments.foot=62:76"],
+        vec!["--vary", "segments.foot=62:76:3", "--shard", "5/4"],
+    ] {
+        let design = dir.path().join("rook.toml");
+        let o = synth()
+            .arg("sweep")
+            .arg(&design)
+            .args(&bad)
+            .arg("--out")
+            .arg(dir.path().join("z"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+    }
+}
