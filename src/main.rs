@@ -20,6 +20,10 @@ Examples:
   synth view templates/rook.toml            write out/rook/view.html (the leg moving) and open it
   synth sweep templates/rook.toml --vary segments.foot=62:76:15
                                             a parametric study: out/rook/sweep.csv, sweep.svg
+  synth sweep templates/rook.toml --sample 200 --vary segments.foot=62:76 --vary segments.shin=96:108
+                                            200 designs of a Latin hypercube
+  synth sweep templates/rook.toml --vary segments.foot=62:76:1000 --shard 2/8
+  synth sweep merge out/rook/shard-*        a study in 8 slices, then joined
 
 Exit status: 0 all checks pass, 1 the design breaks a check (outputs are still
 written and the report says what failed), 2 the input is unusable.";
