@@ -299,7 +299,7 @@ pub struct FabricationFile {
 
 /// `[fabrication] sheet`: a paper size by name, or `[width, height]` in mm.
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "give \"A4\", \"A3\" or [width, height] in mm")]
 #[allow(missing_docs)]
 pub enum SheetFile {
     Named(String),

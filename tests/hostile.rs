@@ -278,3 +278,27 @@ fn sweep_and_view_end_quietly_on_a_closed_pipe() {
         assert!(std::fs::read_dir(&out).unwrap().count() >= 2, "{args:?} wrote nothing");
     }
 }
+
+/// The fabrication and export keys name themselves and their choices, and write nothing.
+#[test]
+fn fabrication_and_export_keys_that_are_wrong_say_so() {
+    let dir = tempfile::tempdir().unwrap();
+    for (extra, key, says) in [
+        ("sheet = 4", "fabrication.sheet", "\"A3\""),
+        ("sheet = [1, 2, 3]", "fabrication.sheet", "[width, height]"),
+        ("sheet = \"letter\"", "fabrication.sheet", "`letter` is not a sheet"),
+        ("sheet = [nan, 100]", "fabrication.sheet", "from 20 to 5000 mm"),
+        ("kerf = 4\npin_fit = 0", "fabrication.pin_fit", "cut hole"),
+    ] {
+        let text = ROOK.replace("density = 1600", &format!("density = 1600\n{extra}"));
+        let (code, err, _, out) = run(&text, dir.path());
+        assert_eq!(code, 2, "{extra}: {err}");
+        assert!(err.contains(&format!("key `{key}`")) && err.contains(says), "{extra}: {err}");
+        assert!(err.contains("case.toml:"), "{extra}: the file and line: {err}");
+        assert!(!out.join("report.json").exists());
+    }
+    let text = format!("{ROOK}\n[export]\ncollisions = \"all\"\n");
+    let (code, err, _, _) = run(&text, dir.path());
+    assert_eq!(code, 2);
+    assert!(err.contains("key `export.collisions`") && err.contains("ground-only"), "{err}");
+}
