@@ -1,7 +1,7 @@
 //! A structure-aware fuzzer of design.toml, run in the test suite with a fixed seed.
 //!
 //! Each case is a shipped template with every optional table added ([gear], [mass.parts],
-//! [linkage.knee], [fabrication], [body], [jump]), then mutated: a value scaled by
+//! [linkage.knee], every [fabrication] key, [body], [jump], [export]), then mutated: a value scaled by
 //! 10^±k, negated, set to 0, ±inf, NaN, ±1e±300, a huge integer, a string or a boolean;
 //! a key deleted or duplicated; an inline table split over lines. Every case is parsed
 //! and validated in-process (it must never panic); a sample of them is run through the
@@ -36,6 +36,15 @@ height = 50
 delay_s = 0.05
 friction = 1.0
 "#;
+
+/// The template with every `[fabrication]` and `[export]` key given, so that each is
+/// mutated too.
+fn with_fabrication(t: &str) -> String {
+    t.replace(
+        "density = 1600",
+        "density = 1600\nlayer_gap = 0.5\npin_fit = 0.1\nkerf = 0.1\nsheet = [297, 210]",
+    ) + "\n[export]\ncollisions = \"layers\"\n"
+}
 
 /// xorshift64*: reproducible, no dependency.
 struct Rng(u64);
@@ -158,8 +167,10 @@ fn hostile_designs_never_panic_hang_or_blow_up() {
     let cases = env("SYNTH_FUZZ_CASES", 3000);
     let runs = env("SYNTH_FUZZ_RUNS", 120);
     let seconds = env("SYNTH_FUZZ_SECONDS", 30) as u64;
-    let bases: Vec<String> =
-        synth::templates::TEMPLATES.iter().map(|(_, t)| format!("{t}\n{EXTRA}")).collect();
+    let bases: Vec<String> = synth::templates::TEMPLATES
+        .iter()
+        .map(|(_, t)| format!("{}\n{EXTRA}", with_fabrication(t)))
+        .collect();
     // The bases themselves are valid (the extra tables agree with the templates' own
     // forms where they overlap: only the rook's ratios are given, so rook-initial's
     // [gear] disagrees and is an error, which is a fine case too).
