@@ -278,6 +278,11 @@ pub struct Report {
     pub cg_deviation_mm: f64,
     /// Where, hip degrees.
     pub cg_deviation_at_hip_deg: f64,
+    /// Largest deviation of the body's pitch from the gear model's, degrees
+    /// (e_tmt − e_ankle + e_knee).
+    pub pitch_deviation_deg: f64,
+    /// Where, hip degrees.
+    pub pitch_deviation_at_hip_deg: f64,
     /// Hip samples of the verification (plus the stand posture).
     pub samples: usize,
     /// Every interference over the whole stroke (empty when none).
@@ -357,6 +362,8 @@ impl Report {
             joints,
             cg_deviation_mm: an.verification.cg_deviation_m * 1e3,
             cg_deviation_at_hip_deg: an.verification.cg_deviation_at_hip_rad.to_degrees(),
+            pitch_deviation_deg: an.verification.pitch_deviation_rad.to_degrees(),
+            pitch_deviation_at_hip_deg: an.verification.pitch_deviation_at_hip_rad.to_degrees(),
             samples: an.verification.samples,
             interference: an
                 .interference
@@ -546,6 +553,7 @@ impl Report {
             "\nCg path deviation, linkage vs gear model: {:.3} mm (at hip {:.2}°)\n",
             self.cg_deviation_mm, self.cg_deviation_at_hip_deg
         );
+        self.against_gear_model(&mut o);
         let ic = &self.interference_check;
         let _ = writeln!(
             o,
@@ -825,5 +833,70 @@ fn joint_report(j: &JointCheck) -> JointReport {
         stand_error_deg: j.stand_error_rad.map(f64::to_degrees),
         ratio_min: j.ratio_min,
         ratio_max: j.ratio_max,
+    }
+}
+
+impl Report {
+    /// The linkage against its gear model, side by side: the joints, the body's path and
+    /// pitch, and the take-off (toe flat and simulated).
+    fn against_gear_model(&self, o: &mut String) {
+        use std::fmt::Write as _;
+        let _ = writeln!(o, "### The linkage against its gear model\n");
+        let _ = writeln!(o, "| figure | linkage | gear model | difference |");
+        let _ = writeln!(o, "|---|---:|---:|---:|");
+        let worst: Vec<String> =
+            self.joints.iter().map(|j| format!("{} {:.3}°", j.name, j.worst_error_deg)).collect();
+        let _ = writeln!(o, "| worst joint error | {} | 0 | |", worst.join(", "));
+        let _ = writeln!(
+            o,
+            "| Cg path | | | {:.3} mm (at hip {:.2}°) |",
+            self.cg_deviation_mm, self.cg_deviation_at_hip_deg
+        );
+        let _ = writeln!(
+            o,
+            "| body pitch | | | {:.3}° (at hip {:.2}°) |",
+            self.pitch_deviation_deg, self.pitch_deviation_at_hip_deg
+        );
+        if let (Some(l), Some(g)) = (&self.takeoff.linkage, &self.takeoff.gear) {
+            let _ = writeln!(
+                o,
+                "| take-off, toe flat (massless): V⁻, direction, ω_B⁻ | {:.4} m/s, {:.2}°, {:.2} rad/s | {:.4} m/s, {:.2}°, {:.2} rad/s | {:+.2} %, {:+.2}°, {:+.2} rad/s |",
+                l.v_minus_mps,
+                l.angle_deg,
+                l.omega_body_minus_radps,
+                g.v_minus_mps,
+                g.angle_deg,
+                g.omega_body_minus_radps,
+                (l.v_minus_mps / g.v_minus_mps - 1.0) * 100.0,
+                l.angle_deg - g.angle_deg,
+                l.omega_body_minus_radps - g.omega_body_minus_radps
+            );
+        }
+        let sim = |j: &JumpReport| match (j.v_mps, j.angle_deg, j.omega_radps) {
+            (Some(v), Some(a), Some(w)) => Some((v, a, w)),
+            _ => None,
+        };
+        match (self.jump.linkage_massed.as_ref().and_then(sim), self.jump.gear_massed.as_ref().and_then(sim))
+        {
+            (Some(l), Some(g)) => {
+                let _ = writeln!(
+                    o,
+                    "| take-off, simulated (every part's mass): speed, angle, ω | {:.3} m/s, {:.2}°, {:.2} rad/s | {:.3} m/s, {:.2}°, {:.2} rad/s | {:+.2} %, {:+.2}°, {:+.2} rad/s |",
+                    l.0,
+                    l.1,
+                    l.2,
+                    g.0,
+                    g.1,
+                    g.2,
+                    (l.0 / g.0 - 1.0) * 100.0,
+                    l.1 - g.1,
+                    l.2 - g.2
+                );
+            }
+            _ => {
+                let _ = writeln!(o, "| take-off, simulated | – | – | one of the two does not lift off |");
+            }
+        }
+        let _ = writeln!(o);
     }
 }

@@ -63,6 +63,10 @@ pub struct Verification {
     pub cg_deviation_m: f64,
     /// Where, rad of hip.
     pub cg_deviation_at_hip_rad: f64,
+    /// Largest deviation of the body's pitch from the gear model's, rad.
+    pub pitch_deviation_rad: f64,
+    /// The hip angle where it is largest, rad.
+    pub pitch_deviation_at_hip_rad: f64,
     /// Each broken bound.
     pub failures: Vec<Failure>,
 }
@@ -89,6 +93,7 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
     let mut rmax = [f64::NEG_INFINITY; 3];
     let mut cg_dev = 0.0_f64;
     let mut cg_at = g.crouch.hip_rad;
+    let (mut pitch_dev, mut pitch_at) = (0.0_f64, g.crouch.hip_rad);
     let mut failed_at: Option<f64> = None;
     let mut count = 0usize;
     for k in 0..=n {
@@ -109,10 +114,17 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
             rmin[i] = rmin[i].min(st.rates[i]);
             rmax[i] = rmax[i].max(st.rates[i]);
         }
-        let d = (pose(&design.segments, &st.posture).cg - pose(&design.segments, &ideal).cg).norm();
+        let (pl, pg) = (pose(&design.segments, &st.posture), pose(&design.segments, &ideal));
+        let d = (pl.cg - pg.cg).norm();
         if d > cg_dev {
             cg_dev = d;
             cg_at = hip;
+        }
+        // The body's pitch: e_tmt − e_ankle + e_knee of the joint errors.
+        let b = crate::leg::wrap_pi(pl.dir.body_rad - pg.dir.body_rad).abs();
+        if b > pitch_dev {
+            pitch_dev = b;
+            pitch_at = hip;
         }
     }
     if let Some(h) = failed_at {
@@ -199,6 +211,8 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
         fourbars,
         cg_deviation_m: cg_dev,
         cg_deviation_at_hip_rad: cg_at,
+        pitch_deviation_rad: pitch_dev,
+        pitch_deviation_at_hip_rad: pitch_at,
         failures,
     }
 }

@@ -72,3 +72,28 @@ fn off_gear_stand_is_a_warning() {
     assert_eq!(d.warnings.len(), 1, "{:?}", d.warnings);
     assert!(d.warnings[0].contains("knee"));
 }
+
+/// The body's pitch against the gear model is e_tmt − e_ankle + e_knee of the joint
+/// errors (SPEC §2: the body's direction is θ_tmt − θ_ankle + θ_knee − θ_hip), here summed
+/// from the joints at 4001 hip angles, against the verification's figure.
+#[test]
+fn the_body_pitch_deviation_is_the_signed_sum_of_the_joint_errors() {
+    use synth::pipeline::{Options, analyse};
+    for name in ["rook", "rook-initial"] {
+        let d = load(name);
+        let an = analyse(&d, &Options::default()).unwrap();
+        let g = &d.gear;
+        let mut worst = 0.0_f64;
+        for k in 0..=4000 {
+            let h = g.hip_at_fraction(k as f64 / 4000.0);
+            let Some(st) = an.linkage.solve(h) else { continue };
+            let ideal = g.posture_at(h);
+            let e = |j: Joint| st.posture.get(j) - ideal.get(j);
+            worst = worst.max((e(Joint::Tmt) - e(Joint::Ankle) + e(Joint::Knee)).abs());
+        }
+        let v = an.verification.pitch_deviation_rad;
+        assert!(v <= worst + 1e-12 && worst - v < 1e-5, "{name}: {v} vs {worst}");
+        // And it is not the body's Cg: the two are different figures.
+        assert!(v > 0.0 && an.verification.cg_deviation_m > 0.0);
+    }
+}
