@@ -248,6 +248,20 @@ fn outline_of(
     Some(p)
 }
 
+/// The arc from `a` to `b` of a polyline vertex with `bulge` (≠ 0): its centre, radius
+/// and signed sweep (counter-clockwise positive), from bulge = tan(sweep / 4).
+pub fn bulge_arc(a: Vector2<f64>, b: Vector2<f64>, bulge: f64) -> (Vector2<f64>, f64, f64) {
+    let sweep = 4.0 * bulge.atan();
+    let chord = b - a;
+    let half = chord.norm() / 2.0;
+    let radius = half / (sweep / 2.0).sin().abs();
+    let perp = Vector2::new(-chord.y, chord.x) / chord.norm();
+    let h = (radius * radius - half * half).max(0.0).sqrt();
+    // The centre lies left of a → b for a CCW sweep under π, right beyond π.
+    let sign = if (sweep > 0.0) == (sweep.abs() < std::f64::consts::PI) { 1.0 } else { -1.0 };
+    ((a + b) / 2.0 + perp * (h * sign), radius, sweep)
+}
+
 /// Points along a closed polyline, arcs split into chords of at most `step_rad`.
 pub fn polygon(p: &Polyline<f64>, step_rad: f64) -> Vec<Vector2<f64>> {
     let n = p.vertex_count();
@@ -258,17 +272,7 @@ pub fn polygon(p: &Polyline<f64>, step_rad: f64) -> Vec<Vector2<f64>> {
         let (a, b) = (Vector2::new(v.x, v.y), Vector2::new(w.x, w.y));
         out.push(a);
         if v.bulge.abs() > 1e-12 {
-            // Arc from a to b with sweep 4·atan(bulge), counter-clockwise when positive.
-            let sweep = 4.0 * v.bulge.atan();
-            let chord = b - a;
-            let half = chord.norm() / 2.0;
-            let radius = half / (sweep / 2.0).sin().abs();
-            let mid = (a + b) / 2.0;
-            let perp = Vector2::new(-chord.y, chord.x) / chord.norm();
-            let h = (radius * radius - half * half).max(0.0).sqrt();
-            // The centre lies left of a → b for a CCW sweep under π, right beyond π.
-            let sign = if (sweep > 0.0) == (sweep.abs() < std::f64::consts::PI) { 1.0 } else { -1.0 };
-            let c = mid + perp * (h * sign);
+            let (c, radius, sweep) = bulge_arc(a, b, v.bulge);
             let a0 = (a.y - c.y).atan2(a.x - c.x);
             let k = ((sweep.abs() / step_rad).ceil() as usize).max(1);
             for j in 1..k {
@@ -449,6 +453,46 @@ fn block_lines(p: &CutPart, design: &Design, width_mm: f64) -> Vec<String> {
         lines.push(line);
     }
     lines
+}
+
+/// A box (x, y, w, h), mm.
+pub type Box2 = (f64, f64, f64, f64);
+
+/// The box grown by `d` on every side.
+pub fn grow(b: Box2, d: f64) -> Box2 {
+    (b.0 - d, b.1 - d, b.2 + 2.0 * d, b.3 + 2.0 * d)
+}
+
+/// Whether box `b` lies inside `frame`.
+pub fn box_inside(b: Box2, frame: Box2) -> bool {
+    b.0 >= frame.0 && b.1 >= frame.1 && b.0 + b.2 <= frame.0 + frame.2 && b.1 + b.3 <= frame.1 + frame.3
+}
+
+/// The first place for a `w` × `h` label beside the point `at` that `clear` accepts: 16
+/// directions, the first straight above (`y_up`: y grows upward on this page), at each
+/// of `radii` in turn; the box stands off by its half width sideways and its half height
+/// up or down, so that it sits beside the point, not on it.
+pub fn place_near(
+    at: Vector2<f64>,
+    w: f64,
+    h: f64,
+    radii: &[f64],
+    y_up: bool,
+    clear: impl Fn(Box2) -> bool,
+) -> Option<Box2> {
+    let up = if y_up { 1.0 } else { -1.0 };
+    for r in radii {
+        for k in 0..16 {
+            let t = std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * k as f64 / 16.0;
+            let (cx, cy) =
+                (at.x + t.cos() * (r + w / 2.0 * t.cos().abs()), at.y + up * t.sin() * (r + h / 2.0));
+            let b = (cx - w / 2.0, cy - h / 2.0, w, h);
+            if clear(b) {
+                return Some(b);
+            }
+        }
+    }
+    None
 }
 
 /// Whether two boxes (x, y, w, h) overlap.
@@ -666,38 +710,23 @@ pub fn fabrication(an: &Analysis) -> Result<Fabrication, CutError> {
                 let c = rot * c + pl.offset_mm;
                 let h = TEXT_MM * 0.8;
                 let tw = text_width(&name, h);
-                let mut placed = None;
-                'search: for r in [lw * 0.5 + h * 0.5 + 0.4, lw * 0.5 + 3.0, lw + 4.0, lw + 8.0, lw + 14.0] {
-                    for k in 0..16 {
-                        let t = std::f64::consts::PI * 2.0 * k as f64 / 16.0 + std::f64::consts::FRAC_PI_2;
-                        let centre = c + Vector2::new(t.cos(), t.sin()) * (r + tw / 2.0 * t.cos().abs());
-                        let bx = (centre.x - tw / 2.0, centre.y - h / 2.0, tw, h);
-                        let on_sheet = bx.0 >= SHEET_MARGIN_MM / 2.0
-                            && bx.1 >= SHEET_MARGIN_MM / 2.0
-                            && bx.0 + bx.2 <= sw - SHEET_MARGIN_MM / 2.0
-                            && bx.1 + bx.3 <= sh - SHEET_MARGIN_MM / 2.0;
-                        let grown = (bx.0 - 0.3, bx.1 - 0.3, bx.2 + 0.6, bx.3 + 0.6);
-                        // Within half the gap of its own part, so that it reads as that part's.
-                        let (ox, oy, ow, oh) = pl.outline_box;
-                        let g = PART_GAP_MM / 2.0;
-                        let own = bx.0 >= ox - g
-                            && bx.1 >= oy - g
-                            && bx.0 + bx.2 <= ox + ow + g
-                            && bx.1 + bx.3 <= oy + oh + g;
-                        if on_sheet
-                            && own
-                            && !outlines.iter().any(|o| box_meets_polygon(o, grown))
-                            && !sheet.labels.iter().any(|l| boxes_overlap(l.bbox(), grown))
-                        {
-                            placed = Some(Label {
-                                text: name.clone(),
-                                at_mm: Vector2::new(bx.0, bx.1),
-                                height_mm: h,
-                            });
-                            break 'search;
-                        }
-                    }
-                }
+                // Within half the gap of its own part, so that it reads as that part's.
+                let own = grow(pl.outline_box, PART_GAP_MM / 2.0);
+                let sheet_box = grow((0.0, 0.0, sw, sh), -SHEET_MARGIN_MM / 2.0);
+                let radii = [lw * 0.5 + 0.4, lw * 0.5 + 2.0, lw + 3.0, lw + 7.0, lw + 13.0];
+                let labels = &sheet.labels;
+                let placed = place_near(c, tw, h, &radii, true, |b| {
+                    let g = grow(b, 0.3);
+                    box_inside(b, sheet_box)
+                        && box_inside(b, own)
+                        && !outlines.iter().any(|o| box_meets_polygon(o, g))
+                        && !labels.iter().any(|l| boxes_overlap(l.bbox(), g))
+                })
+                .map(|b| Label {
+                    text: name.clone(),
+                    at_mm: Vector2::new(b.0, b.1),
+                    height_mm: h,
+                });
                 if let Some(l) = placed {
                     sheet.labels.push(l);
                 }

@@ -20,7 +20,10 @@ use svg::Document;
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Line, Path, Rectangle};
 
-use super::cut::{Fabrication, SHEET_MARGIN_MM, placed_outline, placed_point, segment_meets_box, text_width};
+use super::cut::{
+    Box2, Fabrication, SHEET_MARGIN_MM, box_inside, boxes_overlap, bulge_arc, grow, place_near,
+    placed_outline, placed_point, segment_meets_box, text_width,
+};
 /// Rounds a number for the file (0.001 mm is far below any tolerance that matters).
 // The coordinate rounding and the text of the plots (one place for both).
 use crate::plot::{r as f, text};
@@ -95,32 +98,19 @@ fn place_label(
     label: &str,
     size: f64,
     obstacles: &[Obstacle],
-    placed: &mut Vec<(f64, f64, f64, f64)>,
-    frame: (f64, f64, f64, f64),
+    placed: &mut Vec<Box2>,
+    frame: Box2,
 ) -> Option<(f64, f64)> {
     let (tw, th) = (text_width(label, size), size);
-    for r in [2.5, 4.0, 6.0, 9.0, 13.0, 18.0] {
-        for k in 0..16 {
-            let t = std::f64::consts::PI * 2.0 * k as f64 / 16.0;
-            let (cx, cy) = (at.0 + t.cos() * (r + tw / 2.0 * t.cos().abs()), at.1 - t.sin() * (r + th / 2.0));
-            let b = (cx - tw / 2.0, cy - th / 2.0, tw, th);
-            let inside = b.0 >= frame.0
-                && b.1 >= frame.1
-                && b.0 + b.2 <= frame.0 + frame.2
-                && b.1 + b.3 <= frame.1 + frame.3;
-            let clear = obstacles.iter().all(|(p, q, hw)| {
-                let g = (b.0 - hw - 0.3, b.1 - hw - 0.3, b.2 + 2.0 * hw + 0.6, b.3 + 2.0 * hw + 0.6);
-                !segment_meets_box(Vector2::new(p.0, p.1), Vector2::new(q.0, q.1), g)
-            }) && placed
-                .iter()
-                .all(|q| !super::cut::boxes_overlap(*q, (b.0 - 0.4, b.1 - 0.4, b.2 + 0.8, b.3 + 0.8)));
-            if inside && clear {
-                placed.push(b);
-                return Some((b.0, b.1 + 0.78 * th));
-            }
-        }
-    }
-    None
+    let b = place_near(Vector2::new(at.0, at.1), tw, th, &[2.5, 4.0, 6.0, 9.0, 13.0, 18.0], false, |b| {
+        box_inside(b, frame)
+            && obstacles.iter().all(|(p, q, hw)| {
+                !segment_meets_box(Vector2::new(p.0, p.1), Vector2::new(q.0, q.1), grow(b, hw + 0.3))
+            })
+            && placed.iter().all(|q| !boxes_overlap(*q, grow(b, 0.4)))
+    })?;
+    placed.push(b);
+    Some((b.0, b.1 + 0.78 * th))
 }
 
 /// `assembly.svg`: one panel per posture (crouch, stand, extended) at 1:1 on one ground
@@ -356,9 +346,7 @@ fn pline_path(p: &cavalier_contours::polyline::Polyline<f64>, sh: f64) -> Data {
         if v.bulge.abs() < 1e-12 {
             data = data.line_to((f(w.x), f(sh - w.y)));
         } else {
-            let sweep = 4.0 * v.bulge.atan();
-            let chord = ((w.x - v.x).powi(2) + (w.y - v.y).powi(2)).sqrt();
-            let r = chord / 2.0 / (sweep / 2.0).sin().abs();
+            let (_, r, sweep) = bulge_arc(Vector2::new(v.x, v.y), Vector2::new(w.x, w.y), v.bulge);
             // y flips on the page: a counter-clockwise arc is drawn with sweep-flag 0.
             let large = u8::from(sweep.abs() > std::f64::consts::PI);
             let flag = u8::from(sweep < 0.0);
