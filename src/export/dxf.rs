@@ -71,8 +71,9 @@ fn cross(d: &mut Drawing, c: Vector2<f64>, r: f64) {
     }
 }
 
-/// Gives the symbol tables' head records a handle each (see the module doc).
-fn with_table_handles(text: &str) -> String {
+/// Gives the symbol tables' head records a handle each and fixes the header's dates and
+/// GUIDs (see the module doc).
+fn tidy(text: &str) -> String {
     let lines: Vec<&str> = text.lines().collect();
     let mut max = 0u64;
     for pair in lines.chunks(2) {
@@ -93,7 +94,7 @@ fn with_table_handles(text: &str) -> String {
         // "0 TABLE" then "2 NAME": the head's handle and owner go after the name.
         if code.trim() == "0"
             && value.trim() == "TABLE"
-            && i + 3 < lines.len()
+            && i + 4 < lines.len()
             && lines[i + 2].trim() == "2"
             && lines[i + 4].trim() != "5"
         {
@@ -143,7 +144,7 @@ fn save(d: &Drawing) -> Result<String, ExportError> {
     let mut buf = Vec::new();
     d.save(&mut buf).map_err(|e| ExportError::Writer(e.to_string()))?;
     let text = String::from_utf8(buf).map_err(|e| ExportError::Writer(e.to_string()))?;
-    Ok(with_table_handles(&text))
+    Ok(tidy(&text))
 }
 
 /// `parts_<sheet>.dxf`: every sheet, side by side along x.
