@@ -293,19 +293,17 @@ pub fn mjcf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, E
     // Contact bits: the floor (1/1) meets the heel and toe-tip spheres (4/1) and the
     // parts (2/3); the parts meet each other; the parts rigid with the toe (2/2) lie on
     // the floor's plane by definition and do not meet it; the spheres meet only the floor.
-    for (class, contype, conaffinity, rgba) in
-        [("part", "2", "3", "0.3 0.5 0.8 0.4"), ("toe_part", "2", "2", "0.3 0.5 0.8 0.4")]
-    {
+    for (class, conaffinity) in [("part", "3"), ("toe_part", "2")] {
         x.start("default", &[("class", class.into())])?;
         x.empty(
             "geom",
             &[
-                ("contype", contype.into()),
+                ("contype", "2".into()),
                 ("conaffinity", conaffinity.into()),
                 ("group", "3".into()),
                 ("density", "0".into()),
                 ("friction", format!("{} 0.005 0.0001", g(mu))),
-                ("rgba", rgba.into()),
+                ("rgba", "0.3 0.5 0.8 0.4".into()),
             ],
         )?;
         x.end()?;

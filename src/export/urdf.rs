@@ -143,19 +143,10 @@ fn gazebo_block(collisions: &CollisionModel) -> String {
     "  <gazebo>\n    <self_collide>true</self_collide>\n  </gazebo>\n".into()
 }
 
-/// The MuJoCo block: compiler settings, and the pin-joined pairs excluded from contact.
-fn mujoco_block(collisions: &CollisionModel) -> String {
-    let mut out = String::from("  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n");
-    if !collisions.pinned.is_empty() {
-        out.push_str("    <contact>\n");
-        for (a, b) in &collisions.pinned {
-            out.push_str(&format!("      <exclude body1=\"{}\" body2=\"{}\"/>\n", a.name(), b.name()));
-        }
-        out.push_str("    </contact>\n");
-    }
-    out.push_str("  </mujoco>\n");
-    out
-}
+/// The MuJoCo block: compiler settings. (MuJoCo's URDF importer reads no `<contact>`
+/// from it; the collision geometry needs no filter there, see [`collision`].)
+const MUJOCO_BLOCK: &str =
+    "  <mujoco>\n    <compiler discardvisual=\"false\" fusestatic=\"false\"/>\n  </mujoco>\n";
 
 fn limit(lo: f64, hi: f64) -> u::JointLimit {
     u::JointLimit {
@@ -340,7 +331,7 @@ pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result
         ));
     }
     let robot = u::Robot { name: design.name.clone(), version: None, links, joints, materials: vec![] };
-    let text = robot_text(&robot, &mujoco_block(&collisions), &tail, design.jump.friction)?;
+    let text = robot_text(&robot, MUJOCO_BLOCK, &tail, design.jump.friction)?;
     self_check(&text, design, Some(l), &crouch)?;
     Ok(text)
 }
@@ -367,7 +358,7 @@ pub fn gear_urdf(design: &Design, layout: &Parts) -> Result<String, ExportError>
         u::Robot { name: format!("{}_gear", design.name), version: None, links, joints, materials: vec![] };
     let text = robot_text(
         &robot,
-        &mujoco_block(&collisions),
+        MUJOCO_BLOCK,
         &(drake_filters(&collisions) + &gazebo_block(&collisions)),
         design.jump.friction,
     )?;
