@@ -417,7 +417,7 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
                 design: design.name.clone(),
                 study: study.clone(),
                 shard: s,
-                total: study.points().len(),
+                total: study.len(),
                 max_error_deg,
             };
             let json = serde_json::to_string_pretty(&rec).map_err(anyhow::Error::from)? + "\n";

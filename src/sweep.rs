@@ -342,13 +342,24 @@ impl Study {
                 Plan::Sample { n, seed }
             }
         };
-        if plan == Plan::Grid {
-            let points = vary.iter().fold(1usize, |n, v| n.saturating_mul(v.steps));
-            if points > MAX_POINTS {
-                return Err(SweepError::TooMany { points });
-            }
+        let study = Study { keys, plan };
+        if study.len() > MAX_POINTS {
+            return Err(SweepError::TooMany { points: study.len() });
         }
-        Ok(Study { keys, plan })
+        Ok(study)
+    }
+
+    /// How many points the study has.
+    pub fn len(&self) -> usize {
+        match self.plan {
+            Plan::Grid => self.keys.iter().fold(1usize, |n, k| n.saturating_mul(k.steps)),
+            Plan::Sample { n, .. } => n,
+        }
+    }
+
+    /// Whether it has no point (never, for a study [`Study::new`] made).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// The keys as [`Vary`].
@@ -585,7 +596,7 @@ pub fn merge(dirs: &[std::path::PathBuf]) -> Result<(ShardRecord, Vec<Point>), S
         return Err(bad(format!("shard {}/{n} is missing", k + 1)));
     }
     let expect = first.study.points();
-    if expect.len() != first.total {
+    if first.study.len() != first.total {
         return Err(bad("the shard record's point count does not match its study".into()));
     }
     let mut out: Vec<Option<Point>> = vec![None; first.total];
