@@ -83,10 +83,9 @@ fn couplers_stay_clear_of_the_horns_they_are_pinned_to_over_the_whole_stroke() {
                 least = least.min(d - fab.link_width_m);
             }
         }
-        // Outline to outline at least the clearance (to rounding), and not much more
-        // (the trim is the least that does it).
-        assert!(least >= fab.clearance_m - 1e-9, "{}: {least}", spec.label);
-        assert!(least < fab.clearance_m + 2e-3, "{}: {least}", spec.label);
+        // Outline to outline the clearance exactly at the tightest pose: the trim is the
+        // least that keeps it (measured: 1.000 mm to 3e-17 m on all three couplers).
+        assert!((least - fab.clearance_m).abs() < 1e-9, "{}: {least}", spec.label);
     }
     // Every pair joined by a pin, once: the chain's four and each coupler's two.
     assert_eq!(m.pinned.len(), 10);

@@ -70,11 +70,25 @@ fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
         let placed: usize = f.sheets.iter().map(|s| s.placed.len()).sum();
         assert_eq!(placed, 8, "{name}: every part on a sheet, once");
         check_sheets(&f);
-        // Every hole and mark is named on the sheet, and every block line is there.
-        let names: usize = f.parts.iter().map(|p| p.holes.len() + p.marks.len()).sum();
-        let labels: usize = f.sheets.iter().map(|s| s.labels.len()).sum();
-        let lines: usize = f.sheets.iter().flat_map(|s| &s.labels).filter(|l| l.height_mm > 2.2).count();
-        assert!(labels >= names + 8, "{name}: {labels} labels for {names} names");
+        // Every hole and mark is named on its part's sheet, each once, and every part has
+        // its title line.
+        for sheet in &f.sheets {
+            let mut want: Vec<String> = sheet
+                .placed
+                .iter()
+                .flat_map(|pl| {
+                    let p = &f.parts[pl.part];
+                    p.holes.iter().map(|h| h.name.clone()).chain(p.marks.iter().map(|m| m.0.clone()))
+                })
+                .collect();
+            let mut got: Vec<String> =
+                sheet.labels.iter().filter(|l| want.contains(&l.text)).map(|l| l.text.clone()).collect();
+            want.sort();
+            got.sort();
+            assert_eq!(got, want, "{name}: the hole and mark names on a sheet");
+        }
+        let lines: usize =
+            f.sheets.iter().flat_map(|s| &s.labels).filter(|l| l.text.contains(" - qty 1 - ")).count();
         assert_eq!(lines, 8, "{name}: one title line per part");
         let d = &an.design;
         for p in &f.parts {

@@ -260,6 +260,8 @@ def test_mjcf_parts_collide_without_touching_and_stand_on_the_spheres(sim_output
     data = mujoco.MjData(model)
     parts = [g for g in range(model.ngeom) if model.geom_contype[g] == 2]
     assert len(parts) > 20, "the MJCF carries the parts' collision geometry"
+    # MuJoCo reads the MJCF's excludes: the ten pin-joined pairs.
+    assert model.nexclude == 10, model.nexclude
     free = model.jnt_qposadr[model.joint("root").id]
     found = set()
     for chain, couplers in stroke(report):
