@@ -268,6 +268,7 @@ pub struct LinkageFile {
     pub max_error: Option<Num>,
     pub interference: Option<bool>,
     pub in_series: Option<bool>,
+    pub objective: Option<Spanned<String>>,
     pub knee: Option<FourBarFile>,
     pub ankle: Option<FourBarFile>,
     pub tmt: Option<FourBarFile>,
@@ -609,6 +610,39 @@ pub struct LinkageSettings {
     /// Search the ankle and tmt four-bars against the real output of the four-bars
     /// before them, minimising their joints' errors in series.
     pub in_series: bool,
+    /// What the search minimises (`[linkage] objective`).
+    pub objective: Objective,
+}
+
+/// What the synthesis minimises (`[linkage] objective`). Every objective but `Joints`
+/// starts from the `Joints` leg and searches the three four-bars together; the joint
+/// bound `max_error`, the limits and the interference rules stay constraints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// Each four-bar's own worst structural error (the default).
+    Joints,
+    /// The body's pose against the gear model over the stroke: Cg path (mm) + pitch (°).
+    Body,
+    /// The toe-flat take-off against the gear model's: direction (°) + 2 × V⁻ (%).
+    Takeoff,
+    /// The simulated take-off (every part's mass) against the gear model's: angle (°)/2
+    /// + speed (%), at the design's hold.
+    Jump,
+}
+
+impl Objective {
+    /// Every objective, in the order of the documentation.
+    pub const ALL: [Objective; 4] = [Objective::Joints, Objective::Body, Objective::Takeoff, Objective::Jump];
+
+    /// Its name in design.toml.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Joints => "joints",
+            Objective::Body => "body",
+            Objective::Takeoff => "takeoff",
+            Objective::Jump => "jump",
+        }
+    }
 }
 
 /// Fabrication settings (`[fabrication]`), SI.
@@ -1058,6 +1092,22 @@ impl Design {
             interference_in_search: l.and_then(|l| l.interference).unwrap_or(true),
             layers,
             in_series: l.and_then(|l| l.in_series).unwrap_or(false),
+            objective: match l.and_then(|l| l.objective.as_ref()) {
+                None => Objective::Joints,
+                Some(o) => match Objective::ALL.into_iter().find(|x| x.name() == o.get_ref().as_str()) {
+                    Some(x) => x,
+                    None => {
+                        return Err(src.error_for(
+                            o,
+                            "linkage.objective",
+                            format!(
+                                "`{}` is not an objective: use \"joints\", \"body\", \"takeoff\" or \"jump\"",
+                                o.get_ref()
+                            ),
+                        ));
+                    }
+                },
+            },
         };
 
         let f = raw.fabrication.as_ref();

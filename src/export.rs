@@ -6,6 +6,7 @@
 pub mod collision;
 pub mod cut;
 pub mod dxf;
+pub mod front;
 pub mod mjcf;
 pub mod svg;
 pub mod urdf;

@@ -110,6 +110,24 @@ pub enum Failure {
     },
 }
 
+impl Failure {
+    /// The check it breaks, without its figures: the same for two legs that break the
+    /// same check by different amounts.
+    pub fn check(&self) -> String {
+        match self {
+            Failure::SearchInfeasible { fourbar } => format!("search {fourbar}"),
+            Failure::NotAssembled { .. } => "assembly".into(),
+            Failure::JointError { joint, .. } => format!("joint {}", joint.name()),
+            Failure::FourBarNotAssembled { fourbar } => format!("assembly {fourbar}"),
+            Failure::Transmission { fourbar, .. } => format!("transmission {fourbar}"),
+            Failure::BranchDefect { fourbar } => format!("branch {fourbar}"),
+            Failure::LinkTooShort { fourbar, link, .. } => format!("short {fourbar} {}", link.label()),
+            Failure::LinkTooLong { fourbar, link, .. } => format!("long {fourbar} {}", link.label()),
+            Failure::Interference { parts, .. } => format!("interference {} {}", parts[0], parts[1]),
+        }
+    }
+}
+
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -304,6 +304,22 @@ impl Layout {
         best
     }
 
+    /// How far the checked pairs (the ground included) intrude into the clearance plus
+    /// `margin_m` at one geometry, summed, m; `None` where the parts cannot be placed.
+    /// The penalty of the leg-level search ([`crate::objective`]).
+    pub fn intrusion(&self, g: &LegGeometry, margin_m: f64) -> Option<f64> {
+        let placed = self.place(g)?;
+        let c = self.clearance_m + margin_m;
+        let mut total = 0.0;
+        for &(i, j) in &self.pairs {
+            total += (c - self.distance(&placed[i], &placed[j])).max(0.0);
+        }
+        for &i in &self.grounded {
+            total += (c - self.ground_distance(&self.parts[i], &placed[i])).max(0.0);
+        }
+        Some(total)
+    }
+
     /// Signed distance between two placed parts, m (negative when they overlap).
     fn distance(&self, a: &Placed, b: &Placed) -> f64 {
         let id = Pose::IDENTITY;

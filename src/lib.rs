@@ -47,6 +47,7 @@ pub mod jump;
 pub mod leg;
 pub mod linkage;
 pub mod numeric;
+pub mod objective;
 pub mod output;
 pub mod parts;
 pub mod pipeline;

@@ -71,6 +71,18 @@ enum Command {
     /// Parametric study: synthesise and verify the design over a grid of one or two keys,
     /// or a Latin-hypercube sample of any number; `synth sweep merge DIR…` joins shards.
     Sweep(SweepArgs),
+    /// The trade-off between the worst joint error and the take-off direction error:
+    /// front.csv and front.svg, with where each `[linkage] objective` lands.
+    Front {
+        /// The design file.
+        design: PathBuf,
+        /// Output folder [default: out/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Joint bounds of the ε sweep, from the joints leg's worst error to max_error.
+        #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(2..=200))]
+        steps: u16,
+    },
     /// Write view.html (the leg moving through its stroke and its simulated jump) and open it.
     View {
         /// The design file.
@@ -203,6 +215,7 @@ fn main() -> ExitCode {
         Some(Command::Check { design, json }) => check(&design, json),
         Some(Command::Init { path, template, force }) => init(&path, &template, force),
         Some(Command::View { design, out, no_open }) => view(&design, out, no_open),
+        Some(Command::Front { design, out, steps }) => front(&design, out, steps as usize),
         Some(Command::Sweep(args)) => match args.action {
             Some(SweepAction::Merge { ref dirs, ref out }) => sweep_merge(dirs, out.clone()),
             None => sweep(&args),
@@ -263,6 +276,62 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
         outln!("\nWrote {} files to {}", files.len(), out.display());
     }
     Ok(if analysis.passed() { 0 } else { 1 })
+}
+
+fn front(path: &Path, out: Option<PathBuf>, steps: usize) -> Result<u8, Failure> {
+    let mut design = Design::load(path)?;
+    let out = out_dir(out, &design.name)?;
+    // The front starts from the joints leg whatever the design's objective.
+    design.linkage.objective = synth::design::Objective::Joints;
+    let opts = Options::default();
+    let an = analyse(&design, &opts).map_err(|e| Failure::new(2, e.into()))?;
+    let start = an.linkage.fourbars;
+    let front = synth::objective::front(
+        &design,
+        &start,
+        steps,
+        &opts.refine,
+        opts.samples,
+        opts.interference_tolerance_m,
+    );
+    let max_error_deg = design.linkage.max_error_rad.to_degrees();
+    let files = [
+        OutputFile::text("front.csv", synth::export::front::csv(&front)),
+        OutputFile::text("front.svg", synth::export::front::svg(&front, &design.name, max_error_deg)),
+    ];
+    write_files(&out, &files).map_err(|e| {
+        Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
+    })?;
+    outln!(
+        "{:<16} {:>9} {:>11} {:>11} {:>9} {:>9}  front",
+        "source",
+        "joint °",
+        "toe-flat °",
+        "simulated °",
+        "Cg mm",
+        "checks"
+    );
+    for (p, on) in front.points.iter().zip(synth::export::front::on_fronts(&front)) {
+        let f = &p.figures;
+        let o = |x: Option<(f64, f64)>| x.map_or("–".to_string(), |t| format!("{:+.2}", t.1));
+        outln!(
+            "{:<16} {:>9.3} {:>11} {:>11} {:>9.3} {:>9}  {}",
+            p.source,
+            f.worst_joint_rad().to_degrees(),
+            o(f.toe_flat),
+            o(f.simulated),
+            f.cg_deviation_m * 1e3,
+            p.failed_checks.len(),
+            match on {
+                (true, true) => "both",
+                (true, false) => "toe-flat",
+                (false, true) => "simulated",
+                (false, false) => "",
+            }
+        );
+    }
+    outln!("\nWrote front.csv and front.svg to {}", out.display());
+    Ok(0)
 }
 
 fn view(path: &Path, out: Option<PathBuf>, no_open: bool) -> Result<u8, Failure> {

@@ -9,6 +9,7 @@ use crate::interference::{
 };
 use crate::leg::Joint;
 use crate::linkage::{LegLinkage, series_posture};
+use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
 use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, synthesise_seeded};
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
@@ -28,6 +29,8 @@ pub struct Options {
     pub search_interference_samples: usize,
     /// Extra clearance the search keeps, m, so that its sampled check errs on the safe side.
     pub search_interference_margin_m: f64,
+    /// The leg-level search of the objectives other than `joints`.
+    pub refine: RefineSettings,
 }
 
 impl Default for Options {
@@ -38,6 +41,7 @@ impl Default for Options {
             interference_tolerance_m: DEFAULT_TOLERANCE_M,
             search_interference_samples: 24,
             search_interference_margin_m: 0.3e-3,
+            refine: RefineSettings::default(),
         }
     }
 }
@@ -71,6 +75,8 @@ pub struct Analysis {
     pub path: StrokePath,
     /// The simulated take-off.
     pub jump: JumpAnalysis,
+    /// The leg-level search, for an objective other than `joints`.
+    pub refined: Option<Refined>,
 }
 
 /// The simulated take-off of gear model and linkage, massless and massed (the same four
@@ -368,7 +374,17 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     let Some((_, _, [Some(k), Some(a), Some(t)], steered)) = best_attempt else {
         return Err(PipelineError::NoCandidate(knee_spec.label));
     };
-    let outcomes = vec![k, a, t];
+    let mut outcomes = vec![k, a, t];
+    let objective = design.linkage.objective;
+    let refined = (objective != crate::design::Objective::Joints).then(|| {
+        let start = [outcomes[0].best, outcomes[1].best, outcomes[2].best];
+        refine(design, &start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
+    });
+    if let Some(r) = refined.as_ref().filter(|r| r.adopted) {
+        for (i, (o, s)) in outcomes.iter_mut().zip(r.fourbars).enumerate() {
+            adopt(o, s, &limits(design, &FOURBARS[i]), &opts.search);
+        }
+    }
     let linkage = LegLinkage {
         segments: design.segments,
         gear: design.gear,
@@ -396,7 +412,21 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         takeoff,
         path,
         jump,
+        refined,
     })
+}
+
+/// Makes a four-bar of the leg-level search an outcome's best: its own structural
+/// error, feasibility on the limits, no alternatives.
+fn adopt(o: &mut Outcome, s: Synthesised, lim: &Limits, search: &SearchSettings) {
+    let (err, at) =
+        crate::synthesis::structural_error(&s, search.final_samples).unwrap_or((f64::INFINITY, 0.0));
+    o.feasible = crate::synthesis::violation(&s, lim) == Some(0.0);
+    o.best = s;
+    o.worst_error_rad = err;
+    o.worst_at_fraction = at;
+    o.alternatives.clear();
+    o.series_error_rad = None;
 }
 
 /// The linkage along the stroke (see [`StrokePath`]).

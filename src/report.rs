@@ -22,6 +22,31 @@ pub struct Ratios {
 /// A point in mm.
 pub type PointMm = [f64; 2];
 
+/// The objective of the synthesis (`[linkage] objective`) in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ObjectiveReport {
+    /// `joints`, `body`, `takeoff` or `jump`.
+    pub name: &'static str,
+    /// What its figure is.
+    pub figure: &'static str,
+    /// For an objective other than `joints`: whether the leg-level search's leg was
+    /// adopted over the `joints` leg.
+    pub adopted: Option<bool>,
+    /// The figure of the `joints` leg (dense samples).
+    pub figure_joints_leg: Option<f64>,
+    /// The figure of the leg-level search's leg (dense samples).
+    pub figure_searched_leg: Option<f64>,
+    /// Objective evaluations of the leg-level search.
+    pub evaluations: Option<usize>,
+    /// The bounds the searched leg sits on.
+    pub binding: Vec<String>,
+    /// Why the searched leg was not adopted.
+    pub rejected: Option<String>,
+    /// The instantaneous ratios dθ/dθ_hip at the extended posture against the gear
+    /// model's, % (all zero: the toe-flat take-off vector is the gear model's).
+    pub rates_at_extended_pct: Ratios,
+}
+
 /// Pin positions of one four-bar in its frame, mm.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(missing_docs)]
@@ -299,10 +324,38 @@ pub struct Report {
     pub jump: JumpSection,
     /// The linkage's joint angles along the stroke (crouch to extended, 201 samples).
     pub path: PathReport,
+    /// What the synthesis minimised and what it found.
+    pub objective: ObjectiveReport,
     /// Whether every check passed.
     pub passed: bool,
     /// What failed.
     pub failures: Vec<String>,
+}
+
+fn objective_report(an: &Analysis) -> ObjectiveReport {
+    use crate::design::Objective;
+    let ob = an.design.linkage.objective;
+    let figure = match ob {
+        Objective::Joints => "each four-bar's own worst structural error",
+        Objective::Body => "largest Cg path deviation (mm) + largest body pitch deviation (°)",
+        Objective::Takeoff => "toe-flat take-off: |direction error| (°) + 2 × |V⁻ error| (%)",
+        Objective::Jump => "simulated take-off, every part's mass: |angle error| (°) / 2 + |speed error| (%)",
+    };
+    let g = an.design.gear.ratios();
+    let rates = an.linkage.solve(an.design.gear.extended.hip_rad).map(|st| st.rates);
+    let pct = |i: usize| rates.map_or(f64::NAN, |r| (r[i] / g[i] - 1.0) * 100.0);
+    let r = an.refined.as_ref();
+    ObjectiveReport {
+        name: ob.name(),
+        figure,
+        adopted: r.map(|r| r.adopted),
+        figure_joints_leg: r.and_then(|r| r.figure_before),
+        figure_searched_leg: r.and_then(|r| r.figure_after),
+        evaluations: r.map(|r| r.evaluations),
+        binding: r.map(|r| r.binding.clone()).unwrap_or_default(),
+        rejected: r.and_then(|r| r.rejected.clone()),
+        rates_at_extended_pct: Ratios { knee: pct(0), ankle: pct(1), tmt: pct(2) },
+    }
 }
 
 fn mm(p: nalgebra::Point2<f64>) -> PointMm {
@@ -450,9 +503,49 @@ impl Report {
                        the system Cg's velocity at lift-off, angles from +x CCW, times from the release of the hip",
             },
             path: path_report(an),
+            objective: objective_report(an),
             passed: an.passed(),
             failures: an.failures().iter().map(ToString::to_string).collect(),
         }
+    }
+
+    /// The objective's section of the readable report.
+    fn objective_section(&self, o: &mut String) {
+        let ob = &self.objective;
+        let _ = writeln!(
+            o,
+            "### Objective: {} ({})
+",
+            ob.name, ob.figure
+        );
+        if let Some(adopted) = ob.adopted {
+            let f = |x: Option<f64>| x.map_or("–".to_string(), |v| format!("{v:.3}"));
+            let _ = writeln!(
+                o,
+                "Searched the three four-bars together from the joints leg ({} evaluations): figure {} on the joints leg, {} on the searched leg; {}.",
+                ob.evaluations.unwrap_or(0),
+                f(ob.figure_joints_leg),
+                f(ob.figure_searched_leg),
+                if adopted {
+                    "the searched leg is used".to_string()
+                } else {
+                    format!("the joints leg is kept: {}", ob.rejected.as_deref().unwrap_or(""))
+                }
+            );
+            if !ob.binding.is_empty() {
+                let _ = writeln!(o, "\nBounds the searched leg sits on:");
+                for b in &ob.binding {
+                    let _ = writeln!(o, "- {b}");
+                }
+            }
+            o.push('\n');
+        }
+        let r = &ob.rates_at_extended_pct;
+        let _ = writeln!(
+            o,
+            "Instantaneous ratios at the extended posture against the gear model: knee {:+.2} %, ankle {:+.2} %, tmt {:+.2} %.\n",
+            r.knee, r.ankle, r.tmt
+        );
     }
 
     /// report.json text.
@@ -553,6 +646,7 @@ impl Report {
             "\nCg path deviation, linkage vs gear model: {:.3} mm (at hip {:.2}°)\n",
             self.cg_deviation_mm, self.cg_deviation_at_hip_deg
         );
+        self.objective_section(&mut o);
         self.against_gear_model(&mut o);
         let ic = &self.interference_check;
         let _ = writeln!(

@@ -1,0 +1,240 @@
+//! `front.csv` and `front.svg` of `synth front`: the trade-off between the worst joint
+//! error and the take-off direction error ([`crate::objective::front`]).
+//!
+//! A point is on a front when it fails no check the `joints` leg passes and no other
+//! such point dominates it: as good on both figures and better on one, by more than
+//! [`TIE_DEG`].
+//!
+//! Entry points: [`csv`], [`svg`], [`on_fronts`].
+
+use crate::objective::{Front, dominated};
+use crate::plot::{r, text, ticks};
+use svg::Document;
+use svg::node::element::path::Data;
+use svg::node::element::{Circle, Group, Line, Path, Rectangle};
+
+/// Figures closer than this tie, °.
+pub const TIE_DEG: f64 = 1e-3;
+
+/// Per point: (on the toe-flat front, on the simulated front).
+pub fn on_fronts(front: &Front) -> Vec<(bool, bool)> {
+    // Only points that fail no check the joints leg passes.
+    let base: &[String] = front.points.first().map_or(&[], |p| &p.failed_checks);
+    let eligible: Vec<usize> = (0..front.points.len())
+        .filter(|&i| front.points[i].failed_checks.iter().all(|c| base.contains(c)))
+        .collect();
+    let mark = |all: Vec<(f64, f64)>| -> Vec<bool> {
+        let pts: Vec<(f64, f64)> = eligible.iter().map(|&i| all[i]).collect();
+        let mut on = vec![false; all.len()];
+        for (k, &i) in eligible.iter().enumerate() {
+            on[i] = pts[k].1.is_finite() && !dominated(&pts, k, TIE_DEG);
+        }
+        on
+    };
+    let (a, b) = (mark(front.toe_flat()), mark(front.simulated()));
+    a.into_iter().zip(b).collect()
+}
+
+/// front.csv: one row per point.
+pub fn csv(front: &Front) -> String {
+    let mut s = String::from(
+        "source,bound_deg,worst_joint_error_deg,knee_error_deg,ankle_error_deg,tmt_error_deg,cg_deviation_mm,\
+         pitch_deviation_deg,toe_flat_speed_error_pct,toe_flat_direction_error_deg,simulated_speed_error_pct,\
+         simulated_angle_error_deg,failed_checks,on_toe_flat_front,on_simulated_front\n",
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.6}"));
+    for (p, (a, b)) in front.points.iter().zip(on_fronts(front)) {
+        let f = &p.figures;
+        let j = f.joints_rad.map(f64::to_degrees);
+        s.push_str(&format!(
+            "{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{}\n",
+            p.source,
+            p.bound_rad.to_degrees(),
+            f.worst_joint_rad().to_degrees(),
+            j[0],
+            j[1],
+            j[2],
+            f.cg_deviation_m * 1e3,
+            f.pitch_deviation_rad.to_degrees(),
+            opt(f.toe_flat.map(|t| t.0)),
+            opt(f.toe_flat.map(|t| t.1)),
+            opt(f.simulated.map(|t| t.0)),
+            opt(f.simulated.map(|t| t.1)),
+            p.failed_checks.join("; "),
+            a,
+            b
+        ));
+    }
+    s
+}
+
+/// A panel's title, its points (joint error, direction error) and which are on its front.
+type PanelData<'a> = (&'a str, Vec<(f64, f64)>, Vec<bool>);
+
+const MARK_COLORS: [(&str, &str); 4] =
+    [("joints", "#1f77b4"), ("body", "#2ca02c"), ("takeoff", "#ff7f0e"), ("jump", "#9467bd")];
+
+/// front.svg: two panels, |toe-flat direction error| and |simulated angle error|
+/// against the worst joint error; every point grey, the front joined in black, where
+/// each objective lands marked and named, the joint bound dashed.
+pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
+    let (w, ph, top) = (200.0, 70.0, 16.0);
+    let on = on_fronts(front);
+    let xs: Vec<f64> = front.toe_flat().iter().map(|p| p.0).collect();
+    let (mut x0, mut x1) =
+        xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+    x1 = x1.max(max_error_deg);
+    if !(x1 > x0) {
+        (x0, x1) = (x0 - 0.5, x0 + 0.5);
+    }
+    let pad = 0.05 * (x1 - x0);
+    let (x0, x1) = (x0 - pad, x1 + pad);
+    let panels: [PanelData; 2] = [
+        ("|toe-flat take-off direction error| (°)", front.toe_flat(), on.iter().map(|o| o.0).collect()),
+        (
+            "|simulated take-off angle error| (°), every part's mass",
+            front.simulated(),
+            on.iter().map(|o| o.1).collect(),
+        ),
+    ];
+    let mut doc = Document::new()
+        .set("xmlns", "http://www.w3.org/2000/svg")
+        .set("width", format!("{w}mm"))
+        .set("height", format!("{}mm", top + 2.0 * (ph + 26.0) + 6.0))
+        .set("viewBox", (0, 0, w, r(top + 2.0 * (ph + 26.0) + 6.0)))
+        .add(Rectangle::new().set("width", "100%").set("height", "100%").set("fill", "#fff"))
+        .add(text(
+            6.0,
+            8.0,
+            4.0,
+            format!("{name}: worst joint error against take-off direction error (the front joined)"),
+        ));
+    let (left, right) = (24.0, w - 44.0);
+    for (pi, (title, pts, front_on)) in panels.iter().enumerate() {
+        let y0 = top + 6.0 + pi as f64 * (ph + 26.0);
+        let y1 = y0 + ph;
+        let ys: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
+        let hi = ys.iter().copied().fold(0.0_f64, f64::max).max(0.1) * 1.08;
+        let px = |x: f64| left + (x - x0) / (x1 - x0) * (right - left);
+        let py = |v: f64| y1 - v / hi * (y1 - y0);
+        let mut g = Group::new().set("id", format!("front-panel-{pi}"));
+        g = g.add(
+            Rectangle::new()
+                .set("x", r(left))
+                .set("y", r(y0))
+                .set("width", r(right - left))
+                .set("height", r(ph))
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.3),
+        );
+        g = g.add(text(left, y0 - 3.0, 3.2, *title));
+        let yt = ticks(0.0, hi, 5);
+        let ys_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+        for v in &yt {
+            let s = fmt_tick(*v, ys_step);
+            g = g
+                .add(seg((left - 1.2, py(*v)), (left, py(*v)), "#000", 0.2))
+                .add(seg((left, py(*v)), (right, py(*v)), "#e4e4e4", 0.15))
+                .add(text(left - 2.0 - 1.45 * s.chars().count() as f64, py(*v) + 0.9, 2.4, s));
+        }
+        let xt = ticks(x0, x1, 6);
+        let xs_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
+        for v in &xt {
+            let s = fmt_tick(*v, xs_step);
+            g = g.add(seg((px(*v), y1), (px(*v), y1 + 1.2), "#000", 0.2)).add(text(
+                px(*v) - 0.7 * s.chars().count() as f64,
+                y1 + 4.5,
+                2.4,
+                s,
+            ));
+        }
+        let xl = "worst joint error against the gear model (°)";
+        g = g.add(text((left + right) / 2.0 - 0.75 * xl.chars().count() as f64, y1 + 9.0, 2.7, xl));
+        // The joint bound.
+        g = g.add(
+            seg((px(max_error_deg), y0), (px(max_error_deg), y1), "#c00", 0.3).set("stroke-dasharray", "2 1"),
+        );
+        // Every point, then the front joined in order of joint error.
+        for p in pts.iter().filter(|p| p.1.is_finite()) {
+            g = g.add(
+                Circle::new().set("cx", r(px(p.0))).set("cy", r(py(p.1))).set("r", 0.7).set("fill", "#999"),
+            );
+        }
+        let mut fr: Vec<(f64, f64)> =
+            pts.iter().zip(front_on).filter(|(_, o)| **o).map(|(p, _)| *p).collect();
+        fr.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut d = Data::new();
+        for (k, p) in fr.iter().enumerate() {
+            let q = (r(px(p.0)), r(py(p.1)));
+            d = if k == 0 { d.move_to(q) } else { d.line_to(q) };
+        }
+        if !fr.is_empty() {
+            g = g.add(
+                Path::new().set("d", d).set("fill", "none").set("stroke", "#000").set("stroke-width", 0.4),
+            );
+        }
+        // Where each objective lands.
+        for (src, color) in MARK_COLORS {
+            if let Some(i) = front.points.iter().position(|p| p.source == src)
+                && pts[i].1.is_finite()
+            {
+                g = g.add(
+                    Circle::new()
+                        .set("cx", r(px(pts[i].0)))
+                        .set("cy", r(py(pts[i].1)))
+                        .set("r", 1.4)
+                        .set("fill", "none")
+                        .set("stroke", color)
+                        .set("stroke-width", 0.6),
+                );
+            }
+        }
+        // Legend at the right.
+        let lx = right + 3.0;
+        let mut ly = y0 + 3.0;
+        g = g
+            .add(Circle::new().set("cx", r(lx + 3.0)).set("cy", r(ly)).set("r", 0.7).set("fill", "#999"))
+            .add(text(lx + 7.5, ly + 1.0, 2.5, "ε-sweep point"));
+        ly += 4.2;
+        g = g.add(seg((lx, ly), (lx + 6.0, ly), "#000", 0.4)).add(text(lx + 7.5, ly + 1.0, 2.5, "front"));
+        for (src, color) in MARK_COLORS {
+            if !front.points.iter().any(|p| p.source == src) {
+                continue;
+            }
+            ly += 4.2;
+            g = g
+                .add(
+                    Circle::new()
+                        .set("cx", r(lx + 3.0))
+                        .set("cy", r(ly))
+                        .set("r", 1.4)
+                        .set("fill", "none")
+                        .set("stroke", color)
+                        .set("stroke-width", 0.6),
+                )
+                .add(text(lx + 7.5, ly + 1.0, 2.5, format!("objective {src}")));
+        }
+        ly += 4.2;
+        g = g
+            .add(seg((lx, ly), (lx + 6.0, ly), "#c00", 0.3).set("stroke-dasharray", "2 1"))
+            .add(text(lx + 7.5, ly + 1.0, 2.5, "max_error").set("fill", "#c00"));
+        doc = doc.add(g);
+    }
+    doc.to_string() + "\n"
+}
+
+fn seg(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
+    Line::new()
+        .set("x1", r(a.0))
+        .set("y1", r(a.1))
+        .set("x2", r(b.0))
+        .set("y2", r(b.1))
+        .set("stroke", color)
+        .set("stroke-width", width)
+}
+
+fn fmt_tick(v: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    format!("{v:.decimals$}")
+}

@@ -1,0 +1,876 @@
+//! The leg-level objectives of `[linkage] objective` and the trade-off front.
+//!
+//! Two-position synthesis leaves three free choices per four-bar (a, φ₁, t), nine for
+//! the leg. The `joints` objective spends each four-bar's on its own worst structural
+//! error ([`crate::synthesis`]). The others start from that leg and search the nine
+//! together ([`refine`]) for what the gear model specifies of the jump:
+//!
+//! | objective | figure minimised (against the gear model) |
+//! |---|---|
+//! | `body` | Cg path deviation (mm) + body pitch deviation (°), the largest over the stroke |
+//! | `takeoff` | toe-flat take-off (massless, thesis eq. 3.20): direction error (°) + 2 × V⁻ error (%) |
+//! | `jump` | simulated take-off, every part's mass, at the design's hold: angle error (°) / 2 + speed error (%) |
+//!
+//! Both postures stay exact (the construction), and the limits (link lengths, μ, no
+//! branch defect), the joint bound `max_error` and the interference rules (the sampled
+//! check of the whole leg with the search's margin) are exact penalties: a candidate is
+//! only taken when it breaks none of them. The search is Nelder–Mead over the nine
+//! choices from the `joints` leg (the `jump` objective from the `takeoff` optimum as
+//! well), restarted at shrinking steps; its figures are sampled at
+//! [`RefineSettings::samples`] hip angles and the result is re-measured on the dense
+//! verification by the pipeline, which keeps the `joints` leg when the refined one is
+//! not better on its own figure or breaks a check the `joints` leg passes. The take-off
+//! condition of the `takeoff` objective is the mixed position–velocity one: exact at
+//! both postures, the instantaneous ratios at the extended posture as the gear model's,
+//! which makes the toe-flat take-off vector the gear model's; where a bound stops it,
+//! the nearest feasible leg, with the bounds that bind ([`Refined::binding`]).
+//!
+//! [`front`] traces the trade-off between the worst joint error and the take-off
+//! direction error: the toe-flat direction error minimised under a joint bound ε for ε
+//! from the `joints` leg's error to `max_error`, each step started from the one before.
+//!
+//! Entry points: [`refine`], [`figures`], [`front`].
+
+use crate::design::{Design, Objective};
+use crate::interference::{Layout, linkage_geometry};
+use crate::leg::{pose, wrap_pi};
+use crate::linkage::LegLinkage;
+use crate::numeric::nelder_mead;
+use crate::parts::Parts;
+use crate::synthesis::{Choice, Limits, Synthesised, Task, construct, violation};
+use crate::takeoff::{Kinematics, estimate};
+use crate::topology::FOURBARS;
+
+/// Settings of the leg-level search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineSettings {
+    /// Hip intervals over the stroke at which the figures and the joint bound are sampled.
+    pub samples: usize,
+    /// Hip intervals of the sampled interference penalty.
+    pub interference_samples: usize,
+    /// Extra clearance the sampled interference penalty keeps, m.
+    pub interference_margin_m: f64,
+    /// Slack kept under the joint bound, rad, so that the sampled bound holds densely.
+    pub joint_slack_rad: f64,
+    /// Objective evaluations of each Nelder–Mead stage.
+    pub evals_per_stage: usize,
+}
+
+impl Default for RefineSettings {
+    fn default() -> Self {
+        RefineSettings {
+            samples: 48,
+            interference_samples: 24,
+            interference_margin_m: 0.3e-3,
+            joint_slack_rad: 0.02f64.to_radians(),
+            evals_per_stage: 1500,
+        }
+    }
+}
+
+/// The gear model's take-off figures, the reference of the `takeoff` and `jump` objectives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// Toe-flat (massless): V⁻ m/s and its direction, °.
+    pub toe_flat: Option<(f64, f64)>,
+    /// Simulated, every part's mass: speed m/s and angle, ° (when it lifts off).
+    pub simulated: Option<(f64, f64)>,
+}
+
+impl Reference {
+    /// The gear model's figures for a design.
+    pub fn of(design: &Design) -> Reference {
+        Reference {
+            toe_flat: estimate(design, Kinematics::Gear, &Parts::for_gear(design), false)
+                .map(|t| (t.speed_minus_mps, t.angle_deg)),
+            simulated: simulated(design, None),
+        }
+    }
+}
+
+/// The simulated take-off (every part's mass, the design's hold) of the gear model
+/// (`None`) or a linkage: speed m/s and angle °, when it lifts off.
+pub fn simulated(design: &Design, linkage: Option<&LegLinkage>) -> Option<(f64, f64)> {
+    use crate::jump::{Ending, Model, Settings, Table, simulate};
+    let model = linkage.map_or(Model::Gear, Model::Linkage);
+    let table = Table::new(design, model, true)?;
+    let j = simulate(design, &table, &Settings::of(design)).ok()?;
+    (j.ending == Ending::LiftOff).then(|| (j.speed_mps(), j.angle_deg()))
+}
+
+/// A leg's figures against the gear model, at `samples` hip intervals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figures {
+    /// Worst error of knee, ankle and tmt, rad.
+    pub joints_rad: [f64; 3],
+    /// Largest Cg distance, m.
+    pub cg_deviation_m: f64,
+    /// Largest body pitch difference, rad.
+    pub pitch_deviation_rad: f64,
+    /// Toe-flat take-off: (V⁻ error %, direction error °).
+    pub toe_flat: Option<(f64, f64)>,
+    /// Simulated take-off: (speed error %, angle error °), when both lift off.
+    pub simulated: Option<(f64, f64)>,
+    /// The instantaneous ratios dθ/dθ_hip of knee, ankle and tmt at the extended
+    /// posture against the gear model's, %.
+    pub rates_pct: [f64; 3],
+}
+
+impl Figures {
+    /// The worst of the three joint errors, rad.
+    pub fn worst_joint_rad(&self) -> f64 {
+        self.joints_rad.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The figure an objective minimises (see the module doc); `None` when it is
+    /// undefined (no take-off).
+    pub fn of(&self, objective: Objective) -> Option<f64> {
+        match objective {
+            Objective::Joints => Some(self.worst_joint_rad().to_degrees()),
+            Objective::Body => Some(self.cg_deviation_m * 1e3 + self.pitch_deviation_rad.to_degrees()),
+            Objective::Takeoff => self.toe_flat.map(|(v, a)| a.abs() + 2.0 * v.abs()),
+            Objective::Jump => self.simulated.map(|(v, a)| a.abs() / 2.0 + v.abs()),
+        }
+    }
+}
+
+/// What a leg's figures need of the gear model, sampled once.
+struct Stroke {
+    hips: Vec<f64>,
+    ideal: Vec<crate::leg::Posture>,
+    gear_cg: Vec<nalgebra::Point2<f64>>,
+    gear_body: Vec<f64>,
+}
+
+impl Stroke {
+    fn new(design: &Design, samples: usize) -> Stroke {
+        let g = &design.gear;
+        let n = samples.max(2);
+        let hips: Vec<f64> = (0..=n).map(|k| g.hip_at_fraction(k as f64 / n as f64)).collect();
+        let ideal: Vec<_> = hips.iter().map(|&h| g.posture_at(h)).collect();
+        let poses: Vec<_> = ideal.iter().map(|p| pose(&design.segments, p)).collect();
+        Stroke {
+            hips,
+            gear_cg: poses.iter().map(|p| p.cg).collect(),
+            gear_body: poses.iter().map(|p| p.dir.body_rad).collect(),
+            ideal,
+        }
+    }
+
+    /// Joint errors, Cg and pitch deviations; `None` where the leg fails to assemble.
+    fn measure(&self, design: &Design, leg: &LegLinkage) -> Option<([f64; 3], f64, f64)> {
+        let mut worst = [0.0_f64; 3];
+        let (mut cg, mut pitch) = (0.0_f64, 0.0_f64);
+        for (k, &h) in self.hips.iter().enumerate() {
+            let st = leg.solve(h)?;
+            for (i, j) in crate::leg::Joint::DRIVEN.into_iter().enumerate() {
+                worst[i] = worst[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
+            }
+            let p = pose(&design.segments, &st.posture);
+            cg = cg.max((p.cg - self.gear_cg[k]).norm());
+            pitch = pitch.max(wrap_pi(p.dir.body_rad - self.gear_body[k]).abs());
+        }
+        Some((worst, cg, pitch))
+    }
+}
+
+/// The figures of a leg against the gear model at `samples` hip intervals; the
+/// simulated take-off only when `simulate` is set (it costs a simulation).
+pub fn figures(
+    design: &Design,
+    leg: &LegLinkage,
+    reference: &Reference,
+    samples: usize,
+    simulate: bool,
+) -> Option<Figures> {
+    figures_on(design, leg, reference, &Stroke::new(design, samples), &Parts::for_gear(design), simulate)
+}
+
+fn figures_on(
+    design: &Design,
+    leg: &LegLinkage,
+    reference: &Reference,
+    stroke: &Stroke,
+    gear_parts: &Parts,
+    simulate: bool,
+) -> Option<Figures> {
+    let (joints_rad, cg, pitch) = stroke.measure(design, leg)?;
+    // The massless toe-flat estimate's V⁻ does not depend on the parts (only ω⁺ does).
+    let toe_flat = match (reference.toe_flat, estimate(design, Kinematics::Linkage(leg), gear_parts, false)) {
+        (Some((v0, a0)), Some(t)) => {
+            Some(((t.speed_minus_mps / v0 - 1.0) * 100.0, wrap_deg(t.angle_deg - a0)))
+        }
+        _ => None,
+    };
+    let simulated = if simulate {
+        match (reference.simulated, simulated(design, Some(leg))) {
+            (Some((v0, a0)), Some((v, a))) => Some(((v / v0 - 1.0) * 100.0, wrap_deg(a - a0))),
+            _ => None,
+        }
+    } else {
+        None
+    };
+    let ext = leg.solve(design.gear.extended.hip_rad)?.rates;
+    let gear = design.gear.ratios();
+    let rates_pct = [0, 1, 2].map(|i| (ext[i] / gear[i] - 1.0) * 100.0);
+    Some(Figures {
+        joints_rad,
+        cg_deviation_m: cg,
+        pitch_deviation_rad: pitch,
+        toe_flat,
+        simulated,
+        rates_pct,
+    })
+}
+
+fn wrap_deg(x: f64) -> f64 {
+    wrap_pi(x.to_radians()).to_degrees()
+}
+
+/// What the leg-level search minimises: an objective, or the toe-flat direction error
+/// alone (the front).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Goal {
+    Objective(Objective),
+    ToeFlatDirection,
+    SimulatedAngle,
+}
+
+impl Goal {
+    fn figure(self, f: &Figures) -> Option<f64> {
+        match self {
+            Goal::Objective(o) => f.of(o),
+            Goal::ToeFlatDirection => f.toe_flat.map(|(_, a)| a.abs()),
+            Goal::SimulatedAngle => f.simulated.map(|(_, a)| a.abs()),
+        }
+    }
+
+    fn simulates(self) -> bool {
+        matches!(self, Goal::Objective(Objective::Jump) | Goal::SimulatedAngle)
+    }
+}
+
+/// One bound's share of a candidate's penalty, by name (for [`Refined::binding`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Penalty {
+    /// Link lengths, μ (relative length and rad).
+    limits: f64,
+    /// Joint errors above the bound, rad.
+    joints: f64,
+    /// Interference (sampled), m relative to the shortest segment.
+    interference: f64,
+}
+
+impl Penalty {
+    fn total(&self) -> f64 {
+        self.limits + self.joints + self.interference
+    }
+}
+
+/// Weight of the exact penalty, figure units per unit of violation.
+const WEIGHT: f64 = 1e4;
+/// Cost of a candidate that cannot be built or does not assemble.
+const INFEASIBLE: f64 = 1e7;
+
+/// The leg-level search problem.
+struct Problem<'a> {
+    design: &'a Design,
+    tasks: [Task; 3],
+    limits: [Limits; 3],
+    joint_bound_rad: [f64; 3],
+    /// What the start breaks already (limits, interference): only more than that counts.
+    allowance: (f64, f64),
+    stroke: Stroke,
+    interference: Option<(Layout, Vec<f64>, f64)>,
+    reference: Reference,
+    gear_parts: Parts,
+    goal: Goal,
+    d_ref_m: f64,
+}
+
+impl<'a> Problem<'a> {
+    fn new(design: &'a Design, settings: &RefineSettings, goal: Goal, joint_bound_rad: f64) -> Problem<'a> {
+        let g = &design.gear;
+        let interference = design.linkage.interference_in_search.then(|| {
+            let n = settings.interference_samples.max(1);
+            let hips = (0..=n).map(|k| g.hip_at_fraction(k as f64 / n as f64)).collect();
+            (Layout::new(design, [true; 3]), hips, settings.interference_margin_m)
+        });
+        let tasks = FOURBARS.map(|s| s.task(&design.segments, g));
+        Problem {
+            design,
+            tasks,
+            limits: FOURBARS.map(|s| crate::pipeline::limits(design, &s)),
+            joint_bound_rad: [joint_bound_rad - settings.joint_slack_rad; 3],
+            allowance: (0.0, 0.0),
+            stroke: Stroke::new(design, settings.samples),
+            interference,
+            reference: Reference::of(design),
+            gear_parts: Parts::for_gear(design),
+            goal,
+            d_ref_m: tasks.iter().map(|t| t.d_m).fold(f64::INFINITY, f64::min),
+        }
+    }
+
+    /// Lets a candidate break what the start `x0` breaks already, and no more: a joint
+    /// over the bound may stay as far over it, limits and interference as far off.
+    fn allow(&mut self, x0: &[f64; 9]) {
+        if let Some(leg) = self.leg(x0)
+            && let Some(f) =
+                figures_on(self.design, &leg, &self.reference, &self.stroke, &self.gear_parts, false)
+        {
+            for i in 0..3 {
+                self.joint_bound_rad[i] = self.joint_bound_rad[i].max(f.joints_rad[i] + 1e-9);
+            }
+        }
+        if let (_, _, Some(p)) = self.evaluate(x0) {
+            self.allowance = (p.limits, p.interference);
+        }
+    }
+
+    fn leg(&self, x: &[f64; 9]) -> Option<LegLinkage> {
+        let mut fbs = [None; 3];
+        for i in 0..3 {
+            let ch = Choice { a_m: x[3 * i], phi1_rad: x[3 * i + 1], t_m: x[3 * i + 2] };
+            if !(ch.a_m > 0.0) {
+                return None;
+            }
+            fbs[i] = Some(construct(&self.tasks[i], &ch)?);
+        }
+        let [Some(k), Some(a), Some(t)] = fbs else { return None };
+        Some(LegLinkage { segments: self.design.segments, gear: self.design.gear, fourbars: [k, a, t] })
+    }
+
+    /// (cost, figure, penalty); the figure is `None` for a candidate that cannot be measured.
+    fn evaluate(&self, x: &[f64; 9]) -> (f64, Option<f64>, Option<Penalty>) {
+        let Some(leg) = self.leg(x) else { return (INFEASIBLE * 10.0, None, None) };
+        let mut limits = 0.0;
+        for (s, lim) in leg.fourbars.iter().zip(&self.limits) {
+            match violation(s, lim) {
+                Some(v) => limits += v,
+                None => return (INFEASIBLE, None, None),
+            }
+        }
+        let Some(f) = figures_on(
+            self.design,
+            &leg,
+            &self.reference,
+            &self.stroke,
+            &self.gear_parts,
+            self.goal.simulates(),
+        ) else {
+            return (INFEASIBLE, None, None);
+        };
+        let joints: f64 = f.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum();
+        let mut interference = 0.0;
+        if let Some((layout, hips, margin)) = &self.interference {
+            for &h in hips {
+                match linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, *margin)) {
+                    Some(d) => interference += d / self.d_ref_m,
+                    None => return (INFEASIBLE, None, None),
+                }
+            }
+        }
+        let p = Penalty {
+            limits: (limits - self.allowance.0).max(0.0),
+            joints,
+            interference: (interference - self.allowance.1).max(0.0),
+        };
+        // A figure that is undefined (no lift-off) costs as much as a large error.
+        let figure = self.goal.figure(&f);
+        (figure.unwrap_or(1e3) + WEIGHT * p.total(), figure, Some(p))
+    }
+
+    /// Block coordinate search: each four-bar in turn, the others held, searched
+    /// globally over its three choices (the grid of [`crate::synthesis`], then
+    /// Nelder–Mead from the best distinct grid points and from where it is), `rounds`
+    /// times over the three. (best point, its cost, evaluations.)
+    fn block_search(
+        &self,
+        x0: [f64; 9],
+        rounds: usize,
+        grid: [usize; 3],
+        starts: usize,
+    ) -> ([f64; 9], f64, usize) {
+        use rayon::prelude::*;
+        let (mut x, mut v) = (x0, self.evaluate(&x0).0);
+        let mut evals = 1;
+        for _ in 0..rounds {
+            for i in 0..3 {
+                let (task, lim) = (&self.tasks[i], &self.limits[i]);
+                let lo = lim.min_link_m.max(1e-6 * task.d_m);
+                let hi = lim.max_link_m.max(lo * 1.0001);
+                let t_span = hi + task.d_m;
+                let [na, np, nt] = grid;
+                let base = x;
+                let with = |b: [f64; 3]| {
+                    let mut y = base;
+                    y[3 * i..3 * i + 3].copy_from_slice(&b);
+                    y
+                };
+                let points: Vec<[f64; 3]> = (0..na * np * nt)
+                    .map(|k| {
+                        let (ia, ip, it) = (k / (np * nt), (k / nt) % np, k % nt);
+                        [
+                            lo * (hi / lo).powf((ia as f64 + 0.5) / na as f64),
+                            -std::f64::consts::PI + std::f64::consts::TAU * (ip as f64 + 0.5) / np as f64,
+                            -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64,
+                        ]
+                    })
+                    .collect();
+                let mut scored: Vec<(f64, [f64; 3])> =
+                    points.par_iter().map(|b| (self.screen(&with(*b), i), *b)).collect();
+                evals += scored.len();
+                scored.sort_by(|p, q| p.0.total_cmp(&q.0));
+                let mut from: Vec<[f64; 3]> = vec![[x[3 * i], x[3 * i + 1], x[3 * i + 2]]];
+                for (_, b) in &scored {
+                    if from.len() > starts {
+                        break;
+                    }
+                    let far = from.iter().all(|f| {
+                        (f[0] / b[0]).ln().abs() > 0.2
+                            || wrap_pi(f[1] - b[1]).abs() > 0.3
+                            || (f[2] - b[2]).abs() > 0.2 * task.d_m
+                    });
+                    if far {
+                        from.push(*b);
+                    }
+                }
+                let step = [0.1 * task.d_m, 0.15, 0.1 * task.d_m];
+                let runs: Vec<([f64; 3], f64, usize)> = from
+                    .par_iter()
+                    .map(|b| {
+                        let mut f = |y: &[f64; 3]| self.evaluate(&with(*y)).0;
+                        let (y, c, n) = nelder_mead(&mut f, *b, step, 400);
+                        let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
+                        let (y2, c2, n2) = nelder_mead(&mut f, y, small, 200);
+                        if c2 < c { (y2, c2, n + n2) } else { (y, c, n + n2) }
+                    })
+                    .collect();
+                for (y, c, n) in runs {
+                    evals += n;
+                    if c < v {
+                        v = c;
+                        x = base;
+                        x[3 * i..3 * i + 3].copy_from_slice(&y);
+                    }
+                }
+            }
+        }
+        (x, v, evals)
+    }
+
+    /// The cost for ranking grid points of four-bar `i`: a candidate that breaks its own
+    /// limits is ranked by how far, without measuring the leg.
+    fn screen(&self, x: &[f64; 9], i: usize) -> f64 {
+        let ch = Choice { a_m: x[3 * i], phi1_rad: x[3 * i + 1], t_m: x[3 * i + 2] };
+        match construct(&self.tasks[i], &ch).and_then(|s| violation(&s, &self.limits[i])) {
+            None => INFEASIBLE,
+            Some(v) if v > 0.0 => INFEASIBLE / 10.0 * (1.0 + v),
+            Some(_) => self.evaluate(x).0,
+        }
+    }
+
+    /// Nelder–Mead from x0, restarted at shrinking steps; (best point, its cost, evaluations).
+    fn minimise(&self, x0: [f64; 9], evals_per_stage: usize, scales: &[f64]) -> ([f64; 9], f64, usize) {
+        let mut f = |x: &[f64; 9]| self.evaluate(x).0;
+        let (mut x, mut v) = (x0, f(&x0));
+        let mut evals = 1;
+        for &scale in scales {
+            let mut step = [0.0; 9];
+            for i in 0..3 {
+                let d = self.tasks[i].d_m;
+                step[3 * i] = scale * d;
+                step[3 * i + 1] = scale;
+                step[3 * i + 2] = scale * d;
+            }
+            let (xn, vn, n) = nelder_mead(&mut f, x, step, evals_per_stage);
+            evals += n;
+            if vn < v {
+                x = xn;
+                v = vn;
+            }
+        }
+        (x, v, evals)
+    }
+}
+
+fn choices(fbs: &[Synthesised; 3]) -> [f64; 9] {
+    let mut x = [0.0; 9];
+    for (i, s) in fbs.iter().enumerate() {
+        x[3 * i] = s.choice.a_m;
+        x[3 * i + 1] = s.choice.phi1_rad;
+        x[3 * i + 2] = s.choice.t_m;
+    }
+    x
+}
+
+/// The outcome of the leg-level search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refined {
+    /// The leg to use: the search's when it is adopted, else the start.
+    pub fourbars: [Synthesised; 3],
+    /// Whether the search's leg replaced the start.
+    pub adopted: bool,
+    /// The objective's figure of the start (dense samples).
+    pub figure_before: Option<f64>,
+    /// The search's leg's figure (dense samples), adopted or not.
+    pub figure_after: Option<f64>,
+    /// Objective evaluations spent.
+    pub evaluations: usize,
+    /// The bounds the search's leg sits on, in words (what stops the figure going lower).
+    pub binding: Vec<String>,
+    /// Why the search's leg was not adopted, when it was not.
+    pub rejected: Option<String>,
+}
+
+/// The checks a leg fails ([`crate::failure::Failure::check`]): the verification's
+/// bounds and, when the design asks for it, the whole-stroke interference check.
+fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, tolerance_m: f64) -> Vec<String> {
+    let mut out: Vec<String> =
+        crate::verify::verify(design, leg, verify_samples).failures.iter().map(|f| f.check()).collect();
+    if design.linkage.interference_in_search {
+        let g = &design.gear;
+        let i = crate::interference::check_stroke(
+            &Layout::new(design, [true; 3]),
+            g.crouch.hip_rad,
+            g.extended.hip_rad,
+            &|h| linkage_geometry(leg, h),
+            tolerance_m,
+        );
+        out.extend(i.interference.iter().map(|f| format!("interference {} {}", f.parts[0], f.parts[1])));
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// Searches the three four-bars together from `start` for `objective` (see the module
+/// doc), under the design's joint bound `max_error`. The search's leg is re-measured at
+/// `verify_samples` hip intervals and checked over the whole stroke (interference to
+/// `tolerance_m`); it is adopted when its figure is lower than the start's and it fails
+/// no check the start passes.
+pub fn refine(
+    design: &Design,
+    start: &[Synthesised; 3],
+    objective: Objective,
+    settings: &RefineSettings,
+    verify_samples: usize,
+    tolerance_m: f64,
+) -> Refined {
+    let goal = Goal::Objective(objective);
+    let (x, evaluations, binding) = search(design, start, goal, design.linkage.max_error_rad, settings);
+    let reference = Reference::of(design);
+    let leg_of =
+        |f: &[Synthesised; 3]| LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
+    let dense = |f: &[Synthesised; 3]| {
+        figures(design, &leg_of(f), &reference, verify_samples, goal.simulates())
+            .and_then(|x| goal.figure(&x))
+    };
+    let (before, after) = (dense(start), dense(&x));
+    let rejected = match (before, after) {
+        (_, None) => Some("the search's leg has no figure (it does not take off)".to_string()),
+        (Some(b), Some(a)) if a >= b => Some(format!("no lower figure than the joints leg's ({b:.4})")),
+        _ => {
+            let (fs, fx) = (
+                failed_checks(design, &leg_of(start), verify_samples, tolerance_m),
+                failed_checks(design, &leg_of(&x), verify_samples, tolerance_m),
+            );
+            let new: Vec<&String> = fx.iter().filter(|c| !fs.contains(c)).collect();
+            (!new.is_empty()).then(|| {
+                format!(
+                    "it fails checks the joints leg passes: {}",
+                    new.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            })
+        }
+    };
+    Refined {
+        fourbars: if rejected.is_none() { x } else { *start },
+        adopted: rejected.is_none(),
+        figure_before: before,
+        figure_after: after,
+        evaluations,
+        binding,
+        rejected,
+    }
+}
+
+/// The leg-level search for a goal under a joint bound: (the leg, evaluations, the bounds it sits on).
+fn search(
+    design: &Design,
+    start: &[Synthesised; 3],
+    goal: Goal,
+    joint_bound_rad: f64,
+    settings: &RefineSettings,
+) -> ([Synthesised; 3], usize, Vec<String>) {
+    let r = refine_goal(design, start, goal, joint_bound_rad, settings);
+    (r.0, r.1, r.2)
+}
+
+fn refine_goal(
+    design: &Design,
+    start: &[Synthesised; 3],
+    goal: Goal,
+    joint_bound_rad: f64,
+    settings: &RefineSettings,
+) -> ([Synthesised; 3], usize, Vec<String>) {
+    let mut problem = Problem::new(design, settings, goal, joint_bound_rad);
+    let x0 = choices(start);
+    problem.allow(&x0);
+    let (c0, _, p0) = problem.evaluate(&x0);
+    let mut evaluations = 1;
+    let mut starts = vec![x0];
+    if goal.simulates() {
+        // The toe-flat optimum is most of the way to the simulated one, and cheap.
+        let mut tf = Problem::new(design, settings, Goal::Objective(Objective::Takeoff), joint_bound_rad);
+        tf.allow(&x0);
+        let (x, _, n) = tf.minimise(x0, settings.evals_per_stage, &[0.1, 0.03, 0.01]);
+        evaluations += n;
+        starts.push(x);
+    }
+    let (scales, evals): (&[f64], usize) = if goal.simulates() {
+        (&[0.02, 0.005], settings.evals_per_stage / 6)
+    } else {
+        (&[0.1, 0.03, 0.01, 0.003], settings.evals_per_stage)
+    };
+    let mut best = (x0, c0, p0);
+    for s in starts {
+        let s = if goal.simulates() {
+            s
+        } else {
+            let (y, _, n) = problem.block_search(s, 2, [6, 18, 12], 6);
+            evaluations += n;
+            y
+        };
+        let (x, _, n) = problem.minimise(s, evals, scales);
+        evaluations += n;
+        let (c, _, p) = problem.evaluate(&x);
+        // Only a candidate that breaks no bound replaces the start (or one that breaks
+        // less, when the start itself breaks one).
+        let clean = p.is_some_and(|p| p.total() == 0.0);
+        let start_clean = best.2.is_some_and(|p| p.total() == 0.0);
+        if (clean && (!start_clean || c < best.1)) || (!start_clean && c < best.1) {
+            best = (x, c, p);
+        }
+    }
+    let fourbars = problem.leg(&best.0).map_or(*start, |l| l.fourbars);
+    let binding = binding(&problem, &best.0);
+    (fourbars, evaluations, binding)
+}
+
+/// The bounds a result sits on: each bound is loosened by a little in turn and the
+/// figure re-measured a few steps away; a bound whose loosening lets the figure fall
+/// binds. Reported in words with the slack it has.
+fn binding(problem: &Problem, x: &[f64; 9]) -> Vec<String> {
+    let Some(leg) = problem.leg(x) else { return vec![] };
+    let mut out = Vec::new();
+    let d = &problem.design.linkage;
+    for (spec, (s, lim)) in FOURBARS.iter().zip(leg.fourbars.iter().zip(&problem.limits)) {
+        if let Some((lo, hi)) = s.transmission_range() {
+            let slack =
+                (lo - lim.min_transmission_rad).min(std::f64::consts::PI - lim.min_transmission_rad - hi);
+            if slack < 0.2f64.to_radians() {
+                out.push(format!(
+                    "{} four-bar: transmission angle at its bound ({:.1}°)",
+                    spec.label,
+                    lim.min_transmission_rad.to_degrees()
+                ));
+            }
+        }
+        for (name, len) in
+            [("input horn", s.fourbar.a_m), ("output horn", s.fourbar.b_m), ("coupler", s.fourbar.c_m)]
+        {
+            if len > lim.max_link_m * 0.995 {
+                out.push(format!(
+                    "{} four-bar: {name} at max_link ({:.1} mm = {} × {:.1} mm)",
+                    spec.label,
+                    lim.max_link_m * 1e3,
+                    d.max_link_ratio,
+                    s.task.d_m * 1e3
+                ));
+            }
+            if len < lim.min_link_m * 1.005 {
+                out.push(format!(
+                    "{} four-bar: {name} at the shortest makeable link ({:.1} mm)",
+                    spec.label,
+                    lim.min_link_m * 1e3
+                ));
+            }
+        }
+    }
+    if let Some(f) =
+        figures_on(problem.design, &leg, &problem.reference, &problem.stroke, &problem.gear_parts, false)
+    {
+        for ((j, e), b) in crate::leg::Joint::DRIVEN.iter().zip(f.joints_rad).zip(problem.joint_bound_rad) {
+            if e > b - 0.05f64.to_radians() {
+                out.push(format!(
+                    "{} joint error at max_error ({:.2}°)",
+                    j.name(),
+                    problem.design.linkage.max_error_rad.to_degrees()
+                ));
+            }
+        }
+    }
+    if let Some((layout, hips, margin)) = &problem.interference {
+        // Within 0.1 mm of the clearance plus margin somewhere.
+        let near = hips
+            .iter()
+            .filter_map(|&h| linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, margin + 0.1e-3)))
+            .any(|d| d > 0.0);
+        if near {
+            out.push(format!(
+                "interference: parts within 0.1 mm of the clearance ({:.1} mm) + margin ({:.1} mm)",
+                problem.design.fabrication.clearance_m * 1e3,
+                margin * 1e3
+            ));
+        }
+    }
+    out
+}
+
+/// One point of the trade-off front.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontPoint {
+    /// Where it comes from: `front-toe-flat` or `front-simulated` (a step of the ε sweep
+    /// minimising that direction error) or an objective's name.
+    pub source: String,
+    /// The joint bound it was searched under, rad.
+    pub bound_rad: f64,
+    /// The leg.
+    pub fourbars: [Synthesised; 3],
+    /// Its figures (dense hip samples, simulated take-off included).
+    pub figures: Figures,
+    /// Checks it fails: the verification's bounds and the whole-stroke interference.
+    pub failed_checks: Vec<String>,
+}
+
+/// The trade-off between the worst joint error and the take-off direction error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Front {
+    /// The ε sweep, tightest bound first, then the four objectives' legs.
+    pub points: Vec<FrontPoint>,
+}
+
+/// Whether point `i` of `pts` (x, y pairs, both minimised) is dominated by another:
+/// one as good on both (to `tie`) and better by more than `tie` on one.
+pub fn dominated(pts: &[(f64, f64)], i: usize, tie: f64) -> bool {
+    let (x, y) = pts[i];
+    pts.iter()
+        .enumerate()
+        .any(|(j, &(u, v))| j != i && u <= x + tie && v <= y + tie && (u < x - tie || v < y - tie))
+}
+
+impl Front {
+    /// (worst joint error °, |toe-flat direction error| °) of every point.
+    pub fn toe_flat(&self) -> Vec<(f64, f64)> {
+        self.points
+            .iter()
+            .map(|p| {
+                (
+                    p.figures.worst_joint_rad().to_degrees(),
+                    p.figures.toe_flat.map_or(f64::INFINITY, |t| t.1.abs()),
+                )
+            })
+            .collect()
+    }
+
+    /// (worst joint error °, |simulated angle error| °) of every point.
+    pub fn simulated(&self) -> Vec<(f64, f64)> {
+        self.points
+            .iter()
+            .map(|p| {
+                (
+                    p.figures.worst_joint_rad().to_degrees(),
+                    p.figures.simulated.map_or(f64::INFINITY, |t| t.1.abs()),
+                )
+            })
+            .collect()
+    }
+}
+
+/// Traces the front of a design from its `joints` leg: `steps` joint bounds from that
+/// leg's worst joint error to `max_error`, and the `body`, `takeoff` and `jump`
+/// objectives' legs. Every point is measured at `verify_samples` hip intervals.
+pub fn front(
+    design: &Design,
+    joints_leg: &[Synthesised; 3],
+    steps: usize,
+    settings: &RefineSettings,
+    verify_samples: usize,
+    tolerance_m: f64,
+) -> Front {
+    use rayon::prelude::*;
+    let reference = Reference::of(design);
+    let measure = |fbs: &[Synthesised; 3]| {
+        let leg = LegLinkage { segments: design.segments, gear: design.gear, fourbars: *fbs };
+        figures(design, &leg, &reference, verify_samples, true)
+    };
+    let failed = |fbs: &[Synthesised; 3]| {
+        let leg = LegLinkage { segments: design.segments, gear: design.gear, fourbars: *fbs };
+        failed_checks(design, &leg, verify_samples, tolerance_m)
+    };
+    let Some(base) = measure(joints_leg) else { return Front { points: vec![] } };
+    let e0 = base.worst_joint_rad();
+    let e1 = design.linkage.max_error_rad.max(e0);
+    let n = steps.max(2);
+    let bounds: Vec<f64> = (0..n).map(|k| e0 + (e1 - e0) * k as f64 / (n - 1) as f64).collect();
+    // Each ε sweep runs in order, each step from the one before; the objectives beside them.
+    let sweep = |goal: Goal, source: &str| {
+        let mut pts = Vec::new();
+        let mut at = *joints_leg;
+        for &b in &bounds {
+            // The tightest bound is the joints leg's own error: keep the slack out of it.
+            let s = RefineSettings { joint_slack_rad: 0.0, ..*settings };
+            let (fbs, _, _) = search(design, &at, goal, b + 1e-9, &s);
+            at = fbs;
+            if let Some(f) = measure(&fbs) {
+                pts.push(FrontPoint {
+                    source: source.into(),
+                    bound_rad: b,
+                    fourbars: fbs,
+                    figures: f,
+                    failed_checks: failed(&fbs),
+                });
+            }
+        }
+        pts
+    };
+    let objectives = || -> Vec<FrontPoint> {
+        [Objective::Body, Objective::Takeoff, Objective::Jump]
+            .par_iter()
+            .filter_map(|&o| {
+                let r = refine(design, joints_leg, o, settings, verify_samples, tolerance_m);
+                measure(&r.fourbars).map(|f| FrontPoint {
+                    source: o.name().into(),
+                    bound_rad: design.linkage.max_error_rad,
+                    fourbars: r.fourbars,
+                    figures: f,
+                    failed_checks: failed(&r.fourbars),
+                })
+            })
+            .collect()
+    };
+    let ((mut points, simulated), others) = rayon::join(
+        || {
+            rayon::join(
+                || sweep(Goal::ToeFlatDirection, "front-toe-flat"),
+                || sweep(Goal::SimulatedAngle, "front-simulated"),
+            )
+        },
+        objectives,
+    );
+    points.extend(simulated);
+    points.insert(
+        0,
+        FrontPoint {
+            source: "joints".into(),
+            bound_rad: e0,
+            fourbars: *joints_leg,
+            figures: base,
+            failed_checks: failed(joints_leg),
+        },
+    );
+    points.extend(others);
+    Front { points }
+}
