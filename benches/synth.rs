@@ -7,8 +7,9 @@ use std::hint::black_box;
 use synth::design::Design;
 use synth::fourbar::{Branch, FourBar};
 use synth::linkage::FourBarName;
-use synth::pipeline::{Options, analyse, limits};
+use synth::pipeline::{Options, analyse};
 use synth::synthesis::{SearchSettings, structural_error, synthesise};
+use synth::verify::limits;
 
 fn rook() -> Design {
     Design::from_toml_str(synth::templates::template("rook").unwrap(), "rook").unwrap()

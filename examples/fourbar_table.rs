@@ -5,8 +5,8 @@
 use std::time::Instant;
 use synth::design::Design;
 use synth::linkage::FourBarName;
-use synth::pipeline::limits;
 use synth::synthesis::{SearchSettings, structural_error, synthesise};
+use synth::verify::limits;
 
 fn main() {
     let max_link: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(3.0);

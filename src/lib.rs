@@ -19,6 +19,7 @@
 //! - [`takeoff`]: take-off estimates, spring sizing, stability.
 //! - [`frames`]: the link frames of the robot descriptions and composite inertias.
 //! - [`failure`]: broken checks as values.
+//! - [`objective`]: the leg-level objectives (`[linkage] objective`) and the trade-off front.
 //! - [`pipeline`]: the whole job on one design.
 //! - [`export`]: URDF, gear URDF, loop sidecar, MJCF and the SVG drawings.
 //! - [`sweep`]: parametric studies over one or two keys.

@@ -300,7 +300,7 @@ impl<'a> Problem<'a> {
         Problem {
             design,
             tasks,
-            limits: FOURBARS.map(|s| crate::pipeline::limits(design, &s)),
+            limits: FOURBARS.map(|s| crate::verify::limits(design, &s)),
             joint_bound_rad: [joint_bound_rad - settings.joint_slack_rad; 3],
             allowance: (0.0, 0.0),
             stroke: Stroke::new(design, settings.samples),

@@ -14,7 +14,7 @@ use crate::parts::Parts;
 use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, synthesise_seeded};
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::topology::{FOURBARS, FourBarSpec};
-use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
+use crate::verify::{DEFAULT_SAMPLES, Verification, limits, verify};
 
 /// How the job runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -296,15 +296,6 @@ fn make_fourbar(
         synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice], sched.as_ref())
             .ok_or(PipelineError::NoCandidate(spec.label))?;
     Ok((if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }, true))
-}
-
-/// The synthesis limits of one four-bar of a design.
-pub fn limits(design: &Design, spec: &FourBarSpec) -> Limits {
-    Limits {
-        min_link_m: 3.0 * design.fabrication.pin_diameter_m,
-        max_link_m: design.linkage.max_link_ratio * spec.ground_length_m(&design.segments),
-        min_transmission_rad: design.linkage.min_transmission_rad,
-    }
 }
 
 /// Synthesises and verifies a design.

@@ -341,9 +341,7 @@ fn objective_report(an: &Analysis) -> ObjectiveReport {
         Objective::Takeoff => "toe-flat take-off: |direction error| (°) + 2 × |V⁻ error| (%)",
         Objective::Jump => "simulated take-off, every part's mass: |angle error| (°) / 2 + |speed error| (%)",
     };
-    let g = an.design.gear.ratios();
-    let rates = an.linkage.solve(an.design.gear.extended.hip_rad).map(|st| st.rates);
-    let pct = |i: usize| rates.map_or(f64::NAN, |r| (r[i] / g[i] - 1.0) * 100.0);
+    let pct = |i: usize| an.verification.extended_rate_errors.map_or(f64::NAN, |r| r[i] * 100.0);
     let r = an.refined.as_ref();
     ObjectiveReport {
         name: ob.name(),

@@ -14,7 +14,8 @@ use crate::design::Design;
 use crate::failure::{Failure, Link};
 use crate::leg::{Joint, pose};
 use crate::linkage::LegLinkage;
-use crate::topology::{FOURBARS, FourBarName};
+use crate::synthesis::Limits;
+use crate::topology::{FOURBARS, FourBarName, FourBarSpec};
 
 /// Default number of hip samples (SPEC §6 asks for at least 200).
 pub const DEFAULT_SAMPLES: usize = 2000;
@@ -65,6 +66,10 @@ pub struct Verification {
     pub cg_deviation_at_hip_rad: f64,
     /// Largest deviation of the body's pitch from the gear model's, rad.
     pub pitch_deviation_rad: f64,
+    /// The instantaneous ratios dθ/dθ_hip of knee, ankle and tmt at the extended
+    /// posture, against the gear model's: linkage / gear − 1 (`None` where it does not
+    /// assemble there). All zero: the toe-flat take-off vector is the gear model's.
+    pub extended_rate_errors: Option<[f64; 3]>,
     /// The hip angle where it is largest, rad.
     pub pitch_deviation_at_hip_rad: f64,
     /// Each broken bound.
@@ -75,6 +80,15 @@ impl Verification {
     /// Whether every bound holds.
     pub fn passed(&self) -> bool {
         self.failures.is_empty()
+    }
+}
+
+/// The synthesis limits of one four-bar of a design.
+pub fn limits(design: &Design, spec: &FourBarSpec) -> Limits {
+    Limits {
+        min_link_m: 3.0 * design.fabrication.pin_diameter_m,
+        max_link_m: design.linkage.max_link_ratio * spec.ground_length_m(&design.segments),
+        min_transmission_rad: design.linkage.min_transmission_rad,
     }
 }
 
@@ -213,6 +227,10 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
         cg_deviation_at_hip_rad: cg_at,
         pitch_deviation_rad: pitch_dev,
         pitch_deviation_at_hip_rad: pitch_at,
+        extended_rate_errors: leg.solve(g.extended.hip_rad).map(|st| {
+            let r = g.ratios();
+            [0, 1, 2].map(|i| st.rates[i] / r[i] - 1.0)
+        }),
         failures,
     }
 }

@@ -37,10 +37,10 @@ delay_s = 0.05
 friction = 1.0
 "#;
 
-/// The template with every `[fabrication]` and `[export]` key given, so that each is
-/// mutated too.
+/// The template with every `[fabrication]` and `[export]` key and the objective given,
+/// so that each is mutated too (the objective that costs least to run).
 fn with_fabrication(t: &str) -> String {
-    t.replace(
+    t.replace("[linkage]\n", "[linkage]\nobjective = \"joints\"\n").replace(
         "density = 1600",
         "density = 1600\nlayer_gap = 0.5\npin_fit = 0.1\nkerf = 0.1\nsheet = [297, 210]",
     ) + "\n[export]\ncollisions = \"layers\"\n"
