@@ -762,30 +762,21 @@ pub fn dominated(pts: &[(f64, f64)], i: usize, tie: f64) -> bool {
 }
 
 impl Front {
+    /// (worst joint error °, |direction error| °) of every point, the direction error
+    /// picked from its (speed, direction) figures (∞ where there is none).
+    fn series(&self, pick: impl Fn(&Figures) -> Option<(f64, f64)>) -> Vec<(f64, f64)> {
+        let at = |p: &FrontPoint| pick(&p.figures).map_or(f64::INFINITY, |t| t.1.abs());
+        self.points.iter().map(|p| (p.figures.worst_joint_rad().to_degrees(), at(p))).collect()
+    }
+
     /// (worst joint error °, |toe-flat direction error| °) of every point.
     pub fn toe_flat(&self) -> Vec<(f64, f64)> {
-        self.points
-            .iter()
-            .map(|p| {
-                (
-                    p.figures.worst_joint_rad().to_degrees(),
-                    p.figures.toe_flat.map_or(f64::INFINITY, |t| t.1.abs()),
-                )
-            })
-            .collect()
+        self.series(|f| f.toe_flat)
     }
 
     /// (worst joint error °, |simulated angle error| °) of every point.
     pub fn simulated(&self) -> Vec<(f64, f64)> {
-        self.points
-            .iter()
-            .map(|p| {
-                (
-                    p.figures.worst_joint_rad().to_degrees(),
-                    p.figures.simulated.map_or(f64::INFINITY, |t| t.1.abs()),
-                )
-            })
-            .collect()
+        self.series(|f| f.simulated)
     }
 }
 

@@ -27,7 +27,8 @@ pub fn text(x: f64, y: f64, size: f64, s: impl Into<String>) -> Text {
     Text::new(s.into()).set("x", r(x)).set("y", r(y)).set("font-size", size).set("font-family", FONT)
 }
 
-fn line(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
+/// A line segment, mm.
+pub fn line(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
     Line::new()
         .set("x1", r(a.0))
         .set("y1", r(a.1))
@@ -65,7 +66,8 @@ pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (first..=last.min(first + 50)).map(|k| k as f64 * step).collect()
 }
 
-fn label(v: f64, step: f64) -> String {
+/// A tick's label, with as many decimals as its step needs.
+pub fn label(v: f64, step: f64) -> String {
     let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
     format!("{v:.decimals$}")
 }

@@ -8,10 +8,10 @@
 //! Entry points: [`csv`], [`svg`], [`on_fronts`].
 
 use crate::objective::{Front, dominated};
-use crate::plot::{r, text, ticks};
+use crate::plot::{label, line, r, text, ticks};
 use svg::Document;
 use svg::node::element::path::Data;
-use svg::node::element::{Circle, Group, Line, Path, Rectangle};
+use svg::node::element::{Circle, Group, Path, Rectangle};
 
 /// Figures closer than this tie, °.
 pub const TIE_DEG: f64 = 1e-3;
@@ -116,7 +116,9 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         let ys: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
         let hi = ys.iter().copied().fold(0.0_f64, f64::max).max(0.1) * 1.08;
         let px = |x: f64| left + (x - x0) / (x1 - x0) * (right - left);
-        let py = |v: f64| y1 - v / hi * (y1 - y0);
+        // A little room under 0, so that points at 0 stand clear of the frame.
+        let lo = -0.04 * hi;
+        let py = |v: f64| y1 - (v - lo) / (hi - lo) * (y1 - y0);
         let mut g = Group::new().set("id", format!("front-panel-{pi}"));
         g = g.add(
             Rectangle::new()
@@ -132,17 +134,17 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         let yt = ticks(0.0, hi, 5);
         let ys_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
         for v in &yt {
-            let s = fmt_tick(*v, ys_step);
+            let s = label(*v, ys_step);
             g = g
-                .add(seg((left - 1.2, py(*v)), (left, py(*v)), "#000", 0.2))
-                .add(seg((left, py(*v)), (right, py(*v)), "#e4e4e4", 0.15))
+                .add(line((left - 1.2, py(*v)), (left, py(*v)), "#000", 0.2))
+                .add(line((left, py(*v)), (right, py(*v)), "#e4e4e4", 0.15))
                 .add(text(left - 2.0 - 1.45 * s.chars().count() as f64, py(*v) + 0.9, 2.4, s));
         }
         let xt = ticks(x0, x1, 6);
         let xs_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
         for v in &xt {
-            let s = fmt_tick(*v, xs_step);
-            g = g.add(seg((px(*v), y1), (px(*v), y1 + 1.2), "#000", 0.2)).add(text(
+            let s = label(*v, xs_step);
+            g = g.add(line((px(*v), y1), (px(*v), y1 + 1.2), "#000", 0.2)).add(text(
                 px(*v) - 0.7 * s.chars().count() as f64,
                 y1 + 4.5,
                 2.4,
@@ -153,7 +155,8 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         g = g.add(text((left + right) / 2.0 - 0.75 * xl.chars().count() as f64, y1 + 9.0, 2.7, xl));
         // The joint bound.
         g = g.add(
-            seg((px(max_error_deg), y0), (px(max_error_deg), y1), "#c00", 0.3).set("stroke-dasharray", "2 1"),
+            line((px(max_error_deg), y0), (px(max_error_deg), y1), "#c00", 0.3)
+                .set("stroke-dasharray", "2 1"),
         );
         // Every point, then the front joined in order of joint error.
         for p in pts.iter().filter(|p| p.1.is_finite()) {
@@ -172,6 +175,11 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         if !fr.is_empty() {
             g = g.add(
                 Path::new().set("d", d).set("fill", "none").set("stroke", "#000").set("stroke-width", 0.4),
+            );
+        }
+        for p in &fr {
+            g = g.add(
+                Circle::new().set("cx", r(px(p.0))).set("cy", r(py(p.1))).set("r", 0.9).set("fill", "#000"),
             );
         }
         // Where each objective lands.
@@ -197,7 +205,10 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
             .add(Circle::new().set("cx", r(lx + 3.0)).set("cy", r(ly)).set("r", 0.7).set("fill", "#999"))
             .add(text(lx + 7.5, ly + 1.0, 2.5, "ε-sweep point"));
         ly += 4.2;
-        g = g.add(seg((lx, ly), (lx + 6.0, ly), "#000", 0.4)).add(text(lx + 7.5, ly + 1.0, 2.5, "front"));
+        g = g
+            .add(line((lx, ly), (lx + 6.0, ly), "#000", 0.4))
+            .add(Circle::new().set("cx", r(lx + 3.0)).set("cy", r(ly)).set("r", 0.9).set("fill", "#000"))
+            .add(text(lx + 7.5, ly + 1.0, 2.5, "front"));
         for (src, color) in MARK_COLORS {
             if !front.points.iter().any(|p| p.source == src) {
                 continue;
@@ -217,24 +228,9 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         }
         ly += 4.2;
         g = g
-            .add(seg((lx, ly), (lx + 6.0, ly), "#c00", 0.3).set("stroke-dasharray", "2 1"))
+            .add(line((lx, ly), (lx + 6.0, ly), "#c00", 0.3).set("stroke-dasharray", "2 1"))
             .add(text(lx + 7.5, ly + 1.0, 2.5, "max_error").set("fill", "#c00"));
         doc = doc.add(g);
     }
     doc.to_string() + "\n"
-}
-
-fn seg(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
-    Line::new()
-        .set("x1", r(a.0))
-        .set("y1", r(a.1))
-        .set("x2", r(b.0))
-        .set("y2", r(b.1))
-        .set("stroke", color)
-        .set("stroke-width", width)
-}
-
-fn fmt_tick(v: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
-    format!("{v:.decimals$}")
 }
