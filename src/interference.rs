@@ -606,6 +606,14 @@ pub fn check_stroke(
     }
 }
 
+/// Hip intervals of the searches' sampled interference check (the four-bar search's and
+/// the leg-level search's).
+pub const SEARCH_SAMPLES: usize = 24;
+
+/// Extra clearance the searches' sampled check keeps, m, so that it errs on the safe side
+/// of the whole-stroke check.
+pub const SEARCH_MARGIN_M: f64 = 0.3e-3;
+
 /// What the synthesis search checks a candidate four-bar against: the leg and the
 /// four-bars already made, placed once at a few hip angles.
 #[derive(Debug, Clone)]

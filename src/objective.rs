@@ -37,7 +37,7 @@ use crate::leg::{pose, wrap_pi};
 use crate::linkage::LegLinkage;
 use crate::numeric::nelder_mead;
 use crate::parts::Parts;
-use crate::synthesis::{Choice, Limits, Synthesised, Task, construct, violation};
+use crate::synthesis::{Choice, Limits, Synthesised, Task, construct, grid_choices, violation};
 use crate::takeoff::{Kinematics, estimate};
 use crate::topology::FOURBARS;
 
@@ -60,8 +60,8 @@ impl Default for RefineSettings {
     fn default() -> Self {
         RefineSettings {
             samples: 48,
-            interference_samples: 24,
-            interference_margin_m: 0.3e-3,
+            interference_samples: crate::interference::SEARCH_SAMPLES,
+            interference_margin_m: crate::interference::SEARCH_MARGIN_M,
             joint_slack_rad: 0.02f64.to_radians(),
             evals_per_stage: 1500,
         }
@@ -111,9 +111,6 @@ pub struct Figures {
     pub toe_flat: Option<(f64, f64)>,
     /// Simulated take-off: (speed error %, angle error °), when both lift off.
     pub simulated: Option<(f64, f64)>,
-    /// The instantaneous ratios dθ/dθ_hip of knee, ankle and tmt at the extended
-    /// posture against the gear model's, %.
-    pub rates_pct: [f64; 3],
 }
 
 impl Figures {
@@ -210,17 +207,7 @@ fn figures_on(
     } else {
         None
     };
-    let ext = leg.solve(design.gear.extended.hip_rad)?.rates;
-    let gear = design.gear.ratios();
-    let rates_pct = [0, 1, 2].map(|i| (ext[i] / gear[i] - 1.0) * 100.0);
-    Some(Figures {
-        joints_rad,
-        cg_deviation_m: cg,
-        pitch_deviation_rad: pitch,
-        toe_flat,
-        simulated,
-        rates_pct,
-    })
+    Some(Figures { joints_rad, cg_deviation_m: cg, pitch_deviation_rad: pitch, toe_flat, simulated })
 }
 
 fn wrap_deg(x: f64) -> f64 {
@@ -289,7 +276,13 @@ struct Problem<'a> {
 }
 
 impl<'a> Problem<'a> {
-    fn new(design: &'a Design, settings: &RefineSettings, goal: Goal, joint_bound_rad: f64) -> Problem<'a> {
+    fn new(
+        design: &'a Design,
+        reference: &Reference,
+        settings: &RefineSettings,
+        goal: Goal,
+        joint_bound_rad: f64,
+    ) -> Problem<'a> {
         let g = &design.gear;
         let interference = design.linkage.interference_in_search.then(|| {
             let n = settings.interference_samples.max(1);
@@ -305,7 +298,7 @@ impl<'a> Problem<'a> {
             allowance: (0.0, 0.0),
             stroke: Stroke::new(design, settings.samples),
             interference,
-            reference: Reference::of(design),
+            reference: *reference,
             gear_parts: Parts::for_gear(design),
             goal,
             d_ref_m: tasks.iter().map(|t| t.d_m).fold(f64::INFINITY, f64::min),
@@ -382,7 +375,7 @@ impl<'a> Problem<'a> {
     }
 
     /// Block coordinate search: each four-bar in turn, the others held, searched
-    /// globally over its three choices (the grid of [`crate::synthesis`], then
+    /// globally over its three choices (the grid of [`grid_choices`], then
     /// Nelder–Mead from the best distinct grid points and from where it is), `rounds`
     /// times over the three. (best point, its cost, evaluations.)
     fn block_search(
@@ -397,26 +390,16 @@ impl<'a> Problem<'a> {
         let mut evals = 1;
         for _ in 0..rounds {
             for i in 0..3 {
-                let (task, lim) = (&self.tasks[i], &self.limits[i]);
-                let lo = lim.min_link_m.max(1e-6 * task.d_m);
-                let hi = lim.max_link_m.max(lo * 1.0001);
-                let t_span = hi + task.d_m;
-                let [na, np, nt] = grid;
+                let task = &self.tasks[i];
                 let base = x;
                 let with = |b: [f64; 3]| {
                     let mut y = base;
                     y[3 * i..3 * i + 3].copy_from_slice(&b);
                     y
                 };
-                let points: Vec<[f64; 3]> = (0..na * np * nt)
-                    .map(|k| {
-                        let (ia, ip, it) = (k / (np * nt), (k / nt) % np, k % nt);
-                        [
-                            lo * (hi / lo).powf((ia as f64 + 0.5) / na as f64),
-                            -std::f64::consts::PI + std::f64::consts::TAU * (ip as f64 + 0.5) / np as f64,
-                            -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64,
-                        ]
-                    })
+                let points: Vec<[f64; 3]> = grid_choices(task, &self.limits[i], grid)
+                    .into_iter()
+                    .map(|c| [c.a_m, c.phi1_rad, c.t_m])
                     .collect();
                 let mut scored: Vec<(f64, [f64; 3])> =
                     points.par_iter().map(|b| (self.screen(&with(*b), i), *b)).collect();
@@ -559,8 +542,9 @@ pub fn refine(
     tolerance_m: f64,
 ) -> Refined {
     let goal = Goal::Objective(objective);
-    let (x, evaluations, binding) = search(design, start, goal, design.linkage.max_error_rad, settings);
     let reference = Reference::of(design);
+    let (x, evaluations, binding) =
+        search(design, &reference, start, goal, design.linkage.max_error_rad, settings);
     let leg_of =
         |f: &[Synthesised; 3]| LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
     let dense = |f: &[Synthesised; 3]| {
@@ -596,26 +580,17 @@ pub fn refine(
     }
 }
 
-/// The leg-level search for a goal under a joint bound: (the leg, evaluations, the bounds it sits on).
+/// The leg-level search for a goal under a joint bound from `start`: (the leg,
+/// evaluations, the bounds it sits on).
 fn search(
     design: &Design,
+    reference: &Reference,
     start: &[Synthesised; 3],
     goal: Goal,
     joint_bound_rad: f64,
     settings: &RefineSettings,
 ) -> ([Synthesised; 3], usize, Vec<String>) {
-    let r = refine_goal(design, start, goal, joint_bound_rad, settings);
-    (r.0, r.1, r.2)
-}
-
-fn refine_goal(
-    design: &Design,
-    start: &[Synthesised; 3],
-    goal: Goal,
-    joint_bound_rad: f64,
-    settings: &RefineSettings,
-) -> ([Synthesised; 3], usize, Vec<String>) {
-    let mut problem = Problem::new(design, settings, goal, joint_bound_rad);
+    let mut problem = Problem::new(design, reference, settings, goal, joint_bound_rad);
     let x0 = choices(start);
     problem.allow(&x0);
     let (c0, _, p0) = problem.evaluate(&x0);
@@ -623,7 +598,8 @@ fn refine_goal(
     let mut starts = vec![x0];
     if goal.simulates() {
         // The toe-flat optimum is most of the way to the simulated one, and cheap.
-        let mut tf = Problem::new(design, settings, Goal::Objective(Objective::Takeoff), joint_bound_rad);
+        let mut tf =
+            Problem::new(design, reference, settings, Goal::Objective(Objective::Takeoff), joint_bound_rad);
         tf.allow(&x0);
         let (x, _, n) = tf.minimise(x0, settings.evals_per_stage, &[0.1, 0.03, 0.01]);
         evaluations += n;
@@ -813,7 +789,7 @@ pub fn front(
         for &b in &bounds {
             // The tightest bound is the joints leg's own error: keep the slack out of it.
             let s = RefineSettings { joint_slack_rad: 0.0, ..*settings };
-            let (fbs, _, _) = search(design, &at, goal, b + 1e-9, &s);
+            let (fbs, _, _) = search(design, &reference, &at, goal, b + 1e-9, &s);
             at = fbs;
             if let Some(f) = measure(&fbs) {
                 pts.push(FrontPoint {

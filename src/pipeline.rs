@@ -39,8 +39,8 @@ impl Default for Options {
             search: SearchSettings::default(),
             samples: DEFAULT_SAMPLES,
             interference_tolerance_m: DEFAULT_TOLERANCE_M,
-            search_interference_samples: 24,
-            search_interference_margin_m: 0.3e-3,
+            search_interference_samples: crate::interference::SEARCH_SAMPLES,
+            search_interference_margin_m: crate::interference::SEARCH_MARGIN_M,
             refine: RefineSettings::default(),
         }
     }

@@ -457,6 +457,31 @@ fn objective(
     cost
 }
 
+/// The box the search covers: (shortest a, longest a, the half-span of t), m.
+fn search_box(task: &Task, limits: &Limits) -> (f64, f64, f64) {
+    let lo = limits.min_link_m.max(1e-6 * task.d_m);
+    let hi = limits.max_link_m.max(lo * 1.0001);
+    (lo, hi, hi + task.d_m)
+}
+
+/// The search's coarse grid of `[na, nφ, nt]` cell centres: a log-spaced between the
+/// link limits, φ₁ round the circle, t over ±(longest link + d); a-major order.
+pub fn grid_choices(task: &Task, limits: &Limits, [na, np, nt]: [usize; 3]) -> Vec<Choice> {
+    let (lo, hi, t_span) = search_box(task, limits);
+    let mut out = Vec::with_capacity(na * np * nt);
+    for ia in 0..na {
+        let a_m = lo * (hi / lo).powf((ia as f64 + 0.5) / na as f64);
+        for ip in 0..np {
+            let phi1_rad = -PI + 2.0 * PI * (ip as f64 + 0.5) / np as f64;
+            for it in 0..nt {
+                let t_m = -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64;
+                out.push(Choice { a_m, phi1_rad, t_m });
+            }
+        }
+    }
+    out
+}
+
 /// Searches (a, φ₁, t) for the four-bar of least worst structural error that meets the
 /// limits and for which `extra` (a violation measure, 0 when satisfied) is 0.
 ///
@@ -483,27 +508,15 @@ pub fn synthesise_seeded(
     if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
         return None;
     }
-    let lo = limits.min_link_m.max(1e-6 * task.d_m);
-    let hi = limits.max_link_m.max(lo * 1.0001);
-    let t_span = hi + task.d_m;
+    let (lo, hi, t_span) = search_box(task, limits);
     let [na, np, nt] = settings.grid;
-    let mut evaluations = 0usize;
 
     // Stage 1: grid. Each point: (cost, choice).
-    let mut grid: Vec<(f64, Choice)> = Vec::with_capacity(na * np * nt);
-    for ia in 0..na {
-        let a_m = lo * (hi / lo).powf((ia as f64 + 0.5) / na as f64);
-        for ip in 0..np {
-            let phi1_rad = -PI + 2.0 * PI * (ip as f64 + 0.5) / np as f64;
-            for it in 0..nt {
-                let t_m = -t_span + 2.0 * t_span * (it as f64 + 0.5) / nt as f64;
-                let ch = Choice { a_m, phi1_rad, t_m };
-                let c = objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule);
-                evaluations += 1;
-                grid.push((c, ch));
-            }
-        }
-    }
+    let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
+        .into_iter()
+        .map(|ch| (objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule), ch))
+        .collect();
+    let mut evaluations = grid.len();
     grid.sort_by(|x, y| x.0.total_cmp(&y.0));
     let step = [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64];
 
