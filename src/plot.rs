@@ -67,9 +67,81 @@ pub fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// A tick's label, with as many decimals as its step needs.
-pub fn label(v: f64, step: f64) -> String {
+fn label(v: f64, step: f64) -> String {
     let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
     format!("{v:.decimals$}")
+}
+
+/// A framed plot area: x from `px0` to `px1` and y from `y0` (top) to `y1` (bottom), mm,
+/// showing `x_range` × `y_range`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Left edge, mm.
+    pub px0: f64,
+    /// Right edge, mm.
+    pub px1: f64,
+    /// Top edge, mm.
+    pub y0: f64,
+    /// Bottom edge, mm.
+    pub y1: f64,
+    /// The x values at the left and right edges.
+    pub x_range: (f64, f64),
+    /// The y values at the bottom and top edges.
+    pub y_range: (f64, f64),
+}
+
+impl Frame {
+    /// The drawing x of a value.
+    pub fn px(&self, x: f64) -> f64 {
+        let (a, b) = self.x_range;
+        self.px0 + (x - a) / (b - a) * (self.px1 - self.px0)
+    }
+
+    /// The drawing y of a value.
+    pub fn py(&self, v: f64) -> f64 {
+        let (lo, hi) = self.y_range;
+        self.y1 - (v - lo) / (hi - lo) * (self.y1 - self.y0)
+    }
+
+    /// Adds to `g` the frame, the title above it, round y ticks with grid lines and
+    /// labels, round x ticks with labels, and the x label under them.
+    pub fn axes(&self, mut g: Group, title: &str, x_label: &str) -> Group {
+        let (px0, px1, y0, y1) = (self.px0, self.px1, self.y0, self.y1);
+        g = g.add(
+            Rectangle::new()
+                .set("x", r(px0))
+                .set("y", r(y0))
+                .set("width", r(px1 - px0))
+                .set("height", r(y1 - y0))
+                .set("fill", "none")
+                .set("stroke", "#000")
+                .set("stroke-width", 0.3),
+        );
+        g = g.add(text(px0, y0 - 3.0, 3.2, title));
+        let yt = ticks(self.y_range.0, self.y_range.1, 5);
+        let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+        for v in &yt {
+            let y = self.py(*v);
+            let s = label(*v, ystep);
+            g = g
+                .add(line((px0 - 1.2, y), (px0, y), "#000", 0.2))
+                .add(line((px0, y), (px1, y), "#e4e4e4", 0.15))
+                .add(text(px0 - 2.0 - 1.45 * s.chars().count() as f64, y + 0.9, 2.4, s));
+        }
+        let xt = ticks(self.x_range.0, self.x_range.1, 6);
+        let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
+        for v in &xt {
+            let x = self.px(*v);
+            let s = label(*v, xstep);
+            g = g.add(line((x, y1), (x, y1 + 1.2), "#000", 0.2)).add(text(
+                x - 0.7 * s.chars().count() as f64,
+                y1 + 4.5,
+                2.4,
+                s,
+            ));
+        }
+        g.add(text((px0 + px1) / 2.0 - 0.75 * x_label.chars().count() as f64, y1 + 9.0, 2.7, x_label))
+    }
 }
 
 /// Draws `panels` stacked, each `panel_h` high, against `xs` over `x_range`, in a
@@ -113,42 +185,10 @@ pub fn panels(
             let pad = 0.05 * (hi - lo);
             (lo - pad, hi + pad)
         });
-        let px = |x: f64| px0 + (x - x0v) / (x1v - x0v) * (px1 - px0);
-        let py = |v: f64| y1 - (v - lo) / (hi - lo) * (y1 - y0);
-        let mut pg = Group::new().set("id", format!("panel-{pi}")).add(
-            Rectangle::new()
-                .set("x", r(px0))
-                .set("y", r(y0))
-                .set("width", r(px1 - px0))
-                .set("height", r(panel_h))
-                .set("fill", "none")
-                .set("stroke", "#000")
-                .set("stroke-width", 0.3),
-        );
-        pg = pg.add(text(px0, y0 - 3.0, 3.2, panel.title.clone()));
-        let yt = ticks(lo, hi, 5);
-        let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-        for v in &yt {
-            let y = py(*v);
-            let s = label(*v, ystep);
-            pg = pg
-                .add(line((px0 - 1.2, y), (px0, y), "#000", 0.2))
-                .add(line((px0, y), (px1, y), "#e4e4e4", 0.15))
-                .add(text(px0 - 2.0 - 1.45 * s.chars().count() as f64, y + 0.9, 2.4, s));
-        }
-        let xt = ticks(x0v, x1v, 6);
-        let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
-        for v in &xt {
-            let x = px(*v);
-            let s = label(*v, xstep);
-            pg = pg.add(line((x, y1), (x, y1 + 1.2), "#000", 0.2)).add(text(
-                x - 0.7 * s.chars().count() as f64,
-                y1 + 4.5,
-                2.4,
-                s,
-            ));
-        }
-        pg = pg.add(text((px0 + px1) / 2.0 - 0.75 * x_label.chars().count() as f64, y1 + 9.0, 2.7, x_label));
+        let frame = Frame { px0, px1, y0, y1, x_range: (x0v, x1v), y_range: (lo, hi) };
+        let (px, py) = (|x: f64| frame.px(x), |v: f64| frame.py(v));
+        let pg = Group::new().set("id", format!("panel-{pi}"));
+        let mut pg = frame.axes(pg, &panel.title, x_label);
         let clip = format!("clip-panel-{pi}");
         pg = pg.add(
             svg::node::element::ClipPath::new().set("id", clip.clone()).add(

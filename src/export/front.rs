@@ -8,7 +8,7 @@
 //! Entry points: [`csv`], [`svg`], [`on_fronts`].
 
 use crate::objective::{Front, dominated};
-use crate::plot::{label, line, r, text, ticks};
+use crate::plot::{Frame, line, r, text};
 use svg::Document;
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle};
@@ -115,44 +115,11 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         let y1 = y0 + ph;
         let ys: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
         let hi = ys.iter().copied().fold(0.0_f64, f64::max).max(0.1) * 1.08;
-        let px = |x: f64| left + (x - x0) / (x1 - x0) * (right - left);
         // A little room under 0, so that points at 0 stand clear of the frame.
-        let lo = -0.04 * hi;
-        let py = |v: f64| y1 - (v - lo) / (hi - lo) * (y1 - y0);
-        let mut g = Group::new().set("id", format!("front-panel-{pi}"));
-        g = g.add(
-            Rectangle::new()
-                .set("x", r(left))
-                .set("y", r(y0))
-                .set("width", r(right - left))
-                .set("height", r(ph))
-                .set("fill", "none")
-                .set("stroke", "#000")
-                .set("stroke-width", 0.3),
-        );
-        g = g.add(text(left, y0 - 3.0, 3.2, *title));
-        let yt = ticks(0.0, hi, 5);
-        let ys_step = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-        for v in &yt {
-            let s = label(*v, ys_step);
-            g = g
-                .add(line((left - 1.2, py(*v)), (left, py(*v)), "#000", 0.2))
-                .add(line((left, py(*v)), (right, py(*v)), "#e4e4e4", 0.15))
-                .add(text(left - 2.0 - 1.45 * s.chars().count() as f64, py(*v) + 0.9, 2.4, s));
-        }
-        let xt = ticks(x0, x1, 6);
-        let xs_step = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
-        for v in &xt {
-            let s = label(*v, xs_step);
-            g = g.add(line((px(*v), y1), (px(*v), y1 + 1.2), "#000", 0.2)).add(text(
-                px(*v) - 0.7 * s.chars().count() as f64,
-                y1 + 4.5,
-                2.4,
-                s,
-            ));
-        }
-        let xl = "worst joint error against the gear model (°)";
-        g = g.add(text((left + right) / 2.0 - 0.75 * xl.chars().count() as f64, y1 + 9.0, 2.7, xl));
+        let frame = Frame { px0: left, px1: right, y0, y1, x_range: (x0, x1), y_range: (-0.04 * hi, hi) };
+        let (px, py) = (|x: f64| frame.px(x), |v: f64| frame.py(v));
+        let g = Group::new().set("id", format!("front-panel-{pi}"));
+        let mut g = frame.axes(g, title, "worst joint error against the gear model (°)");
         // The joint bound.
         g = g.add(
             line((px(max_error_deg), y0), (px(max_error_deg), y1), "#c00", 0.3)
