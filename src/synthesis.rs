@@ -414,7 +414,7 @@ fn objective(
     limits: &Limits,
     ch: &Choice,
     samples: usize,
-    smooth: Option<i32>,
+    smooth: bool,
     extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
     schedule: Option<&Schedule>,
 ) -> f64 {
@@ -438,17 +438,20 @@ fn objective(
     let mut sum_p = 0.0_f64;
     let assembled = s.for_each_sampled_error(samples, |e| {
         worst = worst.max(e.abs());
-        if let Some(p) = smooth {
-            sum_p += e.abs().powi(p);
+        if smooth {
+            // e⁸ by squaring: the same bits as powi(8), without its library call.
+            let e2 = e * e;
+            let e4 = e2 * e2;
+            sum_p += e4 * e4;
         }
     });
     if assembled.is_none() {
         return INFEASIBLE;
     }
-    if let Some(p) = smooth {
-        // The p-norm of the error: a smooth stand-in for the maximum that lets the
+    if smooth {
+        // The 8-norm of the error: a smooth stand-in for the maximum that lets the
         // simplex travel along the valleys the kinks of the maximum would stop it in.
-        worst = (sum_p / (samples - 1) as f64).powf(1.0 / p as f64);
+        worst = (sum_p / (samples - 1) as f64).powf(1.0 / 8.0);
     }
     let mut cost = worst + PENALTY * v;
     if v == 0.0 {
@@ -514,7 +517,7 @@ pub fn synthesise_seeded(
     // Stage 1: grid. Each point: (cost, choice).
     let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
         .into_iter()
-        .map(|ch| (objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule), ch))
+        .map(|ch| (objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule), ch))
         .collect();
     let mut evaluations = grid.len();
     grid.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -547,7 +550,7 @@ pub fn synthesise_seeded(
                     limits,
                     &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
                     settings.coarse_samples,
-                    Some(8),
+                    true,
                     extra,
                     schedule,
                 )
@@ -555,7 +558,7 @@ pub fn synthesise_seeded(
             let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
             let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
             // Rank the local optima by the true objective (the maximum, not the p-norm).
-            ((objective(task, limits, &ch, settings.coarse_samples, None, extra, schedule), ch), n)
+            ((objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule), ch), n)
         })
         .collect();
     evaluations += runs.iter().map(|r| r.1).sum::<usize>();
@@ -572,7 +575,7 @@ pub fn synthesise_seeded(
                     limits,
                     &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
                     settings.fine_samples,
-                    None,
+                    false,
                     extra,
                     schedule,
                 )
