@@ -239,6 +239,8 @@ fn front_is_non_dominated_and_marks_every_objective() {
         for (i, p) in pts.iter().enumerate() {
             if p.2 {
                 assert!(!dominated(i), "{y}: {p:?} is on the front but dominated");
+            } else if p.1.is_finite() {
+                assert!(dominated(i), "{y}: {p:?} is left off the front but nothing dominates it");
             }
         }
     }
