@@ -1,0 +1,147 @@
+//! The search must stay no worse than the search it replaced: every four-bar's worst
+//! structural error, and every joint's worst error in the leg, no larger than the figures
+//! recorded in `tests/data/search_baseline.csv`.
+//!
+//! The baseline was recorded by the search as it stood before it was made faster (commit
+//! 4ecdc35, 274 ms for the rook end to end), with `cargo test --release --test no_worse
+//! -- --ignored record_baseline`. It covers the reference table of SPEC §5 (each four-bar
+//! alone, `interference = false`, max_link 1.5 and 3), both templates, and 22 designs
+//! generated from them with a fixed seed (segment lengths within ±12 %, max_link 1.5 to
+//! 3, the interference steering on).
+
+use synth::design::Design;
+use synth::pipeline::{Options, analyse};
+use synth::synthesis::{Limits, SearchSettings, Task, structural_error, synthesise};
+
+const ROOK: &str = include_str!("../templates/rook.toml");
+const ROOK_INITIAL: &str = include_str!("../templates/rook-initial.toml");
+const BASELINE: &str = include_str!("data/search_baseline.csv");
+
+/// SPEC §5's reference tasks: (name, d mm, Δφ°, Δψ°).
+const REFERENCE: &[(&str, f64, f64, f64)] = &[
+    ("rook knee", 53.0, 110.0, 110.0),
+    ("rook ankle", 102.0, -110.0, -110.0),
+    ("rook tmt", 69.0, 110.0, 50.0),
+    ("rook-initial knee", 54.0, 43.75, 81.25),
+    ("rook-initial ankle", 102.0, -81.25, -125.0),
+    ("rook-initial tmt", 69.0, 125.0, 56.25),
+];
+
+/// splitmix64: a fixed, portable sequence.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A template with its segment lengths scaled and its max_link set.
+fn variant(base: &str, scales: &[(&str, f64)], max_link: f64) -> String {
+    let mut section = String::new();
+    base.lines()
+        .map(|l| {
+            if l.starts_with('[') {
+                section = l.split_whitespace().next().unwrap_or("").to_string();
+            }
+            let key = l.split('=').next().unwrap_or("").trim();
+            let value = || l.split('=').nth(1)?.split('#').next()?.trim().parse::<f64>().ok();
+            if section == "[segments]"
+                && let Some((k, s)) = scales.iter().find(|(k, _)| *k == key)
+                && let Some(v) = value()
+            {
+                return format!("{k} = {:.1}", v * s);
+            }
+            if section == "[linkage]" && key == "max_link" {
+                return format!("max_link = {max_link}");
+            }
+            l.to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The designs of the baseline: both templates and 22 generated from them.
+fn designs() -> Vec<(String, String)> {
+    let mut out =
+        vec![("rook".to_string(), ROOK.to_string()), ("rook-initial".to_string(), ROOK_INITIAL.to_string())];
+    let mut rng = Rng(20261215);
+    for k in 0..22 {
+        let base = if k % 2 == 0 { ROOK } else { ROOK_INITIAL };
+        let scales: Vec<(&str, f64)> =
+            ["toe", "foot", "shin", "thigh"].iter().map(|&s| (s, 0.88 + 0.24 * rng.next())).collect();
+        let max_link = [1.5, 2.0, 2.5, 3.0][(rng.next() * 4.0) as usize % 4];
+        out.push((format!("gen-{k:02}"), variant(base, &scales, max_link)));
+    }
+    out
+}
+
+/// Every figure of the baseline: (key, worst error in degrees).
+fn measure() -> Vec<(String, f64)> {
+    let mut rows = Vec::new();
+    for &(name, d, dphi, dpsi) in REFERENCE {
+        for ml in [1.5, 3.0] {
+            let task = Task { d_m: d * 1e-3, dphi_rad: dphi.to_radians(), dpsi_rad: dpsi.to_radians() };
+            let lim = Limits {
+                min_link_m: 9e-3,
+                max_link_m: ml * d * 1e-3,
+                min_transmission_rad: 40f64.to_radians(),
+            };
+            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_| 0.0).unwrap();
+            let (e, _) = structural_error(&o.best, 4000).unwrap();
+            rows.push((format!("{name} @{ml}"), e.to_degrees()));
+        }
+    }
+    for (name, text) in designs() {
+        let d = Design::from_toml_str(&text, &name).unwrap();
+        let an = analyse(&d, &Options::default()).unwrap();
+        for (o, fb) in an.outcomes.iter().zip(["knee", "ankle", "tmt"]) {
+            rows.push((format!("{name} {fb} four-bar"), o.worst_error_rad.to_degrees()));
+        }
+        for j in &an.verification.joints {
+            rows.push((format!("{name} {} joint", j.joint.name()), j.worst_error_rad.to_degrees()));
+        }
+        let bad = an.interference.interference.len();
+        rows.push((format!("{name} interference findings"), bad as f64));
+    }
+    rows
+}
+
+#[test]
+#[ignore = "writes the baseline; run only on the search the baseline is to record"]
+fn record_baseline() {
+    let mut s = String::from("key,worst_deg\n");
+    for (k, v) in measure() {
+        s.push_str(&format!("{k},{v:.9}\n"));
+    }
+    std::fs::write(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/search_baseline.csv"), s).unwrap();
+}
+
+#[test]
+fn no_figure_is_worse_than_the_baseline() {
+    let base: Vec<(String, f64)> = BASELINE
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (k, v) = l.rsplit_once(',').unwrap();
+            (k.to_string(), v.parse().unwrap())
+        })
+        .collect();
+    let now = measure();
+    assert_eq!(now.len(), base.len(), "the baseline's rows");
+    let mut worse = Vec::new();
+    let mut table = String::new();
+    for ((k, v), (bk, bv)) in now.iter().zip(&base) {
+        assert_eq!(k, bk);
+        table.push_str(&format!("{k:40} {bv:10.6} {v:10.6}\n"));
+        // Rounding only: the baseline is written to 1e-9°.
+        if *v > bv + 1e-6 {
+            worse.push(format!("{k}: {v:.6} > {bv:.6}"));
+        }
+    }
+    println!("{table}");
+    assert!(worse.is_empty(), "worse than the baseline:\n{}", worse.join("\n"));
+}
