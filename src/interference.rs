@@ -619,12 +619,24 @@ pub const SEARCH_MARGIN_M: f64 = 0.3e-3;
 #[derive(Debug, Clone)]
 pub struct SearchScene {
     layout: Layout,
-    fb: FourBarName,
     samples: Vec<(LegGeometry, Vec<Placed>)>,
+    /// Per sample: the candidate's input offset from the crouch (cos, sin), and its frame
+    /// in the leg (origin, cos, sin of its direction).
+    frames: Vec<SampleFrame>,
     /// (candidate part: 0 in horn, 1 coupler, 2 out horn; what it meets).
     checks: Vec<(usize, SceneOther)>,
     margin_m: f64,
     first: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct SampleFrame {
+    /// cos and sin of the input's turn from the crouch, σ(θ_in − θ_in,crouch).
+    dphi: (f64, f64),
+    /// O_in in the leg frame.
+    origin: Vector,
+    /// cos and sin of the four-bar frame's direction (O_in → O_out).
+    rot: (f64, f64),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -637,7 +649,13 @@ enum SceneOther {
 impl SearchScene {
     /// A scene for four-bar `fb` over the given geometries (its own pins are ignored).
     /// `margin_m` is extra clearance, so that the sampled check errs on the safe side.
-    pub fn new(layout: Layout, fb: FourBarName, geometries: Vec<LegGeometry>, margin_m: f64) -> SearchScene {
+    pub fn new(
+        design: &Design,
+        layout: Layout,
+        fb: FourBarName,
+        geometries: Vec<LegGeometry>,
+        margin_m: f64,
+    ) -> SearchScene {
         // The candidate's three parts: its input horn, coupler and output horn, in a row.
         let first = layout.parts.iter().position(|p| p.name == format!("{}_in_horn", fb.name())).unwrap_or(0);
         let mine = [first, first + 1, first + 2];
@@ -664,29 +682,46 @@ impl SearchScene {
                 let placed = layout.place(&g)?;
                 Some((g, placed))
             })
+            .collect::<Vec<_>>();
+        let frames = samples
+            .iter()
+            .map(|(g, _)| {
+                let spec = fb.spec();
+                let posture = design.gear.posture_at(g.hip_rad);
+                let iso = spec.frame(&g.leg);
+                let dphi = spec.sign * (posture.get(spec.input) - design.gear.crouch.get(spec.input));
+                SampleFrame {
+                    dphi: (dphi.cos(), dphi.sin()),
+                    origin: Vector::new(iso.translation.x, iso.translation.y),
+                    rot: (iso.rotation.cos_angle(), iso.rotation.sin_angle()),
+                }
+            })
             .collect();
-        SearchScene { layout, fb, samples, checks, margin_m, first }
+        SearchScene { layout, samples, frames, checks, margin_m, first }
     }
 
     /// How far a candidate intrudes into the clearance (plus margin), summed over the
     /// samples and pairs, m; a sample where it does not assemble counts one link width.
-    pub fn violation(&self, design: &Design, s: &crate::synthesis::Synthesised) -> f64 {
-        let spec = self.fb.spec();
-        let c0 = &design.gear.crouch;
+    pub fn violation(&self, s: &crate::synthesis::Synthesised) -> f64 {
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
+        let (s1, c1) = s.phi1_rad.sin_cos();
+        let sigma = s.branch.sign();
+        let d = s.fourbar.d_m;
         let mut total = 0.0;
-        for (g, placed) in &self.samples {
-            let posture_in = design.gear.posture_at(g.hip_rad);
-            let phi = spec.input_angle(s.phi1_rad, &posture_in, c0);
-            let Some(p) = s.fourbar.solve(phi, s.branch) else {
+        for ((_, placed), fr) in self.samples.iter().zip(&self.frames) {
+            // The input's direction: φ₁ turned by the sample's input offset.
+            let (cp, sp) = fr.dphi;
+            let dir = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
+            let Some((pa, pb)) = s.fourbar.pins_from_direction(dir, sigma) else {
                 total += 2.0 * r;
                 continue;
             };
-            let iso = spec.frame(&g.leg);
-            let v = |q: Point2<f64>| Vector::new(q.x, q.y);
-            let (o_in, o_out) = (v(iso * Point2::origin()), v(iso * Point2::new(s.fourbar.d_m, 0.0)));
-            let (a, b) = (v(iso * p.a_pin), v(iso * p.b_pin));
+            let (rc, rs) = fr.rot;
+            let place =
+                |x: f64, y: f64| Vector::new(fr.origin.x + rc * x - rs * y, fr.origin.y + rs * x + rc * y);
+            let (o_in, o_out) = (fr.origin, place(d, 0.0));
+            let (a, b) = (place(pa.x, pa.y), place(pb.x, pb.y));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
             for (k, other) in &self.checks {
                 // Bounding circles first: most pairs are far apart.

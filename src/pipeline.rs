@@ -226,7 +226,7 @@ fn scene_for(
     let mut present = made.map(|m| m.is_some());
     present[spec.name.index()] = true;
     let base: Vec<_> = hips.iter().filter_map(|&h| search_geometry(design, made, h)).collect();
-    SearchScene::new(Layout::new(design, present), spec.name, base, opts.search_interference_margin_m)
+    SearchScene::new(design, Layout::new(design, present), spec.name, base, opts.search_interference_margin_m)
 }
 
 /// Whether a candidate is clear of the leg and the four-bars `made` in the sampled check.
@@ -238,8 +238,7 @@ fn candidate_clear(
     opts: &Options,
     hips: &[f64],
 ) -> bool {
-    !design.linkage.interference_in_search
-        || scene_for(design, spec, made, opts, hips).violation(design, s) == 0.0
+    !design.linkage.interference_in_search || scene_for(design, spec, made, opts, hips).violation(s) == 0.0
 }
 
 /// The input four-bar `fb` really gets from the four-bars upstream of it (made), and the
@@ -288,7 +287,7 @@ fn make_fourbar(
         return Ok((o, false));
     }
     let scene = scene_for(design, spec, made, opts, hips);
-    let extra = |s: &Synthesised| scene.violation(design, s) / task.d_m;
+    let extra = |s: &Synthesised| scene.violation(s) / task.d_m;
     if extra(&o.best) == 0.0 {
         return Ok((o, false));
     }
