@@ -516,7 +516,7 @@ pub fn synthesise_seeded(
 
     // Stage 1: grid. Each point: (cost, choice).
     let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
-        .into_iter()
+        .into_par_iter()
         .map(|ch| (objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule), ch))
         .collect();
     let mut evaluations = grid.len();
@@ -602,20 +602,26 @@ pub fn synthesise_seeded(
     // Final: the best candidate that meets every limit strictly, by its dense error.
     // The coarse local optima stay candidates too: they are the other basins.
     // (feasible, ranking error, own structural error, where, four-bar)
-    let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = Vec::new();
-    for (_, ch) in refined.iter().chain(coarse.iter()).chain(grid.iter().take(settings.starts)) {
-        let Some(s) = construct(task, ch) else { continue };
-        let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
-        let Some((err, at)) = structural_error(&s, settings.final_samples) else { continue };
-        let rank = match schedule {
-            Some(sch) => match sch.worst_error(&s, settings.final_samples) {
-                Some(e) => e,
-                None => continue,
-            },
-            None => err,
-        };
-        scored.push((feasible, rank, err, at, s));
-    }
+    // The candidates are independent: scored in parallel, kept in candidate order.
+    let candidates: Vec<&Choice> = refined
+        .iter()
+        .chain(coarse.iter())
+        .chain(grid.iter().take(settings.starts))
+        .map(|(_, ch)| ch)
+        .collect();
+    let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = candidates
+        .par_iter()
+        .filter_map(|ch| {
+            let s = construct(task, ch)?;
+            let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
+            let (err, at) = structural_error(&s, settings.final_samples)?;
+            let rank = match schedule {
+                Some(sch) => sch.worst_error(&s, settings.final_samples)?,
+                None => err,
+            };
+            Some((feasible, rank, err, at, s))
+        })
+        .collect();
     // Feasible first, then by error; ties keep their order (deterministic).
     scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
     let (feasible, rank, err, at, best) = scored.first().cloned()?;
