@@ -49,17 +49,37 @@ pub fn nelder_mead<const N: usize>(
     step: [f64; N],
     max_evals: usize,
 ) -> ([f64; N], f64, usize) {
+    nelder_mead_bounded(&mut |x: &[f64; N], _| f(x), x0, step, max_evals)
+}
+
+/// [`nelder_mead`] for an objective that is dear to finish: `f(x, above)` may stop early
+/// and return any value ≥ `above` once it knows the true value is ≥ `above` (a lower
+/// bound that already reaches it), and must return the true value otherwise.
+///
+/// Each evaluation is asked with the least value that could change the simplex: a
+/// reflection against the worst vertex, an expansion against its reflection, a
+/// contraction against the lesser of the two; the first simplex and a shrink ask for
+/// the true value (`above` = ∞). A value at or above its `above` takes the same branch
+/// as the true value and is never stored, so the run is the same, point for point, as
+/// [`nelder_mead`] on the true objective.
+pub fn nelder_mead_bounded<const N: usize>(
+    f: &mut dyn FnMut(&[f64; N], f64) -> f64,
+    x0: [f64; N],
+    step: [f64; N],
+    max_evals: usize,
+) -> ([f64; N], f64, usize) {
     let mut pts: Vec<([f64; N], f64)> = Vec::with_capacity(N + 1);
     let mut evals = 0;
-    let mut eval = |x: &[f64; N], evals: &mut usize| {
+    let mut eval = |x: &[f64; N], above: f64, evals: &mut usize| {
         *evals += 1;
-        f(x)
+        f(x, above)
     };
-    pts.push((x0, eval(&x0, &mut evals)));
+    const EXACT: f64 = f64::INFINITY;
+    pts.push((x0, eval(&x0, EXACT, &mut evals)));
     for i in 0..N {
         let mut x = x0;
         x[i] += step[i];
-        let v = eval(&x, &mut evals);
+        let v = eval(&x, EXACT, &mut evals);
         pts.push((x, v));
     }
     let lerp = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
@@ -81,28 +101,31 @@ pub fn nelder_mead<const N: usize>(
         }
         let worst = pts[N];
         let xr = lerp(&c, &worst.0, -1.0);
-        let fr = eval(&xr, &mut evals);
+        // At or above the worst vertex, a reflection only sends the run to the inside
+        // contraction, which compares against the worst vertex alone.
+        let fr = eval(&xr, worst.1, &mut evals);
         if fr < pts[0].1 {
             let xe = lerp(&c, &worst.0, -2.0);
-            let fe = eval(&xe, &mut evals);
+            let fe = eval(&xe, fr, &mut evals);
             pts[N] = if fe < fr { (xe, fe) } else { (xr, fr) };
         } else if fr < pts[N - 1].1 {
             pts[N] = (xr, fr);
         } else {
+            let bar = worst.1.min(fr);
             let (xc, fc) = if fr < worst.1 {
                 let x = lerp(&c, &worst.0, -0.5);
-                (x, eval(&x, &mut evals))
+                (x, eval(&x, bar, &mut evals))
             } else {
                 let x = lerp(&c, &worst.0, 0.5);
-                (x, eval(&x, &mut evals))
+                (x, eval(&x, bar, &mut evals))
             };
-            if fc < worst.1.min(fr) {
+            if fc < bar {
                 pts[N] = (xc, fc);
             } else {
                 let best = pts[0].0;
                 for p in pts.iter_mut().skip(1) {
                     p.0 = lerp(&best, &p.0, 0.5);
-                    p.1 = eval(&p.0, &mut evals);
+                    p.1 = eval(&p.0, EXACT, &mut evals);
                 }
             }
         }

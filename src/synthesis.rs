@@ -21,7 +21,7 @@
 
 use crate::fourbar::{Branch, FourBar};
 use crate::leg::wrap_pi;
-use crate::numeric::nelder_mead;
+use crate::numeric::nelder_mead_bounded;
 use nalgebra::{Point2, Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -409,6 +409,11 @@ const PENALTY: f64 = 50.0;
 /// Objective: worst error (rad) over `samples`, plus the penalty on the limits and on
 /// the extra check. Non-assembly or a branch defect costs a large constant plus how far
 /// out of range the lengths are, so the search can still climb out.
+///
+/// The extra check (the dear part: the interference scene) is left out when the rest
+/// already reaches `above` (see [`nelder_mead_bounded`]); `f64::INFINITY` asks for the
+/// true value.
+#[allow(clippy::too_many_arguments)]
 fn objective(
     task: &Task,
     limits: &Limits,
@@ -417,6 +422,7 @@ fn objective(
     smooth: bool,
     extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
     schedule: Option<&Schedule>,
+    above: f64,
 ) -> f64 {
     const INFEASIBLE: f64 = 1e3;
     if !(ch.a_m > 0.0) {
@@ -429,7 +435,7 @@ fn objective(
         // ranking; the p-norm stage uses the same measure).
         let Some(worst) = sch.worst_error(&s, samples) else { return INFEASIBLE };
         let mut cost = worst + PENALTY * v;
-        if v == 0.0 {
+        if v == 0.0 && cost < above {
             cost += PENALTY * extra(&s);
         }
         return cost;
@@ -454,7 +460,7 @@ fn objective(
         worst = (sum_p / (samples - 1) as f64).powf(1.0 / 8.0);
     }
     let mut cost = worst + PENALTY * v;
-    if v == 0.0 {
+    if v == 0.0 && cost < above {
         cost += PENALTY * extra(&s);
     }
     cost
@@ -517,7 +523,9 @@ pub fn synthesise_seeded(
     // Stage 1: grid. Each point: (cost, choice).
     let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
         .into_par_iter()
-        .map(|ch| (objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule), ch))
+        .map(|ch| {
+            (objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule, f64::INFINITY), ch)
+        })
         .collect();
     let mut evaluations = grid.len();
     grid.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -544,7 +552,7 @@ pub fn synthesise_seeded(
     let runs: Vec<((f64, Choice), usize)> = starts
         .par_iter()
         .map(|st| {
-            let mut f = |x: &[f64; 3]| {
+            let mut f = |x: &[f64; 3], above: f64| {
                 objective(
                     task,
                     limits,
@@ -553,12 +561,29 @@ pub fn synthesise_seeded(
                     true,
                     extra,
                     schedule,
+                    above,
                 )
             };
-            let (x, _, n) = nelder_mead(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
+            let (x, _, n) =
+                nelder_mead_bounded(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
             let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
             // Rank the local optima by the true objective (the maximum, not the p-norm).
-            ((objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule), ch), n)
+            (
+                (
+                    objective(
+                        task,
+                        limits,
+                        &ch,
+                        settings.coarse_samples,
+                        false,
+                        extra,
+                        schedule,
+                        f64::INFINITY,
+                    ),
+                    ch,
+                ),
+                n,
+            )
         })
         .collect();
     evaluations += runs.iter().map(|r| r.1).sum::<usize>();
@@ -569,7 +594,7 @@ pub fn synthesise_seeded(
         .par_iter()
         .take(settings.polished)
         .map(|(_, ch)| {
-            let mut g = |x: &[f64; 3]| {
+            let mut g = |x: &[f64; 3], above: f64| {
                 objective(
                     task,
                     limits,
@@ -578,6 +603,7 @@ pub fn synthesise_seeded(
                     false,
                     extra,
                     schedule,
+                    above,
                 )
             };
             // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
@@ -585,7 +611,7 @@ pub fn synthesise_seeded(
             let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
             for scale in [0.1, 0.03, 0.01, 0.003] {
                 let small = [step[0] * scale, step[1] * scale, step[2] * scale];
-                let (xn, vn, n) = nelder_mead(&mut g, x, small, 300);
+                let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
                 evals += n;
                 if vn <= v {
                     x = xn;
