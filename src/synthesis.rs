@@ -94,13 +94,13 @@ impl Schedule {
         let (s1, c1) = s.phi1_rad.sin_cos();
         let (t1, d1) = s.psi1_rad.sin_cos();
         let sigma = s.branch.sign();
-        let mut worst = 0.0_f64;
-        for &[cp, sp, cs, ss] in self.samples(n) {
+        let mut worst = WorstAngle::new();
+        for (k, &[cp, sp, cs, ss]) in self.samples(n).iter().enumerate() {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            worst = worst.max(error_from_directions(f, sigma, (c, sn), (pc, ps))?.abs());
+            worst.push(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
         }
-        Some(worst)
+        Some(worst.finish().0)
     }
 }
 
@@ -109,7 +109,20 @@ impl Schedule {
 /// branch σ, or `None` where the linkage does not assemble. The rocker's direction is
 /// v̂·cos β + σ·v̂⊥·sin β with v = A − O_out; no trigonometry but one atan2.
 #[inline]
-fn error_from_directions(f: &FourBar, sigma: f64, (c, s): (f64, f64), (pc, ps): (f64, f64)) -> Option<f64> {
+fn error_from_directions(f: &FourBar, sigma: f64, u: (f64, f64), want: (f64, f64)) -> Option<f64> {
+    let (y, x) = error_sine_cosine(f, sigma, u, want)?;
+    Some(y.atan2(x))
+}
+
+/// The error of [`error_from_directions`] as the two legs of its angle, (sin, cos) up to
+/// one positive factor: the error is atan2 of them.
+#[inline]
+fn error_sine_cosine(
+    f: &FourBar,
+    sigma: f64,
+    (c, s): (f64, f64),
+    (pc, ps): (f64, f64),
+) -> Option<(f64, f64)> {
     let (a, b, cl, d) = (f.a_m, f.b_m, f.c_m, f.d_m);
     let (vx, vy) = (a * c - d, a * s);
     let r_sq = vx * vx + vy * vy;
@@ -121,7 +134,52 @@ fn error_from_directions(f: &FourBar, sigma: f64, (c, s): (f64, f64), (pc, ps): 
     let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
     let (ux, uy) = (vx / r, vy / r);
     let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
-    Some((pc * dy - ps * dx).atan2(pc * dx + ps * dy))
+    Some((pc * dy - ps * dx, pc * dx + ps * dy))
+}
+
+/// The largest |error| of a run of samples, found without an atan2 per sample: below
+/// 90° the angle grows with |sin|/cos, so only the winner's angle is taken (the same
+/// value the per-sample atan2 gives at that sample). Samples at 90° or more (cos ≤ 0)
+/// take their atan2 at once; they beat every sample below.
+#[derive(Debug, Clone, Copy)]
+struct WorstAngle {
+    ratio: f64,
+    legs: (f64, f64),
+    at: usize,
+    big: f64,
+    big_at: usize,
+}
+
+impl WorstAngle {
+    #[inline]
+    fn new() -> WorstAngle {
+        WorstAngle { ratio: 0.0, legs: (0.0, 1.0), at: 0, big: 0.0, big_at: 0 }
+    }
+
+    /// Sample `k`, its legs (sin, cos) as from [`error_sine_cosine`].
+    #[inline]
+    fn push(&mut self, k: usize, (y, x): (f64, f64)) {
+        if x > 0.0 {
+            let r = y.abs() / x;
+            if r > self.ratio {
+                self.ratio = r;
+                self.legs = (y, x);
+                self.at = k;
+            }
+        } else {
+            let a = y.atan2(x).abs();
+            if a > self.big {
+                self.big = a;
+                self.big_at = k;
+            }
+        }
+    }
+
+    /// The largest |error|, rad, and the sample it is at (0 when every error is 0).
+    #[inline]
+    fn finish(&self) -> (f64, usize) {
+        if self.big > 0.0 { (self.big, self.big_at) } else { (self.legs.0.atan2(self.legs.1).abs(), self.at) }
+    }
 }
 
 /// Bounds the synthesis must respect.
@@ -278,6 +336,26 @@ impl Synthesised {
         Some(())
     }
 
+    /// The largest |structural error| at the interior samples of
+    /// [`Synthesised::for_each_sampled_error`] and its sample k (1 … n − 1; 0 when every
+    /// error is 0), or `None` where it fails to assemble at one.
+    pub fn worst_sampled_error(&self, n: usize) -> Option<(f64, usize)> {
+        let f = &self.fourbar;
+        let step = self.task.dphi_rad / n as f64;
+        let (sd, cd) = step.sin_cos();
+        let (si, ci) = (self.task.ratio() * step).sin_cos();
+        let (mut s, mut c) = (self.phi1_rad + step).sin_cos();
+        let (mut ps, mut pc) = (self.psi1_rad + self.task.ratio() * step).sin_cos();
+        let sigma = self.branch.sign();
+        let mut worst = WorstAngle::new();
+        for k in 1..n {
+            worst.push(k, error_sine_cosine(f, sigma, (c, s), (pc, ps))?);
+            (s, c) = (s * cd + c * sd, c * cd - s * sd);
+            (ps, pc) = (ps * ci + pc * si, pc * ci - ps * si);
+        }
+        Some(worst.finish())
+    }
+
     /// The exact transmission-angle range over the stroke.
     pub fn transmission_range(&self) -> Option<(f64, f64)> {
         self.fourbar.transmission_range(self.phi1_rad, self.phi1_rad + self.task.dphi_rad)
@@ -289,18 +367,9 @@ impl Synthesised {
 /// where the linkage fails to assemble at a sample.
 pub fn structural_error(s: &Synthesised, samples: usize) -> Option<(f64, f64)> {
     let n = samples.max(2);
-    let mut worst = 0.0_f64;
-    let mut at = 0usize;
-    let mut k = 0usize;
     // The interior samples on the fast kernel; the ends are exact by construction but
     // checked all the same.
-    s.for_each_sampled_error(n, |e| {
-        k += 1;
-        if e.abs() > worst {
-            worst = e.abs();
-            at = k;
-        }
-    })?;
+    let (mut worst, mut at) = s.worst_sampled_error(n)?;
     for end in [0, n] {
         let e = s.error(s.phi_at(end as f64 / n as f64))?.abs();
         if e > worst {
@@ -440,25 +509,26 @@ fn objective(
         }
         return cost;
     }
-    let mut worst = 0.0_f64;
-    let mut sum_p = 0.0_f64;
-    let assembled = s.for_each_sampled_error(samples, |e| {
-        worst = worst.max(e.abs());
-        if smooth {
+    let worst = if smooth {
+        let mut sum_p = 0.0_f64;
+        let assembled = s.for_each_sampled_error(samples, |e| {
             // e⁸ by squaring: the same bits as powi(8), without its library call.
             let e2 = e * e;
             let e4 = e2 * e2;
             sum_p += e4 * e4;
+        });
+        if assembled.is_none() {
+            return INFEASIBLE;
         }
-    });
-    if assembled.is_none() {
-        return INFEASIBLE;
-    }
-    if smooth {
         // The 8-norm of the error: a smooth stand-in for the maximum that lets the
         // simplex travel along the valleys the kinks of the maximum would stop it in.
-        worst = (sum_p / (samples - 1) as f64).powf(1.0 / 8.0);
-    }
+        (sum_p / (samples - 1) as f64).powf(1.0 / 8.0)
+    } else {
+        match s.worst_sampled_error(samples) {
+            Some((w, _)) => w,
+            None => return INFEASIBLE,
+        }
+    };
     let mut cost = worst + PENALTY * v;
     if v == 0.0 && cost < above {
         cost += PENALTY * extra(&s);
@@ -690,6 +760,34 @@ mod tests {
         if !s.branch_defect {
             assert!(s.error(s.phi_at(1.0)).unwrap().abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_worst_sample_is_the_largest_of_the_per_sample_errors() {
+        // Against the per-sample atan2 of for_each_sampled_error: the same value, at the
+        // same sample, on a grid of choices that includes errors past 90° (cos ≤ 0).
+        let task = Task { d_m: 0.069, dphi_rad: 125f64.to_radians(), dpsi_rad: 56.25f64.to_radians() };
+        let mut checked = [0usize; 2];
+        for ch in grid_choices(
+            &task,
+            &Limits { min_link_m: 9e-3, max_link_m: 0.2, min_transmission_rad: 0.7 },
+            [6, 18, 12],
+        ) {
+            let Some(s) = construct(&task, &ch) else { continue };
+            let mut all = Vec::new();
+            if s.for_each_sampled_error(64, |e| all.push(e.abs())).is_none() {
+                assert!(s.worst_sampled_error(64).is_none());
+                continue;
+            }
+            let (w, at) = s.worst_sampled_error(64).unwrap();
+            let max = all.iter().copied().fold(0.0, f64::max);
+            assert!((w - max).abs() <= 4.0 * f64::EPSILON * max, "{w} vs {max}");
+            if max > 0.0 {
+                assert!((all[at - 1] - max).abs() <= 4.0 * f64::EPSILON * max);
+            }
+            checked[usize::from(max > PI / 2.0)] += 1;
+        }
+        assert!(checked[0] > 50 && checked[1] > 5, "{checked:?}");
     }
 
     #[test]
