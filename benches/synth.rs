@@ -39,7 +39,7 @@ fn one_fourbar(c: &mut Criterion) {
     let lim = limits(&d, FourBarName::Tmt.spec());
     c.bench_function("synthesis: rook tmt four-bar (search + whole-stroke error)", |b| {
         b.iter(|| {
-            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_| 0.0).unwrap();
+            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_, _| 0.0).unwrap();
             structural_error(&o.best, 4000)
         })
     });

@@ -22,8 +22,8 @@ fn main() {
             let mut out = None;
             for _ in 0..5 {
                 let t = Instant::now();
-                let o =
-                    synthesise(&task, &limits(&d, fb.spec()), &SearchSettings::default(), &|_| 0.0).unwrap();
+                let o = synthesise(&task, &limits(&d, fb.spec()), &SearchSettings::default(), &|_, _| 0.0)
+                    .unwrap();
                 let (e, _) = structural_error(&o.best, 4000).unwrap();
                 best_ms = best_ms.min(t.elapsed().as_secs_f64() * 1e3);
                 out = Some((o, e));

@@ -702,7 +702,10 @@ impl SearchScene {
 
     /// How far a candidate intrudes into the clearance (plus margin), summed over the
     /// samples and pairs, m; a sample where it does not assemble counts one link width.
-    pub fn violation(&self, s: &crate::synthesis::Synthesised) -> f64 {
+    ///
+    /// The sum may stop once it exceeds `stop_m` and return what it has (a search that
+    /// only needs to know it is past a bar); `f64::INFINITY` asks for the whole sum.
+    pub fn violation(&self, s: &crate::synthesis::Synthesised, stop_m: f64) -> f64 {
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
         let (s1, c1) = s.phi1_rad.sin_cos();
@@ -715,6 +718,9 @@ impl SearchScene {
             let dir = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let Some((pa, pb)) = s.fourbar.pins_from_direction(dir, sigma) else {
                 total += 2.0 * r;
+                if total > stop_m {
+                    break;
+                }
                 continue;
             };
             let (rc, rs) = fr.rot;
@@ -743,6 +749,9 @@ impl SearchScene {
                         .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
                 };
                 total += (c - d).max(0.0);
+            }
+            if total > stop_m {
+                break;
             }
         }
         total

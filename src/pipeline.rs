@@ -238,7 +238,8 @@ fn candidate_clear(
     opts: &Options,
     hips: &[f64],
 ) -> bool {
-    !design.linkage.interference_in_search || scene_for(design, spec, made, opts, hips).violation(s) == 0.0
+    !design.linkage.interference_in_search
+        || scene_for(design, spec, made, opts, hips).violation(s, f64::INFINITY) == 0.0
 }
 
 /// The input four-bar `fb` really gets from the four-bars upstream of it (made), and the
@@ -281,14 +282,14 @@ fn make_fourbar(
     let task = spec.task(&design.segments, &design.gear);
     let lim = limits(design, spec);
     let sched = if design.linkage.in_series { schedule_for(design, spec, made, &opts.search) } else { None };
-    let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised| 0.0, &[], sched.as_ref())
+    let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
         .ok_or(PipelineError::NoCandidate(spec.label))?;
     if !design.linkage.interference_in_search {
         return Ok((o, false));
     }
     let scene = scene_for(design, spec, made, opts, hips);
-    let extra = |s: &Synthesised| scene.violation(s) / task.d_m;
-    if extra(&o.best) == 0.0 {
+    let extra = |s: &Synthesised, stop: f64| scene.violation(s, stop * task.d_m) / task.d_m;
+    if extra(&o.best, f64::INFINITY) == 0.0 {
         return Ok((o, false));
     }
     let o2 =

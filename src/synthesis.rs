@@ -472,6 +472,12 @@ impl Default for SearchSettings {
     }
 }
 
+/// An extra check on a candidate (interference, for one): `extra(s, stop)` is how far `s`
+/// breaks it, 0 when it meets it. It may stop early once it knows the measure exceeds
+/// `stop`, and return what it has summed so far (anything above `stop`); with
+/// `stop = f64::INFINITY` it must return the whole measure.
+pub type Extra<'a> = dyn Fn(&Synthesised, f64) -> f64 + Sync + 'a;
+
 /// Weight of the exact penalty on the limits, per radian (or per unit of length/d).
 const PENALTY: f64 = 50.0;
 
@@ -489,7 +495,7 @@ fn objective(
     ch: &Choice,
     samples: usize,
     smooth: bool,
-    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
+    extra: &Extra,
     schedule: Option<&Schedule>,
     above: f64,
 ) -> f64 {
@@ -503,11 +509,7 @@ fn objective(
         // In series: the worst error of the output joint (no smoothing needed for the
         // ranking; the p-norm stage uses the same measure).
         let Some(worst) = sch.worst_error(&s, samples) else { return INFEASIBLE };
-        let mut cost = worst + PENALTY * v;
-        if v == 0.0 && cost < above {
-            cost += PENALTY * extra(&s);
-        }
-        return cost;
+        return with_extra(worst + PENALTY * v, v, &s, extra, above);
     }
     let worst = if smooth {
         let mut sum_p = 0.0_f64;
@@ -529,11 +531,26 @@ fn objective(
             None => return INFEASIBLE,
         }
     };
-    let mut cost = worst + PENALTY * v;
-    if v == 0.0 && cost < above {
-        cost += PENALTY * extra(&s);
+    with_extra(worst + PENALTY * v, v, &s, extra, above)
+}
+
+/// A candidate's cost with the penalty on the extra check added, when it meets the
+/// limits (violation `v` = 0): only as far as it takes to reach `above`.
+#[inline]
+fn with_extra(cost: f64, v: f64, s: &Synthesised, extra: &Extra, above: f64) -> f64 {
+    if v != 0.0 || cost >= above {
+        return cost;
     }
-    cost
+    // The check may stop once the cost is surely at `above` (a hair past it, for the
+    // rounding of the division and the sum).
+    let stop = if above.is_finite() { (above - cost) / PENALTY * (1.0 + 1e-9) } else { f64::INFINITY };
+    let e = extra(s, stop);
+    let total = cost + PENALTY * e;
+    if e > stop && total < above {
+        // Rounding left a stopped sum short of the bar: ask for the whole of it.
+        return cost + PENALTY * extra(s, f64::INFINITY);
+    }
+    total
 }
 
 /// The box the search covers: (shortest a, longest a, the half-span of t), m.
@@ -565,12 +582,7 @@ pub fn grid_choices(task: &Task, limits: &Limits, [na, np, nt]: [usize; 3]) -> V
 /// limits and for which `extra` (a violation measure, 0 when satisfied) is 0.
 ///
 /// Returns `None` only when no candidate could even be constructed.
-pub fn synthesise(
-    task: &Task,
-    limits: &Limits,
-    settings: &SearchSettings,
-    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
-) -> Option<Outcome> {
+pub fn synthesise(task: &Task, limits: &Limits, settings: &SearchSettings, extra: &Extra) -> Option<Outcome> {
     synthesise_seeded(task, limits, settings, extra, &[], None)
 }
 
@@ -580,7 +592,7 @@ pub fn synthesise_seeded(
     task: &Task,
     limits: &Limits,
     settings: &SearchSettings,
-    extra: &(dyn Fn(&Synthesised) -> f64 + Sync),
+    extra: &Extra,
     seeds: &[Choice],
     schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
@@ -709,7 +721,7 @@ pub fn synthesise_seeded(
         .par_iter()
         .filter_map(|ch| {
             let s = construct(task, ch)?;
-            let feasible = violation(&s, limits) == Some(0.0) && extra(&s) == 0.0;
+            let feasible = violation(&s, limits) == Some(0.0) && extra(&s, f64::INFINITY) == 0.0;
             let (err, at) = structural_error(&s, settings.final_samples)?;
             let rank = match schedule {
                 Some(sch) => sch.worst_error(&s, settings.final_samples)?,

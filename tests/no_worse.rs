@@ -90,7 +90,7 @@ fn measure() -> Vec<(String, f64)> {
                 max_link_m: ml * d * 1e-3,
                 min_transmission_rad: 40f64.to_radians(),
             };
-            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_| 0.0).unwrap();
+            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_, _| 0.0).unwrap();
             let (e, _) = structural_error(&o.best, 4000).unwrap();
             rows.push((format!("{name} @{ml}"), e.to_degrees()));
         }

@@ -31,7 +31,7 @@ const REFERENCE: &[(&str, f64, f64, f64, f64, f64)] = &[
 fn search_meets_the_reference_figures() {
     for &(name, d, dphi, dpsi, ref15, ref3) in REFERENCE {
         for (ml, reference) in [(1.5, ref15), (3.0, ref3)] {
-            let o = synthesise(&task(d, dphi, dpsi), &limits(d, ml), &SearchSettings::default(), &|_| 0.0)
+            let o = synthesise(&task(d, dphi, dpsi), &limits(d, ml), &SearchSettings::default(), &|_, _| 0.0)
                 .unwrap();
             assert!(o.feasible, "{name} max_link {ml}");
             // Measure as the reference did: 4001 samples.
@@ -71,8 +71,8 @@ fn newton_psi(f: &FourBar, phi: f64, psi0: f64, theta0: f64) -> Option<f64> {
 #[test]
 fn structural_error_agrees_with_newton() {
     for &(name, d, dphi, dpsi, _, _) in REFERENCE {
-        let o =
-            synthesise(&task(d, dphi, dpsi), &limits(d, 1.5), &SearchSettings::default(), &|_| 0.0).unwrap();
+        let o = synthesise(&task(d, dphi, dpsi), &limits(d, 1.5), &SearchSettings::default(), &|_, _| 0.0)
+            .unwrap();
         let s: &Synthesised = &o.best;
         let c = &s.construction;
         let mut th = (c.b1 - c.a1).y.atan2((c.b1 - c.a1).x);
