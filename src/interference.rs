@@ -629,7 +629,7 @@ pub struct SearchScene {
     first: usize,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct SampleFrame {
     /// cos and sin of the input's turn from the crouch, σ(θ_in − θ_in,crouch).
     dphi: (f64, f64),
@@ -637,6 +637,14 @@ struct SampleFrame {
     origin: Vector,
     /// cos and sin of the four-bar frame's direction (O_in → O_out).
     rot: (f64, f64),
+    /// The bounding circle of each placed part that is a capsule (centre, radius).
+    circles: Vec<Option<(Vector, f64)>>,
+}
+
+/// A capsule's bounding circle: its segment's midpoint, half its length plus its radius.
+#[inline]
+fn bounding_circle(x: &Capsule) -> (Vector, f64) {
+    ((x.segment.a + x.segment.b) * 0.5, (x.segment.b - x.segment.a).length() * 0.5 + x.radius)
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -685,7 +693,7 @@ impl SearchScene {
             .collect::<Vec<_>>();
         let frames = samples
             .iter()
-            .map(|(g, _)| {
+            .map(|(g, placed)| {
                 let spec = fb.spec();
                 let posture = design.gear.posture_at(g.hip_rad);
                 let iso = spec.frame(&g.leg);
@@ -694,6 +702,13 @@ impl SearchScene {
                     dphi: (dphi.cos(), dphi.sin()),
                     origin: Vector::new(iso.translation.x, iso.translation.y),
                     rot: (iso.rotation.cos_angle(), iso.rotation.sin_angle()),
+                    circles: placed
+                        .iter()
+                        .map(|p| match p {
+                            Placed::Capsule(c) => Some(bounding_circle(c)),
+                            Placed::Outline(_) => None,
+                        })
+                        .collect(),
                 }
             })
             .collect();
@@ -729,15 +744,14 @@ impl SearchScene {
             let (o_in, o_out) = (fr.origin, place(d, 0.0));
             let (a, b) = (place(pa.x, pa.y), place(pb.x, pb.y));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
+            let mine_circles = mine.map(|x| bounding_circle(&x));
             for (k, other) in &self.checks {
                 // Bounding circles first: most pairs are far apart.
                 if let SceneOther::Fixed(j) = other
-                    && let Placed::Capsule(f) = &placed[*j]
+                    && let Some((mb, rb)) = fr.circles[*j]
                 {
-                    let (ca, cb) = (&mine[*k], f);
-                    let mid = |x: &Capsule| (x.segment.a + x.segment.b) * 0.5;
-                    let rad = |x: &Capsule| (x.segment.b - x.segment.a).length() * 0.5 + x.radius;
-                    if (mid(ca) - mid(cb)).length() - rad(ca) - rad(cb) >= c {
+                    let (ma, ra) = mine_circles[*k];
+                    if (ma - mb).length() - ra - rb >= c {
                         continue;
                     }
                 }
