@@ -142,33 +142,64 @@ pub fn jump_csv(an: &Analysis) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
+/// One file to make.
+type Make<'a> = Box<dyn Fn() -> Result<OutputFile, ExportError> + Sync + 'a>;
+
+/// A file made by a function that cannot fail.
+fn text<'a>(name: String, f: impl Fn() -> String + Sync + 'a) -> Make<'a> {
+    Box::new(move || Ok(OutputFile::text(name.clone(), f())))
+}
+
 /// Every robot description and drawing of an analysis (the report is added by
 /// [`crate::output_files`]).
 pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
+    use rayon::prelude::*;
     let d = &an.design;
     let n = &d.name;
     let gear_layout = crate::parts::Parts::for_gear(d);
     let cut = cut::fabrication(an)?;
-    let mut out = vec![
-        OutputFile::text(format!("{n}.urdf"), urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?),
-        OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?),
-        OutputFile::text(format!("{n}_loops.json"), urdf::loops_json(d, &an.linkage, &an.takeoff.layout)?),
-        OutputFile::text(format!("{n}.xml"), mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)?),
-        OutputFile::text("assembly.svg", svg::assembly(an)),
-        OutputFile::text(format!("parts_{}.dxf", cut.sheet_name.to_lowercase()), dxf::sheets_dxf(&cut)?),
-        OutputFile::text("construction.svg", svg::construction(an)),
-        OutputFile::text("error.svg", svg::error_plot(an)),
-        OutputFile::text("jump.svg", svg::jump(an)),
-        OutputFile::text("jump.csv", jump_csv(an)),
-        OutputFile::text("view.html", view::view_html(an)),
+    // Every file is independent of the others: made in parallel, kept in this order.
+    let mut makers: Vec<Make> = vec![
+        Box::new(|| {
+            Ok(OutputFile::text(
+                format!("{n}.urdf"),
+                urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?,
+            ))
+        }),
+        Box::new(|| Ok(OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?))),
+        Box::new(|| {
+            Ok(OutputFile::text(
+                format!("{n}_loops.json"),
+                urdf::loops_json(d, &an.linkage, &an.takeoff.layout)?,
+            ))
+        }),
+        Box::new(|| {
+            Ok(OutputFile::text(format!("{n}.xml"), mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)?))
+        }),
+        text("assembly.svg".into(), || svg::assembly(an)),
+        Box::new(|| {
+            Ok(OutputFile::text(
+                format!("parts_{}.dxf", cut.sheet_name.to_lowercase()),
+                dxf::sheets_dxf(&cut)?,
+            ))
+        }),
+        text("construction.svg".into(), || svg::construction(an)),
+        text("error.svg".into(), || svg::error_plot(an)),
+        text("jump.svg".into(), || svg::jump(an)),
+        text("jump.csv".into(), || jump_csv(an)),
+        text("view.html".into(), || view::view_html(an)),
     ];
     // parts.svg is the first sheet, parts_2.svg the second, …, each at the sheet's size.
     for k in 0..cut.sheets.len() {
         let name = if k == 0 { "parts.svg".to_string() } else { format!("parts_{}.svg", k + 1) };
-        out.push(OutputFile::text(name, svg::sheet(an, &cut, k)));
+        let cut = &cut;
+        makers.push(text(name, move || svg::sheet(an, cut, k)));
     }
     for (i, p) in cut.parts.iter().enumerate() {
-        out.push(OutputFile::text(format!("part_{}.dxf", p.name), dxf::part_dxf(&cut, i)?));
+        let cut = &cut;
+        makers.push(Box::new(move || {
+            Ok(OutputFile::text(format!("part_{}.dxf", p.name), dxf::part_dxf(cut, i)?))
+        }));
     }
-    Ok(out)
+    makers.par_iter().map(|m| m()).collect()
 }

@@ -64,11 +64,16 @@ pub mod verify;
 /// Every output file of an analysis: report.json and report.md, then the robot
 /// descriptions and drawings ([`export::files`]), all checked, none written yet.
 pub fn output_files(an: &pipeline::Analysis) -> Result<Vec<output::OutputFile>, export::ExportError> {
-    let report = report::Report::new(an);
-    let mut files = vec![
-        output::OutputFile::text("report.json", report.to_json()),
-        output::OutputFile::text("report.md", report.to_markdown()),
-    ];
-    files.extend(export::files(an)?);
+    // The report and the exports are independent: made side by side.
+    let (report, exports) = rayon::join(
+        || {
+            let report = report::Report::new(an);
+            let (json, md) = rayon::join(|| report.to_json(), || report.to_markdown());
+            [output::OutputFile::text("report.json", json), output::OutputFile::text("report.md", md)]
+        },
+        || export::files(an),
+    );
+    let mut files = report.to_vec();
+    files.extend(exports?);
     Ok(files)
 }

@@ -138,12 +138,12 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
         }
     };
     let lk = Model::Linkage(linkage);
-    JumpAnalysis {
-        gear: run(Model::Gear, false),
-        gear_massed: run(Model::Gear, true),
-        linkage: run(lk, false),
-        linkage_massed: run(lk, true),
-    }
+    // Four independent simulations, side by side.
+    let ((gear, gear_massed), (linkage, linkage_massed)) = rayon::join(
+        || rayon::join(|| run(Model::Gear, false), || run(Model::Gear, true)),
+        || rayon::join(|| run(lk, false), || run(lk, true)),
+    );
+    JumpAnalysis { gear, gear_massed, linkage, linkage_massed }
 }
 
 /// Points along the stroke at which [`StrokePath`] is sampled (intervals).
@@ -381,18 +381,33 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         gear: design.gear,
         fourbars: [outcomes[0].best, outcomes[1].best, outcomes[2].best],
     };
-    let verification = verify(design, &linkage, opts.samples);
-    let layout = Layout::new(design, [true; 3]);
-    let interference = check_stroke(
-        &layout,
-        g.crouch.hip_rad,
-        g.extended.hip_rad,
-        &|h| linkage_geometry(&linkage, h),
-        opts.interference_tolerance_m,
+    // The checks of the leg are independent of each other: run side by side.
+    let ((verification, interference), ((takeoff, path), jump)) = rayon::join(
+        || {
+            rayon::join(
+                || verify(design, &linkage, opts.samples),
+                || {
+                    check_stroke(
+                        &Layout::new(design, [true; 3]),
+                        g.crouch.hip_rad,
+                        g.extended.hip_rad,
+                        &|h| linkage_geometry(&linkage, h),
+                        opts.interference_tolerance_m,
+                    )
+                },
+            )
+        },
+        || {
+            rayon::join(
+                || {
+                    let takeoff = takeoff_analysis(design, &linkage);
+                    let path = stroke_path(design, &linkage, &takeoff.layout);
+                    (takeoff, path)
+                },
+                || jump_analysis(design, &linkage),
+            )
+        },
     );
-    let takeoff = takeoff_analysis(design, &linkage);
-    let path = stroke_path(design, &linkage, &takeoff.layout);
-    let jump = jump_analysis(design, &linkage);
     Ok(Analysis {
         design: design.clone(),
         linkage,
