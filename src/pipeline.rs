@@ -272,18 +272,32 @@ fn schedule_for(
 /// One four-bar: the unconstrained search, then, if its optimum interferes with the leg
 /// or the four-bars `made`, a search steered clear of it (seeded with that optimum).
 /// Returns the outcome and whether it was steered.
+///
+/// Without a schedule the unconstrained search depends on the four-bar alone: `free`
+/// keeps it, so that the tries of the knee's optima search it once.
 fn make_fourbar(
     design: &Design,
     spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     opts: &Options,
     hips: &[f64],
+    free: &mut [Option<Outcome>; 3],
 ) -> Result<(Outcome, bool), PipelineError> {
     let task = spec.task(&design.segments, &design.gear);
     let lim = limits(design, spec);
     let sched = if design.linkage.in_series { schedule_for(design, spec, made, &opts.search) } else { None };
-    let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
-        .ok_or(PipelineError::NoCandidate(spec.label))?;
+    let kept = free[spec.name.index()].as_ref().filter(|_| sched.is_none()).cloned();
+    let o = match kept {
+        Some(o) => o,
+        None => {
+            let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
+                .ok_or(PipelineError::NoCandidate(spec.label))?;
+            if sched.is_none() {
+                free[spec.name.index()] = Some(o.clone());
+            }
+            o
+        }
+    };
     if !design.linkage.interference_in_search {
         return Ok((o, false));
     }
@@ -310,7 +324,8 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
     // combination that is clean wins; if none is, the least bad.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
-    let knee = make_fourbar(design, knee_spec, &[None; 3], opts, &hips)?;
+    let mut free: [Option<Outcome>; 3] = [None, None, None];
+    let knee = make_fourbar(design, knee_spec, &[None; 3], opts, &hips, &mut free)?;
     let mut knee_options = vec![(knee.0.clone(), knee.1)];
     for (e, alt) in &knee.0.alternatives {
         if knee_options.len() >= MAX_KNEE_TRIES {
@@ -332,7 +347,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // share a layer: otherwise it is the same for every knee option.
     let layers = design.linkage.layers;
     let ankle_alone = if layers[1] != layers[0] && !design.linkage.in_series {
-        Some(make_fourbar(design, ankle_spec, &[None; 3], opts, &hips)?)
+        Some(make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, &mut free)?)
     } else {
         None
     };
@@ -344,7 +359,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             let i = spec.name.index();
             let (o, st) = match &ankle_alone {
                 Some(a) if i == ankle_spec.name.index() => a.clone(),
-                _ => make_fourbar(design, spec, &made, opts, &hips)?,
+                _ => make_fourbar(design, spec, &made, opts, &hips, &mut free)?,
             };
             made[i] = Some(o.best);
             steered[i] = st;
