@@ -290,8 +290,9 @@ fn make_fourbar(
     let o = match kept {
         Some(o) => o,
         None => {
-            let o = synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
-                .ok_or(PipelineError::NoCandidate(spec.label))?;
+            let o =
+                synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
+                    .ok_or(PipelineError::NoCandidate(spec.label))?;
             if sched.is_none() {
                 free[spec.name.index()] = Some(o.clone());
             }
