@@ -106,16 +106,9 @@ impl Schedule {
 
 /// The hot kernel of the search: the signed angle from a wanted output direction
 /// (cos, sin) to the output rocker's direction at an input direction (cos φ, sin φ), on
-/// branch σ, or `None` where the linkage does not assemble. The rocker's direction is
-/// v̂·cos β + σ·v̂⊥·sin β with v = A − O_out; no trigonometry but one atan2.
-#[inline]
-fn error_from_directions(f: &FourBar, sigma: f64, u: (f64, f64), want: (f64, f64)) -> Option<f64> {
-    let (y, x) = error_sine_cosine(f, sigma, u, want)?;
-    Some(y.atan2(x))
-}
-
-/// The error of [`error_from_directions`] as the two legs of its angle, (sin, cos) up to
-/// one positive factor: the error is atan2 of them.
+/// branch σ, as the two legs of the angle, (sin, cos) up to one positive factor: the
+/// error is atan2 of them. `None` where the linkage does not assemble. The rocker's
+/// direction is v·cos β + σ·v⊥·sin β with v = A − O_out; no trigonometry at all.
 #[inline]
 fn error_sine_cosine(
     f: &FourBar,
@@ -321,6 +314,19 @@ impl Synthesised {
     /// v = A − O_out. The error is the signed angle from the ideal direction to it.
     /// The result agrees with [`Synthesised::error`] to rounding.
     pub fn for_each_sampled_error(&self, n: usize, mut each: impl FnMut(f64)) -> Option<()> {
+        self.sampled_legs_while(n, |_, (y, x)| {
+            each(y.atan2(x));
+            true
+        })
+        .map(|_| ())
+    }
+
+    /// The kernel's walk over the interior samples: `each(k, (sin, cos))` for k = 1 …
+    /// n − 1, the legs of the error's angle (see [`error_sine_cosine`]), until it returns
+    /// false. `Some(true)` when every sample was seen, `Some(false)` when `each` stopped
+    /// the walk, `None` where the linkage fails to assemble at a sample before that.
+    #[inline]
+    fn sampled_legs_while(&self, n: usize, mut each: impl FnMut(usize, (f64, f64)) -> bool) -> Option<bool> {
         let f = &self.fourbar;
         let step = self.task.dphi_rad / n as f64;
         let (sd, cd) = step.sin_cos();
@@ -328,32 +334,37 @@ impl Synthesised {
         let (mut s, mut c) = (self.phi1_rad + step).sin_cos();
         let (mut ps, mut pc) = (self.psi1_rad + self.task.ratio() * step).sin_cos();
         let sigma = self.branch.sign();
-        for _ in 1..n {
-            each(error_from_directions(f, sigma, (c, s), (pc, ps))?);
+        for k in 1..n {
+            if !each(k, error_sine_cosine(f, sigma, (c, s), (pc, ps))?) {
+                return Some(false);
+            }
             (s, c) = (s * cd + c * sd, c * cd - s * sd);
             (ps, pc) = (ps * ci + pc * si, pc * ci - ps * si);
         }
-        Some(())
+        Some(true)
     }
 
     /// The largest |structural error| at the interior samples of
     /// [`Synthesised::for_each_sampled_error`] and its sample k (1 … n − 1; 0 when every
     /// error is 0), or `None` where it fails to assemble at one.
     pub fn worst_sampled_error(&self, n: usize) -> Option<(f64, usize)> {
-        let f = &self.fourbar;
-        let step = self.task.dphi_rad / n as f64;
-        let (sd, cd) = step.sin_cos();
-        let (si, ci) = (self.task.ratio() * step).sin_cos();
-        let (mut s, mut c) = (self.phi1_rad + step).sin_cos();
-        let (mut ps, mut pc) = (self.psi1_rad + self.task.ratio() * step).sin_cos();
-        let sigma = self.branch.sign();
+        self.worst_sampled_error_until(n, f64::INFINITY).map(|(w, at, _)| (w, at))
+    }
+
+    /// [`Synthesised::worst_sampled_error`] that may stop as soon as the worst so far is
+    /// past `stop_rad`: then (that worst, where, false); (worst, where, true) when every
+    /// sample was seen.
+    fn worst_sampled_error_until(&self, n: usize, stop_rad: f64) -> Option<(f64, usize, bool)> {
+        // Below 90° the angle grows with the ratio |sin|/cos; a hair over tan(stop) so
+        // that a stop is surely past it after the rounding of atan2.
+        let stop_ratio = if stop_rad < PI / 2.0 { stop_rad.tan() * (1.0 + 1e-12) } else { f64::INFINITY };
         let mut worst = WorstAngle::new();
-        for k in 1..n {
-            worst.push(k, error_sine_cosine(f, sigma, (c, s), (pc, ps))?);
-            (s, c) = (s * cd + c * sd, c * cd - s * sd);
-            (ps, pc) = (ps * ci + pc * si, pc * ci - ps * si);
-        }
-        Some(worst.finish())
+        let done = self.sampled_legs_while(n, |k, legs| {
+            worst.push(k, legs);
+            worst.ratio <= stop_ratio && worst.big <= stop_rad
+        })?;
+        let (w, at) = worst.finish();
+        Some((w, at, done))
     }
 
     /// The exact transmission-angle range over the stroke.
@@ -505,33 +516,59 @@ fn objective(
     }
     let Some(s) = construct(task, ch) else { return INFEASIBLE * 10.0 };
     let Some(v) = violation(&s, limits) else { return INFEASIBLE };
+    let base = PENALTY * v;
+    // A candidate already at the bar on its penalty alone costs at least that: the
+    // samples need not be walked. (Only below INFEASIBLE: a sample that fails to
+    // assemble would cost that instead.)
+    let bar = if above <= INFEASIBLE { above - base } else { f64::INFINITY };
+    if bar <= 0.0 {
+        return base;
+    }
     if let Some(sch) = schedule {
         // In series: the worst error of the output joint (no smoothing needed for the
         // ranking; the p-norm stage uses the same measure).
         let Some(worst) = sch.worst_error(&s, samples) else { return INFEASIBLE };
-        return with_extra(worst + PENALTY * v, v, &s, extra, above);
+        return with_extra(worst + base, v, &s, extra, above);
     }
     let worst = if smooth {
-        let mut sum_p = 0.0_f64;
-        let assembled = s.for_each_sampled_error(samples, |e| {
-            // e⁸ by squaring: the same bits as powi(8), without its library call.
-            let e2 = e * e;
-            let e4 = e2 * e2;
-            sum_p += e4 * e4;
-        });
-        if assembled.is_none() {
-            return INFEASIBLE;
-        }
         // The 8-norm of the error: a smooth stand-in for the maximum that lets the
         // simplex travel along the valleys the kinks of the maximum would stop it in.
-        (sum_p / (samples - 1) as f64).powf(1.0 / 8.0)
+        let m = (samples - 1) as f64;
+        let stop = if bar.is_finite() { bar.powi(8) * m * (1.0 + 1e-9) } else { f64::INFINITY };
+        let norm = |stop: f64| {
+            let mut sum_p = 0.0_f64;
+            let done = s.sampled_legs_while(samples, |_, (y, x)| {
+                let e = y.atan2(x);
+                // e⁸ by squaring: the same bits as powi(8), without its library call.
+                let e2 = e * e;
+                let e4 = e2 * e2;
+                sum_p += e4 * e4;
+                sum_p <= stop
+            })?;
+            Some(((sum_p / m).powf(1.0 / 8.0), done))
+        };
+        match norm(stop) {
+            Some((w, true)) => w,
+            // Stopped past the bar, unless the rounding of the root left it short.
+            Some((w, false)) if w + base >= above => return w + base,
+            Some((_, false)) => match norm(f64::INFINITY) {
+                Some((w, _)) => w,
+                None => return INFEASIBLE,
+            },
+            None => return INFEASIBLE,
+        }
     } else {
-        match s.worst_sampled_error(samples) {
-            Some((w, _)) => w,
+        match s.worst_sampled_error_until(samples, bar) {
+            Some((w, _, true)) => w,
+            Some((w, _, false)) if w + base >= above => return w + base,
+            Some((_, _, false)) => match s.worst_sampled_error(samples) {
+                Some((w, _)) => w,
+                None => return INFEASIBLE,
+            },
             None => return INFEASIBLE,
         }
     };
-    with_extra(worst + PENALTY * v, v, &s, extra, above)
+    with_extra(worst + base, v, &s, extra, above)
 }
 
 /// A candidate's cost with the penalty on the extra check added, when it meets the

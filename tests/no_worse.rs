@@ -145,3 +145,20 @@ fn no_figure_is_worse_than_the_baseline() {
     println!("{table}");
     assert!(worse.is_empty(), "worse than the baseline:\n{}", worse.join("\n"));
 }
+
+/// Writes every design's four-bars to the bit (for comparing two builds of the search:
+/// `SYNTH_FINGERPRINT=FILE cargo test --release --test no_worse -- --ignored fingerprint`).
+#[test]
+#[ignore = "a tool for comparing builds, not a check"]
+fn fingerprint() {
+    let Ok(path) = std::env::var("SYNTH_FINGERPRINT") else { return };
+    let mut s = String::new();
+    for (name, text) in designs() {
+        let d = Design::from_toml_str(&text, &name).unwrap();
+        let an = analyse(&d, &Options::default()).unwrap();
+        for f in &an.linkage.fourbars {
+            s.push_str(&format!("{name} {:?} {:?} {:?}\n", f.fourbar, f.phi1_rad, f.psi1_rad));
+        }
+    }
+    std::fs::write(path, s).unwrap();
+}
