@@ -283,25 +283,23 @@ impl Layout {
     /// their signed distance, m; `None` where the parts cannot be placed.
     pub fn closest(&self, g: &LegGeometry) -> Option<([String; 2], f64)> {
         let placed = self.place(g)?;
-        let mut best: Option<([String; 2], f64)> = None;
-        let mut consider = |names: [String; 2], d: f64| {
-            if best.as_ref().is_none_or(|b| d < b.1) {
-                best = Some((names, d));
+        // (part, the other part or None for the ground, distance); names only for the winner.
+        let mut best: Option<(usize, Option<usize>, f64)> = None;
+        let mut consider = |i: usize, j: Option<usize>, d: f64| {
+            if best.is_none_or(|b| d < b.2) {
+                best = Some((i, j, d));
             }
         };
         for &(i, j) in &self.pairs {
-            consider(
-                [self.parts[i].name.clone(), self.parts[j].name.clone()],
-                self.distance(&placed[i], &placed[j]),
-            );
+            consider(i, Some(j), self.distance(&placed[i], &placed[j]));
         }
         for &i in &self.grounded {
-            consider(
-                [self.parts[i].name.clone(), "ground".into()],
-                self.ground_distance(&self.parts[i], &placed[i]),
-            );
+            consider(i, None, self.ground_distance(&self.parts[i], &placed[i]));
         }
-        best
+        best.map(|(i, j, d)| {
+            let other = j.map_or_else(|| "ground".to_string(), |j| self.parts[j].name.clone());
+            ([self.parts[i].name.clone(), other], d)
+        })
     }
 
     /// How far the checked pairs (the ground included) intrude into the clearance plus
