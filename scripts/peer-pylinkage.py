@@ -96,6 +96,7 @@ def main():
     rows = [json.loads(l) for l in proc.stdout.splitlines() if l.strip()]
     print("| four-bar | d mm | stroke ° | ratio | pylinkage worst ° | exact at ends? | pylinkage time s (fit + check) | synth worst ° | synth time ms | speed-up |")
     print("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|")
+    fits = []
     for r in rows:
         d, dphi, ratio = r["d_mm"], abs(math.radians(r["dphi_deg"])), r["ratio"]
         best, t_fit, t_check, calls = pylinkage_best(d, dphi, ratio)
@@ -105,12 +106,30 @@ def main():
             pl = f"{best[0]:.4f}"
             ends = f"no ({best[1]:.3f}°, {best[2]:.3f}°)" if max(best[1], best[2]) > 1e-6 else "yes"
         total = t_fit + t_check
+        fits.append(t_fit)
         print(
             f"| {r['design']} {r['fourbar']} | {d:.0f} | {math.degrees(dphi):.2f} | {ratio:.4f} | {pl} | {ends} | "
             f"{total:.3f} ({t_fit:.3f} + {t_check:.3f}) | {r['worst_error_deg']:.4f} | {r['time_ms']:.1f} | "
             f"{total / (r['time_ms'] / 1e3):.0f}x |"
         )
         sys.stdout.flush()
+    # The whole leg as a process (every output), against pylinkage's grid for one
+    # four-bar, in the same run: medians.
+    import statistics
+    import tempfile
+    exe = ROOT / "target" / "release" / "synth"
+    with tempfile.TemporaryDirectory() as out:
+        runs = []
+        for _ in range(9):
+            t0 = time.perf_counter()
+            subprocess.run([str(exe), "templates/rook.toml", "--quiet", "--out", out], cwd=ROOT, check=True)
+            runs.append(time.perf_counter() - t0)
+    whole = statistics.median(runs)
+    one = statistics.median(fits)
+    print()
+    print(f"synth templates/rook.toml, all outputs, as a process: {whole * 1e3:.1f} ms (median of 9)")
+    print(f"pylinkage's grid for one four-bar (fit): {one * 1e3:.1f} ms (median of the six above)")
+    print(f"ratio synth whole leg / pylinkage one four-bar: {whole / one:.2f} (target: at most 0.33)")
 
 
 if __name__ == "__main__":
