@@ -724,6 +724,7 @@ impl SearchScene {
         let (s1, c1) = s.phi1_rad.sin_cos();
         let sigma = s.branch.sign();
         let d = s.fourbar.d_m;
+        let half = [s.fourbar.a_m * 0.5 + r, s.fourbar.c_m * 0.5 + r, s.fourbar.b_m * 0.5 + r];
         let mut total = 0.0;
         for ((_, placed), fr) in self.samples.iter().zip(&self.frames) {
             // The input's direction: φ₁ turned by the sample's input offset.
@@ -742,14 +743,15 @@ impl SearchScene {
             let (o_in, o_out) = (fr.origin, place(d, 0.0));
             let (a, b) = (place(pa.x, pa.y), place(pb.x, pb.y));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
-            let mine_circles = mine.map(|x| bounding_circle(&x));
+            // Bounding circles: the midpoints, and half the link lengths (known) plus r.
+            let mine_circles = [(o_in + a) * 0.5, (a + b) * 0.5, (o_out + b) * 0.5];
             for (k, other) in &self.checks {
-                // Bounding circles first: most pairs are far apart.
+                // Bounding circles first: most pairs are far apart (compared squared).
                 if let SceneOther::Fixed(j) = other
                     && let Some((mb, rb)) = fr.circles[*j]
                 {
-                    let (ma, ra) = mine_circles[*k];
-                    if (ma - mb).length() - ra - rb >= c {
+                    let reach = c + half[*k] + rb;
+                    if (mine_circles[*k] - mb).length_squared() >= reach * reach {
                         continue;
                     }
                 }
