@@ -15,6 +15,7 @@ use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, s
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::topology::{FOURBARS, FourBarSpec};
 use crate::verify::{DEFAULT_SAMPLES, Verification, limits, verify};
+use rayon::prelude::*;
 
 /// How the job runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -269,6 +270,17 @@ fn schedule_for(
     Schedule::from_fn(at, &[search.coarse_samples, search.fine_samples, search.final_samples])
 }
 
+/// The unconstrained search of one four-bar (against its schedule, when it has one).
+fn free_search(
+    design: &Design,
+    spec: &FourBarSpec,
+    opts: &Options,
+    sched: Option<&Schedule>,
+) -> Option<Outcome> {
+    let task = spec.task(&design.segments, &design.gear);
+    synthesise_seeded(&task, &limits(design, spec), &opts.search, &|_: &Synthesised, _| 0.0, &[], sched)
+}
+
 /// One four-bar: the unconstrained search, then, if its optimum interferes with the leg
 /// or the four-bars `made`, a search steered clear of it (seeded with that optimum).
 /// Returns the outcome and whether it was steered.
@@ -290,9 +302,8 @@ fn make_fourbar(
     let o = match kept {
         Some(o) => o,
         None => {
-            let o =
-                synthesise_seeded(&task, &lim, &opts.search, &|_: &Synthesised, _| 0.0, &[], sched.as_ref())
-                    .ok_or(PipelineError::NoCandidate(spec.label))?;
+            let o = free_search(design, spec, opts, sched.as_ref())
+                .ok_or(PipelineError::NoCandidate(spec.label))?;
             if sched.is_none() {
                 free[spec.name.index()] = Some(o.clone());
             }
@@ -326,7 +337,27 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // combination that is clean wins; if none is, the least bad.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
     let mut free: [Option<Outcome>; 3] = [None, None, None];
-    let knee = make_fourbar(design, knee_spec, &[None; 3], opts, &hips, &mut free)?;
+    let layers = design.linkage.layers;
+    if !design.linkage.in_series {
+        // Without a schedule the three unconstrained searches depend on their four-bar
+        // alone: made side by side, first.
+        let outs: Vec<Option<Outcome>> =
+            FOURBARS.par_iter().map(|spec| free_search(design, spec, opts, None)).collect();
+        for (slot, o) in free.iter_mut().zip(outs) {
+            *slot = o;
+        }
+    }
+    // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
+    // share a layer: otherwise it is the same for every knee option, and is made beside
+    // the knee.
+    let ankle_is_alone = layers[1] != layers[0] && !design.linkage.in_series;
+    let (mut knee_free, mut ankle_free) = (free.clone(), free.clone());
+    let (knee, ankle_alone) = rayon::join(
+        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, &mut knee_free),
+        || ankle_is_alone.then(|| make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, &mut ankle_free)),
+    );
+    let knee = knee?;
+    let ankle_alone = ankle_alone.transpose()?;
     let mut knee_options = vec![(knee.0.clone(), knee.1)];
     for (e, alt) in &knee.0.alternatives {
         if knee_options.len() >= MAX_KNEE_TRIES {
@@ -344,14 +375,6 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     }
     // (four-bars that fail, worst error, outcomes, steered)
     let mut best_attempt: Option<Attempt> = None;
-    // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
-    // share a layer: otherwise it is the same for every knee option.
-    let layers = design.linkage.layers;
-    let ankle_alone = if layers[1] != layers[0] && !design.linkage.in_series {
-        Some(make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, &mut free)?)
-    } else {
-        None
-    };
     for (ko, ksteer) in knee_options {
         let mut made: [Option<Synthesised>; 3] = [Some(ko.best), None, None];
         let mut outcomes: [Option<Outcome>; 3] = [Some(ko), None, None];
