@@ -125,8 +125,8 @@ fn error_sine_cosine(
         return None;
     }
     let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
-    // The rocker's direction times r (the angle needs no unit vector).
-    let (dx, dy) = (vx * cos_beta - vy * sin_beta, vy * cos_beta + vx * sin_beta);
+    let (ux, uy) = (vx / r, vy / r);
+    let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
     Some((pc * dy - ps * dx, pc * dx + ps * dy))
 }
 
