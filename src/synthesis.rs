@@ -583,8 +583,10 @@ fn with_extra(cost: f64, v: f64, s: &Synthesised, extra: &Extra, above: f64) -> 
     let stop = if above.is_finite() { (above - cost) / PENALTY * (1.0 + 1e-9) } else { f64::INFINITY };
     let e = extra(s, stop);
     let total = cost + PENALTY * e;
-    if e > stop && total < above {
-        // Rounding left a stopped sum short of the bar: ask for the whole of it.
+    // A value short of the bar must be the whole sum. A stopped one is past `stop` in
+    // the check's own units, which the change of units can round to a hair below it:
+    // anything that near the stop is asked for again, whole.
+    if total < above && stop.is_finite() && e >= stop * (1.0 - 1e-6) {
         return cost + PENALTY * extra(s, f64::INFINITY);
     }
     total
