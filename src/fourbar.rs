@@ -146,37 +146,29 @@ impl FourBar {
         Some(vy.atan2(vx) + branch.sign() * cos_beta.acos())
     }
 
-    /// The pins A and B at the input direction (cos φ, sin φ) on branch σ (±1), or `None`
-    /// where the linkage does not assemble: the positions of [`FourBar::solve`] without
-    /// its trigonometry (the output rocker's direction is v̂·cos β + σ·v̂⊥·sin β, with
-    /// v = A − O_out), for loops that already hold the input's direction.
-    #[inline]
-    pub fn pins_from_direction(&self, (c, s): (f64, f64), sigma: f64) -> Option<(Point2<f64>, Point2<f64>)> {
-        let (a, b, cl, d) = (self.a_m, self.b_m, self.c_m, self.d_m);
-        let (vx, vy) = (a * c - d, a * s);
-        let r_sq = vx * vx + vy * vy;
-        let r = r_sq.sqrt();
-        let cos_beta = (b * b + r_sq - cl * cl) / (2.0 * b * r);
-        if !(cos_beta.abs() <= 1.0) || !(r > 0.0) || !self.is_valid() {
-            return None;
-        }
-        let sin_beta = sigma * (1.0 - cos_beta * cos_beta).sqrt();
-        let (ux, uy) = (vx / r, vy / r);
-        let (dx, dy) = (ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
-        Some((Point2::new(a * c, a * s), Point2::new(d + b * dx, b * dy)))
-    }
-
     /// The full position at input φ on a branch.
     pub fn solve(&self, phi_rad: f64, branch: Branch) -> Option<FourBarPose> {
+        if !self.is_valid() {
+            return None;
+        }
+        let (psi, a_pin, b_pin) = self.pins(phi_rad, branch)?;
+        let cv = b_pin - a_pin;
+        let mu = self.transmission_angle(phi_rad)?;
+        Some(FourBarPose { phi_rad, psi_rad: psi, coupler_rad: cv.y.atan2(cv.x), a_pin, b_pin, mu_rad: mu })
+    }
+
+    /// The output angle ψ and the pins A and B of [`FourBar::solve`], the same bits,
+    /// without the coupler angle and μ; `None` where `solve` is `None`.
+    #[inline]
+    pub fn pins(&self, phi_rad: f64, branch: Branch) -> Option<(f64, Point2<f64>, Point2<f64>)> {
         if !self.is_valid() {
             return None;
         }
         let psi = self.output_angle(phi_rad, branch)?;
         let a_pin = Point2::new(self.a_m * phi_rad.cos(), self.a_m * phi_rad.sin());
         let b_pin = self.o_out() + self.b_m * Vector2::new(psi.cos(), psi.sin());
-        let cv = b_pin - a_pin;
-        let mu = self.transmission_angle(phi_rad)?;
-        Some(FourBarPose { phi_rad, psi_rad: psi, coupler_rad: cv.y.atan2(cv.x), a_pin, b_pin, mu_rad: mu })
+        // Where μ does not exist, solve has no pose.
+        (self.cos_mu(self.r_sq(phi_rad)).abs() <= 1.0).then_some((psi, a_pin, b_pin))
     }
 
     /// Transmission angle μ ∈ [0, π] at input φ, or `None` where it does not assemble.

@@ -629,12 +629,10 @@ pub struct SearchScene {
 
 #[derive(Debug, Clone)]
 struct SampleFrame {
-    /// cos and sin of the input's turn from the crouch, σ(θ_in − θ_in,crouch).
-    dphi: (f64, f64),
-    /// O_in in the leg frame.
-    origin: Vector,
-    /// cos and sin of the four-bar frame's direction (O_in → O_out).
-    rot: (f64, f64),
+    /// The input's turn from the crouch, σ(θ_in − θ_in,crouch), rad.
+    dphi_rad: f64,
+    /// The four-bar frame in the leg (origin O_in, x toward O_out).
+    iso: nalgebra::Isometry2<f64>,
     /// The bounding circle of each placed part that is a capsule (centre, radius).
     circles: Vec<Option<(Vector, f64)>>,
 }
@@ -697,9 +695,8 @@ impl SearchScene {
                 let iso = spec.frame(&g.leg);
                 let dphi = spec.sign * (posture.get(spec.input) - design.gear.crouch.get(spec.input));
                 SampleFrame {
-                    dphi: (dphi.cos(), dphi.sin()),
-                    origin: Vector::new(iso.translation.x, iso.translation.y),
-                    rot: (iso.rotation.cos_angle(), iso.rotation.sin_angle()),
+                    dphi_rad: dphi,
+                    iso,
                     circles: placed
                         .iter()
                         .map(|p| match p {
@@ -721,37 +718,29 @@ impl SearchScene {
     pub fn violation(&self, s: &crate::synthesis::Synthesised, stop_m: f64) -> f64 {
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
-        let (s1, c1) = s.phi1_rad.sin_cos();
-        let sigma = s.branch.sign();
-        let d = s.fourbar.d_m;
-        let half = [s.fourbar.a_m * 0.5 + r, s.fourbar.c_m * 0.5 + r, s.fourbar.b_m * 0.5 + r];
         let mut total = 0.0;
         for ((_, placed), fr) in self.samples.iter().zip(&self.frames) {
-            // The input's direction: φ₁ turned by the sample's input offset.
-            let (cp, sp) = fr.dphi;
-            let dir = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
-            let Some((pa, pb)) = s.fourbar.pins_from_direction(dir, sigma) else {
+            // The candidate's input at this sample: φ₁ plus the input's turn from the crouch.
+            let Some((_, pa, pb)) = s.fourbar.pins(s.phi1_rad + fr.dphi_rad, s.branch) else {
                 total += 2.0 * r;
                 if total > stop_m {
                     break;
                 }
                 continue;
             };
-            let (rc, rs) = fr.rot;
-            let place =
-                |x: f64, y: f64| Vector::new(fr.origin.x + rc * x - rs * y, fr.origin.y + rs * x + rc * y);
-            let (o_in, o_out) = (fr.origin, place(d, 0.0));
-            let (a, b) = (place(pa.x, pa.y), place(pb.x, pb.y));
+            let iso = &fr.iso;
+            let v = |q: Point2<f64>| Vector::new(q.x, q.y);
+            let (o_in, o_out) = (v(iso * Point2::origin()), v(iso * Point2::new(s.fourbar.d_m, 0.0)));
+            let (a, b) = (v(iso * pa), v(iso * pb));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
-            // Bounding circles: the midpoints, and half the link lengths (known) plus r.
-            let mine_circles = [(o_in + a) * 0.5, (a + b) * 0.5, (o_out + b) * 0.5];
+            let mine_circles = mine.map(|x| bounding_circle(&x));
             for (k, other) in &self.checks {
-                // Bounding circles first: most pairs are far apart (compared squared).
+                // Bounding circles first: most pairs are far apart.
                 if let SceneOther::Fixed(j) = other
                     && let Some((mb, rb)) = fr.circles[*j]
                 {
-                    let reach = c + half[*k] + rb;
-                    if (mine_circles[*k] - mb).length_squared() >= reach * reach {
+                    let (ma, ra) = mine_circles[*k];
+                    if (ma - mb).length() - ra - rb >= c {
                         continue;
                     }
                 }

@@ -1,0 +1,69 @@
+//! Where the time of one run goes: `cargo run --release --example stages [DESIGN.toml] [RUNS]`
+//! prints the median wall time of each stage of the job over RUNS runs (default 9): the
+//! synthesis, each check of the leg, the take-off simulations and each output file.
+//! The stages are timed one after another here; `synth` runs the checks and the files
+//! side by side.
+
+use std::time::{Duration, Instant};
+use synth::design::Design;
+use synth::export::{cut, dxf, mjcf, svg, urdf, view};
+use synth::interference::{Layout, check_stroke, linkage_geometry};
+use synth::pipeline::{Options, analyse, jump_analysis, stroke_path, takeoff_analysis};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let path = args.next().unwrap_or_else(|| "templates/rook.toml".into());
+    let runs: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(9);
+    let text = std::fs::read_to_string(&path).expect("the design file");
+    let d = Design::from_toml_str(&text, &path).expect("a usable design");
+    let opts = Options::default();
+    let mut table: Vec<(&str, Vec<Duration>)> = Vec::new();
+    let mut time = |name: &'static str, f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        f();
+        let e = t.elapsed();
+        match table.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, v)) => v.push(e),
+            None => table.push((name, vec![e])),
+        }
+    };
+    for _ in 0..runs {
+        let mut an = None;
+        time("analyse (synthesis and every check)", &mut || an = Some(analyse(&d, &opts).unwrap()));
+        let an = an.unwrap();
+        let l = &an.linkage;
+        time("  verification", &mut || drop(synth::verify::verify(&d, l, opts.samples)));
+        time("  whole-stroke interference", &mut || {
+            let g = &d.gear;
+            let layout = Layout::new(&d, [true; 3]);
+            drop(check_stroke(
+                &layout,
+                g.crouch.hip_rad,
+                g.extended.hip_rad,
+                &|h| linkage_geometry(l, h),
+                opts.interference_tolerance_m,
+            ));
+        });
+        time("  take-off estimates", &mut || drop(takeoff_analysis(&d, l)));
+        time("  stroke path", &mut || drop(stroke_path(&d, l, &an.takeoff.layout)));
+        time("  take-off simulations (4)", &mut || drop(jump_analysis(&d, l)));
+        let mut c = None;
+        time("fabrication layout", &mut || c = Some(cut::fabrication(&an).unwrap()));
+        let c = c.unwrap();
+        time("  <name>.urdf (with its self-check)", &mut || {
+            drop(urdf::mechanism_urdf(&d, l, &an.takeoff.layout))
+        });
+        time("  <name>.xml", &mut || drop(mjcf::mjcf(&d, l, &an.takeoff.layout)));
+        time("  view.html", &mut || drop(view::view_html(&an)));
+        time("  error.svg", &mut || drop(svg::error_plot(&an)));
+        time("  jump.svg", &mut || drop(svg::jump(&an)));
+        time("  assembly.svg", &mut || drop(svg::assembly(&an)));
+        time("  parts sheets (dxf)", &mut || drop(dxf::sheets_dxf(&c)));
+        time("every output file (side by side)", &mut || drop(synth::output_files(&an).unwrap()));
+    }
+    println!("{path}: median of {runs} runs");
+    for (name, mut v) in table {
+        v.sort();
+        println!("{:42} {:9.2} ms", name, v[v.len() / 2].as_secs_f64() * 1e3);
+    }
+}
