@@ -623,6 +623,8 @@ pub struct SearchScene {
     frames: Vec<SampleFrame>,
     /// (candidate part: 0 in horn, 1 coupler, 2 out horn; what it meets).
     checks: Vec<(usize, SceneOther)>,
+    /// Whether any check is against a fixed part.
+    any_fixed: bool,
     margin_m: f64,
     first: usize,
 }
@@ -707,7 +709,8 @@ impl SearchScene {
                 }
             })
             .collect();
-        SearchScene { layout, samples, frames, checks, margin_m, first }
+        let any_fixed = checks.iter().any(|(_, o)| matches!(o, SceneOther::Fixed(_)));
+        SearchScene { layout, samples, frames, checks, any_fixed, margin_m, first }
     }
 
     /// How far a candidate intrudes into the clearance (plus margin), summed over the
@@ -733,7 +736,9 @@ impl SearchScene {
             let (o_in, o_out) = (v(iso * Point2::origin()), v(iso * Point2::new(s.fourbar.d_m, 0.0)));
             let (a, b) = (v(iso * pa), v(iso * pb));
             let mine = [Capsule::new(o_in, a, r), Capsule::new(a, b, r), Capsule::new(o_out, b, r)];
-            let mine_circles = mine.map(|x| bounding_circle(&x));
+            // (Only scenes with fixed capsules compare bounding circles.)
+            let mine_circles =
+                if self.any_fixed { mine.map(|x| bounding_circle(&x)) } else { [(Vector::ZERO, 0.0); 3] };
             for (k, other) in &self.checks {
                 // Bounding circles first: most pairs are far apart.
                 if let SceneOther::Fixed(j) = other
