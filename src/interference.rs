@@ -617,10 +617,8 @@ pub const SEARCH_MARGIN_M: f64 = 0.3e-3;
 #[derive(Debug, Clone)]
 pub struct SearchScene {
     layout: Layout,
-    samples: Vec<(LegGeometry, Vec<Placed>)>,
-    /// Per sample: the candidate's input offset from the crouch (cos, sin), and its frame
-    /// in the leg (origin, cos, sin of its direction).
-    frames: Vec<SampleFrame>,
+    /// The hip samples, each placed once.
+    samples: Vec<SceneSample>,
     /// (candidate part: 0 in horn, 1 coupler, 2 out horn; what it meets).
     checks: Vec<(usize, SceneOther)>,
     /// Whether any check is against a fixed part.
@@ -629,12 +627,15 @@ pub struct SearchScene {
     first: usize,
 }
 
+/// One hip sample of a [`SearchScene`]: what is the same for every candidate.
 #[derive(Debug, Clone)]
-struct SampleFrame {
+struct SceneSample {
     /// The input's turn from the crouch, σ(θ_in − θ_in,crouch), rad.
     dphi_rad: f64,
     /// The four-bar frame in the leg (origin O_in, x toward O_out).
     iso: nalgebra::Isometry2<f64>,
+    /// The fixed parts, placed (the candidate's own are placeholders).
+    placed: Vec<Placed>,
     /// The bounding circle of each placed part that is a capsule (centre, radius).
     circles: Vec<Option<(Vector, f64)>>,
 }
@@ -679,6 +680,7 @@ impl SearchScene {
                 checks.push((a, SceneOther::Ground));
             }
         }
+        let spec = fb.spec();
         let samples = geometries
             .into_iter()
             .filter_map(|mut g| {
@@ -686,31 +688,24 @@ impl SearchScene {
                 let d = g.leg.tmt;
                 g.fourbars[fb.index()] = Some(FourBarPins { o_in: d, o_out: d, a: d, b: d });
                 let placed = layout.place(&g)?;
-                Some((g, placed))
-            })
-            .collect::<Vec<_>>();
-        let frames = samples
-            .iter()
-            .map(|(g, placed)| {
-                let spec = fb.spec();
                 let posture = design.gear.posture_at(g.hip_rad);
-                let iso = spec.frame(&g.leg);
-                let dphi = spec.sign * (posture.get(spec.input) - design.gear.crouch.get(spec.input));
-                SampleFrame {
-                    dphi_rad: dphi,
-                    iso,
-                    circles: placed
-                        .iter()
-                        .map(|p| match p {
-                            Placed::Capsule(c) => Some(bounding_circle(c)),
-                            Placed::Outline(_) => None,
-                        })
-                        .collect(),
-                }
+                let circles = placed
+                    .iter()
+                    .map(|p| match p {
+                        Placed::Capsule(c) => Some(bounding_circle(c)),
+                        Placed::Outline(_) => None,
+                    })
+                    .collect();
+                Some(SceneSample {
+                    dphi_rad: spec.sign * (posture.get(spec.input) - design.gear.crouch.get(spec.input)),
+                    iso: spec.frame(&g.leg),
+                    placed,
+                    circles,
+                })
             })
             .collect();
         let any_fixed = checks.iter().any(|(_, o)| matches!(o, SceneOther::Fixed(_)));
-        SearchScene { layout, samples, frames, checks, any_fixed, margin_m, first }
+        SearchScene { layout, samples, checks, any_fixed, margin_m, first }
     }
 
     /// How far a candidate intrudes into the clearance (plus margin), summed over the
@@ -722,7 +717,7 @@ impl SearchScene {
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
         let mut total = 0.0;
-        for ((_, placed), fr) in self.samples.iter().zip(&self.frames) {
+        for fr in &self.samples {
             // The candidate's input at this sample: φ₁ plus the input's turn from the crouch.
             let Some((_, pa, pb)) = s.fourbar.pins(s.phi1_rad + fr.dphi_rad, s.branch) else {
                 total += 2.0 * r;
@@ -751,7 +746,7 @@ impl SearchScene {
                 }
                 let d = match other {
                     SceneOther::Candidate(j) => distance_capsule_capsule(&mine[*k], &mine[*j]),
-                    SceneOther::Fixed(j) => self.layout.distance(&Placed::Capsule(mine[*k]), &placed[*j]),
+                    SceneOther::Fixed(j) => self.layout.distance(&Placed::Capsule(mine[*k]), &fr.placed[*j]),
                     SceneOther::Ground => self
                         .layout
                         .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
