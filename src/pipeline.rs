@@ -285,29 +285,23 @@ fn free_search(
 /// or the four-bars `made`, a search steered clear of it (seeded with that optimum).
 /// Returns the outcome and whether it was steered.
 ///
-/// Without a schedule the unconstrained search depends on the four-bar alone: `free`
-/// keeps it, so that the tries of the knee's optima search it once.
+/// `free` is the four-bar's unconstrained search when it has no schedule (it then
+/// depends on the four-bar alone, and [`analyse`] makes it once, up front).
 fn make_fourbar(
     design: &Design,
     spec: &FourBarSpec,
     made: &[Option<Synthesised>; 3],
     opts: &Options,
     hips: &[f64],
-    free: &mut [Option<Outcome>; 3],
+    free: Option<&Outcome>,
 ) -> Result<(Outcome, bool), PipelineError> {
     let task = spec.task(&design.segments, &design.gear);
     let lim = limits(design, spec);
     let sched = if design.linkage.in_series { schedule_for(design, spec, made, &opts.search) } else { None };
-    let kept = free[spec.name.index()].as_ref().filter(|_| sched.is_none()).cloned();
-    let o = match kept {
-        Some(o) => o,
+    let o = match free.filter(|_| sched.is_none()) {
+        Some(o) => o.clone(),
         None => {
-            let o = free_search(design, spec, opts, sched.as_ref())
-                .ok_or(PipelineError::NoCandidate(spec.label))?;
-            if sched.is_none() {
-                free[spec.name.index()] = Some(o.clone());
-            }
-            o
+            free_search(design, spec, opts, sched.as_ref()).ok_or(PipelineError::NoCandidate(spec.label))?
         }
     };
     if !design.linkage.interference_in_search {
@@ -336,25 +330,29 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
     // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
     // combination that is clean wins; if none is, the least bad.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
-    let mut free: [Option<Outcome>; 3] = [None, None, None];
-    let layers = design.linkage.layers;
-    if !design.linkage.in_series {
-        // Without a schedule the three unconstrained searches depend on their four-bar
-        // alone: made side by side, first.
-        let outs: Vec<Option<Outcome>> =
-            FOURBARS.par_iter().map(|spec| free_search(design, spec, opts, None)).collect();
-        for (slot, o) in free.iter_mut().zip(outs) {
-            *slot = o;
-        }
-    }
+    // The unconstrained searches of the four-bars without a schedule (the knee always,
+    // the others unless in series) depend on their four-bar alone: made once, side by
+    // side, up front.
+    let in_series = design.linkage.in_series;
+    let free: Vec<Option<Outcome>> = FOURBARS
+        .par_iter()
+        .map(|spec| {
+            (!in_series || spec.upstream().is_empty())
+                .then(|| free_search(design, spec, opts, None))
+                .flatten()
+        })
+        .collect();
     // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
     // share a layer: otherwise it is the same for every knee option, and is made beside
     // the knee.
-    let ankle_is_alone = layers[1] != layers[0] && !design.linkage.in_series;
-    let (mut knee_free, mut ankle_free) = (free.clone(), free.clone());
+    let layers = design.linkage.layers;
+    let ankle_is_alone = layers[1] != layers[0] && !in_series;
     let (knee, ankle_alone) = rayon::join(
-        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, &mut knee_free),
-        || ankle_is_alone.then(|| make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, &mut ankle_free)),
+        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref()),
+        || {
+            ankle_is_alone
+                .then(|| make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref()))
+        },
     );
     let knee = knee?;
     let ankle_alone = ankle_alone.transpose()?;
@@ -383,7 +381,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             let i = spec.name.index();
             let (o, st) = match &ankle_alone {
                 Some(a) if i == ankle_spec.name.index() => a.clone(),
-                _ => make_fourbar(design, spec, &made, opts, &hips, &mut free)?,
+                _ => make_fourbar(design, spec, &made, opts, &hips, free[i].as_ref())?,
             };
             made[i] = Some(o.best);
             steered[i] = st;
