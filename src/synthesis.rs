@@ -640,13 +640,17 @@ pub fn synthesise_seeded(
     }
     let (lo, hi, t_span) = search_box(task, limits);
     let [na, np, nt] = settings.grid;
+    // The objective of this search: a choice at a sample count, smoothed or not, asked
+    // up to a bar (see [`objective`]).
+    let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {
+        objective(task, limits, ch, samples, smooth, extra, schedule, above)
+    };
+    let at = |x: &[f64; 3]| Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
 
     // Stage 1: grid. Each point: (cost, choice).
     let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
         .into_par_iter()
-        .map(|ch| {
-            (objective(task, limits, &ch, settings.coarse_samples, false, extra, schedule, f64::INFINITY), ch)
-        })
+        .map(|ch| (cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch))
         .collect();
     let mut evaluations = grid.len();
     grid.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -673,38 +677,12 @@ pub fn synthesise_seeded(
     let runs: Vec<((f64, Choice), usize)> = starts
         .par_iter()
         .map(|st| {
-            let mut f = |x: &[f64; 3], above: f64| {
-                objective(
-                    task,
-                    limits,
-                    &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
-                    settings.coarse_samples,
-                    true,
-                    extra,
-                    schedule,
-                    above,
-                )
-            };
+            let mut f = |x: &[f64; 3], above: f64| cost(&at(x), settings.coarse_samples, true, above);
             let (x, _, n) =
                 nelder_mead_bounded(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
-            let ch = Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
+            let ch = at(&x);
             // Rank the local optima by the true objective (the maximum, not the p-norm).
-            (
-                (
-                    objective(
-                        task,
-                        limits,
-                        &ch,
-                        settings.coarse_samples,
-                        false,
-                        extra,
-                        schedule,
-                        f64::INFINITY,
-                    ),
-                    ch,
-                ),
-                n,
-            )
+            ((cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch), n)
         })
         .collect();
     evaluations += runs.iter().map(|r| r.1).sum::<usize>();
@@ -715,18 +693,7 @@ pub fn synthesise_seeded(
         .par_iter()
         .take(settings.polished)
         .map(|(_, ch)| {
-            let mut g = |x: &[f64; 3], above: f64| {
-                objective(
-                    task,
-                    limits,
-                    &Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] },
-                    settings.fine_samples,
-                    false,
-                    extra,
-                    schedule,
-                    above,
-                )
-            };
+            let mut g = |x: &[f64; 3], above: f64| cost(&at(x), settings.fine_samples, false, above);
             // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
             // simplex about the last best point moves it on.
             let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
@@ -739,7 +706,7 @@ pub fn synthesise_seeded(
                     v = vn;
                 }
             }
-            ((v, Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }), evals)
+            ((v, at(&x)), evals)
         })
         .collect();
     evaluations += polished.iter().map(|r| r.1).sum::<usize>();
