@@ -3,11 +3,11 @@
 //! recorded in `tests/data/search_baseline.csv`.
 //!
 //! The baseline was recorded by the search as it stood before it was made faster (commit
-//! 4ecdc35, 274 ms for the rook end to end), with `cargo test --release --test no_worse
-//! -- --ignored record_baseline`. It covers the reference table of SPEC §5 (each four-bar
-//! alone, `interference = false`, max_link 1.5 and 3), both templates, and 22 designs
-//! generated from them with a fixed seed (segment lengths within ±12 %, max_link 1.5 to
-//! 3, the interference steering on).
+//! 4ecdc35, 274 ms for the rook end to end), with `SYNTH_RECORD_BASELINE=1 cargo test
+//! --release --test no_worse -- --ignored record_baseline`. It covers the reference table
+//! of SPEC §5 (each four-bar alone, `interference = false`, max_link 1.5 and 3), both
+//! templates, and 22 designs generated from them with a fixed seed (segment lengths within
+//! ±12 %, max_link 1.5 to 3, the interference steering on).
 
 use synth::design::Design;
 use synth::pipeline::{Options, analyse};
@@ -113,6 +113,11 @@ fn measure() -> Vec<(String, f64)> {
 #[test]
 #[ignore = "writes the baseline; run only on the search the baseline is to record"]
 fn record_baseline() {
+    // Never by accident (`cargo test -- --ignored` runs every ignored test).
+    assert!(
+        std::env::var_os("SYNTH_RECORD_BASELINE").is_some(),
+        "set SYNTH_RECORD_BASELINE=1 to rewrite tests/data/search_baseline.csv"
+    );
     let mut s = String::from("key,worst_deg\n");
     for (k, v) in measure() {
         s.push_str(&format!("{k},{v:.9}\n"));
@@ -151,7 +156,8 @@ fn no_figure_is_worse_than_the_baseline() {
 #[test]
 #[ignore = "a tool for comparing builds, not a check"]
 fn fingerprint() {
-    let Ok(path) = std::env::var("SYNTH_FINGERPRINT") else { return };
+    let path =
+        std::env::var("SYNTH_FINGERPRINT").expect("SYNTH_FINGERPRINT=FILE: where to write the four-bars");
     let mut s = String::new();
     for (name, text) in designs() {
         let d = Design::from_toml_str(&text, &name).unwrap();
