@@ -145,6 +145,14 @@ pub fn jump_csv(an: &Analysis) -> String {
 /// One file to make.
 type Make<'a> = Box<dyn Fn() -> Result<OutputFile, ExportError> + Sync + 'a>;
 
+/// A file made by a function that may fail.
+fn file<'a, E>(name: String, f: impl Fn() -> Result<String, E> + Sync + 'a) -> Make<'a>
+where
+    ExportError: From<E>,
+{
+    Box::new(move || Ok(OutputFile::text(name.clone(), f()?)))
+}
+
 /// A file made by a function that cannot fail.
 fn text<'a>(name: String, f: impl Fn() -> String + Sync + 'a) -> Make<'a> {
     Box::new(move || Ok(OutputFile::text(name.clone(), f())))
@@ -160,29 +168,12 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
     let cut = cut::fabrication(an)?;
     // Every file is independent of the others: made in parallel, kept in this order.
     let mut makers: Vec<Make> = vec![
-        Box::new(|| {
-            Ok(OutputFile::text(
-                format!("{n}.urdf"),
-                urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)?,
-            ))
-        }),
-        Box::new(|| Ok(OutputFile::text(format!("{n}_gear.urdf"), urdf::gear_urdf(d, &gear_layout)?))),
-        Box::new(|| {
-            Ok(OutputFile::text(
-                format!("{n}_loops.json"),
-                urdf::loops_json(d, &an.linkage, &an.takeoff.layout)?,
-            ))
-        }),
-        Box::new(|| {
-            Ok(OutputFile::text(format!("{n}.xml"), mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)?))
-        }),
+        file(format!("{n}.urdf"), || urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)),
+        file(format!("{n}_gear.urdf"), || urdf::gear_urdf(d, &gear_layout)),
+        file(format!("{n}_loops.json"), || urdf::loops_json(d, &an.linkage, &an.takeoff.layout)),
+        file(format!("{n}.xml"), || mjcf::mjcf(d, &an.linkage, &an.takeoff.layout)),
         text("assembly.svg".into(), || svg::assembly(an)),
-        Box::new(|| {
-            Ok(OutputFile::text(
-                format!("parts_{}.dxf", cut.sheet_name.to_lowercase()),
-                dxf::sheets_dxf(&cut)?,
-            ))
-        }),
+        file(format!("parts_{}.dxf", cut.sheet_name.to_lowercase()), || dxf::sheets_dxf(&cut)),
         text("construction.svg".into(), || svg::construction(an)),
         text("error.svg".into(), || svg::error_plot(an)),
         text("jump.svg".into(), || svg::jump(an)),
@@ -197,9 +188,7 @@ pub fn files(an: &Analysis) -> Result<Vec<OutputFile>, ExportError> {
     }
     for (i, p) in cut.parts.iter().enumerate() {
         let cut = &cut;
-        makers.push(Box::new(move || {
-            Ok(OutputFile::text(format!("part_{}.dxf", p.name), dxf::part_dxf(cut, i)?))
-        }));
+        makers.push(file(format!("part_{}.dxf", p.name), move || dxf::part_dxf(cut, i)));
     }
     makers.par_iter().map(|m| m()).collect()
 }
