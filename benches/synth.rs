@@ -89,7 +89,9 @@ fn sweep(c: &mut Criterion) {
     g.throughput(Throughput::Elements(20));
     g.bench_function("rook, 20 points, all cores", |b| {
         b.iter(|| {
-            synth::sweep::run(text, "rook.toml", &study, None, &Options::default(), None, &|_, _| {}).unwrap()
+            synth::sweep::run(text, "rook.toml", &study, &Options::default(), Default::default(), &|_, _| {})
+                .unwrap()
+                .0
         })
     });
     g.finish();

@@ -138,6 +138,11 @@ struct SweepArgs {
     /// Seed of the --sample draw: the same seed gives the same designs everywhere.
     #[arg(long, default_value_t = 1, requires = "sample")]
     seed: u64,
+    /// Warm starts: after every point has run alone, each point tries its grid
+    /// neighbours' legs and keeps one that is better (never worse than alone; along a
+    /// bound that only loosens, never worse than the tighter neighbour). Grids only.
+    #[arg(long)]
+    warm: bool,
 }
 
 #[derive(Subcommand)]
@@ -439,7 +444,7 @@ fn init(path: &Path, template: &str, force: bool) -> Result<u8, Failure> {
 
 fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
     use std::io::IsTerminal as _;
-    use synth::sweep::{Shard, ShardRecord, Study, Vary, csv, run, svg};
+    use synth::sweep::{Execution, Shard, ShardRecord, Study, Vary, csv, run, svg};
     let Some(path) = args.design.as_deref() else {
         return Err(anyhow::anyhow!("synth sweep: give the design file, or `synth sweep merge DIR…`").into());
     };
@@ -476,8 +481,9 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
             }
         }
     };
-    let points = run(&text, &file, &study, shard, &Options::default(), jobs, &progress)
-        .map_err(anyhow::Error::from)?;
+    let how = Execution { shard, jobs, warm: args.warm };
+    let (points, warm) =
+        run(&text, &file, &study, &Options::default(), how, &progress).map_err(anyhow::Error::from)?;
     let max_error_deg = design.linkage.max_error_rad.to_degrees();
     let files = match shard {
         // A shard: its rows and what they are a slice of; the plot comes with the merge.
@@ -513,6 +519,15 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         if shard.is_some() { "sweep.csv and sweep_shard.json" } else { "sweep.csv and sweep.svg" },
         out.display()
     );
+    if let Some(w) = warm {
+        outln!(
+            "warm starts: {} of {} points took a leg from a neighbour's, in {} rounds{}",
+            w.improved,
+            points.len(),
+            w.rounds,
+            if w.settled { "" } else { " (stopped at the cap: the rounds had not settled)" }
+        );
+    }
     if !points.is_empty() && unusable == points.len() {
         let why =
             points.first().and_then(|p| p.result.as_ref().err()).map(ToString::to_string).unwrap_or_default();

@@ -11,7 +11,9 @@ use crate::leg::Joint;
 use crate::linkage::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
-use crate::synthesis::{Limits, Outcome, Schedule, SearchSettings, Synthesised, synthesise_seeded};
+use crate::synthesis::{
+    Choice, Limits, Outcome, Schedule, SearchSettings, Synthesised, polish_seeded, synthesise_seeded,
+};
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::topology::{FOURBARS, FourBarSpec};
 use crate::verify::{DEFAULT_SAMPLES, Verification, limits, verify};
@@ -183,7 +185,63 @@ pub struct TakeoffAnalysis {
     pub layout: Parts,
 }
 
+/// How two legs of one design compare ([`Analysis::rank`]): the one with fewer
+/// interferences over the stroke first (none is best), then the one nearer to meeting
+/// the limits (0 when it meets them), then the smaller worst joint error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegRank {
+    /// Interferences over the stroke (pairs of parts, each over a run of hip angles).
+    pub interferences: usize,
+    /// How far the four-bars are from the design's limits (link lengths, transmission
+    /// angle), summed ([`crate::synthesis::violation`]): 0 when they meet them all.
+    pub limit_violation: f64,
+    /// The largest of the joints' worst errors, rad.
+    pub worst_joint_error_rad: f64,
+}
+
+impl LegRank {
+    /// Whether this leg is better than `other`: fewer interferences; else as many and
+    /// nearer the limits by more than `by`; else as near and with a worst joint error
+    /// smaller by more than `by` (rad). (`by` = 0: better at all.)
+    pub fn better_than(&self, other: &LegRank, by: f64) -> bool {
+        if self.interferences != other.interferences {
+            return self.interferences < other.interferences;
+        }
+        if self.limit_violation != other.limit_violation {
+            return self.limit_violation < other.limit_violation - by;
+        }
+        self.worst_joint_error_rad < other.worst_joint_error_rad - by
+    }
+
+    /// The rank of the leg of `fourbars` in `design`, from its verification and its
+    /// whole-stroke interference check.
+    fn of(design: &Design, fourbars: &[Synthesised; 3], v: &Verification, i: &StrokeCheck) -> LegRank {
+        let nan_high = |e: f64| if e.is_nan() { f64::INFINITY } else { e };
+        LegRank {
+            interferences: i.interference.len(),
+            limit_violation: fourbars
+                .iter()
+                .zip(&FOURBARS)
+                .map(|(s, spec)| {
+                    crate::synthesis::violation(s, &limits(design, spec)).unwrap_or(f64::INFINITY)
+                })
+                .sum(),
+            worst_joint_error_rad: v.joints.iter().map(|j| nan_high(j.worst_error_rad)).fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether the four-bars meet every limit.
+    pub fn within_limits(&self) -> bool {
+        self.limit_violation == 0.0
+    }
+}
+
 impl Analysis {
+    /// The leg's rank among the legs of its design (see [`LegRank`]).
+    pub fn rank(&self) -> LegRank {
+        LegRank::of(&self.design, &self.linkage.fourbars, &self.verification, &self.interference)
+    }
+
     /// Whether every check passed.
     pub fn passed(&self) -> bool {
         self.failures().is_empty()
@@ -320,10 +378,7 @@ fn make_fourbar(
 
 /// Synthesises and verifies a design.
 pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineError> {
-    let g = &design.gear;
-    let hips: Vec<f64> = (0..=opts.search_interference_samples)
-        .map(|k| g.hip_at_fraction(k as f64 / opts.search_interference_samples.max(1) as f64))
-        .collect();
+    let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
     // the one the search happens to rank first can leave the tmt no room: then its next
@@ -413,63 +468,167 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             adopt(o, s, &limits(design, &FOURBARS[i]), &opts.search);
         }
     }
-    let linkage = LegLinkage {
-        segments: design.segments,
-        gear: design.gear,
-        fourbars: [outcomes[0].best, outcomes[1].best, outcomes[2].best],
-    };
-    // The checks of the leg are independent of each other: run side by side.
-    let ((verification, interference), ((takeoff, path), jump)) = rayon::join(
+    Ok(checked(design, opts, outcomes, steered, refined))
+}
+
+/// The hip angles of the search's sampled interference check.
+fn search_hips(design: &Design, opts: &Options) -> Vec<f64> {
+    let n = opts.search_interference_samples;
+    (0..=n).map(|k| design.gear.hip_at_fraction(k as f64 / n.max(1) as f64)).collect()
+}
+
+/// The checks that rank a leg ([`LegRank`]): its verification and its whole-stroke
+/// interference check, side by side.
+fn mechanism_checks(design: &Design, opts: &Options, linkage: &LegLinkage) -> (Verification, StrokeCheck) {
+    let g = &design.gear;
+    rayon::join(
+        || verify(design, linkage, opts.samples),
         || {
-            rayon::join(
-                || verify(design, &linkage, opts.samples),
-                || {
-                    check_stroke(
-                        &Layout::new(design, [true; 3]),
-                        g.crouch.hip_rad,
-                        g.extended.hip_rad,
-                        &|h| linkage_geometry(&linkage, h),
-                        opts.interference_tolerance_m,
-                    )
-                },
+            check_stroke(
+                &Layout::new(design, [true; 3]),
+                g.crouch.hip_rad,
+                g.extended.hip_rad,
+                &|h| linkage_geometry(linkage, h),
+                opts.interference_tolerance_m,
             )
         },
-        || {
-            rayon::join(
-                || {
-                    let takeoff = takeoff_analysis(design, &linkage);
-                    let path = stroke_path(design, &linkage, &takeoff.layout);
-                    (takeoff, path)
-                },
-                || jump_analysis(design, &linkage),
-            )
-        },
-    );
-    Ok(Analysis {
-        design: design.clone(),
-        linkage,
-        outcomes,
-        verification,
-        interference,
-        interference_steered: steered,
-        takeoff,
-        path,
-        jump,
-        refined,
-    })
+    )
+}
+
+/// The analysis of the leg the searches gave: every check of it.
+fn checked(
+    design: &Design,
+    opts: &Options,
+    outcomes: Vec<Outcome>,
+    steered: [bool; 3],
+    refined: Option<Refined>,
+) -> Analysis {
+    Candidate::new(design, opts, outcomes, steered).analysis(design, refined)
+}
+
+/// A leg with the checks that rank it ([`LegRank`]), the rest of its analysis still to
+/// make: for trying many legs of one design and analysing only the one kept.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    outcomes: Vec<Outcome>,
+    steered: [bool; 3],
+    linkage: LegLinkage,
+    verification: Verification,
+    interference: StrokeCheck,
+    /// The leg's rank.
+    pub rank: LegRank,
+}
+
+impl Candidate {
+    fn new(design: &Design, opts: &Options, outcomes: Vec<Outcome>, steered: [bool; 3]) -> Candidate {
+        let linkage = LegLinkage {
+            segments: design.segments,
+            gear: design.gear,
+            fourbars: [outcomes[0].best, outcomes[1].best, outcomes[2].best],
+        };
+        let (verification, interference) = mechanism_checks(design, opts, &linkage);
+        let rank = LegRank::of(design, &linkage.fourbars, &verification, &interference);
+        Candidate { outcomes, steered, linkage, verification, interference, rank }
+    }
+
+    /// The leg of given four-bars (a neighbouring design's, say): each four-bar's
+    /// outcome as a search would report it (its dense error, and whether it meets this
+    /// design's limits). Nothing is searched.
+    pub fn of_linkage(design: &Design, opts: &Options, fourbars: [Synthesised; 3]) -> Candidate {
+        let outcomes = fourbars
+            .iter()
+            .zip(&FOURBARS)
+            .map(|(s, spec)| outcome_of(*s, &limits(design, spec), &opts.search, 0))
+            .collect();
+        Candidate::new(design, opts, outcomes, [false; 3])
+    }
+
+    /// The whole analysis of the leg (`design` as the candidate was made for): the
+    /// take-off estimates, the stroke path and the simulated jumps added.
+    pub fn analysis(self, design: &Design, refined: Option<Refined>) -> Analysis {
+        let linkage = self.linkage;
+        let ((takeoff, path), jump) = rayon::join(
+            || {
+                let takeoff = takeoff_analysis(design, &linkage);
+                let path = stroke_path(design, &linkage, &takeoff.layout);
+                (takeoff, path)
+            },
+            || jump_analysis(design, &linkage),
+        );
+        Analysis {
+            design: design.clone(),
+            linkage,
+            outcomes: self.outcomes,
+            verification: self.verification,
+            interference: self.interference,
+            interference_steered: self.steered,
+            takeoff,
+            path,
+            jump,
+            refined,
+        }
+    }
+}
+
+/// The leg searched locally from `seeds` (one choice per four-bar, knee, ankle, tmt;
+/// a neighbouring design's optimum, say): each four-bar is polished from its seed
+/// ([`polish_seeded`]), against the four-bars upstream of it when the design is in
+/// series, and polished again with the interference penalty when its optimum meets the
+/// leg or the four-bars made before it, as [`analyse`] steers its searches. The
+/// leg-level objectives other than `joints` are not run.
+pub fn search_from(design: &Design, opts: &Options, seeds: &[Choice; 3]) -> Result<Candidate, PipelineError> {
+    let hips = search_hips(design, opts);
+    let mut made: [Option<Synthesised>; 3] = [None; 3];
+    let mut outcomes = Vec::with_capacity(3);
+    let mut steered = [false; 3];
+    for (i, spec) in FOURBARS.iter().enumerate() {
+        let task = spec.task(&design.segments, &design.gear);
+        let lim = limits(design, spec);
+        let sched =
+            if design.linkage.in_series { schedule_for(design, spec, &made, &opts.search) } else { None };
+        let none = |_: &Synthesised, _| 0.0;
+        let o = polish_seeded(&task, &lim, &opts.search, &none, &seeds[i], sched.as_ref())
+            .ok_or(PipelineError::NoCandidate(spec.label))?;
+        let o = if design.linkage.interference_in_search {
+            let scene = scene_for(design, spec, &made, opts, &hips);
+            let extra = |s: &Synthesised, stop: f64| scene.violation(s, stop * task.d_m) / task.d_m;
+            if extra(&o.best, f64::INFINITY) == 0.0 {
+                o
+            } else {
+                steered[i] = true;
+                let o2 = polish_seeded(&task, &lim, &opts.search, &extra, &o.best.choice, sched.as_ref())
+                    .ok_or(PipelineError::NoCandidate(spec.label))?;
+                if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }
+            }
+        } else {
+            o
+        };
+        made[i] = Some(o.best);
+        outcomes.push(o);
+    }
+    Ok(Candidate::new(design, opts, outcomes, steered))
+}
+
+/// A four-bar as a search's outcome: its own structural error over the final samples,
+/// whether it meets the limits, no alternatives.
+fn outcome_of(s: Synthesised, lim: &Limits, search: &SearchSettings, evaluations: usize) -> Outcome {
+    let (err, at) =
+        crate::synthesis::structural_error(&s, search.final_samples).unwrap_or((f64::INFINITY, 0.0));
+    Outcome {
+        best: s,
+        worst_error_rad: err,
+        worst_at_fraction: at,
+        feasible: crate::synthesis::violation(&s, lim) == Some(0.0),
+        evaluations,
+        alternatives: Vec::new(),
+        series_error_rad: None,
+    }
 }
 
 /// Makes a four-bar of the leg-level search an outcome's best: its own structural
 /// error, feasibility on the limits, no alternatives.
 fn adopt(o: &mut Outcome, s: Synthesised, lim: &Limits, search: &SearchSettings) {
-    let (err, at) =
-        crate::synthesis::structural_error(&s, search.final_samples).unwrap_or((f64::INFINITY, 0.0));
-    o.feasible = crate::synthesis::violation(&s, lim) == Some(0.0);
-    o.best = s;
-    o.worst_error_rad = err;
-    o.worst_at_fraction = at;
-    o.alternatives.clear();
-    o.series_error_rad = None;
+    *o = outcome_of(s, lim, search, o.evaluations);
 }
 
 /// The linkage along the stroke (see [`StrokePath`]).

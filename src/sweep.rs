@@ -6,11 +6,15 @@
 //! one bad point never stops the sweep. Points run in parallel on all cores (rayon), and
 //! the results are in grid order, so a parallel sweep writes the same bytes as a serial one.
 //!
+//! With warm starts ([`Execution::warm`]) the points then try their grid neighbours'
+//! legs in rounds, and keep one that ranks better ([`crate::pipeline::LegRank`]).
+//!
 //! Entry points: [`Vary::parse`], [`run`], [`csv`], [`svg()`].
 
-use crate::design::{Design, DesignError, NUMERIC_KEYS};
+use crate::design::{Design, DesignError, NUMERIC_KEYS, Objective};
 use crate::leg::Joint;
-use crate::pipeline::{Options, PipelineError, analyse};
+use crate::pipeline::{Analysis, Candidate, LegRank, Options, PipelineError, analyse, search_from};
+use crate::synthesis::Synthesised;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -192,6 +196,9 @@ pub struct Point {
     pub values: Vec<f64>,
     /// The result, or why there is none (an unusable design at this point).
     pub result: Result<PointResult, PointError>,
+    /// The rank of the point's leg (`None` when it has none, or for a row read back
+    /// from a shard's sweep.csv).
+    pub rank: Option<LegRank>,
 }
 
 /// The design text at a grid point.
@@ -203,27 +210,46 @@ pub fn design_text(base: &toml::Table, vary: &[Vary], values: &[f64]) -> Result<
     toml::to_string(&t).map_err(|e| PointError::Text(e.to_string()))
 }
 
+/// A point's leg, kept for its neighbours' warm starts.
+#[derive(Debug, Clone)]
+struct Held {
+    design: Design,
+    fourbars: [Synthesised; 3],
+    rank: LegRank,
+}
+
+/// The point's design, parsed from its regenerated text.
+fn point_design(base: &toml::Table, file: &str, vary: &[Vary], values: &[f64]) -> Result<Design, PointError> {
+    let text = design_text(base, vary, values)?;
+    // The point's text is regenerated, so its line numbers are not the file's: name the
+    // key and the value instead.
+    Design::from_toml_str(&text, file).map_err(|e| {
+        let at: Vec<String> = vary.iter().zip(values).map(|(v, x)| format!("{} = {x}", v.key)).collect();
+        PointError::Unusable { file: e.file, at: at.join(", "), key: e.key, message: e.message }
+    })
+}
+
+/// A point alone: exactly a single run of its design.
 fn evaluate(
     base: &toml::Table,
     file: &str,
     vary: &[Vary],
     values: &[f64],
     opts: &Options,
-) -> Result<PointResult, PointError> {
-    let text = design_text(base, vary, values)?;
-    // The point's text is regenerated, so its line numbers are not the file's: name the
-    // key and the value instead.
-    let d = Design::from_toml_str(&text, file).map_err(|e| {
-        let at: Vec<String> = vary.iter().zip(values).map(|(v, x)| format!("{} = {x}", v.key)).collect();
-        PointError::Unusable { file: e.file, at: at.join(", "), key: e.key, message: e.message }
-    })?;
+) -> Result<(PointResult, Held), PointError> {
+    let d = point_design(base, file, vary, values)?;
     let an = analyse(&d, opts)?;
+    Ok(summarise(d, &an))
+}
+
+/// A point's row and its leg.
+fn summarise(design: Design, an: &Analysis) -> (PointResult, Held) {
     let v = &an.verification;
     let failures = an.failures();
     let lk = an.takeoff.linkage.as_ref();
     let jump =
         an.jump.linkage_massed.as_ref().map(|r| &r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
-    Ok(PointResult {
+    let row = PointResult {
         worst_error_deg: [0, 1, 2].map(|i| v.joints[i].worst_error_rad.to_degrees()),
         mu_min_deg: [0, 1, 2].map(|i| v.fourbars[i].mu_range_rad.map_or(f64::NAN, |m| m.0.to_degrees())),
         interference: an.interference.interference.len(),
@@ -234,7 +260,130 @@ fn evaluate(
         jump_omega_radps: jump.map(|j| j.omega_radps),
         passed: failures.is_empty(),
         reason: failures.first().map(ToString::to_string),
-    })
+    };
+    (row, Held { design, fourbars: an.linkage.fourbars, rank: an.rank() })
+}
+
+/// The least improvement, rad, for which a point takes a leg polished from a
+/// neighbour's: it stops legs creeping back and forth between neighbours by rounding.
+/// (A neighbour's leg taken as it is needs only be better at all.)
+const WARM_GAIN_RAD: f64 = 1e-6;
+
+/// Whether two designs have the same mechanism problem: the same segments and gear
+/// model, so that a leg of one is a leg of the other (the bounds, masses and the like
+/// may differ).
+fn same_problem(a: &Design, b: &Design) -> bool {
+    a.segments == b.segments && a.gear == b.gear
+}
+
+/// The best of the legs point `here` can make from its neighbour `from`'s, if it beats
+/// `best` (the point's leg so far): `from`'s leg as it is, when the two points pose the
+/// same mechanism problem, and the leg searched locally from `from`'s four-bars.
+fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Update {
+    let d = &here.design;
+    let mut found: Option<Candidate> = None;
+    if same_problem(d, &from.design) {
+        let c = Candidate::of_linkage(d, opts, from.fourbars);
+        if c.rank.better_than(&best, 0.0) {
+            found = Some(c);
+        }
+    }
+    let bar = found.as_ref().map_or(best, |c| c.rank);
+    if let Ok(c) = search_from(d, opts, &from.fourbars.map(|s| s.choice))
+        && c.rank.better_than(&bar, WARM_GAIN_RAD)
+    {
+        found = Some(c);
+    }
+    found.map(|c| summarise(d.clone(), &c.analysis(d, None)))
+}
+
+/// Neighbours of each grid point: the points one step away along each key.
+fn grid_neighbours(steps: &[usize]) -> Vec<Vec<usize>> {
+    let n: usize = steps.iter().product();
+    (0..n)
+        .map(|i| {
+            let mut out = Vec::new();
+            // Row-major, the last key fastest.
+            let mut stride = 1;
+            for &k in steps.iter().rev() {
+                let c = (i / stride) % k;
+                if c > 0 {
+                    out.push(i - stride);
+                }
+                if c + 1 < k {
+                    out.push(i + stride);
+                }
+                stride *= k;
+            }
+            out.sort_unstable();
+            out
+        })
+        .collect()
+}
+
+/// What the warm starts did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct WarmSummary {
+    /// Rounds run (in each, every point tries the legs its neighbours took in the last).
+    pub rounds: usize,
+    /// Points whose leg came from a neighbour's.
+    pub improved: usize,
+    /// Whether the rounds ended because no point changed (not at the cap).
+    pub settled: bool,
+}
+
+/// A point's row and leg, when it takes a new one.
+type Update = Option<(PointResult, Held)>;
+
+/// Runs a closure over the listed points (in parallel or not), in their order.
+type MapPoints<'a> = dyn Fn(&(dyn Fn(usize) -> Update + Sync), &[usize]) -> Vec<Update> + 'a;
+
+/// The warm rounds over the grid (see [`Execution::warm`]), in place. `map` runs a
+/// closure over the points that may change, in parallel or not.
+fn warm_rounds(
+    results: &mut [Result<(PointResult, Held), PointError>],
+    neighbours: &[Vec<usize>],
+    opts: &Options,
+    map: &MapPoints,
+) -> WarmSummary {
+    let n = results.len();
+    let cap = n.max(1);
+    let mut changed = vec![true; n];
+    let mut took = vec![false; n];
+    let mut summary = WarmSummary::default();
+    while summary.rounds < cap {
+        let todo: Vec<usize> = (0..n).filter(|&i| neighbours[i].iter().any(|&j| changed[j])).collect();
+        if todo.is_empty() {
+            summary.settled = true;
+            break;
+        }
+        summary.rounds += 1;
+        let view: &[Result<(PointResult, Held), PointError>] = results;
+        let try_point = |i: usize| {
+            let here = &view[i].as_ref().ok()?.1;
+            let mut best: Update = None;
+            for &j in neighbours[i].iter().filter(|&&j| changed[j]) {
+                let Ok((_, from)) = &view[j] else { continue };
+                let bar = best.as_ref().map_or(here.rank, |b| b.1.rank);
+                if let Some(c) = warm_candidate(here, from, bar, opts) {
+                    best = Some(c);
+                }
+            }
+            best
+        };
+        let updates = map(&try_point, &todo);
+        changed = vec![false; n];
+        for (i, u) in todo.into_iter().zip(updates) {
+            if let Some(u) = u {
+                results[i] = Ok(u);
+                changed[i] = true;
+                took[i] = true;
+            }
+        }
+    }
+    summary.settled |= !changed.iter().any(|&c| c);
+    summary.improved = took.iter().filter(|&&t| t).count();
+    summary
 }
 
 /// How a study's points are chosen.
@@ -435,19 +584,36 @@ impl Shard {
     }
 }
 
-/// Runs the study (or one shard of it). `jobs`: threads (`None`: all cores). `progress`
-/// is called with the number of points done, from a worker thread.
+/// How a study runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Execution {
+    /// Only this slice of the study (`None`: all of it).
+    pub shard: Option<Shard>,
+    /// Threads (`None`: all cores; 1 runs serially).
+    pub jobs: Option<usize>,
+    /// Warm starts: after every point has run alone, each point tries its grid
+    /// neighbours' legs, in rounds, and takes one that ranks better ([`LegRank`]): the
+    /// neighbour's leg as it is, when the two points differ only in keys that leave the
+    /// mechanism problem unchanged (bounds, masses, …), and the leg searched locally from
+    /// the neighbour's four-bars. A round's legs are what the last round left, so the
+    /// result does not depend on the threads. A point is never worse than alone; along a
+    /// key that only loosens the bounds, the leg is never worse than the tighter
+    /// neighbour's. Grids only, whole (no shard), and `objective = "joints"` only.
+    pub warm: bool,
+}
+
+/// Runs the study (or one shard of it). `progress` is called with the number of points
+/// done, from a worker thread (the warm rounds do not report).
 pub fn run(
     design_text: &str,
     file: &str,
     study: &Study,
-    shard: Option<Shard>,
     opts: &Options,
-    jobs: Option<usize>,
+    how: Execution,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Vec<Point>, SweepError> {
+) -> Result<(Vec<Point>, Option<WarmSummary>), SweepError> {
     // The base design must be usable, and every key must name a number it can hold.
-    Design::from_toml_str(design_text, file)?;
+    let base_design = Design::from_toml_str(design_text, file)?;
     let base: toml::Table = toml::from_str(design_text).map_err(|e| DesignError {
         file: file.into(),
         line: None,
@@ -461,34 +627,79 @@ pub fn run(
             return Err(SweepError::UnknownKey { key: v.key.clone() });
         }
     }
+    if how.warm {
+        let why = if how.shard.is_some() {
+            Some("--warm needs the whole study: a point's neighbours may be in other shards")
+        } else if study.plan != Plan::Grid {
+            Some("--warm needs a grid: its neighbours are the points one step away along a key")
+        } else if base_design.linkage.objective != Objective::Joints {
+            Some("--warm ranks legs by their worst joint error: it needs objective = \"joints\"")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(SweepError::BadStudy(why.into()));
+        }
+    }
     let all = study.points();
     let grid: Vec<Vec<f64>> = all
         .into_iter()
         .enumerate()
-        .filter(|(i, _)| shard.is_none_or(|s| s.holds(*i)))
+        .filter(|(i, _)| how.shard.is_none_or(|s| s.holds(*i)))
         .map(|(_, p)| p)
         .collect();
     let done = AtomicUsize::new(0);
     let total = grid.len();
+    // A panic in one point must not stop the sweep: keep it as that row's reason.
+    let guarded = |f: &dyn Fn() -> Result<(PointResult, Held), PointError>| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(Err(PointError::Internal))
+    };
     let work = |values: &Vec<f64>| {
-        // A panic in one point must not stop the sweep: keep it as that row's reason.
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            evaluate(&base, file, &vary, values, opts)
-        }))
-        .unwrap_or(Err(PointError::Internal));
+        let r = guarded(&|| evaluate(&base, file, &vary, values, opts));
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-        Point { values: values.clone(), result: r }
+        r
     };
-    let points = match jobs {
-        Some(1) => grid.iter().map(work).collect(),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map(|pool| pool.install(|| grid.par_iter().map(work).collect()))
-            .unwrap_or_else(|_| grid.iter().map(work).collect()),
-        None => grid.par_iter().map(work).collect(),
+    let pool = match how.jobs {
+        Some(n) if n > 1 => rayon::ThreadPoolBuilder::new().num_threads(n).build().ok(),
+        _ => None,
     };
-    Ok(points)
+    let serial = how.jobs == Some(1) || (how.jobs.is_some() && pool.is_none());
+    let mut results: Vec<Result<(PointResult, Held), PointError>> = if serial {
+        grid.iter().map(work).collect()
+    } else {
+        on(pool.as_ref(), || grid.par_iter().map(work).collect())
+    };
+    let summary = how.warm.then(|| {
+        let neighbours = grid_neighbours(&vary.iter().map(|v| v.steps).collect::<Vec<_>>());
+        let map = |f: &(dyn Fn(usize) -> Update + Sync), todo: &[usize]| {
+            // A panic here only loses the warm start: the point keeps its leg.
+            let guard =
+                |i: usize| std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(i))).unwrap_or(None);
+            if serial {
+                todo.iter().map(|&i| guard(i)).collect()
+            } else {
+                on(pool.as_ref(), || todo.par_iter().map(|&i| guard(i)).collect())
+            }
+        };
+        warm_rounds(&mut results, &neighbours, opts, &map)
+    });
+    let points = grid
+        .into_iter()
+        .zip(results)
+        .map(|(values, r)| {
+            let rank = r.as_ref().ok().map(|(_, held)| held.rank);
+            Point { values, result: r.map(|(row, _)| row), rank }
+        })
+        .collect();
+    Ok((points, summary))
+}
+
+/// Runs `f` in `pool`, or in rayon's global pool when there is none.
+fn on<T: Send>(pool: Option<&rayon::ThreadPool>, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
 }
 
 /// `sweep_shard.json`: what a shard's sweep.csv is a slice of, for [`merge`].
@@ -540,7 +751,7 @@ fn read_points(text: &str, n_keys: usize) -> Result<Vec<Point>, String> {
                 reason: Some(reason).filter(|r| !r.is_empty()),
             })
         };
-        out.push(Point { values, result });
+        out.push(Point { values, result, rank: None });
     }
     Ok(out)
 }
@@ -975,4 +1186,20 @@ fn grid_svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
     let mut s = doc.to_string();
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_neighbours_are_one_step_along_each_key() {
+        // A 3 × 2 grid, the last key fastest: point 3 is (1, 1).
+        let n = grid_neighbours(&[3, 2]);
+        assert_eq!(n[0], vec![1, 2]);
+        assert_eq!(n[3], vec![1, 2, 5]);
+        assert_eq!(n[5], vec![3, 4]);
+        assert_eq!(grid_neighbours(&[4])[1], vec![0, 2]);
+        assert!(grid_neighbours(&[1])[0].is_empty());
+    }
 }

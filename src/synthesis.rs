@@ -638,8 +638,6 @@ pub fn synthesise_seeded(
     if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
         return None;
     }
-    let (lo, hi, t_span) = search_box(task, limits);
-    let [na, np, nt] = settings.grid;
     // The objective of this search: a choice at a sample count, smoothed or not, asked
     // up to a bar (see [`objective`]).
     let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {
@@ -654,7 +652,7 @@ pub fn synthesise_seeded(
         .collect();
     let mut evaluations = grid.len();
     grid.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let step = [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64];
+    let step = grid_step(task, limits, settings.grid);
 
     // Stage 2: Nelder–Mead from the best distinct starts.
     let mut starts: Vec<Choice> = seeds.to_vec();
@@ -689,40 +687,90 @@ pub fn synthesise_seeded(
     let mut coarse: Vec<(f64, Choice)> = runs.into_iter().map(|r| r.0).collect();
     coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
     // Stage 3: polish the best few with more samples.
-    let polished: Vec<((f64, Choice), usize)> = coarse
-        .par_iter()
-        .take(settings.polished)
-        .map(|(_, ch)| {
-            let mut g = |x: &[f64; 3], above: f64| cost(&at(x), settings.fine_samples, false, above);
-            // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh
-            // simplex about the last best point moves it on.
-            let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
-            for scale in [0.1, 0.03, 0.01, 0.003] {
-                let small = [step[0] * scale, step[1] * scale, step[2] * scale];
-                let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
-                evals += n;
-                if vn <= v {
-                    x = xn;
-                    v = vn;
-                }
-            }
-            ((v, at(&x)), evals)
-        })
-        .collect();
+    let polished: Vec<((f64, Choice), usize)> =
+        coarse.par_iter().take(settings.polished).map(|(_, ch)| polish(&cost, settings, step, ch)).collect();
     evaluations += polished.iter().map(|r| r.1).sum::<usize>();
     let mut refined: Vec<(f64, Choice)> = polished.into_iter().map(|r| r.0).collect();
     refined.sort_by(|x, y| x.0.total_cmp(&y.0));
 
     // Final: the best candidate that meets every limit strictly, by its dense error.
     // The coarse local optima stay candidates too: they are the other basins.
-    // (feasible, ranking error, own structural error, where, four-bar)
-    // The candidates are independent: scored in parallel, kept in candidate order.
     let candidates: Vec<&Choice> = refined
         .iter()
         .chain(coarse.iter())
         .chain(grid.iter().take(settings.starts))
         .map(|(_, ch)| ch)
         .collect();
+    finish(task, limits, settings, extra, schedule, &candidates, evaluations)
+}
+
+/// The polish of one local optimum `ch` at the fine samples: Nelder–Mead with a simplex
+/// of 0.1, 0.03, 0.01 and 0.003 of the grid's `step`, each about the best point so far.
+/// Returns (cost, choice) and the evaluations spent.
+fn polish(
+    cost: &(dyn Fn(&Choice, usize, bool, f64) -> f64 + Sync),
+    settings: &SearchSettings,
+    step: [f64; 3],
+    ch: &Choice,
+) -> ((f64, Choice), usize) {
+    let at = |x: &[f64; 3]| Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
+    let mut g = |x: &[f64; 3], above: f64| cost(&at(x), settings.fine_samples, false, above);
+    // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh simplex
+    // about the last best point moves it on.
+    let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
+    for scale in [0.1, 0.03, 0.01, 0.003] {
+        let small = [step[0] * scale, step[1] * scale, step[2] * scale];
+        let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
+        evals += n;
+        if vn <= v {
+            x = xn;
+            v = vn;
+        }
+    }
+    ((v, at(&x)), evals)
+}
+
+/// The grid's cell sizes in (a, φ₁, t): the scale of the search's simplices.
+fn grid_step(task: &Task, limits: &Limits, [na, np, nt]: [usize; 3]) -> [f64; 3] {
+    let (lo, hi, t_span) = search_box(task, limits);
+    [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64]
+}
+
+/// A local search from `seed` alone: [`synthesise_seeded`]'s polish from it, then the
+/// same final choice between the polished point and the seed. For warm starts from a
+/// neighbouring design's optimum: a fraction of the work of a whole search.
+pub fn polish_seeded(
+    task: &Task,
+    limits: &Limits,
+    settings: &SearchSettings,
+    extra: &Extra,
+    seed: &Choice,
+    schedule: Option<&Schedule>,
+) -> Option<Outcome> {
+    if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
+        return None;
+    }
+    let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {
+        objective(task, limits, ch, samples, smooth, extra, schedule, above)
+    };
+    let ((_, polished), evaluations) = polish(&cost, settings, grid_step(task, limits, settings.grid), seed);
+    finish(task, limits, settings, extra, schedule, &[&polished, seed], evaluations)
+}
+
+/// The search's last stage: of `candidates`, the best that meets every limit strictly
+/// (and the extra check), by its dense error; the distinct feasible others become the
+/// outcome's alternatives.
+fn finish(
+    task: &Task,
+    limits: &Limits,
+    settings: &SearchSettings,
+    extra: &Extra,
+    schedule: Option<&Schedule>,
+    candidates: &[&Choice],
+    evaluations: usize,
+) -> Option<Outcome> {
+    // (feasible, ranking error, own structural error, where, four-bar)
+    // The candidates are independent: scored in parallel, kept in candidate order.
     let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = candidates
         .par_iter()
         .filter_map(|ch| {
