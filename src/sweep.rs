@@ -278,7 +278,8 @@ fn same_problem(a: &Design, b: &Design) -> bool {
 
 /// The best of the legs point `here` can make from its neighbour `from`'s, if it beats
 /// `best` (the point's leg so far): `from`'s leg as it is, when the two points pose the
-/// same mechanism problem, and the leg searched locally from `from`'s four-bars.
+/// same mechanism problem, and the leg searched locally from `from`'s four-bars, when
+/// `from`'s leg ranks better at its point than `best` does here.
 fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Update {
     let d = &here.design;
     let mut found: Option<Candidate> = None;
@@ -288,8 +289,11 @@ fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Up
             found = Some(c);
         }
     }
+    // The local search costs a fraction of a whole one: made only from a neighbour
+    // whose leg ranks better where it is than this point's leg does here.
     let bar = found.as_ref().map_or(best, |c| c.rank);
-    if let Ok(c) = search_from(d, opts, &from.fourbars.map(|s| s.choice))
+    if from.rank.better_than(&best, WARM_GAIN_RAD)
+        && let Ok(c) = search_from(d, opts, &from.fourbars.map(|s| s.choice))
         && c.rank.better_than(&bar, WARM_GAIN_RAD)
     {
         found = Some(c);
