@@ -263,3 +263,49 @@ fn a_latin_hypercube_puts_one_point_in_every_stratum_of_every_key() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}");
     }
 }
+
+#[test]
+fn warm_sweeps_it_cannot_run_are_usage_errors_that_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (vec!["--vary", "segments.foot=62:76:4", "--shard", "1/2"], "--warm needs the whole study"),
+        (vec!["--vary", "segments.foot=62:76", "--sample", "3"], "--warm needs a grid"),
+    ] {
+        let out = dir.path().join("out");
+        let o = synth()
+            .args(["sweep", "templates/rook.toml", "--warm"])
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.join("sweep.csv").exists());
+    }
+}
+
+#[test]
+fn a_warm_sweep_prints_what_its_neighbours_gave() {
+    // The rook at min_transmission 45° over max_link 1.2 to 3 (7 points): alone, the
+    // worst joint error rises from 1.2 to 1.5; warm, it never rises (tests/warm.rs).
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("rook45.toml");
+    std::fs::write(&design, ROOK.replace("min_transmission = 40", "min_transmission = 45")).unwrap();
+    let out = dir.path().join("warm");
+    let o = synth()
+        .arg("sweep")
+        .arg(&design)
+        .args(["--vary", "linkage.max_link=1.2:3:7", "--warm", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("warm starts: 3 of 7 points took a leg from a neighbour's"), "{stdout}");
+    let rows = read_csv(&out.join("sweep.csv"));
+    let worst: Vec<f64> = rows[1..]
+        .iter()
+        .map(|r| r[1..4].iter().map(|x| x.parse::<f64>().unwrap()).fold(0.0, f64::max))
+        .collect();
+    assert!(worst.windows(2).all(|w| w[1] <= w[0]), "{worst:?}");
+}
