@@ -635,7 +635,7 @@ pub fn synthesise_seeded(
     seeds: &[Choice],
     schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
-    if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
+    if !searchable(task) {
         return None;
     }
     // The objective of this search: a choice at a sample count, smoothed or not, asked
@@ -736,6 +736,12 @@ fn grid_step(task: &Task, limits: &Limits, [na, np, nt]: [usize; 3]) -> [f64; 3]
     [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64]
 }
 
+/// Whether a task can be searched: a ground segment of positive length and a finite,
+/// nonzero input turn and a finite output turn.
+fn searchable(task: &Task) -> bool {
+    task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0
+}
+
 /// A local search from `seed` alone: [`synthesise_seeded`]'s polish from it, then the
 /// same final choice between the polished point and the seed. For warm starts from a
 /// neighbouring design's optimum: a fraction of the work of a whole search.
@@ -747,7 +753,7 @@ pub fn polish_seeded(
     seed: &Choice,
     schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
-    if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0) {
+    if !searchable(task) {
         return None;
     }
     let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {

@@ -22,6 +22,15 @@ fn worst_deg(p: &Point) -> f64 {
     rank(p).worst_joint_error_rad.to_degrees()
 }
 
+/// Every warm point's leg ranks at least as well as the same point's leg alone.
+fn assert_never_worse(name: &str, alone: &[Point], warm: &[Point]) {
+    for (a, w) in alone.iter().zip(warm) {
+        assert_eq!(a.values, w.values);
+        let (ra, rw) = (rank(a), rank(w));
+        assert!(!ra.better_than(&rw, 0.0), "{name} {:?}: alone {ra:?}, warm {rw:?}", a.values);
+    }
+}
+
 const WARM: Execution = Execution { shard: None, jobs: None, warm: true };
 
 /// The bounds grid: max_link 1.2, 1.8, 2.4, 3 (looser along the key) × min_transmission
@@ -34,16 +43,7 @@ fn warm_sweeps_of_the_bounds_are_monotonic_and_never_worse_than_alone() {
         let alone = sweep(text, &BOUNDS, Execution::default());
         let warm = sweep(text, &BOUNDS, WARM);
         assert_eq!(alone.len(), 16);
-        for (a, w) in alone.iter().zip(&warm) {
-            assert_eq!(a.values, w.values);
-            assert!(
-                !rank(a).better_than(&rank(w), 0.0),
-                "{name} {:?}: alone {:?}, warm {:?}",
-                a.values,
-                rank(a),
-                rank(w)
-            );
-        }
+        assert_never_worse(name, &alone, &warm);
         // Row-major, min_transmission fastest: (i, j) is point 4 i + j.
         let at = |i: usize, j: usize| &warm[4 * i + j];
         for i in 0..4 {
@@ -105,15 +105,7 @@ fn warm_starts_along_a_posture_are_never_worse_than_alone() {
     let vary = ["postures.extended.ankle=100:130:5"];
     let alone = sweep(ROOK_INITIAL, &vary, Execution::default());
     let warm = sweep(ROOK_INITIAL, &vary, WARM);
-    for (a, w) in alone.iter().zip(&warm) {
-        assert!(
-            !rank(a).better_than(&rank(w), 0.0),
-            "{:?}: alone {:?}, warm {:?}",
-            a.values,
-            rank(a),
-            rank(w)
-        );
-    }
+    assert_never_worse("rook-initial", &alone, &warm);
 }
 
 #[test]
