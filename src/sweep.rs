@@ -210,10 +210,11 @@ pub fn design_text(base: &toml::Table, vary: &[Vary], values: &[f64]) -> Result<
     toml::to_string(&t).map_err(|e| PointError::Text(e.to_string()))
 }
 
-/// A point's leg, kept for its neighbours' warm starts.
+/// A point's leg and its rank; for the warm starts also its design (`None` otherwise:
+/// a sweep of many points need not hold every design).
 #[derive(Debug, Clone)]
 struct Held {
-    design: Design,
+    design: Option<Design>,
     fourbars: [Synthesised; 3],
     rank: LegRank,
 }
@@ -261,7 +262,7 @@ fn summarise(design: Design, an: &Analysis) -> (PointResult, Held) {
         passed: failures.is_empty(),
         reason: failures.first().map(ToString::to_string),
     };
-    (row, Held { design, fourbars: an.linkage.fourbars, rank: an.rank() })
+    (row, Held { design: Some(design), fourbars: an.linkage.fourbars, rank: an.rank() })
 }
 
 /// The least improvement, rad, for which a point takes a leg polished from a
@@ -281,9 +282,9 @@ fn same_problem(a: &Design, b: &Design) -> bool {
 /// same mechanism problem, and the leg searched locally from `from`'s four-bars, when
 /// `from`'s leg ranks better at its point than `best` does here.
 fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Update {
-    let d = &here.design;
+    let (d, from_design) = (here.design.as_ref()?, from.design.as_ref()?);
     let mut found: Option<Candidate> = None;
-    if same_problem(d, &from.design) {
+    if same_problem(d, from_design) {
         let c = Candidate::of_linkage(d, opts, from.fourbars);
         if c.rank.better_than(&best, 0.0) {
             found = Some(c);
@@ -659,7 +660,12 @@ pub fn run(
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(Err(PointError::Internal))
     };
     let work = |values: &Vec<f64>| {
-        let r = guarded(&|| evaluate(&base, file, &vary, values, opts));
+        let r = guarded(&|| evaluate(&base, file, &vary, values, opts)).map(|(row, mut held)| {
+            if !how.warm {
+                held.design = None;
+            }
+            (row, held)
+        });
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
         r
     };
