@@ -1,6 +1,9 @@
 //! The whole job on one design: synthesis of the three four-bars, then verification.
 //!
 //! Entry point: [`analyse`]. The exporters and the report read the [`Analysis`].
+//! For trying other legs of one design (a sweep's warm starts): [`Candidate`] (a leg
+//! with the checks that rank it, [`LegRank`]), made from given four-bars
+//! ([`Candidate::of_linkage`]) or searched locally from given starts ([`search_from`]).
 
 use crate::design::Design;
 use crate::failure::Failure;
