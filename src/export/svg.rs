@@ -2,10 +2,10 @@
 //!
 //! - [`assembly`]: crouch, stand and extended overlaid, ground line, Cg marks, the
 //!   contact span, a scale bar and a title block.
-//! - [`parts`]: every part laid out without overlap: outlines, hole centres and
-//!   diameters, centre-to-centre dimensions, names and quantities. Each part is a
-//!   `<g class="part" id="part-NAME">` carrying `data-bbox` (x y w h, mm); each hole is
-//!   a `<circle class="hole">`.
+//! - [`sheet`]: `parts.svg`, `parts_2.svg`, …, the stock sheets at 1:1, every part
+//!   laid out without overlap: outlines, hole centres and diameters, centre-to-centre
+//!   dimensions, names and quantities. Each part is a `<g class="part" id="part-NAME">`
+//!   carrying `data-bbox` (x y w h, mm); each hole is a `<circle class="hole">`.
 //! - [`construction`]: the two-position construction of each four-bar in its frame.
 //! - [`error_plot`]: each joint's error against hip angle with the bound, and each
 //!   four-bar's transmission angle on a second panel.
