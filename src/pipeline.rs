@@ -506,13 +506,14 @@ fn checked(
     steered: [bool; 3],
     refined: Option<Refined>,
 ) -> Analysis {
-    Candidate::new(design, opts, outcomes, steered).analysis(design, refined)
+    Candidate::new(design, opts, outcomes, steered).analysis(refined)
 }
 
 /// A leg with the checks that rank it ([`LegRank`]), the rest of its analysis still to
 /// make: for trying many legs of one design and analysing only the one kept.
 #[derive(Debug, Clone)]
 pub struct Candidate {
+    design: Design,
     outcomes: Vec<Outcome>,
     steered: [bool; 3],
     linkage: LegLinkage,
@@ -531,7 +532,7 @@ impl Candidate {
         };
         let (verification, interference) = mechanism_checks(design, opts, &linkage);
         let rank = LegRank::of(design, &linkage.fourbars, &verification, &interference);
-        Candidate { outcomes, steered, linkage, verification, interference, rank }
+        Candidate { design: design.clone(), outcomes, steered, linkage, verification, interference, rank }
     }
 
     /// The leg of given four-bars (a neighbouring design's, say): each four-bar's
@@ -546,10 +547,10 @@ impl Candidate {
         Candidate::new(design, opts, outcomes, [false; 3])
     }
 
-    /// The whole analysis of the leg (`design` as the candidate was made for): the
-    /// take-off estimates, the stroke path and the simulated jumps added.
-    pub fn analysis(self, design: &Design, refined: Option<Refined>) -> Analysis {
-        let linkage = self.linkage;
+    /// The whole analysis of the leg: the take-off estimates, the stroke path and the
+    /// simulated jumps added.
+    pub fn analysis(self, refined: Option<Refined>) -> Analysis {
+        let (design, linkage) = (&self.design, self.linkage);
         let ((takeoff, path), jump) = rayon::join(
             || {
                 let takeoff = takeoff_analysis(design, &linkage);
@@ -559,7 +560,7 @@ impl Candidate {
             || jump_analysis(design, &linkage),
         );
         Analysis {
-            design: design.clone(),
+            design: self.design,
             linkage,
             outcomes: self.outcomes,
             verification: self.verification,

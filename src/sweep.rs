@@ -299,7 +299,7 @@ fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Up
     {
         found = Some(c);
     }
-    found.map(|c| summarise(d.clone(), &c.analysis(d, None)))
+    found.map(|c| summarise(d.clone(), &c.analysis(None)))
 }
 
 /// Neighbours of each grid point: the points one step away along each key.
