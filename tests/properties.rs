@@ -115,3 +115,37 @@ proptest! {
         }
     }
 }
+
+/// A leg's rank from small integers, so that ties are common.
+fn rank_of((i, v, e): (usize, u8, u8)) -> synth::pipeline::LegRank {
+    synth::pipeline::LegRank {
+        interferences: i,
+        limit_violation: f64::from(v) * 0.25,
+        worst_joint_error_rad: f64::from(e) * 1e-3,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// The order the warm sweeps' guarantees rest on is a strict order: never better than
+    /// itself, never both ways, and transitive (so a leg carried through rounds only
+    /// gets better).
+    #[test]
+    fn leg_ranks_are_a_strict_order(
+        a in (0usize..3, 0u8..3, 0u8..4),
+        b in (0usize..3, 0u8..3, 0u8..4),
+        c in (0usize..3, 0u8..3, 0u8..4),
+    ) {
+        let (a, b, c) = (rank_of(a), rank_of(b), rank_of(c));
+        prop_assert!(!a.better_than(&a, 0.0));
+        prop_assert!(!(a.better_than(&b, 0.0) && b.better_than(&a, 0.0)));
+        if a.better_than(&b, 0.0) && b.better_than(&c, 0.0) {
+            prop_assert!(a.better_than(&c, 0.0));
+        }
+        // With a required gain, better only where better at all.
+        if a.better_than(&b, 1e-3) {
+            prop_assert!(a.better_than(&b, 0.0));
+        }
+    }
+}
