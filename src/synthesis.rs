@@ -635,111 +635,7 @@ pub fn synthesise_seeded(
     seeds: &[Choice],
     schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
-    if !searchable(task) {
-        return None;
-    }
-    // The objective of this search: a choice at a sample count, smoothed or not, asked
-    // up to a bar (see [`objective`]).
-    let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {
-        objective(task, limits, ch, samples, smooth, extra, schedule, above)
-    };
-    let at = |x: &[f64; 3]| Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
-
-    // Stage 1: grid. Each point: (cost, choice).
-    let mut grid: Vec<(f64, Choice)> = grid_choices(task, limits, settings.grid)
-        .into_par_iter()
-        .map(|ch| (cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch))
-        .collect();
-    let mut evaluations = grid.len();
-    grid.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let step = grid_step(task, limits, settings.grid);
-
-    // Stage 2: Nelder–Mead from the best distinct starts.
-    let mut starts: Vec<Choice> = seeds.to_vec();
-    let wanted = settings.starts + seeds.len();
-    for (_, ch) in &grid {
-        if starts.len() >= wanted {
-            break;
-        }
-        let distinct = starts.iter().all(|s| {
-            (s.a_m - ch.a_m).abs() > 0.5 * step[0]
-                || wrap_pi(s.phi1_rad - ch.phi1_rad).abs() > 1.5 * step[1]
-                || (s.t_m - ch.t_m).abs() > 1.5 * step[2]
-        });
-        if distinct {
-            starts.push(*ch);
-        }
-    }
-    // The starts are independent: run them in parallel, collect in start order
-    // (the same bits as a serial run).
-    let runs: Vec<((f64, Choice), usize)> = starts
-        .par_iter()
-        .map(|st| {
-            let mut f = |x: &[f64; 3], above: f64| cost(&at(x), settings.coarse_samples, true, above);
-            let (x, _, n) =
-                nelder_mead_bounded(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
-            let ch = at(&x);
-            // Rank the local optima by the true objective (the maximum, not the p-norm).
-            ((cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch), n)
-        })
-        .collect();
-    evaluations += runs.iter().map(|r| r.1).sum::<usize>();
-    let mut coarse: Vec<(f64, Choice)> = runs.into_iter().map(|r| r.0).collect();
-    coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
-    // Stage 3: polish the best few with more samples.
-    let polished: Vec<((f64, Choice), usize)> =
-        coarse.par_iter().take(settings.polished).map(|(_, ch)| polish(&cost, settings, step, ch)).collect();
-    evaluations += polished.iter().map(|r| r.1).sum::<usize>();
-    let mut refined: Vec<(f64, Choice)> = polished.into_iter().map(|r| r.0).collect();
-    refined.sort_by(|x, y| x.0.total_cmp(&y.0));
-
-    // Final: the best candidate that meets every limit strictly, by its dense error.
-    // The coarse local optima stay candidates too: they are the other basins.
-    let candidates: Vec<&Choice> = refined
-        .iter()
-        .chain(coarse.iter())
-        .chain(grid.iter().take(settings.starts))
-        .map(|(_, ch)| ch)
-        .collect();
-    finish(task, limits, settings, extra, schedule, &candidates, evaluations)
-}
-
-/// The polish of one local optimum `ch` at the fine samples: Nelder–Mead with a simplex
-/// of 0.1, 0.03, 0.01 and 0.003 of the grid's `step`, each about the best point so far.
-/// Returns (cost, choice) and the evaluations spent.
-fn polish(
-    cost: &(dyn Fn(&Choice, usize, bool, f64) -> f64 + Sync),
-    settings: &SearchSettings,
-    step: [f64; 3],
-    ch: &Choice,
-) -> ((f64, Choice), usize) {
-    let at = |x: &[f64; 3]| Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] };
-    let mut g = |x: &[f64; 3], above: f64| cost(&at(x), settings.fine_samples, false, above);
-    // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh simplex
-    // about the last best point moves it on.
-    let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
-    for scale in [0.1, 0.03, 0.01, 0.003] {
-        let small = [step[0] * scale, step[1] * scale, step[2] * scale];
-        let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
-        evals += n;
-        if vn <= v {
-            x = xn;
-            v = vn;
-        }
-    }
-    ((v, at(&x)), evals)
-}
-
-/// The grid's cell sizes in (a, φ₁, t): the scale of the search's simplices.
-fn grid_step(task: &Task, limits: &Limits, [na, np, nt]: [usize; 3]) -> [f64; 3] {
-    let (lo, hi, t_span) = search_box(task, limits);
-    [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64]
-}
-
-/// Whether a task can be searched: a ground segment of positive length and a finite,
-/// nonzero input turn and a finite output turn.
-fn searchable(task: &Task) -> bool {
-    task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0
+    Search::new(task, limits, settings, extra, schedule)?.run(seeds)
 }
 
 /// A local search from `seed` alone: [`synthesise_seeded`]'s polish from it, then the
@@ -753,66 +649,182 @@ pub fn polish_seeded(
     seed: &Choice,
     schedule: Option<&Schedule>,
 ) -> Option<Outcome> {
-    if !searchable(task) {
-        return None;
-    }
-    let cost = |ch: &Choice, samples: usize, smooth: bool, above: f64| {
-        objective(task, limits, ch, samples, smooth, extra, schedule, above)
-    };
-    let ((_, polished), evaluations) = polish(&cost, settings, grid_step(task, limits, settings.grid), seed);
-    finish(task, limits, settings, extra, schedule, &[&polished, seed], evaluations)
+    let search = Search::new(task, limits, settings, extra, schedule)?;
+    let ((_, polished), evaluations) = search.polish(seed);
+    search.finish(&[&polished, seed], evaluations)
 }
 
-/// The search's last stage: of `candidates`, the best that meets every limit strictly
-/// (and the extra check), by its dense error; the distinct feasible others become the
-/// outcome's alternatives.
-fn finish(
-    task: &Task,
-    limits: &Limits,
-    settings: &SearchSettings,
-    extra: &Extra,
-    schedule: Option<&Schedule>,
-    candidates: &[&Choice],
-    evaluations: usize,
-) -> Option<Outcome> {
-    // (feasible, ranking error, own structural error, where, four-bar)
-    // The candidates are independent: scored in parallel, kept in candidate order.
-    let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = candidates
-        .par_iter()
-        .filter_map(|ch| {
-            let s = construct(task, ch)?;
-            let feasible = violation(&s, limits) == Some(0.0) && extra(&s, f64::INFINITY) == 0.0;
-            let (err, at) = structural_error(&s, settings.final_samples)?;
-            let rank = match schedule {
-                Some(sch) => sch.worst_error(&s, settings.final_samples)?,
-                None => err,
-            };
-            Some((feasible, rank, err, at, s))
-        })
-        .collect();
-    // Feasible first, then by error; ties keep their order (deterministic).
-    scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
-    let (feasible, rank, err, at, best) = scored.first().cloned()?;
-    // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
-    let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
-    for (f, e, _, _, s) in scored.iter().skip(1) {
-        let distinct = |o: &Synthesised| {
-            (o.construction.a1 - s.construction.a1).norm() > 0.05 * task.d_m
-                || (o.construction.b1 - s.construction.b1).norm() > 0.05 * task.d_m
-        };
-        if *f && distinct(&best) && alternatives.iter().all(|(_, o)| distinct(o)) {
-            alternatives.push((*e, *s));
+/// One search's problem: the task, its limits, the settings, the extra check and the
+/// schedule (in series), and the scale of its simplices (the grid's cells).
+struct Search<'a> {
+    task: &'a Task,
+    limits: &'a Limits,
+    settings: &'a SearchSettings,
+    extra: &'a Extra<'a>,
+    schedule: Option<&'a Schedule>,
+    step: [f64; 3],
+}
+
+/// A choice from the search's coordinates (a, φ₁, t).
+fn at(x: &[f64; 3]) -> Choice {
+    Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }
+}
+
+impl<'a> Search<'a> {
+    /// The search of a task, or `None` when the task cannot be searched (a ground
+    /// segment of no length, or an input turn that is zero or not finite).
+    fn new(
+        task: &'a Task,
+        limits: &'a Limits,
+        settings: &'a SearchSettings,
+        extra: &'a Extra<'a>,
+        schedule: Option<&'a Schedule>,
+    ) -> Option<Search<'a>> {
+        if !(task.d_m > 0.0 && task.dphi_rad.is_finite() && task.dpsi_rad.is_finite() && task.dphi_rad != 0.0)
+        {
+            return None;
         }
+        let (lo, hi, t_span) = search_box(task, limits);
+        let [na, np, nt] = settings.grid;
+        let step = [(hi / lo).powf(1.0 / na as f64).ln() * hi * 0.5, PI / np as f64, t_span / nt as f64];
+        Some(Search { task, limits, settings, extra, schedule, step })
     }
-    Some(Outcome {
-        best,
-        worst_error_rad: err,
-        worst_at_fraction: at,
-        feasible,
-        evaluations,
-        alternatives,
-        series_error_rad: schedule.map(|_| rank),
-    })
+
+    /// The objective of this search: a choice at a sample count, smoothed or not, asked
+    /// up to a bar (see [`objective`]).
+    fn cost(&self, ch: &Choice, samples: usize, smooth: bool, above: f64) -> f64 {
+        objective(self.task, self.limits, ch, samples, smooth, self.extra, self.schedule, above)
+    }
+
+    /// The whole search: grid, Nelder–Mead from the best distinct starts (`seeds`
+    /// first), the polish of the best few, and the final choice.
+    fn run(&self, seeds: &[Choice]) -> Option<Outcome> {
+        let settings = self.settings;
+        let step = self.step;
+
+        // Stage 1: grid. Each point: (cost, choice).
+        let mut grid: Vec<(f64, Choice)> = grid_choices(self.task, self.limits, settings.grid)
+            .into_par_iter()
+            .map(|ch| (self.cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch))
+            .collect();
+        let mut evaluations = grid.len();
+        grid.sort_by(|x, y| x.0.total_cmp(&y.0));
+
+        // Stage 2: Nelder–Mead from the best distinct starts.
+        let mut starts: Vec<Choice> = seeds.to_vec();
+        let wanted = settings.starts + seeds.len();
+        for (_, ch) in &grid {
+            if starts.len() >= wanted {
+                break;
+            }
+            let distinct = starts.iter().all(|s| {
+                (s.a_m - ch.a_m).abs() > 0.5 * step[0]
+                    || wrap_pi(s.phi1_rad - ch.phi1_rad).abs() > 1.5 * step[1]
+                    || (s.t_m - ch.t_m).abs() > 1.5 * step[2]
+            });
+            if distinct {
+                starts.push(*ch);
+            }
+        }
+        // The starts are independent: run them in parallel, collect in start order
+        // (the same bits as a serial run).
+        let runs: Vec<((f64, Choice), usize)> = starts
+            .par_iter()
+            .map(|st| {
+                let mut f =
+                    |x: &[f64; 3], above: f64| self.cost(&at(x), settings.coarse_samples, true, above);
+                let (x, _, n) =
+                    nelder_mead_bounded(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
+                let ch = at(&x);
+                // Rank the local optima by the true objective (the maximum, not the p-norm).
+                ((self.cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch), n)
+            })
+            .collect();
+        evaluations += runs.iter().map(|r| r.1).sum::<usize>();
+        let mut coarse: Vec<(f64, Choice)> = runs.into_iter().map(|r| r.0).collect();
+        coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
+        // Stage 3: polish the best few with more samples.
+        let polished: Vec<((f64, Choice), usize)> =
+            coarse.par_iter().take(settings.polished).map(|(_, ch)| self.polish(ch)).collect();
+        evaluations += polished.iter().map(|r| r.1).sum::<usize>();
+        let mut refined: Vec<(f64, Choice)> = polished.into_iter().map(|r| r.0).collect();
+        refined.sort_by(|x, y| x.0.total_cmp(&y.0));
+
+        // Final: the best candidate that meets every limit strictly, by its dense error.
+        // The coarse local optima stay candidates too: they are the other basins.
+        let candidates: Vec<&Choice> = refined
+            .iter()
+            .chain(coarse.iter())
+            .chain(grid.iter().take(settings.starts))
+            .map(|(_, ch)| ch)
+            .collect();
+        self.finish(&candidates, evaluations)
+    }
+
+    /// The polish of one local optimum `ch` at the fine samples: Nelder–Mead with a
+    /// simplex of 0.1, 0.03, 0.01 and 0.003 of the grid's step, each about the best point
+    /// so far. Returns (cost, choice) and the evaluations spent.
+    fn polish(&self, ch: &Choice) -> ((f64, Choice), usize) {
+        let mut g = |x: &[f64; 3], above: f64| self.cost(&at(x), self.settings.fine_samples, false, above);
+        // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh simplex
+        // about the last best point moves it on.
+        let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
+        for scale in [0.1, 0.03, 0.01, 0.003] {
+            let small = self.step.map(|s| s * scale);
+            let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
+            evals += n;
+            if vn <= v {
+                x = xn;
+                v = vn;
+            }
+        }
+        ((v, at(&x)), evals)
+    }
+
+    /// The search's last stage: of `candidates`, the best that meets every limit strictly
+    /// (and the extra check), by its dense error; the distinct feasible others become the
+    /// outcome's alternatives.
+    fn finish(&self, candidates: &[&Choice], evaluations: usize) -> Option<Outcome> {
+        // (feasible, ranking error, own structural error, where, four-bar)
+        // The candidates are independent: scored in parallel, kept in candidate order.
+        let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = candidates
+            .par_iter()
+            .filter_map(|ch| {
+                let s = construct(self.task, ch)?;
+                let feasible =
+                    violation(&s, self.limits) == Some(0.0) && (self.extra)(&s, f64::INFINITY) == 0.0;
+                let (err, at) = structural_error(&s, self.settings.final_samples)?;
+                let rank = match self.schedule {
+                    Some(sch) => sch.worst_error(&s, self.settings.final_samples)?,
+                    None => err,
+                };
+                Some((feasible, rank, err, at, s))
+            })
+            .collect();
+        // Feasible first, then by error; ties keep their order (deterministic).
+        scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
+        let (feasible, rank, err, at, best) = scored.first().cloned()?;
+        // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
+        let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
+        for (f, e, _, _, s) in scored.iter().skip(1) {
+            let distinct = |o: &Synthesised| {
+                (o.construction.a1 - s.construction.a1).norm() > 0.05 * self.task.d_m
+                    || (o.construction.b1 - s.construction.b1).norm() > 0.05 * self.task.d_m
+            };
+            if *f && distinct(&best) && alternatives.iter().all(|(_, o)| distinct(o)) {
+                alternatives.push((*e, *s));
+            }
+        }
+        Some(Outcome {
+            best,
+            worst_error_rad: err,
+            worst_at_fraction: at,
+            feasible,
+            evaluations,
+            alternatives,
+            series_error_rad: self.schedule.map(|_| rank),
+        })
+    }
 }
 
 #[cfg(test)]
