@@ -365,17 +365,35 @@ fn make_fourbar(
             free_search(design, spec, opts, sched.as_ref()).ok_or(PipelineError::NoCandidate(spec.label))?
         }
     };
+    steer(design, spec, made, opts, hips, o, &|extra, seed| {
+        synthesise_seeded(&task, &lim, &opts.search.constrained(), extra, &[*seed], sched.as_ref())
+    })
+}
+
+/// A four-bar's unconstrained outcome `o`, steered clear of the leg and the four-bars
+/// `made` when the design asks for it and `o`'s optimum meets them: `search(extra,
+/// seed)` searches again with the interference penalty `extra`, from `o`'s optimum.
+/// The steered outcome is kept unless it is infeasible where `o` was not (then `o`
+/// stays, marked infeasible). Returns the outcome and whether it was steered.
+fn steer(
+    design: &Design,
+    spec: &FourBarSpec,
+    made: &[Option<Synthesised>; 3],
+    opts: &Options,
+    hips: &[f64],
+    o: Outcome,
+    search: &dyn Fn(&crate::synthesis::Extra, &Choice) -> Option<Outcome>,
+) -> Result<(Outcome, bool), PipelineError> {
     if !design.linkage.interference_in_search {
         return Ok((o, false));
     }
+    let d_m = spec.task(&design.segments, &design.gear).d_m;
     let scene = scene_for(design, spec, made, opts, hips);
-    let extra = |s: &Synthesised, stop: f64| scene.violation(s, stop * task.d_m) / task.d_m;
+    let extra = |s: &Synthesised, stop: f64| scene.violation(s, stop * d_m) / d_m;
     if extra(&o.best, f64::INFINITY) == 0.0 {
         return Ok((o, false));
     }
-    let o2 =
-        synthesise_seeded(&task, &lim, &opts.search.constrained(), &extra, &[o.best.choice], sched.as_ref())
-            .ok_or(PipelineError::NoCandidate(spec.label))?;
+    let o2 = search(&extra, &o.best.choice).ok_or(PipelineError::NoCandidate(spec.label))?;
     Ok((if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }, true))
 }
 
@@ -471,7 +489,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             adopt(o, s, &limits(design, &FOURBARS[i]), &opts.search);
         }
     }
-    Ok(checked(design, opts, outcomes, steered, refined))
+    Ok(Candidate::new(design, opts, outcomes, steered).analysis(refined))
 }
 
 /// The hip angles of the search's sampled interference check.
@@ -496,17 +514,6 @@ fn mechanism_checks(design: &Design, opts: &Options, linkage: &LegLinkage) -> (V
             )
         },
     )
-}
-
-/// The analysis of the leg the searches gave: every check of it.
-fn checked(
-    design: &Design,
-    opts: &Options,
-    outcomes: Vec<Outcome>,
-    steered: [bool; 3],
-    refined: Option<Refined>,
-) -> Analysis {
-    Candidate::new(design, opts, outcomes, steered).analysis(refined)
 }
 
 /// A leg with the checks that rank it ([`LegRank`]), the rest of its analysis still to
@@ -590,23 +597,12 @@ pub fn search_from(design: &Design, opts: &Options, seeds: &[Choice; 3]) -> Resu
         let lim = limits(design, spec);
         let sched =
             if design.linkage.in_series { schedule_for(design, spec, &made, &opts.search) } else { None };
-        let none = |_: &Synthesised, _| 0.0;
-        let o = polish_seeded(&task, &lim, &opts.search, &none, &seeds[i], sched.as_ref())
-            .ok_or(PipelineError::NoCandidate(spec.label))?;
-        let o = if design.linkage.interference_in_search {
-            let scene = scene_for(design, spec, &made, opts, &hips);
-            let extra = |s: &Synthesised, stop: f64| scene.violation(s, stop * task.d_m) / task.d_m;
-            if extra(&o.best, f64::INFINITY) == 0.0 {
-                o
-            } else {
-                steered[i] = true;
-                let o2 = polish_seeded(&task, &lim, &opts.search, &extra, &o.best.choice, sched.as_ref())
-                    .ok_or(PipelineError::NoCandidate(spec.label))?;
-                if o2.feasible || !o.feasible { o2 } else { Outcome { feasible: false, ..o } }
-            }
-        } else {
-            o
+        let polish = |extra: &crate::synthesis::Extra, seed: &Choice| {
+            polish_seeded(&task, &lim, &opts.search, extra, seed, sched.as_ref())
         };
+        let o = polish(&|_: &Synthesised, _| 0.0, &seeds[i]).ok_or(PipelineError::NoCandidate(spec.label))?;
+        let (o, st) = steer(design, spec, &made, opts, &hips, o, &polish)?;
+        steered[i] = st;
         made[i] = Some(o.best);
         outcomes.push(o);
     }
