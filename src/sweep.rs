@@ -212,7 +212,7 @@ pub fn design_text(base: &toml::Table, vary: &[Vary], values: &[f64]) -> Result<
 
 /// A point's leg and its rank; for the warm starts also its design (`None` otherwise:
 /// a sweep of many points need not hold every design).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Held {
     design: Option<Design>,
     fourbars: [Synthesised; 3],
@@ -655,12 +655,13 @@ pub fn run(
         .collect();
     let done = AtomicUsize::new(0);
     let total = grid.len();
-    // A panic in one point must not stop the sweep: keep it as that row's reason.
-    let guarded = |f: &dyn Fn() -> Result<(PointResult, Held), PointError>| {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(Err(PointError::Internal))
-    };
     let work = |values: &Vec<f64>| {
-        let r = guarded(&|| evaluate(&base, file, &vary, values, opts)).map(|(row, mut held)| {
+        // A panic in one point must not stop the sweep: keep it as that row's reason.
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            evaluate(&base, file, &vary, values, opts)
+        }))
+        .unwrap_or(Err(PointError::Internal))
+        .map(|(row, mut held)| {
             if !how.warm {
                 held.design = None;
             }

@@ -100,12 +100,17 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
 }
 
 #[test]
-fn warm_starts_along_a_posture_are_never_worse_than_alone() {
-    // A key that changes the mechanism problem: the neighbours' legs are only starts.
-    let vary = ["postures.extended.ankle=100:130:5"];
-    let alone = sweep(ROOK_INITIAL, &vary, Execution::default());
-    let warm = sweep(ROOK_INITIAL, &vary, WARM);
-    assert_never_worse("rook-initial", &alone, &warm);
+fn warm_starts_along_a_posture_search_from_the_neighbours_and_are_never_worse() {
+    // A key that changes the mechanism problem (the gear model): a neighbour's leg is
+    // only a start for a local search here. The rook's extended knee at 30°, 35°, 40°:
+    // alone, 30° and 35° interfere over the stroke; searched from the 40° leg they must
+    // not get worse, and at least one must get better (the local search did its work).
+    let vary = ["postures.extended.knee=30:40:3"];
+    let alone = sweep(ROOK, &vary, Execution::default());
+    let warm = sweep(ROOK, &vary, WARM);
+    assert!(alone[0].rank.unwrap().interferences > 0 && alone[1].rank.unwrap().interferences > 0);
+    assert_never_worse("rook", &alone, &warm);
+    assert!(alone.iter().zip(&warm).any(|(a, w)| rank(w).better_than(&rank(a), 0.0)));
 }
 
 #[test]
