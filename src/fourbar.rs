@@ -148,9 +148,6 @@ impl FourBar {
 
     /// The full position at input φ on a branch.
     pub fn solve(&self, phi_rad: f64, branch: Branch) -> Option<FourBarPose> {
-        if !self.is_valid() {
-            return None;
-        }
         let (psi, a_pin, b_pin) = self.pins(phi_rad, branch)?;
         let cv = b_pin - a_pin;
         let mu = self.transmission_angle(phi_rad)?;

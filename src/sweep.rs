@@ -600,7 +600,8 @@ pub struct Execution {
     /// neighbours' legs, in rounds, and takes one that ranks better ([`LegRank`]): the
     /// neighbour's leg as it is, when the two points differ only in keys that leave the
     /// mechanism problem unchanged (bounds, masses, …), and the leg searched locally from
-    /// the neighbour's four-bars. A round's legs are what the last round left, so the
+    /// the neighbour's four-bars when the neighbour's leg ranks better at its own point
+    /// than this point's leg does here. A round's legs are what the last round left, so the
     /// result does not depend on the threads. A point is never worse than alone; along a
     /// key that only loosens the bounds, the leg is never worse than the tighter
     /// neighbour's. Grids only, whole (no shard), and `objective = "joints"` only.
