@@ -1,6 +1,6 @@
 //! Benchmarks (`cargo bench`): four-bar position solves, one four-bar's full synthesis,
 //! the whole-stroke interference check, `synth templates/rook.toml` end to end as a
-//! process, a sweep, and the take-off simulation (one take-off; the hold for an angle).
+//! process and a sweep (each at both efforts), and the take-off simulation (one take-off; the hold for an angle).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -8,7 +8,7 @@ use synth::design::Design;
 use synth::fourbar::{Branch, FourBar};
 use synth::linkage::FourBarName;
 use synth::pipeline::{Options, analyse};
-use synth::synthesis::{SearchSettings, structural_error, synthesise};
+use synth::synthesis::{Effort, SearchSettings, structural_error, synthesise};
 use synth::verify::limits;
 
 fn rook() -> Design {
@@ -67,16 +67,22 @@ fn end_to_end(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let mut g = c.benchmark_group("process");
     g.sample_size(20);
-    g.bench_function("synth templates/rook.toml (all outputs)", |b| {
-        b.iter(|| {
-            let s = std::process::Command::new(exe)
-                .args(["templates/rook.toml", "--quiet", "--out"])
-                .arg(dir.path())
-                .status()
-                .unwrap();
-            assert!(s.success());
-        })
-    });
+    for (name, extra) in [
+        ("synth templates/rook.toml (all outputs)", &[][..]),
+        ("the same, --effort quick", &["--effort", "quick"]),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let s = std::process::Command::new(exe)
+                    .args(["templates/rook.toml", "--quiet", "--out"])
+                    .arg(dir.path())
+                    .args(extra)
+                    .status()
+                    .unwrap();
+                assert!(s.success());
+            })
+        });
+    }
     g.finish();
 }
 
@@ -87,13 +93,16 @@ fn sweep(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);
     g.throughput(Throughput::Elements(20));
-    g.bench_function("rook, 20 points, all cores", |b| {
-        b.iter(|| {
-            synth::sweep::run(text, "rook.toml", &study, &Options::default(), Default::default(), &|_, _| {})
-                .unwrap()
-                .0
-        })
-    });
+    for (name, effort) in
+        [("rook, 20 points, all cores", Effort::Full), ("the same, --effort quick", Effort::Quick)]
+    {
+        let opts = Options::with_effort(effort);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                synth::sweep::run(text, "rook.toml", &study, &opts, Default::default(), &|_, _| {}).unwrap().0
+            })
+        });
+    }
     g.finish();
 }
 

@@ -118,19 +118,24 @@ def main():
     import statistics
     import tempfile
     exe = ROOT / "target" / "release" / "synth"
-    with tempfile.TemporaryDirectory() as out:
-        runs = []
-        for _ in range(9):
-            t0 = time.perf_counter()
-            subprocess.run([str(exe), "templates/rook.toml", "--quiet", "--out", out], cwd=ROOT, check=True)
-            runs.append(time.perf_counter() - t0)
-    whole = statistics.median(runs)
+    def whole_leg(*extra):
+        with tempfile.TemporaryDirectory() as out:
+            runs = []
+            for _ in range(9):
+                t0 = time.perf_counter()
+                subprocess.run([str(exe), "templates/rook.toml", "--quiet", "--out", out, *extra], cwd=ROOT, check=True)
+                runs.append(time.perf_counter() - t0)
+        return statistics.median(runs)
+
+    whole = whole_leg()
+    quick = whole_leg("--effort", "quick")
     one = statistics.median(fits)
     print()
     print(f"synth templates/rook.toml, all outputs, as a process: {whole * 1e3:.1f} ms (median of 9)")
+    print(f"the same with --effort quick: {quick * 1e3:.1f} ms (median of 9)")
     print(f"pylinkage's grid for one four-bar (fit): {one * 1e3:.1f} ms (median of the six above)")
     print(f"ratio synth whole leg / pylinkage one four-bar: {whole / one:.2f} (target: at most 0.33)")
-
+    print(f"the same with --effort quick: {quick / one:.2f}")
 
 if __name__ == "__main__":
     main()

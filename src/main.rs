@@ -2,13 +2,14 @@
 //! (0 every check passes, 1 the design breaks a check, 2 the input is unusable).
 
 use anyhow::Context as _;
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use synth::design::{Design, DesignError};
 use synth::leg::pose;
 use synth::output::{OutputFile, write_files};
 use synth::pipeline::{Options, analyse};
+use synth::synthesis::Effort;
 
 const EXAMPLES: &str = "\
 Examples:
@@ -24,6 +25,8 @@ Examples:
                                             200 designs of a Latin hypercube
   synth sweep templates/rook.toml --vary segments.foot=62:76:1000 --shard 2/8
   synth sweep merge out/rook/shard-*        a study in 8 slices, then joined
+  synth sweep templates/rook.toml --vary segments.foot=62:76:1000 --effort quick
+                                            explore at about twice the speed
 
 Exit status: 0 all checks pass, 1 the design breaks a check (outputs are still
 written and the report says what failed), 2 the input is unusable.";
@@ -56,6 +59,28 @@ struct RunArgs {
     /// Print nothing on stdout.
     #[arg(long, short, conflicts_with = "json")]
     quiet: bool,
+    /// How hard the search works: quick takes about half the time for a leg that may be
+    /// a little worse (the report says so); full is what to fabricate from.
+    #[arg(long, value_enum, default_value_t = EffortArg::Full)]
+    effort: EffortArg,
+}
+
+/// `--effort`: the search's effort ([`Effort`]).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EffortArg {
+    /// The whole search (the default).
+    Full,
+    /// A shorter search for exploring: fewer evaluations, fewer samples.
+    Quick,
+}
+
+impl EffortArg {
+    fn effort(self) -> Effort {
+        match self {
+            EffortArg::Full => Effort::Full,
+            EffortArg::Quick => Effort::Quick,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -143,6 +168,10 @@ struct SweepArgs {
     /// bound that only loosens, never worse than the tighter neighbour). Grids only.
     #[arg(long)]
     warm: bool,
+    /// How hard each point's search works (see `synth --help`); a shard records it, and
+    /// merge joins only shards of one effort.
+    #[arg(long, value_enum, default_value_t = EffortArg::Full)]
+    effort: EffortArg,
 }
 
 #[derive(Subcommand)]
@@ -265,7 +294,8 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
         }
         Failure::new(2, e)
     };
-    let analysis = analyse(&design, &Options::default()).map_err(|e| retire(e.into()))?;
+    let analysis =
+        analyse(&design, &Options::with_effort(args.effort.effort())).map_err(|e| retire(e.into()))?;
     let files = synth::output_files(&analysis).map_err(|e| retire(e.into()))?;
     let text = |name: &str| {
         files.iter().find(|f| f.name == name).map(|f| String::from_utf8_lossy(&f.bytes).into_owned())
@@ -482,8 +512,9 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         }
     };
     let how = Execution { shard, jobs, warm: args.warm };
-    let (points, warm) =
-        run(&text, &file, &study, &Options::default(), how, &progress).map_err(anyhow::Error::from)?;
+    let effort = args.effort.effort();
+    let (points, warm) = run(&text, &file, &study, &Options::with_effort(effort), how, &progress)
+        .map_err(anyhow::Error::from)?;
     let max_error_deg = design.linkage.max_error_rad.to_degrees();
     let files = match shard {
         // A shard: its rows and what they are a slice of; the plot comes with the merge.
@@ -494,6 +525,7 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
                 shard: s,
                 total: study.len(),
                 max_error_deg,
+                effort: effort.name().to_string(),
             };
             let json = serde_json::to_string_pretty(&rec).map_err(anyhow::Error::from)? + "\n";
             vec![
@@ -519,6 +551,9 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         if shard.is_some() { "sweep.csv and sweep_shard.json" } else { "sweep.csv and sweep.svg" },
         out.display()
     );
+    if effort != Effort::Full {
+        outln!("searched at effort {}: run the points you keep again without --effort", effort.name());
+    }
     if let Some(w) = warm {
         outln!(
             "warm starts: {} of {} points took a leg from a neighbour's, in {} rounds{}",
@@ -553,5 +588,8 @@ fn sweep_merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<u8, Failure> {
         points.len(),
         out.display()
     );
+    if rec.effort != Effort::Full.name() {
+        outln!("searched at effort {}: run the points you keep again without --effort", rec.effort);
+    }
     Ok(0)
 }

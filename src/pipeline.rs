@@ -15,7 +15,7 @@ use crate::linkage::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
 use crate::synthesis::{
-    Choice, Limits, Outcome, Schedule, SearchSettings, Synthesised, polish_seeded, synthesise_seeded,
+    Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised, polish_seeded, synthesise_seeded,
 };
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::topology::{FOURBARS, FourBarSpec};
@@ -37,6 +37,13 @@ pub struct Options {
     pub search_interference_margin_m: f64,
     /// The leg-level search of the objectives other than `joints`.
     pub refine: RefineSettings,
+}
+
+impl Options {
+    /// The default options with the search of `effort`.
+    pub fn with_effort(effort: Effort) -> Options {
+        Options { search: effort.settings(), ..Options::default() }
+    }
 }
 
 impl Default for Options {
@@ -65,6 +72,8 @@ pub enum PipelineError {
 pub struct Analysis {
     /// The design.
     pub design: Design,
+    /// The search settings the leg was found with.
+    pub search: SearchSettings,
     /// The synthesised leg.
     pub linkage: LegLinkage,
     /// The search outcome of each four-bar.
@@ -521,6 +530,7 @@ fn mechanism_checks(design: &Design, opts: &Options, linkage: &LegLinkage) -> (V
 #[derive(Debug, Clone)]
 pub struct Candidate {
     design: Design,
+    search: SearchSettings,
     outcomes: Vec<Outcome>,
     steered: [bool; 3],
     linkage: LegLinkage,
@@ -539,7 +549,16 @@ impl Candidate {
         };
         let (verification, interference) = mechanism_checks(design, opts, &linkage);
         let rank = LegRank::of(design, &linkage.fourbars, &verification, &interference);
-        Candidate { design: design.clone(), outcomes, steered, linkage, verification, interference, rank }
+        Candidate {
+            design: design.clone(),
+            search: opts.search,
+            outcomes,
+            steered,
+            linkage,
+            verification,
+            interference,
+            rank,
+        }
     }
 
     /// The leg of given four-bars (a neighbouring design's, say): each four-bar's
@@ -568,6 +587,7 @@ impl Candidate {
         );
         Analysis {
             design: self.design,
+            search: self.search,
             linkage,
             outcomes: self.outcomes,
             verification: self.verification,

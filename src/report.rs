@@ -6,6 +6,7 @@
 //! pivot, x toward the output pivot, CCW positive in the sagittal view), at the crouch.
 
 use crate::pipeline::Analysis;
+use crate::synthesis::Effort;
 use crate::verify::JointCheck;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -293,6 +294,9 @@ pub struct Report {
     pub name: String,
     /// Gear-model ratios.
     pub ratios: Ratios,
+    /// The search that found the leg: "full", "quick" (`--effort`), or "custom" (the
+    /// library called with settings of its own).
+    pub search_effort: &'static str,
     /// Things worth knowing that broke nothing.
     pub warnings: Vec<String>,
     /// knee, ankle, tmt.
@@ -408,7 +412,18 @@ impl Report {
             synth_version: env!("CARGO_PKG_VERSION"),
             name: an.design.name.clone(),
             ratios: Ratios { knee: r[0], ankle: r[1], tmt: r[2] },
-            warnings: an.design.warnings.clone(),
+            search_effort: Effort::of(&an.search).map_or("custom", Effort::name),
+            warnings: {
+                let mut w = an.design.warnings.clone();
+                if Effort::of(&an.search) != Some(Effort::Full) {
+                    w.push(format!(
+                        "a {} search found this leg: the full search may find a better one; run without \
+                         --effort before you fabricate",
+                        Effort::of(&an.search).map_or("custom", Effort::name)
+                    ));
+                }
+                w
+            },
             fourbars,
             joints,
             cg_deviation_mm: an.verification.cg_deviation_m * 1e3,

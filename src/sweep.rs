@@ -727,6 +727,13 @@ pub struct ShardRecord {
     pub total: usize,
     /// The design's `max_error`, degrees (the plots' bound).
     pub max_error_deg: f64,
+    /// The search's effort, `--effort` ("full" in a record without it).
+    #[serde(default = "full_effort")]
+    pub effort: String,
+}
+
+fn full_effort() -> String {
+    crate::synthesis::Effort::Full.name().to_string()
 }
 
 /// Reads a shard's sweep.csv back into its points.
@@ -799,6 +806,15 @@ pub fn merge(dirs: &[std::path::PathBuf]) -> Result<(ShardRecord, Vec<Point>), S
             && rec.shard.n == n
             && rec.total == first.total
             && rec.max_error_deg.to_bits() == first.max_error_deg.to_bits();
+        if same && rec.effort != first.effort {
+            return Err(bad(format!(
+                "{} was searched at effort {}, {} at effort {}: a study joins shards of one effort",
+                d.display(),
+                rec.effort,
+                dirs[0].display(),
+                first.effort
+            )));
+        }
         if !same {
             return Err(bad(format!(
                 "{} is a shard of another study than {}",

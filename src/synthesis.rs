@@ -459,6 +459,10 @@ pub struct SearchSettings {
     pub fine_samples: usize,
     /// Samples for the reported worst error.
     pub final_samples: usize,
+    /// The polish's restarts: simplex sizes as fractions of the grid's step.
+    pub polish_scales: &'static [f64],
+    /// Objective evaluations of each polish restart.
+    pub polish_evals: usize,
 }
 
 impl SearchSettings {
@@ -466,6 +470,61 @@ impl SearchSettings {
     /// (interference): twice the starts and polished optima.
     pub fn constrained(&self) -> SearchSettings {
         SearchSettings { starts: self.starts * 2, polished: self.polished * 2, ..*self }
+    }
+}
+
+impl SearchSettings {
+    /// The quick search for exploring a design space (`--effort quick`): a quarter of
+    /// the polish (two restarts of 150 evaluations on 48 samples, for the best coarse
+    /// optimum only) and half the coarse evaluations. It keeps the grid and the starts,
+    /// which find the basins clear of interference. About half the time of a whole run;
+    /// its legs are real legs, verified like any other, but the full search may find a
+    /// better one.
+    pub fn quick() -> SearchSettings {
+        SearchSettings {
+            coarse_evals: 200,
+            polished: 1,
+            coarse_samples: 16,
+            fine_samples: 48,
+            polish_scales: &[0.1, 0.01],
+            polish_evals: 150,
+            ..SearchSettings::default()
+        }
+    }
+}
+
+/// How hard the search works: the named [`SearchSettings`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Effort {
+    /// The whole search ([`SearchSettings::default`]): the figures the tool stands by.
+    Full,
+    /// The quick search ([`SearchSettings::quick`]), for exploring.
+    Quick,
+}
+
+impl Effort {
+    /// Both, in the order of the documentation.
+    pub const ALL: [Effort; 2] = [Effort::Full, Effort::Quick];
+
+    /// Its name on the command line and in the reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effort::Full => "full",
+            Effort::Quick => "quick",
+        }
+    }
+
+    /// Its search settings.
+    pub fn settings(self) -> SearchSettings {
+        match self {
+            Effort::Full => SearchSettings::default(),
+            Effort::Quick => SearchSettings::quick(),
+        }
+    }
+
+    /// The effort whose settings these are; `None` for settings of one's own.
+    pub fn of(settings: &SearchSettings) -> Option<Effort> {
+        Effort::ALL.into_iter().find(|e| e.settings() == *settings)
     }
 }
 
@@ -479,6 +538,8 @@ impl Default for SearchSettings {
             coarse_samples: 24,
             fine_samples: 96,
             final_samples: 4000,
+            polish_scales: &[0.1, 0.03, 0.01, 0.003],
+            polish_evals: 300,
         }
     }
 }
@@ -769,9 +830,9 @@ impl<'a> Search<'a> {
         // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh simplex
         // about the last best point moves it on.
         let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
-        for scale in [0.1, 0.03, 0.01, 0.003] {
+        for &scale in self.settings.polish_scales {
             let small = self.step.map(|s| s * scale);
-            let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, 300);
+            let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, self.settings.polish_evals);
             evals += n;
             if vn <= v {
                 x = xn;

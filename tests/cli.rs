@@ -238,3 +238,35 @@ fn help_has_examples() {
     let o = synth().arg("--help").output().unwrap();
     assert!(String::from_utf8_lossy(&o.stdout).contains("Examples:"));
 }
+
+#[test]
+fn the_report_says_which_search_found_the_leg() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = |extra: &[&str], out: &str| -> serde_json::Value {
+        let o = synth()
+            .args(["templates/rook.toml", "--json"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let full = report(&[], "full");
+    assert_eq!(full["search_effort"], "full");
+    assert!(full["warnings"].as_array().unwrap().is_empty());
+    let quick = report(&["--effort", "quick"], "quick");
+    assert_eq!(quick["search_effort"], "quick");
+    let warnings = quick["warnings"].to_string();
+    assert!(warnings.contains("a quick search found this leg"), "{warnings}");
+    let md = std::fs::read_to_string(dir.path().join("quick/report.md")).unwrap();
+    assert!(md.contains("warning: a quick search found this leg"), "{md}");
+    // An effort it does not know is a usage error that writes nothing.
+    let o =
+        synth().args(["templates/rook.toml", "--effort", "slow", "--out"]).arg(dir.path().join("x")).output();
+    let o = o.unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("possible values: full, quick"));
+    assert!(!dir.path().join("x").exists());
+}

@@ -11,7 +11,7 @@
 
 use synth::design::Design;
 use synth::pipeline::{Options, analyse};
-use synth::synthesis::{Limits, SearchSettings, Task, structural_error, synthesise};
+use synth::synthesis::{Effort, Limits, Task, structural_error, synthesise};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
 const ROOK_INITIAL: &str = include_str!("../templates/rook-initial.toml");
@@ -79,8 +79,8 @@ fn designs() -> Vec<(String, String)> {
     out
 }
 
-/// Every figure of the baseline: (key, worst error in degrees).
-fn measure() -> Vec<(String, f64)> {
+/// Every figure of the baseline, searched at `effort`: (key, worst error in degrees).
+fn measure(effort: Effort) -> Vec<(String, f64)> {
     let mut rows = Vec::new();
     for &(name, d, dphi, dpsi) in REFERENCE {
         for ml in [1.5, 3.0] {
@@ -90,14 +90,14 @@ fn measure() -> Vec<(String, f64)> {
                 max_link_m: ml * d * 1e-3,
                 min_transmission_rad: 40f64.to_radians(),
             };
-            let o = synthesise(&task, &lim, &SearchSettings::default(), &|_, _| 0.0).unwrap();
+            let o = synthesise(&task, &lim, &effort.settings(), &|_, _| 0.0).unwrap();
             let (e, _) = structural_error(&o.best, 4000).unwrap();
             rows.push((format!("{name} @{ml}"), e.to_degrees()));
         }
     }
     for (name, text) in designs() {
         let d = Design::from_toml_str(&text, &name).unwrap();
-        let an = analyse(&d, &Options::default()).unwrap();
+        let an = analyse(&d, &Options::with_effort(effort)).unwrap();
         for (o, fb) in an.outcomes.iter().zip(["knee", "ankle", "tmt"]) {
             rows.push((format!("{name} {fb} four-bar"), o.worst_error_rad.to_degrees()));
         }
@@ -119,23 +119,27 @@ fn record_baseline() {
         "set SYNTH_RECORD_BASELINE=1 to rewrite tests/data/search_baseline.csv"
     );
     let mut s = String::from("key,worst_deg\n");
-    for (k, v) in measure() {
+    for (k, v) in measure(Effort::Full) {
         s.push_str(&format!("{k},{v:.9}\n"));
     }
     std::fs::write(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/search_baseline.csv"), s).unwrap();
 }
 
-#[test]
-fn no_figure_is_worse_than_the_baseline() {
-    let base: Vec<(String, f64)> = BASELINE
+fn baseline() -> Vec<(String, f64)> {
+    BASELINE
         .lines()
         .skip(1)
         .map(|l| {
             let (k, v) = l.rsplit_once(',').unwrap();
             (k.to_string(), v.parse().unwrap())
         })
-        .collect();
-    let now = measure();
+        .collect()
+}
+
+#[test]
+fn no_figure_is_worse_than_the_baseline() {
+    let base = baseline();
+    let now = measure(Effort::Full);
     assert_eq!(now.len(), base.len(), "the baseline's rows");
     let mut worse = Vec::new();
     let mut table = String::new();
@@ -149,6 +153,40 @@ fn no_figure_is_worse_than_the_baseline() {
     }
     println!("{table}");
     assert!(worse.is_empty(), "worse than the baseline:\n{}", worse.join("\n"));
+}
+
+/// The quick search (`--effort quick`) on the same designs is judged in aggregate, as
+/// the README promises it: no design with more interference findings; the median figure
+/// no more than 0.001° above the baseline's; the joints' worst errors, summed over the
+/// 24 designs, within 1 % of the baseline's sum.
+#[test]
+fn the_quick_search_stays_close_on_the_baseline_designs() {
+    let base = baseline();
+    let now = measure(Effort::Quick);
+    assert_eq!(now.len(), base.len(), "the baseline's rows");
+    let (mut rises, mut sum_base, mut sum_now) = (Vec::new(), 0.0, 0.0);
+    for ((k, v), (bk, bv)) in now.iter().zip(&base) {
+        assert_eq!(k, bk);
+        if k.ends_with("interference findings") {
+            assert!(v <= bv, "{k}: {v} quick against {bv}");
+            continue;
+        }
+        rises.push(v - bv);
+        if k.ends_with(" joint") {
+            sum_base += bv;
+            sum_now += v;
+        }
+    }
+    rises.sort_by(f64::total_cmp);
+    let median = rises[rises.len() / 2];
+    let worse = rises.iter().filter(|r| **r > 1e-6).count();
+    println!(
+        "quick: {worse} of {} figures worse, median rise {median:.5}°, largest {:.3}°; joints summed {sum_now:.3}° against {sum_base:.3}°",
+        rises.len(),
+        rises[rises.len() - 1]
+    );
+    assert!(median <= 1e-3, "median rise {median}°");
+    assert!(sum_now <= 1.01 * sum_base, "joints summed {sum_now}° against {sum_base}°");
 }
 
 /// Writes every design's four-bars to the bit (for comparing two builds of the search:

@@ -309,3 +309,20 @@ fn a_warm_sweep_prints_what_its_neighbours_gave() {
         .collect();
     assert!(worst.windows(2).all(|w| w[1] <= w[0]), "{worst:?}");
 }
+
+#[test]
+fn shards_of_two_efforts_do_not_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (a, b) = (d.join("s1"), d.join("s2"));
+    sweep_into(d, &a, &["--vary", "segments.foot=64:72:2", "--shard", "1/2", "--effort", "quick"]);
+    sweep_into(d, &b, &["--vary", "segments.foot=64:72:2", "--shard", "2/2"]);
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("sweep_shard.json")).unwrap()).unwrap();
+    assert_eq!(rec["effort"], "quick");
+    let o = synth().args(["sweep", "merge"]).arg(&a).arg(&b).arg("--out").arg(d.join("m")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("effort quick") && err.contains("effort full"), "{err}");
+    assert!(!d.join("m").join("sweep.csv").exists());
+}
