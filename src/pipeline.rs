@@ -15,7 +15,8 @@ use crate::linkage::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
 use crate::synthesis::{
-    Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised, polish_seeded, synthesise_seeded,
+    ALTERNATIVES_WITHIN, Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised,
+    polish_seeded, synthesise_seeded,
 };
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::topology::{FOURBARS, FourBarSpec};
@@ -446,8 +447,9 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
         if knee_options.len() >= MAX_KNEE_TRIES {
             break;
         }
-        // An alternative as good as the best (to 2 %) that is itself clear of the leg.
-        if *e <= knee.0.worst_error_rad * 1.02 + 1e-6
+        // An alternative as good as the best (to 2 %, as every alternative is) that is
+        // itself clear of the leg.
+        if *e <= knee.0.worst_error_rad * ALTERNATIVES_WITHIN.0 + ALTERNATIVES_WITHIN.1
             && candidate_clear(design, knee_spec, &[None; 3], alt, opts, &hips)
         {
             let mut o = knee.0.clone();

@@ -90,17 +90,27 @@ impl Schedule {
     /// input and the wanted output directions are the precomputed offsets turned by φ₁
     /// and ψ₁.
     pub fn worst_error(&self, s: &Synthesised, n: usize) -> Option<f64> {
+        self.worst_error_until(s, n, f64::INFINITY).map(|(w, _)| w)
+    }
+
+    /// [`Schedule::worst_error`] that may stop once the worst so far is past `stop_rad`:
+    /// (that worst, false); (the worst, true) when every sample was seen.
+    fn worst_error_until(&self, s: &Synthesised, n: usize, stop_rad: f64) -> Option<(f64, bool)> {
         let f = &s.fourbar;
         let (s1, c1) = s.phi1_rad.sin_cos();
         let (t1, d1) = s.psi1_rad.sin_cos();
         let sigma = s.branch.sign();
+        let stop_ratio = stop_ratio(stop_rad);
         let mut worst = WorstAngle::new();
         for (k, &[cp, sp, cs, ss]) in self.samples(n).iter().enumerate() {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
             worst.push(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
+            if !worst.below(stop_ratio, stop_rad) {
+                return Some((worst.finish().0, false));
+            }
         }
-        Some(worst.finish().0)
+        Some((worst.finish().0, true))
     }
 }
 
@@ -168,11 +178,25 @@ impl WorstAngle {
         }
     }
 
+    /// Whether the worst so far is still at most the stop ([`stop_ratio`] of it, and it).
+    #[inline]
+    fn below(&self, stop_ratio: f64, stop_rad: f64) -> bool {
+        self.ratio <= stop_ratio && self.big <= stop_rad
+    }
+
     /// The largest |error|, rad, and the sample it is at (0 when every error is 0).
     #[inline]
     fn finish(&self) -> (f64, usize) {
         if self.big > 0.0 { (self.big, self.big_at) } else { (self.legs.0.atan2(self.legs.1).abs(), self.at) }
     }
+}
+
+/// The |sin|/cos a walk with [`WorstAngle`] stops past, for a stop angle: below 90° the
+/// angle grows with the ratio; a hair over tan(stop), so that a stop is surely past it
+/// after the rounding of atan2.
+#[inline]
+fn stop_ratio(stop_rad: f64) -> f64 {
+    if stop_rad < PI / 2.0 { stop_rad.tan() * (1.0 + 1e-12) } else { f64::INFINITY }
 }
 
 /// Bounds the synthesis must respect.
@@ -355,13 +379,11 @@ impl Synthesised {
     /// past `stop_rad`: then (that worst, where, false); (worst, where, true) when every
     /// sample was seen.
     fn worst_sampled_error_until(&self, n: usize, stop_rad: f64) -> Option<(f64, usize, bool)> {
-        // Below 90° the angle grows with the ratio |sin|/cos; a hair over tan(stop) so
-        // that a stop is surely past it after the rounding of atan2.
-        let stop_ratio = if stop_rad < PI / 2.0 { stop_rad.tan() * (1.0 + 1e-12) } else { f64::INFINITY };
+        let stop_ratio = stop_ratio(stop_rad);
         let mut worst = WorstAngle::new();
         let done = self.sampled_legs_while(n, |k, legs| {
             worst.push(k, legs);
-            worst.ratio <= stop_ratio && worst.big <= stop_rad
+            worst.below(stop_ratio, stop_rad)
         })?;
         let (w, at) = worst.finish();
         Some((w, at, done))
@@ -378,9 +400,14 @@ impl Synthesised {
 /// where the linkage fails to assemble at a sample.
 pub fn structural_error(s: &Synthesised, samples: usize) -> Option<(f64, f64)> {
     let n = samples.max(2);
+    structural_error_from(s, n, s.worst_sampled_error(n)?)
+}
+
+/// [`structural_error`] over `n` samples from the worst of its interior samples
+/// (`Synthesised::worst_sampled_error(n)`): the ends, and the refinement about the worst.
+fn structural_error_from(s: &Synthesised, n: usize, (mut worst, mut at): (f64, usize)) -> Option<(f64, f64)> {
     // The interior samples on the fast kernel; the ends are exact by construction but
     // checked all the same.
-    let (mut worst, mut at) = s.worst_sampled_error(n)?;
     for end in [0, n] {
         let e = s.error(s.phi_at(end as f64 / n as f64))?.abs();
         if e > worst {
@@ -436,11 +463,16 @@ pub struct Outcome {
     pub feasible: bool,
     /// Objective evaluations spent.
     pub evaluations: usize,
-    /// Other distinct feasible optima found, best first (ranking error, four-bar).
+    /// Other distinct feasible optima found, best first (ranking error, four-bar): those
+    /// within [`ALTERNATIVES_WITHIN`] of the best's ranking error.
     pub alternatives: Vec<(f64, Synthesised)>,
     /// When searched against a [`Schedule`]: the worst error of its output joint in series, rad.
     pub series_error_rad: Option<f64>,
 }
+
+/// How far from the best an outcome's alternatives may be: (factor, plus rad). An
+/// alternative's ranking error is at most factor × the best's + plus.
+pub const ALTERNATIVES_WITHIN: (f64, f64) = (1.02, 1e-6);
 
 /// Search settings; the defaults suit the thesis designs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -843,31 +875,86 @@ impl<'a> Search<'a> {
     }
 
     /// The search's last stage: of `candidates`, the best that meets every limit strictly
-    /// (and the extra check), by its dense error; the distinct feasible others become the
-    /// outcome's alternatives.
+    /// (and the extra check), by its dense error; the distinct feasible others within
+    /// [`ALTERNATIVES_WITHIN`] of it become the outcome's alternatives.
+    ///
+    /// The dense error is the dear part, so it is measured whole only where it can
+    /// matter. The first feasible candidate (in order: the polished optima come first)
+    /// sets a bar, [`ALTERNATIVES_WITHIN`] of its error; every other candidate's dense
+    /// walk stops once it is past the bar, and a candidate past it can be neither the
+    /// best nor an alternative (a candidate's error is at least the worst of its samples).
+    /// Nor can a candidate that breaks a limit, once a feasible one exists. So the outcome
+    /// is the one of scoring every candidate whole, which is what happens when no
+    /// candidate is feasible.
     fn finish(&self, candidates: &[&Choice], evaluations: usize) -> Option<Outcome> {
-        // (feasible, ranking error, own structural error, where, four-bar)
-        // The candidates are independent: scored in parallel, kept in candidate order.
-        let mut scored: Vec<(bool, f64, f64, f64, Synthesised)> = candidates
+        let n = self.settings.final_samples.max(2);
+        let built: Vec<(usize, Synthesised, bool)> = candidates
             .par_iter()
-            .filter_map(|ch| {
+            .enumerate()
+            .filter_map(|(i, ch)| {
                 let s = construct(self.task, ch)?;
-                let feasible =
-                    violation(&s, self.limits) == Some(0.0) && (self.extra)(&s, f64::INFINITY) == 0.0;
-                let (err, at) = structural_error(&s, self.settings.final_samples)?;
-                let rank = match self.schedule {
-                    Some(sch) => sch.worst_error(&s, self.settings.final_samples)?,
-                    None => err,
-                };
-                Some((feasible, rank, err, at, s))
+                Some((i, s, violation(&s, self.limits) == Some(0.0)))
             })
             .collect();
+        let clear = |s: &Synthesised| (self.extra)(s, f64::INFINITY) == 0.0;
+        // (ranking error, own structural error, where), or None past `stop` (or where it
+        // does not assemble).
+        let score = |s: &Synthesised, stop: f64| -> Option<(f64, f64, f64)> {
+            match self.schedule {
+                Some(sch) => {
+                    let (rank, done) = sch.worst_error_until(s, n, stop)?;
+                    if !done {
+                        return None;
+                    }
+                    let (err, at) = structural_error(s, n)?;
+                    Some((rank, err, at))
+                }
+                None => {
+                    let (w, at, done) = s.worst_sampled_error_until(n, stop)?;
+                    if !done {
+                        return None;
+                    }
+                    let (err, at) = structural_error_from(s, n, (w, at))?;
+                    Some((err, err, at))
+                }
+            }
+        };
+        // (index, feasible, ranking error, own structural error, where, four-bar)
+        type Scored = (usize, bool, f64, f64, f64, Synthesised);
+        let first = built
+            .iter()
+            .filter(|(_, s, ok)| *ok && clear(s))
+            .find_map(|(i, s, _)| score(s, f64::INFINITY).map(|(r, e, at)| (*i, true, r, e, at, *s)));
+        let mut scored: Vec<Scored> = match first {
+            Some(first) => {
+                let (factor, plus) = ALTERNATIVES_WITHIN;
+                // A hair over the bar, for the rounding of the walk.
+                let stop = (first.2 * factor + plus) * (1.0 + 1e-9);
+                let rest: Vec<Scored> = built
+                    .par_iter()
+                    .filter(|(i, _, ok)| *ok && *i > first.0)
+                    .filter_map(|(i, s, _)| {
+                        let (r, e, at) = score(s, stop)?;
+                        clear(s).then_some((*i, true, r, e, at, *s))
+                    })
+                    .collect();
+                std::iter::once(first).chain(rest).collect()
+            }
+            None => built
+                .par_iter()
+                .filter_map(|(i, s, ok)| {
+                    let feasible = *ok && clear(s);
+                    score(s, f64::INFINITY).map(|(r, e, at)| (*i, feasible, r, e, at, *s))
+                })
+                .collect(),
+        };
         // Feasible first, then by error; ties keep their order (deterministic).
-        scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
-        let (feasible, rank, err, at, best) = scored.first().cloned()?;
+        scored.sort_by(|x, y| y.1.cmp(&x.1).then(x.2.total_cmp(&y.2)).then(x.0.cmp(&y.0)));
+        let (_, feasible, rank, err, at, best) = scored.first().cloned()?;
         // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
+        let (factor, plus) = ALTERNATIVES_WITHIN;
         let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
-        for (f, e, _, _, s) in scored.iter().skip(1) {
+        for (_, f, e, _, _, s) in scored.iter().skip(1).filter(|x| x.2 <= rank * factor + plus) {
             let distinct = |o: &Synthesised| {
                 (o.construction.a1 - s.construction.a1).norm() > 0.05 * self.task.d_m
                     || (o.construction.b1 - s.construction.b1).norm() > 0.05 * self.task.d_m
@@ -958,6 +1045,110 @@ mod tests {
         let mut own = 0.0_f64;
         s.for_each_sampled_error(400, |e| own = own.max(e.abs())).unwrap();
         assert!((sch.worst_error(&s, 400).unwrap() - own).abs() < 1e-12);
+    }
+
+    /// The outcome of scoring every candidate whole (the final choice before it learnt
+    /// to stop the walks of candidates past its bar), its alternatives cut at
+    /// [`ALTERNATIVES_WITHIN`].
+    fn finish_scoring_all(
+        search: &Search,
+        candidates: &[&Choice],
+    ) -> Option<(Synthesised, f64, bool, Vec<f64>)> {
+        let n = search.settings.final_samples;
+        let mut scored: Vec<(bool, f64, f64, Synthesised)> = candidates
+            .iter()
+            .filter_map(|ch| {
+                let s = construct(search.task, ch)?;
+                let feasible =
+                    violation(&s, search.limits) == Some(0.0) && (search.extra)(&s, f64::INFINITY) == 0.0;
+                let (err, _) = structural_error(&s, n)?;
+                let rank = match search.schedule {
+                    Some(sch) => sch.worst_error(&s, n)?,
+                    None => err,
+                };
+                Some((feasible, rank, err, s))
+            })
+            .collect();
+        scored.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)));
+        let (feasible, rank, err, best) = scored.first().cloned()?;
+        let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
+        for (f, e, _, s) in scored.iter().skip(1) {
+            let distinct = |o: &Synthesised| {
+                (o.construction.a1 - s.construction.a1).norm() > 0.05 * search.task.d_m
+                    || (o.construction.b1 - s.construction.b1).norm() > 0.05 * search.task.d_m
+            };
+            if *f && distinct(&best) && alternatives.iter().all(|(_, o)| distinct(o)) {
+                alternatives.push((*e, *s));
+            }
+        }
+        let (factor, plus) = ALTERNATIVES_WITHIN;
+        let alts = alternatives.iter().map(|a| a.0).filter(|e| *e <= rank * factor + plus).collect();
+        Some((best, err, feasible, alts))
+    }
+
+    #[test]
+    fn the_final_choice_is_the_one_of_scoring_every_candidate_whole() {
+        // Candidates: the grid's cells and a whole search's optima (its best and its
+        // alternatives: the knee's ratio of 1 has mirror-image optima of one error), the
+        // optima first (a tight bar) and last (the bar of a poor cell); an extra check
+        // that fails some; a schedule or none; limits that some or none meet.
+        let tasks = [
+            rook_knee(),
+            Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() },
+            Task { d_m: 0.102, dphi_rad: -81.25f64.to_radians(), dpsi_rad: -125f64.to_radians() },
+        ];
+        let settings = SearchSettings { final_samples: 400, ..SearchSettings::default() };
+        let (mut compared, mut with_alternatives, mut infeasible) = (0, 0, 0);
+        for task in &tasks {
+            let sch = Schedule::from_fn(
+                |f| Some((f * task.dphi_rad, f * task.dpsi_rad + 0.01 * (3.0 * f).sin())),
+                &[24, 96, 400],
+            )
+            .unwrap();
+            for (mu_deg, max_link) in [(40.0, 1.5), (40.0, 3.0), (89.0, 1.5)] {
+                let limits = Limits {
+                    min_link_m: 9e-3,
+                    max_link_m: max_link * task.d_m,
+                    min_transmission_rad: f64::to_radians(mu_deg),
+                };
+                let cells = grid_choices(task, &limits, [4, 12, 8]);
+                for (extra_on, schedule) in [(false, None), (true, None), (false, Some(&sch))] {
+                    let extra = move |s: &Synthesised, _stop: f64| {
+                        if extra_on && s.choice.t_m < 0.0 { 1.0 } else { 0.0 }
+                    };
+                    let searched: Vec<Choice> =
+                        synthesise_seeded(task, &limits, &settings, &extra, &[], schedule)
+                            .map(|o| {
+                                std::iter::once(o.best.choice)
+                                    .chain(o.alternatives.iter().map(|a| a.1.choice))
+                                    .collect()
+                            })
+                            .unwrap_or_default();
+                    let search = Search::new(task, &limits, &settings, &extra, schedule).unwrap();
+                    for optima_first in [true, false] {
+                        let mut candidates: Vec<&Choice> = cells.iter().collect();
+                        if optima_first {
+                            candidates.splice(0..0, searched.iter());
+                        } else {
+                            candidates.extend(searched.iter());
+                        }
+                        let want = finish_scoring_all(&search, &candidates);
+                        let got = search.finish(&candidates, 0).map(|o| {
+                            let alts = o.alternatives.iter().map(|a| a.0).collect();
+                            (o.best, o.worst_error_rad, o.feasible, alts)
+                        });
+                        assert_eq!(got, want, "{task:?} μ {mu_deg} max_link {max_link}");
+                        let w = want.unwrap();
+                        with_alternatives += usize::from(!w.3.is_empty());
+                        infeasible += usize::from(!w.2);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(compared, 54);
+        // Both kinds of case were met: alternatives to keep, and no feasible candidate.
+        assert!(with_alternatives >= 4 && infeasible >= 4, "{with_alternatives} {infeasible}");
     }
 
     #[test]
