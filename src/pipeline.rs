@@ -1,7 +1,8 @@
 //! The whole job on one design: synthesis of the three four-bars, then verification.
 //!
 //! Entry point: [`analyse`]. The exporters and the report read the [`Analysis`].
-//! For trying other legs of one design (a sweep's warm starts): [`Candidate`] (a leg
+//! [`search`] stops short of the analysis, at the leg and the checks that rank it (a
+//! sweep's point). For trying other legs of one design (a sweep's warm starts): [`Candidate`] (a leg
 //! with the checks that rank it, [`LegRank`]), made from given four-bars
 //! ([`Candidate::of_linkage`]) or searched locally from given starts ([`search_from`]).
 
@@ -134,25 +135,8 @@ impl JumpAnalysis {
 
 /// Simulates the take-off of gear model and linkage, massless and massed.
 pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
-    use crate::jump::{DelaySolve, Model, Settings, Table, simulate, solve_delay};
-    let run = |model: Model, massed: bool| -> Option<JumpRun> {
-        let table = Table::new(design, model, massed)?;
-        match design.jump.target_angle_rad {
-            Some(target) => match solve_delay(design, &table, target).ok()? {
-                DelaySolve::Found(d, j) => {
-                    Some(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None })
-                }
-                DelaySolve::Unreachable(why) => {
-                    let jump = simulate(design, &table, &Settings::of(design)).ok()?;
-                    Some(JumpRun { jump, solved_delay_s: None, unreachable: Some(why) })
-                }
-            },
-            None => {
-                let jump = simulate(design, &table, &Settings::of(design)).ok()?;
-                Some(JumpRun { jump, solved_delay_s: None, unreachable: None })
-            }
-        }
-    };
+    use crate::jump::Model;
+    let run = |model: Model, massed: bool| jump_run(design, model, massed);
     let lk = Model::Linkage(linkage);
     // Four independent simulations, side by side.
     let ((gear, gear_massed), (linkage, linkage_massed)) = rayon::join(
@@ -160,6 +144,26 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
         || rayon::join(|| run(lk, false), || run(lk, true)),
     );
     JumpAnalysis { gear, gear_massed, linkage, linkage_massed }
+}
+
+/// One simulated take-off of a model, massless or massed, at the design's hold or the
+/// one solved for its target angle; `None` where it cannot be simulated.
+fn jump_run(design: &Design, model: crate::jump::Model, massed: bool) -> Option<JumpRun> {
+    use crate::jump::{DelaySolve, Settings, Table, simulate, solve_delay};
+    let table = Table::new(design, model, massed)?;
+    match design.jump.target_angle_rad {
+        Some(target) => match solve_delay(design, &table, target).ok()? {
+            DelaySolve::Found(d, j) => Some(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None }),
+            DelaySolve::Unreachable(why) => {
+                let jump = simulate(design, &table, &Settings::of(design)).ok()?;
+                Some(JumpRun { jump, solved_delay_s: None, unreachable: Some(why) })
+            }
+        },
+        None => {
+            let jump = simulate(design, &table, &Settings::of(design)).ok()?;
+            Some(JumpRun { jump, solved_delay_s: None, unreachable: None })
+        }
+    }
 }
 
 /// Points along the stroke at which [`StrokePath`] is sampled (intervals).
@@ -262,23 +266,29 @@ impl Analysis {
 
     /// Every broken bound.
     pub fn failures(&self) -> Vec<Failure> {
-        let mut f = Vec::new();
-        for (o, spec) in self.outcomes.iter().zip(&FOURBARS) {
-            if !o.feasible {
-                f.push(Failure::SearchInfeasible { fourbar: spec.name });
-            }
-        }
-        f.extend(self.verification.failures.iter().cloned());
-        for i in &self.interference.interference {
-            f.push(Failure::Interference {
-                parts: i.parts.clone(),
-                hip_from_rad: i.hip_from_rad,
-                hip_to_rad: i.hip_to_rad,
-                depth_m: i.depth_m,
-            });
-        }
-        f
+        failures(&self.outcomes, &self.verification, &self.interference)
     }
+}
+
+/// Every bound a leg breaks: a search that could not meet its limits, the verification's
+/// failures, and every interference over the stroke.
+fn failures(outcomes: &[Outcome], verification: &Verification, interference: &StrokeCheck) -> Vec<Failure> {
+    let mut f = Vec::new();
+    for (o, spec) in outcomes.iter().zip(&FOURBARS) {
+        if !o.feasible {
+            f.push(Failure::SearchInfeasible { fourbar: spec.name });
+        }
+    }
+    f.extend(verification.failures.iter().cloned());
+    for i in &interference.interference {
+        f.push(Failure::Interference {
+            parts: i.parts.clone(),
+            hip_from_rad: i.hip_from_rad,
+            hip_to_rad: i.hip_to_rad,
+            depth_m: i.depth_m,
+        });
+    }
+    f
 }
 
 /// One try of the joint search: four-bars that fail, worst error, outcomes, steered.
@@ -409,6 +419,14 @@ fn steer(
 
 /// Synthesises and verifies a design.
 pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineError> {
+    let (leg, refined) = search(design, opts)?;
+    Ok(leg.analysis(refined))
+}
+
+/// The leg [`analyse`] finds for a design, with the checks that rank it, and the
+/// leg-level search of an objective other than `joints` (whose legs it holds already):
+/// the rest of the analysis still to make.
+pub fn search(design: &Design, opts: &Options) -> Result<(Candidate, Option<Refined>), PipelineError> {
     let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
@@ -500,7 +518,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
             adopt(o, s, &limits(design, &FOURBARS[i]), &opts.search);
         }
     }
-    Ok(Candidate::new(design, opts, outcomes, steered).analysis(refined))
+    Ok((Candidate::new(design, opts, outcomes, steered), refined))
 }
 
 /// The hip angles of the search's sampled interference check.
@@ -573,6 +591,44 @@ impl Candidate {
             .map(|(s, spec)| outcome_of(*s, &limits(design, spec), &opts.search, 0))
             .collect();
         Candidate::new(design, opts, outcomes, [false; 3])
+    }
+
+    /// Every bound the leg breaks (as [`Analysis::failures`]).
+    pub fn failures(&self) -> Vec<Failure> {
+        failures(&self.outcomes, &self.verification, &self.interference)
+    }
+
+    /// The leg's four-bars.
+    pub fn fourbars(&self) -> [Synthesised; 3] {
+        self.linkage.fourbars
+    }
+
+    /// The worst error of each joint against the gear model, rad (knee, ankle, tmt).
+    pub fn joint_errors_rad(&self) -> [f64; 3] {
+        [0, 1, 2].map(|i| self.verification.joints[i].worst_error_rad)
+    }
+
+    /// Each four-bar's transmission-angle range over the stroke, rad.
+    pub fn mu_ranges_rad(&self) -> [Option<(f64, f64)>; 3] {
+        [0, 1, 2].map(|i| self.verification.fourbars[i].mu_range_rad)
+    }
+
+    /// Interferences over the stroke.
+    pub fn interferences(&self) -> usize {
+        self.interference.interference.len()
+    }
+
+    /// The take-off estimate of the linkage with massless segments: what
+    /// [`Analysis::takeoff`]`.linkage` holds, without the other estimates.
+    pub fn takeoff_estimate(&self) -> Option<Takeoff> {
+        let layout = Parts::for_linkage(&self.design, self.linkage.link_lengths());
+        estimate(&self.design, Kinematics::Linkage(&self.linkage), &layout, false)
+    }
+
+    /// The simulated take-off of the linkage with every part's mass: what
+    /// [`Analysis::jump`]`.linkage_massed` holds, without the other three.
+    pub fn jump_massed(&self) -> Option<JumpRun> {
+        jump_run(&self.design, crate::jump::Model::Linkage(&self.linkage), true)
     }
 
     /// The whole analysis of the leg: the take-off estimates, the stroke path and the

@@ -2,7 +2,9 @@
 //!
 //! Each grid point is the design with the dotted key(s) set, validated by the same
 //! parser, then synthesised and verified in full (interference and take-off included)
-//! exactly as a single run would do it. A point that fails keeps its row with the reason;
+//! exactly as a single run would do it; of the rest of a run's analysis, only the two
+//! take-offs its row shows are made (the stroke path and the other three simulations
+//! are not). A point that fails keeps its row with the reason;
 //! one bad point never stops the sweep. Points run in parallel on all cores (rayon), and
 //! the results are in grid order, so a parallel sweep writes the same bytes as a serial one.
 //!
@@ -13,7 +15,7 @@
 
 use crate::design::{Design, DesignError, NUMERIC_KEYS, Objective};
 use crate::leg::Joint;
-use crate::pipeline::{Analysis, Candidate, LegRank, Options, PipelineError, analyse, search_from};
+use crate::pipeline::{Candidate, LegRank, Options, PipelineError, search, search_from};
 use crate::synthesis::Synthesised;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -239,30 +241,29 @@ fn evaluate(
     opts: &Options,
 ) -> Result<(PointResult, Held), PointError> {
     let d = point_design(base, file, vary, values)?;
-    let an = analyse(&d, opts)?;
-    Ok(summarise(d, &an))
+    let (leg, _) = search(&d, opts)?;
+    Ok(summarise(d, &leg))
 }
 
-/// A point's row and its leg.
-fn summarise(design: Design, an: &Analysis) -> (PointResult, Held) {
-    let v = &an.verification;
-    let failures = an.failures();
-    let lk = an.takeoff.linkage.as_ref();
-    let jump =
-        an.jump.linkage_massed.as_ref().map(|r| &r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
+/// A point's row and its leg: of the rest of the analysis, only the two take-offs the
+/// row shows are made (the same figures [`crate::pipeline::analyse`] gives).
+fn summarise(design: Design, leg: &Candidate) -> (PointResult, Held) {
+    let failures = leg.failures();
+    let (lk, jump) = rayon::join(|| leg.takeoff_estimate(), || leg.jump_massed());
+    let jump = jump.map(|r| r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
     let row = PointResult {
-        worst_error_deg: [0, 1, 2].map(|i| v.joints[i].worst_error_rad.to_degrees()),
-        mu_min_deg: [0, 1, 2].map(|i| v.fourbars[i].mu_range_rad.map_or(f64::NAN, |m| m.0.to_degrees())),
-        interference: an.interference.interference.len(),
-        v_plus_mps: lk.map(|t| t.v_plus_mps),
-        angle_deg: lk.map(|t| t.angle_deg),
-        jump_v_mps: jump.map(|j| j.speed_mps()),
-        jump_angle_deg: jump.map(|j| j.angle_deg()),
-        jump_omega_radps: jump.map(|j| j.omega_radps),
+        worst_error_deg: leg.joint_errors_rad().map(f64::to_degrees),
+        mu_min_deg: leg.mu_ranges_rad().map(|m| m.map_or(f64::NAN, |m| m.0.to_degrees())),
+        interference: leg.interferences(),
+        v_plus_mps: lk.as_ref().map(|t| t.v_plus_mps),
+        angle_deg: lk.as_ref().map(|t| t.angle_deg),
+        jump_v_mps: jump.as_ref().map(|j| j.speed_mps()),
+        jump_angle_deg: jump.as_ref().map(|j| j.angle_deg()),
+        jump_omega_radps: jump.as_ref().map(|j| j.omega_radps),
         passed: failures.is_empty(),
         reason: failures.first().map(ToString::to_string),
     };
-    (row, Held { design: Some(design), fourbars: an.linkage.fourbars, rank: an.rank() })
+    (row, Held { design: Some(design), fourbars: leg.fourbars(), rank: leg.rank })
 }
 
 /// The least improvement, rad, for which a point takes a leg polished from a
@@ -299,7 +300,7 @@ fn warm_candidate(here: &Held, from: &Held, best: LegRank, opts: &Options) -> Up
     {
         found = Some(c);
     }
-    found.map(|c| summarise(d.clone(), &c.analysis(None)))
+    found.map(|c| summarise(d.clone(), &c))
 }
 
 /// Neighbours of each grid point: the points one step away along each key.
