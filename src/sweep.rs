@@ -11,7 +11,7 @@
 //! With warm starts ([`Execution::warm`]) the points then try their grid neighbours'
 //! legs in rounds, and keep one that ranks better ([`crate::pipeline::LegRank`]).
 //!
-//! Entry points: [`Vary::parse`], [`run`], [`csv`], [`svg()`].
+//! Entry points: [`Vary::parse`], [`run`], [`csv()`], [`svg()`].
 
 use crate::design::{Design, DesignError, NUMERIC_KEYS, Objective};
 use crate::leg::Joint;

@@ -5,7 +5,7 @@
 //! such point dominates it: as good on both figures and better on one, by more than
 //! [`TIE_DEG`].
 //!
-//! Entry points: [`csv`], [`svg`], [`on_fronts`].
+//! Entry points: [`csv()`], [`svg()`], [`on_fronts`].
 
 use crate::objective::{Front, dominated};
 use crate::plot::{Frame, line, r, text};
