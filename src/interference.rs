@@ -81,12 +81,23 @@ pub fn distance_segment_segment(a0: Vector, a1: Vector, b0: Vector, b1: Vector) 
 /// query gives the penetration depth.
 #[inline]
 pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
+    distance_apart(c1, c2).unwrap_or_else(|| distance_crossing(c1, c2))
+}
+
+/// [`distance_capsule_capsule`] while the centre lines are apart; `None` where they meet
+/// (then the capsules overlap: [`distance_crossing`]).
+#[inline]
+fn distance_apart(c1: &Capsule, c2: &Capsule) -> Option<f64> {
     let d = distance_segment_segment(c1.segment.a, c1.segment.b, c2.segment.a, c2.segment.b);
-    if d > 0.0 {
-        return d - c1.radius - c2.radius;
-    }
+    (d > 0.0).then_some(d - c1.radius - c2.radius)
+}
+
+/// [`distance_capsule_capsule`] of two capsules whose centre lines meet: the penetration
+/// depth, negative (the overlap is at least the two radii).
+fn distance_crossing(c1: &Capsule, c2: &Capsule) -> f64 {
     let id = Pose::IDENTITY;
-    query::contact(&id, c1, &id, c2, 1e3).ok().flatten().map_or(-(c1.radius + c2.radius), |c| c.dist)
+    // (At most 0 whatever the contact query's rounding: the search's bound rests on it.)
+    query::contact(&id, c1, &id, c2, 1e3).ok().flatten().map_or(-(c1.radius + c2.radius), |c| c.dist.min(0.0))
 }
 
 /// Default accuracy of the whole-stroke check: the most any pair's distance can change
@@ -712,7 +723,8 @@ impl SearchScene {
     /// samples and pairs, m; a sample where it does not assemble counts one link width.
     ///
     /// The sum may stop once it exceeds `stop_m` and return what it has (a search that
-    /// only needs to know it is past a bar); `f64::INFINITY` asks for the whole sum.
+    /// only needs to know it is past a bar), or a lower bound of the whole sum that is past
+    /// it; `f64::INFINITY` asks for the whole sum.
     pub fn violation(&self, s: &crate::synthesis::Synthesised, stop_m: f64) -> f64 {
         let r = self.layout.radius_m;
         let c = self.layout.clearance_m + self.margin_m;
@@ -744,17 +756,37 @@ impl SearchScene {
                         continue;
                     }
                 }
-                let d = match other {
-                    SceneOther::Candidate(j) => distance_capsule_capsule(&mine[*k], &mine[*j]),
-                    SceneOther::Fixed(j) => self.layout.distance(&Placed::Capsule(mine[*k]), &fr.placed[*j]),
-                    SceneOther::Ground => self
+                let pair = match other {
+                    SceneOther::Candidate(j) => Some((&mine[*k], &mine[*j])),
+                    SceneOther::Fixed(j) => match &fr.placed[*j] {
+                        Placed::Capsule(y) => Some((&mine[*k], y)),
+                        Placed::Outline(_) => None,
+                    },
+                    SceneOther::Ground => None,
+                };
+                let d = match (pair, other) {
+                    (Some((x, y)), _) => match distance_apart(x, y) {
+                        Some(d) => d,
+                        None => {
+                            // Crossing: the pair adds at least c (its distance is at most
+                            // 0), so a sum past the bar with that is past it whole.
+                            if total + c > stop_m {
+                                return total + c;
+                            }
+                            distance_crossing(x, y)
+                        }
+                    },
+                    (None, SceneOther::Fixed(j)) => {
+                        self.layout.distance(&Placed::Capsule(mine[*k]), &fr.placed[*j])
+                    }
+                    (None, _) => self
                         .layout
                         .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
                 };
                 total += (c - d).max(0.0);
-            }
-            if total > stop_m {
-                break;
+                if total > stop_m {
+                    return total;
+                }
             }
         }
         total
