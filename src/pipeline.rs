@@ -16,7 +16,7 @@ use crate::linkage::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
 use crate::synthesis::{
-    ALTERNATIVES_WITHIN, Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised,
+    ALTERNATIVES_WITHIN, Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised, Task,
     polish_seeded, synthesise_seeded,
 };
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
@@ -351,6 +351,68 @@ fn schedule_for(
     Schedule::from_fn(at, &[search.coarse_samples, search.fine_samples, search.final_samples])
 }
 
+/// The unconstrained searches a study has made, for the points that pose them again: a
+/// sweep over one segment leaves the other four-bars' tasks, and so their unconstrained
+/// searches, as they were. Keyed by the bits of the task, the limits and the search
+/// settings, so a search found here is the one that would be made. Holds at most
+/// [`FreeSearches::CAP`] searches (about 2 KB each), then makes the rest afresh.
+#[derive(Debug, Default)]
+pub struct FreeSearches {
+    done: std::sync::Mutex<std::collections::HashMap<Vec<u64>, Option<Outcome>>>,
+}
+
+impl FreeSearches {
+    /// How many searches it holds at most.
+    pub const CAP: usize = 4096;
+
+    fn key(task: &Task, limits: &Limits, s: &SearchSettings) -> Vec<u64> {
+        let mut k = vec![task.d_m.to_bits(), task.dphi_rad.to_bits(), task.dpsi_rad.to_bits()];
+        k.extend([limits.min_link_m, limits.max_link_m, limits.min_transmission_rad].map(f64::to_bits));
+        k.extend(s.grid.map(|n| n as u64));
+        k.extend(
+            [
+                s.starts,
+                s.coarse_evals,
+                s.polished,
+                s.coarse_samples,
+                s.fine_samples,
+                s.final_samples,
+                s.polish_evals,
+            ]
+            .map(|n| n as u64),
+        );
+        k.extend(s.polish_scales.iter().map(|x| x.to_bits()));
+        k
+    }
+
+    /// How many searches it holds.
+    pub fn len(&self) -> usize {
+        self.done.lock().map_or(0, |m| m.len())
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The search for `key`, made by `make` unless it is held.
+    fn get_or_make(&self, key: Vec<u64>, make: impl FnOnce() -> Option<Outcome>) -> Option<Outcome> {
+        let held = self.done.lock().map(|m| m.get(&key).cloned()).unwrap_or(None);
+        if let Some(o) = held {
+            return o;
+        }
+        // Made outside the lock: two points may make the same search at once, and both
+        // get the same bits.
+        let o = make();
+        if let Ok(mut m) = self.done.lock()
+            && m.len() < Self::CAP
+        {
+            m.insert(key, o.clone());
+        }
+        o
+    }
+}
+
 /// The unconstrained search of one four-bar (against its schedule, when it has one).
 fn free_search(
     design: &Design,
@@ -419,14 +481,19 @@ fn steer(
 
 /// Synthesises and verifies a design.
 pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineError> {
-    let (leg, refined) = search(design, opts)?;
+    let (leg, refined) = search(design, opts, None)?;
     Ok(leg.analysis(refined))
 }
 
 /// The leg [`analyse`] finds for a design, with the checks that rank it, and the
 /// leg-level search of an objective other than `joints` (whose legs it holds already):
-/// the rest of the analysis still to make.
-pub fn search(design: &Design, opts: &Options) -> Result<(Candidate, Option<Refined>), PipelineError> {
+/// the rest of the analysis still to make. With `memo`, the unconstrained searches are
+/// taken from it where it holds them (a study's earlier points), and kept in it.
+pub fn search(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+) -> Result<(Candidate, Option<Refined>), PipelineError> {
     let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
@@ -442,7 +509,16 @@ pub fn search(design: &Design, opts: &Options) -> Result<(Candidate, Option<Refi
         .par_iter()
         .map(|spec| {
             (!in_series || spec.upstream().is_empty())
-                .then(|| free_search(design, spec, opts, None))
+                .then(|| {
+                    let make = || free_search(design, spec, opts, None);
+                    match memo {
+                        Some(m) => {
+                            let task = spec.task(&design.segments, &design.gear);
+                            m.get_or_make(FreeSearches::key(&task, &limits(design, spec), &opts.search), make)
+                        }
+                        None => make(),
+                    }
+                })
                 .flatten()
         })
         .collect();

@@ -15,7 +15,7 @@
 
 use crate::design::{Design, DesignError, NUMERIC_KEYS, Objective};
 use crate::leg::Joint;
-use crate::pipeline::{Candidate, LegRank, Options, PipelineError, search, search_from};
+use crate::pipeline::{Candidate, FreeSearches, LegRank, Options, PipelineError, search, search_from};
 use crate::synthesis::Synthesised;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -239,9 +239,10 @@ fn evaluate(
     vary: &[Vary],
     values: &[f64],
     opts: &Options,
+    memo: &FreeSearches,
 ) -> Result<(PointResult, Held), PointError> {
     let d = point_design(base, file, vary, values)?;
-    let (leg, _) = search(&d, opts)?;
+    let (leg, _) = search(&d, opts, Some(memo))?;
     Ok(summarise(d, &leg))
 }
 
@@ -657,10 +658,11 @@ pub fn run(
         .collect();
     let done = AtomicUsize::new(0);
     let total = grid.len();
+    let memo = FreeSearches::default();
     let work = |values: &Vec<f64>| {
         // A panic in one point must not stop the sweep: keep it as that row's reason.
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            evaluate(&base, file, &vary, values, opts)
+            evaluate(&base, file, &vary, values, opts, &memo)
         }))
         .unwrap_or(Err(PointError::Internal))
         .map(|(row, mut held)| {

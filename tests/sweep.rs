@@ -326,3 +326,24 @@ fn shards_of_two_efforts_do_not_merge() {
     assert!(err.contains("effort quick") && err.contains("effort full"), "{err}");
     assert!(!d.join("m").join("sweep.csv").exists());
 }
+
+#[test]
+fn a_study_reuses_its_unconstrained_searches_to_the_bit() {
+    // A foot sweep leaves the knee and ankle tasks as they were: their unconstrained
+    // searches come from the memo at the second point, and the leg is the one made
+    // without it.
+    use synth::design::Design;
+    use synth::pipeline::{FreeSearches, Options, search};
+    let memo = FreeSearches::default();
+    let opts = Options::default();
+    for foot in ["69", "66"] {
+        let d = Design::from_toml_str(&ROOK.replace("foot = 69", &format!("foot = {foot}")), "rook.toml")
+            .unwrap();
+        let (with, _) = search(&d, &opts, Some(&memo)).unwrap();
+        let (without, _) = search(&d, &opts, None).unwrap();
+        assert_eq!(with.fourbars(), without.fourbars(), "foot {foot}");
+        assert_eq!(with.rank, without.rank, "foot {foot}");
+    }
+    // The knee's and the ankle's once, the tmt's for each foot.
+    assert_eq!(memo.len(), 4);
+}
