@@ -756,33 +756,25 @@ impl SearchScene {
                         continue;
                     }
                 }
-                let pair = match other {
-                    SceneOther::Candidate(j) => Some((&mine[*k], &mine[*j])),
+                // A crossing pair adds at least c (its distance is at most 0): `None` when
+                // the sum is past the bar with that alone, so it is past it whole.
+                let capsules = |x: &Capsule, y: &Capsule| match distance_apart(x, y) {
+                    Some(d) => Some(d),
+                    None if total + c > stop_m => None,
+                    None => Some(distance_crossing(x, y)),
+                };
+                let d = match other {
+                    SceneOther::Candidate(j) => capsules(&mine[*k], &mine[*j]),
                     SceneOther::Fixed(j) => match &fr.placed[*j] {
-                        Placed::Capsule(y) => Some((&mine[*k], y)),
-                        Placed::Outline(_) => None,
+                        Placed::Capsule(y) => capsules(&mine[*k], y),
+                        p => Some(self.layout.distance(&Placed::Capsule(mine[*k]), p)),
                     },
-                    SceneOther::Ground => None,
+                    SceneOther::Ground => Some(
+                        self.layout
+                            .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
+                    ),
                 };
-                let d = match (pair, other) {
-                    (Some((x, y)), _) => match distance_apart(x, y) {
-                        Some(d) => d,
-                        None => {
-                            // Crossing: the pair adds at least c (its distance is at most
-                            // 0), so a sum past the bar with that is past it whole.
-                            if total + c > stop_m {
-                                return total + c;
-                            }
-                            distance_crossing(x, y)
-                        }
-                    },
-                    (None, SceneOther::Fixed(j)) => {
-                        self.layout.distance(&Placed::Capsule(mine[*k]), &fr.placed[*j])
-                    }
-                    (None, _) => self
-                        .layout
-                        .ground_distance(&self.layout.parts[self.first + k], &Placed::Capsule(mine[*k])),
-                };
+                let Some(d) = d else { return total + c };
                 total += (c - d).max(0.0);
                 if total > stop_m {
                     return total;

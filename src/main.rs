@@ -551,8 +551,8 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         if shard.is_some() { "sweep.csv and sweep_shard.json" } else { "sweep.csv and sweep.svg" },
         out.display()
     );
-    if effort != Effort::Full {
-        outln!("searched at effort {}: run the points you keep again without --effort", effort.name());
+    if let Some(hint) = effort_hint(effort.name()) {
+        outln!("{hint}");
     }
     if let Some(w) = warm {
         outln!(
@@ -569,6 +569,12 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         return Err(anyhow::anyhow!("every point of the sweep is unusable, e.g. {why}").into());
     }
     Ok(if fail_on_any && failed > 0 { 1 } else { 0 })
+}
+
+/// What a sweep at an effort other than the full one tells its user.
+fn effort_hint(effort: &str) -> Option<String> {
+    (effort != Effort::Full.name())
+        .then(|| format!("searched at effort {effort}: run the points you keep again without --effort"))
 }
 
 fn sweep_merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<u8, Failure> {
@@ -588,8 +594,8 @@ fn sweep_merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<u8, Failure> {
         points.len(),
         out.display()
     );
-    if rec.effort != Effort::Full.name() {
-        outln!("searched at effort {}: run the points you keep again without --effort", rec.effort);
+    if let Some(hint) = effort_hint(&rec.effort) {
+        outln!("{hint}");
     }
     Ok(0)
 }

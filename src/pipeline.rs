@@ -202,7 +202,7 @@ pub struct TakeoffAnalysis {
     pub layout: Parts,
 }
 
-/// How two legs of one design compare ([`Analysis::rank`]): the one with fewer
+/// How two legs of one design compare ([`Candidate::rank`]): the one with fewer
 /// interferences over the stroke first (none is best), then the one nearer to meeting
 /// the limits (0 when it meets them), then the smaller worst joint error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -254,11 +254,6 @@ impl LegRank {
 }
 
 impl Analysis {
-    /// The leg's rank among the legs of its design (see [`LegRank`]).
-    pub fn rank(&self) -> LegRank {
-        LegRank::of(&self.design, &self.linkage.fourbars, &self.verification, &self.interference)
-    }
-
     /// Whether every check passed.
     pub fn passed(&self) -> bool {
         self.failures().is_empty()
@@ -355,7 +350,7 @@ fn schedule_for(
 /// sweep over one segment leaves the other four-bars' tasks, and so their unconstrained
 /// searches, as they were. Keyed by the bits of the task, the limits and the search
 /// settings, so a search found here is the one that would be made. Holds at most
-/// [`FreeSearches::CAP`] searches (about 2 KB each), then makes the rest afresh.
+/// [`FreeSearches::CAP`] searches (about 1 KB each), then makes the rest afresh.
 #[derive(Debug, Default)]
 pub struct FreeSearches {
     done: std::sync::Mutex<std::collections::HashMap<Vec<u64>, Option<Outcome>>>,
@@ -366,22 +361,12 @@ impl FreeSearches {
     pub const CAP: usize = 4096;
 
     fn key(task: &Task, limits: &Limits, s: &SearchSettings) -> Vec<u64> {
-        let mut k = vec![task.d_m.to_bits(), task.dphi_rad.to_bits(), task.dpsi_rad.to_bits()];
-        k.extend([limits.min_link_m, limits.max_link_m, limits.min_transmission_rad].map(f64::to_bits));
-        k.extend(s.grid.map(|n| n as u64));
-        k.extend(
-            [
-                s.starts,
-                s.coarse_evals,
-                s.polished,
-                s.coarse_samples,
-                s.fine_samples,
-                s.final_samples,
-                s.polish_evals,
-            ]
-            .map(|n| n as u64),
-        );
-        k.extend(s.polish_scales.iter().map(|x| x.to_bits()));
+        let Task { d_m, dphi_rad, dpsi_rad } = *task;
+        let Limits { min_link_m, max_link_m, min_transmission_rad } = *limits;
+        let mut k: Vec<u64> = [d_m, dphi_rad, dpsi_rad, min_link_m, max_link_m, min_transmission_rad]
+            .map(f64::to_bits)
+            .to_vec();
+        k.extend(s.bits());
         k
     }
 

@@ -368,6 +368,7 @@ impl Report {
     /// The report of an analysis.
     pub fn new(an: &Analysis) -> Report {
         let r = an.design.gear.ratios();
+        let effort = Effort::of(&an.search).map_or("custom", Effort::name);
         let fourbars = an
             .outcomes
             .iter()
@@ -412,14 +413,13 @@ impl Report {
             synth_version: env!("CARGO_PKG_VERSION"),
             name: an.design.name.clone(),
             ratios: Ratios { knee: r[0], ankle: r[1], tmt: r[2] },
-            search_effort: Effort::of(&an.search).map_or("custom", Effort::name),
+            search_effort: effort,
             warnings: {
                 let mut w = an.design.warnings.clone();
-                if Effort::of(&an.search) != Some(Effort::Full) {
+                if effort != Effort::Full.name() {
                     w.push(format!(
-                        "a {} search found this leg: the full search may find a better one; run without \
-                         --effort before you fabricate",
-                        Effort::of(&an.search).map_or("custom", Effort::name)
+                        "a {effort} search found this leg: the full search may find a better one; run without \
+                         --effort before you fabricate"
                     ));
                 }
                 w

@@ -232,7 +232,7 @@ fn point_design(base: &toml::Table, file: &str, vary: &[Vary], values: &[f64]) -
     })
 }
 
-/// A point alone: exactly a single run of its design.
+/// A point alone: the leg and the figures a single run of its design gives.
 fn evaluate(
     base: &toml::Table,
     file: &str,

@@ -503,9 +503,30 @@ impl SearchSettings {
     pub fn constrained(&self) -> SearchSettings {
         SearchSettings { starts: self.starts * 2, polished: self.polished * 2, ..*self }
     }
-}
 
-impl SearchSettings {
+    /// Every setting as bits, for keying searches by their settings (every field: a
+    /// field added to the settings must be added here, or this does not compile).
+    pub fn bits(&self) -> Vec<u64> {
+        let SearchSettings {
+            grid,
+            starts,
+            coarse_evals,
+            polished,
+            coarse_samples,
+            fine_samples,
+            final_samples,
+            polish_scales,
+            polish_evals,
+        } = *self;
+        let counts =
+            [starts, coarse_evals, polished, coarse_samples, fine_samples, final_samples, polish_evals];
+        let mut k: Vec<u64> = grid.iter().chain(&counts).map(|&n| n as u64).collect();
+        // The restarts' count first, so two schedules cannot run into the fields after them.
+        k.push(polish_scales.len() as u64);
+        k.extend(polish_scales.iter().map(|x| x.to_bits()));
+        k
+    }
+
     /// The quick search for exploring a design space (`--effort quick`): a quarter of
     /// the polish (two restarts of 150 evaluations on 48 samples, for the best coarse
     /// optimum only) and half the coarse evaluations. It keeps the grid and the starts,
