@@ -7,7 +7,7 @@
 use std::time::{Duration, Instant};
 use synth::design::Design;
 use synth::export::{cut, dxf, mjcf, svg, urdf, view};
-use synth::interference::{Layout, check_stroke, linkage_geometry};
+use synth::interference::Layout;
 use synth::pipeline::{Options, analyse, jump_analysis, stroke_path, takeoff_analysis};
 
 fn main() {
@@ -33,28 +33,23 @@ fn main() {
         let an = an.unwrap();
         let l = &an.linkage;
         time("  verification", &mut || drop(synth::verify::verify(&d, l, opts.samples)));
-        time("  whole-stroke interference", &mut || {
-            let g = &d.gear;
-            let layout = Layout::new(&d, [true; 3]);
-            drop(check_stroke(
-                &layout,
-                g.crouch.hip_rad,
-                g.extended.hip_rad,
-                &|h| linkage_geometry(l, h),
-                opts.interference_tolerance_m,
-            ));
+        time("  plate stack and its whole-stroke interference", &mut || {
+            let parts = synth::parts::Parts::for_linkage(&d, l.link_lengths());
+            drop(synth::pipeline::plate_stack(&d, l, &parts, opts.interference_tolerance_m));
         });
         time("  take-off estimates", &mut || drop(takeoff_analysis(&d, l)));
-        time("  stroke path", &mut || drop(stroke_path(&d, l, &an.takeoff.layout)));
+        time("  stroke path", &mut || {
+            drop(stroke_path(&d, l, &an.takeoff.layout, &Layout::of_stack(&d, &an.takeoff.layout, &an.stack)))
+        });
         time("  take-off simulations (4)", &mut || drop(jump_analysis(&d, l)));
         let mut c = None;
         time("fabrication layout", &mut || c = Some(cut::fabrication(&an).unwrap()));
         let c = c.unwrap();
         time("  <name>.urdf (with its self-check)", &mut || {
-            drop(urdf::mechanism_urdf(&d, l, &an.takeoff.layout, &an.path.poses))
+            drop(urdf::mechanism_urdf(&d, l, &an.takeoff.layout))
         });
         time("  <name>.xml", &mut || {
-            drop(mjcf::mjcf(&d, l, &an.takeoff.layout, &an.path.poses, an.takeoff.spring_nm_per_rad))
+            drop(mjcf::mjcf(&d, l, &an.takeoff.layout, an.takeoff.spring_nm_per_rad))
         });
         time("  view.html", &mut || drop(view::view_html(&an)));
         time("  error.svg", &mut || drop(svg::error_plot(&an)));

@@ -4,7 +4,8 @@
 # view.html), Debian's SDFormat parser (the one Gazebo converts URDF with; a small
 # loader in tests/clients/sdf is built against it into .tools/), and a Python venv with MuJoCo, PyBullet, Pinocchio, yourdfpy, Drake,
 # Playwright (it drives the system Chromium; it downloads no browser), ezdxf and shapely
-# (the DXF files) and pytest.
+# (the DXF files), trimesh (the STL solids), OpenCascade as cadquery-ocp (the STEP
+# assemblies) and pytest.
 # Idempotent. `--check` only says, in a few seconds, whether the install can be done
 # here (root or sudo for the Debian packages, the registries for the wheels), so that
 # scripts/test.sh can stop before it compiles anything.
@@ -17,7 +18,7 @@ command -v check_urdf >/dev/null 2>&1 || NEED+=(liburdfdom-tools)
 pkg-config --exists sdformat12 2>/dev/null || NEED+=(libsdformat-dev pkg-config)
 command -v g++ >/dev/null 2>&1 || NEED+=(g++)
 VENV=.tools/venv
-STAMP=$VENV/.synth-clients-v3
+STAMP=$VENV/.synth-clients-v4
 
 if [ "${1:-}" = "--check" ]; then
   ok=1
@@ -56,7 +57,7 @@ if [ ! -f "$STAMP" ]; then
   "$VENV/bin/pip" install -q --disable-pip-version-check \
     pytest==8.3.4 numpy==2.2.6 mujoco==4.0.1 pybullet==3.2.7 pin==4.1.0 \
     yourdfpy==0.0.60 drake==1.51.1 playwright==1.66.0 \
-    ezdxf==1.4.3 shapely==2.1.2
+    ezdxf==1.4.3 shapely==2.1.2 trimesh==5.2.5 cadquery-ocp==8.0.1.1.0
   touch "$STAMP"
 fi
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of synth: formatting, lints, the Rust tests, and the tests with real
 # clients (check_urdf, SDFormat, Chromium, MuJoCo, PyBullet, Pinocchio, yourdfpy, Drake,
-# ezdxf, shapely), which scripts/setup-clients.sh installs into .tools/ (ignored by git).
+# ezdxf, shapely, trimesh, OpenCascade), which scripts/setup-clients.sh installs into .tools/ (ignored by git).
 # It ends with one line: how many tests passed and failed. The clients' figures are in
 # target/client-results.json.
 #

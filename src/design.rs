@@ -752,8 +752,12 @@ pub struct LinkageSettings {
     pub max_error_rad: f64,
     /// Whether the synthesis search rejects interfering candidates.
     pub interference_in_search: bool,
-    /// Layer of each four-bar's horns and coupler: knee, ankle, tmt.
+    /// Layer of each four-bar's horns and coupler in the search's interference check:
+    /// knee, ankle, tmt.
     pub layers: [i64; 3],
+    /// The layers the design gives (`[linkage.<fourbar>] layer`): each fixes that
+    /// four-bar's coupler's layer in the plate stack, counted from the body bracket's.
+    pub layers_given: [Option<i64>; 3],
     /// Search the ankle and tmt four-bars against the real output of the four-bars
     /// before them, minimising their joints' errors in series.
     pub in_series: bool,
@@ -1416,6 +1420,7 @@ impl Design {
             None => 4.0,
         };
         let mut layers = crate::topology::FOURBARS.map(|f| f.default_layer);
+        let mut layers_given = [None; 3];
         if let Some(l) = l {
             for (i, (f, k)) in
                 [(&l.knee, "knee"), (&l.ankle, "ankle"), (&l.tmt, "tmt")].into_iter().enumerate()
@@ -1430,6 +1435,7 @@ impl Design {
                         ));
                     }
                     layers[i] = *layer.get_ref();
+                    layers_given[i] = Some(layers[i]);
                 }
             }
         }
@@ -1439,6 +1445,7 @@ impl Design {
             max_error_rad: max_error_deg.to_radians(),
             interference_in_search: l.and_then(|l| l.interference).unwrap_or(true),
             layers,
+            layers_given,
             in_series: l.and_then(|l| l.in_series).unwrap_or(false),
             objective: match l.and_then(|l| l.objective.as_ref()) {
                 None => Objective::Joints,

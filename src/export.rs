@@ -8,6 +8,9 @@ pub mod cut;
 pub mod dxf;
 pub mod front;
 pub mod mjcf;
+pub mod stack;
+pub mod step;
+pub mod stl;
 pub mod svg;
 pub mod sweep;
 pub mod urdf;
@@ -233,15 +236,17 @@ pub fn files(an: &Analysis) -> Made {
     };
     // Every file is independent of the others: made in parallel, kept in this order.
     let mut makers: Vec<Make> = vec![
-        file(format!("{n}.urdf"), || {
-            urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout, &an.path.poses)
-        }),
+        file(format!("{n}.urdf"), || urdf::mechanism_urdf(d, &an.linkage, &an.takeoff.layout)),
         file(format!("{n}_gear.urdf"), || urdf::gear_urdf(d, gear_layout)),
         file(format!("{n}_loops.json"), || urdf::loops_json(d, &an.linkage, &an.takeoff.layout)),
         file(format!("{n}.xml"), || {
-            mjcf::mjcf(d, &an.linkage, &an.takeoff.layout, &an.path.poses, an.takeoff.spring_nm_per_rad)
+            mjcf::mjcf(d, &an.linkage, &an.takeoff.layout, an.takeoff.spring_nm_per_rad)
         }),
         text("assembly.svg".into(), || svg::assembly(an)),
+        text("stack.svg".into(), || stack::stack_svg(an)),
+        file("bom.csv".into(), || {
+            an.bom.csv().map_err(|e| ExportError::Csv { file: "bom.csv", message: e.to_string() })
+        }),
         text("construction.svg".into(), || svg::construction(an)),
         text("error.svg".into(), || svg::error_plot(an)),
         text("jump.svg".into(), || svg::jump(an)),
@@ -250,7 +255,7 @@ pub fn files(an: &Analysis) -> Made {
     ];
     if let Some(cut) = &cut {
         makers.insert(
-            5,
+            7,
             file(format!("parts_{}.dxf", cut.sheet_name.to_lowercase()), move || dxf::sheets_dxf(cut)),
         );
         // parts.svg is the first sheet, parts_2.svg the second, …, each at the sheet's size.
@@ -260,6 +265,39 @@ pub fn files(an: &Analysis) -> Made {
         }
         for (i, p) in cut.parts.iter().enumerate() {
             makers.push(file(format!("part_{}.dxf", p.name), move || dxf::part_dxf(cut, i)));
+        }
+        // The leg assembled at each posture, every plate a solid.
+        // (A stand outside the stroke is no posture of the linkage: it has no file.)
+        let mut postures = vec![("crouch", d.gear.crouch.hip_rad)];
+        if let Some(st) = d.stand.as_ref().filter(|st| an.linkage.solve(st.hip_rad).is_some()) {
+            postures.push(("stand", st.hip_rad));
+        }
+        postures.push(("extended", d.gear.extended.hip_rad));
+        for (posture, hip) in postures {
+            makers.push(file(format!("{n}_{posture}.step"), move || {
+                let st = an.linkage.solve(hip).ok_or(ExportError::NotAssembled)?;
+                Ok::<_, ExportError>(step::assembly_step(
+                    an,
+                    &cut.parts,
+                    &an.linkage.pose_world(&st),
+                    posture,
+                ))
+            }));
+        }
+        // Each plate's solid as designed: the contour without kerf, the holes at pin + fit.
+        let f = &d.fabrication;
+        let (t_mm, hole_mm) = (f.thickness_m * 1e3, (f.pin_diameter_m + f.pin_fit_m) * 1e3);
+        for p in &cut.parts {
+            let name = format!("part_{}.stl", p.name);
+            let n = name.clone();
+            makers.push((
+                name,
+                Box::new(move || {
+                    stl::plate_stl(p, t_mm, hole_mm)
+                        .map(|bytes| OutputFile { name: n.clone(), bytes })
+                        .map_err(|e| ExportError::Writer(e.to_string()))
+                }),
+            ));
         }
     }
     // Every drawing of a design that fails a check says so (the cut sheets in their

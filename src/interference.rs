@@ -39,6 +39,7 @@ use crate::design::{BodyShape, Design};
 use crate::leg::LegPose;
 use crate::linkage::LegLinkage;
 use crate::parts::{Part, PartKind, Parts};
+use crate::stack::Stack;
 use crate::topology::{Anchor, FOURBARS, FourBarName, FourBarPins, Rigid};
 use nalgebra::Point2;
 use parry2d_f64::math::{Pose, Vector};
@@ -131,10 +132,43 @@ pub struct Shape {
     ground_exempt_at_tmt: bool,
     /// The toe: on the ground by definition.
     is_toe: bool,
+    /// A spacer sleeve on a pin (`pins` holds the one pin).
+    spacer: bool,
     place: Where,
 }
 
 impl Shape {
+    /// The body's outline in a layer.
+    fn outline(layer: i64) -> Shape {
+        Shape {
+            name: Rigid::Body.name(),
+            layer,
+            rigid: Rigid::Body,
+            pins: vec![],
+            ground_exempt_at_tmt: false,
+            is_toe: false,
+            spacer: false,
+            place: Where::BodyOutline,
+        }
+    }
+
+    /// A spacer sleeve on pin `x` in a layer: a disc of the link's width about the pin,
+    /// carried by the first part on the pin (a disc about its pin is the same whichever
+    /// of the bodies there turns it).
+    fn spacer(parts: &Parts, x: Anchor, layer: i64) -> Shape {
+        let first = parts.parts.iter().find(|p| p.pins.contains(&x));
+        Shape {
+            name: format!("spacer {}", x.hole_name().unwrap_or_default()),
+            layer,
+            rigid: first.map_or(Rigid::Body, |p| p.rigid),
+            pins: vec![x],
+            ground_exempt_at_tmt: x == Anchor::Tmt,
+            is_toe: false,
+            spacer: true,
+            place: Where::Link(x, x),
+        }
+    }
+
     fn of(p: &Part) -> Shape {
         Shape {
             name: p.name.clone(),
@@ -144,6 +178,7 @@ impl Shape {
             // Parts pinned to the toe at the Tmt touch the ground there by construction.
             ground_exempt_at_tmt: !p.is_toe_segment() && p.pins.contains(&Anchor::Tmt),
             is_toe: p.is_toe_segment(),
+            spacer: false,
             place: Where::Link(p.a, p.b),
         }
     }
@@ -198,15 +233,7 @@ impl Layout {
         let all = Parts::for_search(design, present);
         let fixed = all.parts.iter().filter(|p| matches!(p.kind, PartKind::Segment | PartKind::Body));
         let mut parts: Vec<Shape> = fixed.map(Shape::of).collect();
-        parts.push(Shape {
-            name: Rigid::Body.name(),
-            layer: design.body.layer.unwrap_or(BODY_BESIDE_LEG),
-            rigid: Rigid::Body,
-            pins: vec![],
-            ground_exempt_at_tmt: false,
-            is_toe: false,
-            place: Where::BodyOutline,
-        });
+        parts.push(Shape::outline(design.body.layer.unwrap_or(BODY_BESIDE_LEG)));
         parts.extend(
             all.parts.iter().filter(|p| !matches!(p.kind, PartKind::Segment | PartKind::Body)).map(Shape::of),
         );
@@ -221,7 +248,72 @@ impl Layout {
             }
         }
         let grounded = (0..parts.len()).filter(|&i| !parts[i].is_toe).collect();
+        Layout::assemble(design, parts, pairs, grounded)
+    }
 
+    /// Every part of `parts` in one layer, shape `i` part `i`, every pair of parts of
+    /// different bodies that no pin joins checked, the ground not: how close each pair
+    /// would come were the two in one layer (what the plate stack is solved from,
+    /// [`crate::stack::solve`]).
+    ///
+    /// After the parts come the spacers, one on each of [`crate::stack::pin_anchors`], in
+    /// that order (`spacer <pin>`).
+    pub fn every_pair(design: &Design, parts: &Parts) -> Layout {
+        let mut shapes: Vec<Shape> = parts.parts.iter().map(|p| Shape { layer: 0, ..Shape::of(p) }).collect();
+        shapes.extend(crate::stack::pin_anchors(parts).into_iter().map(|x| Shape::spacer(parts, x, 0)));
+        let mut pairs = Vec::new();
+        for i in 0..shapes.len() {
+            for j in i + 1..shapes.len() {
+                let (p, q) = (&shapes[i], &shapes[j]);
+                if p.rigid != q.rigid && !p.pins.iter().any(|x| q.pins.contains(x)) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        Layout::assemble(design, shapes, pairs, Vec::new())
+    }
+
+    /// The plates of a solved stack, each named as its plate and made of its members'
+    /// shapes, and the body's outline: every pair of plates of different bodies that
+    /// share a layer is checked, pinned pairs included, and every plate but the toe's
+    /// against the ground.
+    pub fn of_stack(design: &Design, parts: &Parts, stack: &Stack) -> Layout {
+        let mut shapes = Vec::new();
+        for plate in &stack.plates {
+            for &m in &plate.members {
+                shapes.push(Shape {
+                    name: plate.name.clone(),
+                    layer: plate.layer,
+                    ..Shape::of(&parts.parts[m])
+                });
+            }
+        }
+        for pin in &stack.pins {
+            for &g in &pin.spacers {
+                shapes.extend(pin.anchor.map(|x| Shape::spacer(parts, x, g)));
+            }
+        }
+        shapes.push(Shape::outline(design.body.layer.unwrap_or(BODY_BESIDE_LEG)));
+        let mut pairs = Vec::new();
+        for i in 0..shapes.len() {
+            for j in i + 1..shapes.len() {
+                let (p, q) = (&shapes[i], &shapes[j]);
+                let on_its_pin = |a: &Shape, b: &Shape| a.spacer && b.pins.contains(&a.pins[0]);
+                if p.layer == q.layer && p.rigid != q.rigid && !on_its_pin(p, q) && !on_its_pin(q, p) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        let grounded = (0..shapes.len()).filter(|&i| !shapes[i].is_toe).collect();
+        Layout::assemble(design, shapes, pairs, grounded)
+    }
+
+    fn assemble(
+        design: &Design,
+        parts: Vec<Shape>,
+        pairs: Vec<(usize, usize)>,
+        grounded: Vec<usize>,
+    ) -> Layout {
         // The body outline in its own frame: x along hip→Cg, centred on the Cg.
         let (hl, hh) = (design.body.length_m / 2.0, design.body.height_m / 2.0);
         let outline_vertices: Vec<Point2<f64>> = match design.body.shape {

@@ -43,6 +43,7 @@
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": degenerate geometry is a value.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod bom;
 pub mod design;
 pub mod export;
 pub mod failure;
@@ -59,6 +60,7 @@ pub mod parts;
 pub mod pipeline;
 pub mod plot;
 pub mod report;
+pub mod stack;
 pub mod study;
 pub mod sweep;
 pub mod synthesis;

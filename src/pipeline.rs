@@ -16,6 +16,7 @@ use crate::leg::Joint;
 use crate::linkage::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
+use crate::stack::Stack;
 use crate::synthesis::{
     ALTERNATIVES_WITHIN, Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised, Task,
     polish_seeded, synthesise_seeded,
@@ -83,7 +84,11 @@ pub struct Analysis {
     pub outcomes: Vec<Outcome>,
     /// Verification against the gear model.
     pub verification: Verification,
-    /// The whole-stroke interference check.
+    /// The leg as plates in layers.
+    pub stack: Stack,
+    /// Its bill of materials.
+    pub bom: crate::bom::Bom,
+    /// The whole-stroke interference check of the stack's plates.
     pub interference: StrokeCheck,
     /// Per four-bar: whether the search had to steer around interference.
     pub interference_steered: [bool; 3],
@@ -759,22 +764,58 @@ fn search_hips(design: &Design, opts: &Options) -> Vec<f64> {
     (0..=n).map(|k| design.gear.hip_at_fraction(k as f64 / n.max(1) as f64)).collect()
 }
 
-/// The checks that rank a leg ([`LegRank`]): its verification and its whole-stroke
-/// interference check, side by side.
-fn mechanism_checks(design: &Design, opts: &Options, linkage: &LegLinkage) -> (Verification, StrokeCheck) {
-    let g = &design.gear;
+/// The checks that rank a leg ([`LegRank`]): its verification, and its plate stack with
+/// the stack's whole-stroke interference check, side by side.
+fn mechanism_checks(
+    design: &Design,
+    opts: &Options,
+    linkage: &LegLinkage,
+) -> (Verification, (Stack, StrokeCheck)) {
     rayon::join(
         || verify(design, linkage, opts.samples),
         || {
-            check_stroke(
-                &Layout::new(design, [true; 3]),
-                g.crouch.hip_rad,
-                g.extended.hip_rad,
-                &|h| linkage_geometry(linkage, h),
-                opts.interference_tolerance_m,
-            )
+            let parts = Parts::for_linkage(design, linkage.link_lengths());
+            plate_stack(design, linkage, &parts, opts.interference_tolerance_m)
         },
     )
+}
+
+/// The plate stack of a synthesised leg ([`crate::stack`]) and the whole-stroke
+/// interference check of its plates.
+///
+/// Every pair of parts is first checked as if in one layer ([`Layout::every_pair`]): a
+/// pair that comes within the clearance (plus the check's tolerance, so that the second
+/// check cannot find it at fault by rounding) must not share a layer. The stack solved
+/// from that is then checked as built ([`Layout::of_stack`]).
+pub fn plate_stack(
+    design: &Design,
+    linkage: &LegLinkage,
+    parts: &Parts,
+    tolerance_m: f64,
+) -> (Stack, StrokeCheck) {
+    let g = &design.gear;
+    let geometry = |h| linkage_geometry(linkage, h);
+    let (from, to) = (g.crouch.hip_rad, g.extended.hip_rad);
+    let near = check_stroke(&Layout::every_pair(design, parts), from, to, &geometry, tolerance_m);
+    let pins = crate::stack::pin_anchors(parts);
+    let n = parts.parts.len() + pins.len();
+    let index = |name: &str| {
+        parts.parts.iter().position(|p| p.name == name).or_else(|| {
+            let k =
+                pins.iter().position(|x| format!("spacer {}", x.hole_name().unwrap_or_default()) == name)?;
+            Some(parts.parts.len() + k)
+        })
+    };
+    let mut close = vec![vec![false; n]; n];
+    for c in near.clearances.iter().filter(|c| c.min_m < design.fabrication.clearance_m + tolerance_m) {
+        if let (Some(i), Some(j)) = (index(&c.parts[0]), index(&c.parts[1])) {
+            close[i][j] = true;
+            close[j][i] = true;
+        }
+    }
+    let stack = crate::stack::solve(design, parts, &|i, j| close[i][j]);
+    let check = check_stroke(&Layout::of_stack(design, parts, &stack), from, to, &geometry, tolerance_m);
+    (stack, check)
 }
 
 /// A leg with the checks that rank it ([`LegRank`]), the rest of its analysis still to
@@ -787,6 +828,7 @@ pub struct Candidate {
     steered: [bool; 3],
     linkage: LegLinkage,
     verification: Verification,
+    stack: Stack,
     interference: StrokeCheck,
     /// The leg's rank.
     pub rank: LegRank,
@@ -799,7 +841,7 @@ impl Candidate {
             gear: design.gear,
             fourbars: [outcomes[0].best, outcomes[1].best, outcomes[2].best],
         };
-        let (verification, interference) = mechanism_checks(design, opts, &linkage);
+        let (verification, (stack, interference)) = mechanism_checks(design, opts, &linkage);
         let rank = LegRank::of(design, &linkage.fourbars, &verification, &interference);
         Candidate {
             design: design.clone(),
@@ -808,6 +850,7 @@ impl Candidate {
             steered,
             linkage,
             verification,
+            stack,
             interference,
             rank,
         }
@@ -869,18 +912,23 @@ impl Candidate {
         let (design, linkage) = (&self.design, self.linkage);
         let ((takeoff, (path, error_curves)), jump) = rayon::join(
             || {
-                let takeoff = takeoff_analysis(design, &linkage);
-                let path = stroke_path(design, &linkage, &takeoff.layout);
+                let mut takeoff = takeoff_analysis(design, &linkage);
+                let plates = Layout::of_stack(design, &takeoff.layout, &self.stack);
+                takeoff.layout = takeoff.layout.in_stack(&self.stack);
+                let path = stroke_path(design, &linkage, &takeoff.layout, &plates);
                 (takeoff, (path, error_curves(design, &linkage)))
             },
             || jump_analysis(design, &linkage),
         );
+        let bom = crate::bom::Bom::of(design, &self.stack, takeoff.spring_nm_per_rad);
         Analysis {
+            bom,
             design: self.design,
             search: self.search,
             linkage,
             outcomes: self.outcomes,
             verification: self.verification,
+            stack: self.stack,
             interference: self.interference,
             interference_steered: self.steered,
             takeoff,
@@ -943,9 +991,9 @@ fn adopt(o: &mut Outcome, s: Synthesised, lim: &Limits, search: &SearchSettings)
 }
 
 /// The linkage along the stroke (see [`StrokePath`]).
-pub fn stroke_path(design: &Design, linkage: &LegLinkage, layout: &Parts) -> StrokePath {
+pub fn stroke_path(design: &Design, linkage: &LegLinkage, layout: &Parts, plates: &Layout) -> StrokePath {
     let mut p = StrokePath::default();
-    let parts = Layout::new(design, [true; 3]);
+    let parts = plates;
     // The same branch of angle as the URDF's self-check and limits: next to the crouch value.
     let base = crate::frames::crouch_pose(linkage)
         .map(|w| FOURBARS.map(|s| crate::frames::coupler_angle(s.name, &w)));

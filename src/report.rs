@@ -48,6 +48,48 @@ pub struct ObjectiveReport {
     pub rates_at_extended_pct: Ratios,
 }
 
+/// One plate of the stack in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PlateReport {
+    /// `shin.L+2`, …
+    pub name: String,
+    /// Its layer.
+    pub layer: i64,
+    /// The parts cut in it (its body's segment bar, the horns).
+    pub parts: Vec<String>,
+}
+
+/// One pin of the stack in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PinReport {
+    /// As on the cut sheet (`knee`, `ankle A`, `body fix 1`).
+    pub name: String,
+    /// `pin`, `rivet` or `screw`.
+    pub kind: &'static str,
+    /// The plates it passes through, in layer order.
+    pub plates: Vec<String>,
+    /// The layers it crosses with a spacer.
+    pub spacer_layers: Vec<i64>,
+    /// Its length (a screw: the grip of the bracket alone), mm.
+    pub length_mm: f64,
+}
+
+/// The plate stack in report.json.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StackReport {
+    /// Whether every plate keeps clear of its layer's others and every pin passes
+    /// through its own plates and spacers (false: no stack of at most 9 layers does).
+    pub solved: bool,
+    /// Layers.
+    pub layers: usize,
+    /// Thickness across the plane, mm.
+    pub thickness_mm: f64,
+    /// Every plate.
+    pub plates: Vec<PlateReport>,
+    /// Every pin, rivet and screw.
+    pub pins: Vec<PinReport>,
+}
+
 /// Pin positions of one four-bar in its frame, mm.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(missing_docs)]
@@ -433,6 +475,8 @@ pub struct Report {
     pub clearances: Vec<ClearanceReport>,
     /// How the interference check ran.
     pub interference_check: InterferenceCheckReport,
+    /// The leg as plates in layers (bom.csv lists its parts).
+    pub stack: StackReport,
     /// Take-off estimates (docs/jump.md), CCW-positive angular velocities in the leg frame.
     pub takeoff: TakeoffSection,
     /// Static stability at crouch, stand and extended.
@@ -473,6 +517,49 @@ fn objective_report(an: &Analysis) -> ObjectiveReport {
         binding: r.map(|r| r.binding.clone()).unwrap_or_default(),
         rejected: r.and_then(|r| r.rejected.clone()),
         rates_at_extended_pct: Ratios { knee: pct(0), ankle: pct(1), tmt: pct(2) },
+    }
+}
+
+fn stack_report(an: &Analysis) -> StackReport {
+    let st = &an.stack;
+    use crate::bom::Item;
+    // Each pin's row of the bill of materials: `pin knee`, `screw body fix 1`, …
+    let row_of = |name: &str| {
+        an.bom.rows.iter().find(|r| {
+            matches!(r.item, Item::Pin | Item::Rivet | Item::Screw)
+                && r.name == format!("{} {name}", r.item.name())
+        })
+    };
+    StackReport {
+        solved: st.solved,
+        layers: st.layer_count(),
+        thickness_mm: an.bom.stack_mm,
+        plates: st
+            .plates
+            .iter()
+            .map(|p| PlateReport {
+                name: p.name.clone(),
+                layer: p.layer,
+                parts: p.members.iter().map(|&m| an.takeoff.layout.parts[m].name.clone()).collect(),
+            })
+            .collect(),
+        pins: st
+            .pins
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.span(st);
+                let row = row_of(&p.name);
+                PinReport {
+                    name: p.name.clone(),
+                    kind: row.map_or("pin", |r| r.item.name()),
+                    plates: p.plates.iter().map(|&k| st.plates[k].name.clone()).collect(),
+                    spacer_layers: p.spacers.clone(),
+                    length_mm: row
+                        .and_then(|r| r.length_mm)
+                        .unwrap_or_else(|| crate::bom::grip_mm(&an.design, lo, hi)),
+                }
+            })
+            .collect(),
     }
 }
 
@@ -574,6 +661,7 @@ impl Report {
                     .map(|f| f.label)
                     .collect(),
             },
+            stack: stack_report(an),
             takeoff: TakeoffSection {
                 gear: an.takeoff.gear.as_ref().map(takeoff_report),
                 linkage: an.takeoff.linkage.as_ref().map(takeoff_report),
@@ -824,6 +912,7 @@ impl Report {
                 writeln!(o, "| {} × {} | {:.3} | {:.2} |", c.parts[0], c.parts[1], c.min_mm, c.at_hip_deg);
         }
         o.push('\n');
+        self.stack_markdown(&mut o);
         self.takeoff_markdown(&mut o);
         self.jump_markdown(&mut o);
         if self.passed {
@@ -845,6 +934,42 @@ impl Report {
 }
 
 impl Report {
+    /// The plate stack: the layers with their plates, the pins with what they pass
+    /// through.
+    fn stack_markdown(&self, o: &mut String) {
+        let st = &self.stack;
+        let _ = writeln!(
+            o,
+            "## Plate stack ({} layers, {:.2} mm across; the fewest layers, then the fewest plates and spacers{})\n",
+            st.layers,
+            st.thickness_mm,
+            if st.solved { "" } else { "; NO STACK keeps every plate clear: these are the design's layers" }
+        );
+        let _ = writeln!(o, "| plate | layer | parts |");
+        let _ = writeln!(o, "|---|---:|---|");
+        let mut plates = st.plates.clone();
+        plates.sort_by_key(|p| p.layer);
+        for p in &plates {
+            let _ = writeln!(o, "| {} | {} | {} |", p.name, p.layer, p.parts.join(", "));
+        }
+        let _ = writeln!(o, "\n| pin | through (layer order) | spacers in | length mm |");
+        let _ = writeln!(o, "|---|---|---|---:|");
+        for p in &st.pins {
+            let spacers: Vec<String> =
+                p.spacer_layers.iter().map(|l| crate::stack::layer_label(*l)).collect();
+            let _ = writeln!(
+                o,
+                "| {} {} | {} | {} | {:.2} |",
+                p.kind,
+                p.name,
+                p.plates.join(" · "),
+                if spacers.is_empty() { "-".to_string() } else { spacers.join(", ") },
+                p.length_mm
+            );
+        }
+        let _ = writeln!(o, "\nThe parts list is bom.csv; stack.svg draws each pin's section.\n");
+    }
+
     /// The verdict first: what failed, the three joints, the simulated take-off, and
     /// what is worth knowing.
     fn summary_markdown(&self, o: &mut String) {

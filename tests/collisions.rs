@@ -1,5 +1,5 @@
-//! The robot descriptions' collision geometry (`[export] collisions`): layer depths, the
-//! couplers' lap joints, the body beside the leg, the ground contacts, the modes.
+//! The robot descriptions' collision geometry (`[export] collisions`): plate depths, no
+//! two plates of one layer meeting, the body beside the leg, the ground contacts, the modes.
 //! Distances are re-derived here from the pieces and the linkage's pin positions with a
 //! closed-form segment distance, not from the export's own arithmetic.
 
@@ -10,7 +10,7 @@ use synth::frames::{crouch_pose, frame};
 use synth::interference::distance_segment_segment;
 use synth::pipeline::{Analysis, Options, analyse};
 use synth::templates::template;
-use synth::topology::{Anchor, FOURBARS, Rigid};
+use synth::topology::{Anchor, Rigid};
 
 fn rook(extra: &str) -> Analysis {
     let t = format!("{}{extra}", template("rook").unwrap());
@@ -20,7 +20,7 @@ fn rook(extra: &str) -> Analysis {
 
 fn model(an: &Analysis) -> CollisionModel {
     let crouch = crouch_pose(&an.linkage).unwrap();
-    collision_model(&an.design, &an.takeoff.layout, &crouch, &an.path.poses)
+    collision_model(&an.design, &an.takeoff.layout, &crouch)
 }
 
 fn v(p: Point2<f64>) -> parry2d_f64::math::Vector {
@@ -28,27 +28,30 @@ fn v(p: Point2<f64>) -> parry2d_f64::math::Vector {
 }
 
 #[test]
-fn pieces_lie_at_their_layers_depths_and_the_body_beside_the_leg() {
+fn pieces_lie_at_their_plates_depths_and_the_body_beside_the_leg() {
     let an = rook("");
     let m = model(&an);
     let fab = &an.design.fabrication;
     // Layer pitch: plate 3 mm + gap 0.5 mm (the defaults).
     assert!((fab.layer_y_m(1) - 3.5e-3).abs() < 1e-15 && (fab.layer_y_m(-1) + 3.5e-3).abs() < 1e-15);
-    for p in &an.takeoff.layout.parts {
-        for piece in m.pieces.iter().filter(|c| c.name.starts_with(&format!("{}_", p.name))) {
-            if piece.name == "body_outline_box" {
-                continue;
+    for plate in &an.stack.plates {
+        for &k in &plate.members {
+            let p = &an.takeoff.layout.parts[k];
+            assert_eq!(p.layer, plate.layer, "{}", p.name);
+            for piece in m.pieces.iter().filter(|c| c.name.starts_with(&format!("{}_", p.name))) {
+                if piece.name == "body_outline_box" {
+                    continue;
+                }
+                assert_eq!(piece.y_m, fab.layer_y_m(plate.layer), "{}", piece.name);
             }
-            assert_eq!(piece.y_m, fab.layer_y_m(p.layer), "{}", piece.name);
         }
     }
-    // The body outline clears the most negative plate (the ankle four-bar's, layer −1) by
-    // the layer gap.
+    // The body outline clears the most negative plate by the layer gap.
     let body = m.pieces.iter().find(|c| c.name == "body_outline_box").unwrap();
     let Solid::Box([_, depth, _]) = body.solid else { panic!() };
     assert_eq!(depth, an.design.body.height_m);
     let top = body.y_m + depth / 2.0;
-    let lowest_plate = fab.layer_y_m(-1) - fab.thickness_m / 2.0;
+    let lowest_plate = fab.layer_y_m(an.stack.range().0) - fab.thickness_m / 2.0;
     assert!((lowest_plate - top - fab.layer_gap_m).abs() < 1e-12, "{top} {lowest_plate}");
     // The body's hip → Cg strut is not a plate.
     assert!(!m.pieces.iter().any(|c| c.name.starts_with("body_box") || c.name.starts_with("body_end")));
@@ -58,37 +61,67 @@ fn pieces_lie_at_their_layers_depths_and_the_body_beside_the_leg() {
     assert!(ground.iter().all(|c| c.rigid == Rigid::Toe && c.y_m == 0.0));
 }
 
+/// A piece's centre line in its body's frame: a box's long axis, a cylinder's centre.
+fn centre_line(c: &synth::export::collision::Piece) -> (Vector2<f64>, Vector2<f64>) {
+    match c.solid {
+        Solid::Box([len, _, _]) => {
+            let u = Vector2::new(c.angle_rad.cos(), c.angle_rad.sin()) * (len / 2.0);
+            (c.at_m - u, c.at_m + u)
+        }
+        Solid::Cylinder { .. } => (c.at_m, c.at_m),
+    }
+}
+
 #[test]
-fn couplers_stay_clear_of_the_horns_they_are_pinned_to_over_the_whole_stroke() {
-    let an = rook("");
-    let m = model(&an);
-    let fab = &an.design.fabrication;
-    let heel = an.takeoff.layout.heel_m;
-    for spec in &FOURBARS {
-        let fb = spec.name;
-        let coupler = Rigid::Coupler(fb);
-        // The trimmed coupler's centre line, from its box, in the coupler's frame.
-        let b = m.pieces.iter().find(|c| c.name == format!("{}_coupler_box", spec.label)).unwrap();
-        let Solid::Box([len, _, _]) = b.solid else { panic!() };
-        let u = Vector2::new(b.angle_rad.cos(), b.angle_rad.sin());
-        let (la, lb) = (b.at_m - u * (len / 2.0), b.at_m + u * (len / 2.0));
+fn no_two_plates_in_one_layer_meet_over_the_stroke_pinned_pairs_included() {
+    // The collision pieces re-derived: every box is link_width high about its centre line
+    // and every end cylinder link_width across, so two pieces of one depth are as far
+    // apart as their centre lines less a link width. Over the 201 poses of the stroke
+    // path, no two pieces of different bodies at one depth come closer than the
+    // clearance, pinned pairs included: no client needs a filter.
+    for design in ["rook", "rook-initial"] {
+        let d = Design::from_toml_str(template(design).unwrap(), "design.toml").unwrap();
+        let an = analyse(&d, &Options::default()).unwrap();
+        let m = model(&an);
+        let fab = &an.design.fabrication;
+        assert_eq!(an.path.poses.len(), 201);
+        let pieces: Vec<_> =
+            m.pieces.iter().filter(|c| c.role != Role::Ground && c.name != "body_outline_box").collect();
+        let mut pairs = 0;
         let mut least = f64::INFINITY;
-        for w in &an.path.poses {
-            // The coupler's frame moves with it: the same local line, today's pose.
-            let f = frame(coupler, w);
-            let (ca, cb) = (f.world(la), f.world(lb));
-            for (pin, joint) in [(Anchor::PinA(fb), spec.input), (Anchor::PinB(fb), spec.output)] {
-                let horn = (Anchor::joint(joint).at(w, heel), pin.at(w, heel));
-                let d = distance_segment_segment(v(ca), v(cb), v(horn.0), v(horn.1));
-                least = least.min(d - fab.link_width_m);
+        for (i, p) in pieces.iter().enumerate() {
+            for q in &pieces[i + 1..] {
+                if p.rigid == q.rigid || p.y_m != q.y_m {
+                    continue;
+                }
+                pairs += 1;
+                let (pa, pb) = centre_line(p);
+                let (qa, qb) = centre_line(q);
+                for w in &an.path.poses {
+                    let (f, g) = (frame(p.rigid, w), frame(q.rigid, w));
+                    let d = distance_segment_segment(
+                        v(f.world(pa)),
+                        v(f.world(pb)),
+                        v(g.world(qa)),
+                        v(g.world(qb)),
+                    ) - fab.link_width_m;
+                    least = least.min(d);
+                }
             }
         }
-        // Outline to outline the clearance exactly at the tightest pose: the trim is the
-        // least that keeps it (measured: 1.000 mm to 3e-17 m on all three couplers).
-        assert!((least - fab.clearance_m).abs() < 1e-9, "{}: {least}", spec.label);
+        assert!(pairs > 0);
+        assert!(least >= fab.clearance_m - 1e-9, "{design}: {least}");
+        // Two parts that share a pin are in different layers (and so in neighbouring ones:
+        // a pin passes through its own plates only).
+        let parts = &an.takeoff.layout.parts;
+        for (i, p) in parts.iter().enumerate() {
+            for q in &parts[i + 1..] {
+                if p.rigid != q.rigid && p.pins.iter().any(|x| q.pins.contains(x)) {
+                    assert_ne!(p.layer, q.layer, "{} {}", p.name, q.name);
+                }
+            }
+        }
     }
-    // Every pair joined by a pin, once: the chain's four and each coupler's two.
-    assert_eq!(m.pinned.len(), 10);
 }
 
 #[test]

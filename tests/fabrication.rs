@@ -127,8 +127,8 @@ fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
             }
         }
         // The toe tip from the Tmt and the Cg from the hip (thesis Table 5.3: 54 and 75 mm on the rook).
-        let toe = f.parts.iter().find(|p| p.name == "toe").unwrap();
-        let bracket = f.parts.iter().find(|p| p.name == "body_bracket").unwrap();
+        let toe = f.parts.iter().find(|p| p.name.starts_with("toe.")).unwrap();
+        let bracket = f.parts.iter().find(|p| p.name.starts_with("body_bracket.")).unwrap();
         let has = |p: &synth::export::cut::CutPart, a: &str, b: &str, mm: f64| {
             p.dims.iter().any(|x| matches!(x, Dimension::Distance { a: x, b: y, mm: v } if x == a && y == b && (v - mm).abs() < 1e-9))
         };
@@ -185,4 +185,106 @@ fn a_part_too_big_for_the_stock_gets_a_sheet_of_its_own() {
     let e = Design::from_toml_str(&bad, "s.toml").unwrap_err();
     assert_eq!(e.key.as_deref(), Some("fabrication.sheet"));
     assert!(e.line.is_some());
+}
+
+/// Distance from `p` to the segment [a, b].
+fn to_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let d = b - a;
+    let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + d * t)).norm()
+}
+
+#[test]
+fn every_cut_contour_is_its_plates_collision_outline() {
+    // The plate as cut (its contour, no kerf) and as checked and simulated are one shape.
+    // Checked independently of the cut code: every point of the contour lies on the
+    // boundary of the union of its parts' capsules (the interference check's shapes:
+    // link_width wide about each pin-to-pin line of the plate's members, placed by the
+    // body's crouch pose), and every collision piece of the robot descriptions is one of
+    // those capsules' box or end cylinders, where the same pose puts it.
+    use synth::export::collision::{Solid, collision_model};
+    use synth::frames::{crouch_pose, frame};
+    for name in DESIGNS {
+        let an = design(name);
+        let f = fabrication(&an).unwrap();
+        let crouch = crouch_pose(&an.linkage).unwrap();
+        let model = collision_model(&an.design, &an.takeoff.layout, &crouch);
+        let r_mm = an.design.fabrication.link_width_m * 1e3 / 2.0;
+        let heel = an.takeoff.layout.heel_m;
+        assert_eq!(f.parts.len(), an.stack.plates.len(), "{name}: one contour per plate");
+        for plate in &an.stack.plates {
+            let cut = f.parts.iter().find(|p| p.name == plate.name).unwrap();
+            let fr = frame(plate.rigid, &crouch);
+            let members: Vec<_> = plate.members.iter().map(|&m| &an.takeoff.layout.parts[m]).collect();
+            let capsules: Vec<(Vector2<f64>, Vector2<f64>)> = members
+                .iter()
+                .map(|p| (fr.local(p.a.at(&crouch, heel)) * 1e3, fr.local(p.b.at(&crouch, heel)) * 1e3))
+                .collect();
+            let mut worst: f64 = 0.0;
+            for q in polygon(&cut.nominal, 0.5f64.to_radians()) {
+                let sd =
+                    capsules.iter().map(|(a, b)| to_segment(q, *a, *b) - r_mm).fold(f64::INFINITY, f64::min);
+                worst = worst.max(sd.abs());
+            }
+            assert!(worst < 1e-6, "{name} {}: the contour is {worst} mm off its capsules", plate.name);
+            // The collision pieces of the plate's parts lie on the same capsules.
+            for (p, (a, b)) in members.iter().zip(&capsules) {
+                // The body's strut is no plate of the robot descriptions (its outline is).
+                if p.is_body() {
+                    continue;
+                }
+                for piece in model.pieces.iter().filter(|c| c.name.starts_with(&format!("{}_", p.name))) {
+                    let at = piece.at_m * 1e3;
+                    match piece.solid {
+                        Solid::Box([len, _, h]) => {
+                            assert!((h * 1e3 - 2.0 * r_mm).abs() < 1e-9);
+                            let u = Vector2::new(piece.angle_rad.cos(), piece.angle_rad.sin())
+                                * (len * 1e3 / 2.0);
+                            // The box's axis on the capsule's centre line (the foot's stops
+                            // a link width short of the Tmt, for the ground: docs).
+                            assert!(
+                                to_segment(at - u, *a, *b) < 1e-6 && to_segment(at + u, *a, *b) < 1e-6,
+                                "{}",
+                                piece.name
+                            );
+                        }
+                        Solid::Cylinder { radius_m, .. } => {
+                            assert!((radius_m * 1e3 - r_mm).abs() < 1e-9);
+                            assert!(to_segment(at, *a, *b) < 1e-6, "{}", piece.name);
+                        }
+                    }
+                    assert_eq!(piece.y_m, an.design.fabrication.layer_y_m(plate.layer), "{}", piece.name);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_bill_of_materials_holds_every_plate_and_pin_at_its_length() {
+    // The rook's stack (3 mm plates, 0.5 mm washers, 3 mm pins: the template): every
+    // joint pin joins two neighbouring layers, so it is 3 + 0.5 + 3 mm of grip plus 1 mm
+    // for each e-clip, 8.5 mm, with one washer; each plate is one row of its material.
+    let an = design("rook");
+    let bom = &an.bom;
+    use synth::bom::Item;
+    let count = |i: Item| bom.rows.iter().filter(|r| r.item == i).count();
+    assert_eq!(count(Item::Plate), an.stack.plates.len());
+    assert_eq!(count(Item::Pin), an.stack.pins.iter().filter(|p| p.turning).count());
+    assert_eq!(count(Item::Pin), 10, "4 joints and 2 pins a four-bar");
+    for r in bom.rows.iter().filter(|r| r.item == Item::Pin) {
+        let (lo, hi) = r.layers.unwrap();
+        assert_eq!(hi - lo, 1, "{}", r.name);
+        assert!((r.length_mm.unwrap() - 8.5).abs() < 1e-12, "{}: {:?}", r.name, r.length_mm);
+    }
+    assert!(bom.rows.iter().filter(|r| r.item == Item::Washer).all(|r| r.quantity == 1));
+    assert_eq!(count(Item::Spring), 1);
+    assert!((bom.stack_mm - 10.0).abs() < 1e-12, "3 layers: 3 × 3 + 2 × 0.5 mm");
+    // bom.csv: a header and a line a row, every field as the rows say.
+    let text = bom.csv().unwrap();
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), bom.rows.len());
+    let shin = rows.iter().find(|x| &x[1] == "pin knee").unwrap();
+    assert_eq!((&shin[0], &shin[5], &shin[7]), ("pin", "3.00", "8.50"));
 }

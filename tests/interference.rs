@@ -149,17 +149,24 @@ fn a_thin_fast_part_between_samples_is_caught() {
 }
 
 #[test]
-fn unconstrained_search_interferes_and_the_constrained_one_does_not() {
-    // With interference left out of the search (docs/synthesis.md#interference), the rook's best four-bars run
-    // into each other (knee and tmt share layer +1); the check still reports it, and the
-    // same design searched with it passes. (A horn hung under the ground is tested below.)
+fn the_unconstrained_search_needs_a_thicker_stack() {
+    // With interference left out of the search (docs/synthesis.md#interference), the
+    // rook's best four-bars run into each other in the search's layers (knee and tmt
+    // share +1). The plate stack still builds them clear of each other, but only in more
+    // layers: measured, 5 where the constrained search's leg takes 3. What no layer can
+    // help remains: the free leg's ankle four-bar (its output horn on the foot, and its
+    // coupler) dips 74 mm below the ground, and it fails on that alone; the constrained
+    // leg passes.
     let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false")]);
-    let an = analyse(&d, &Options::default()).unwrap();
-    let f = &an.interference.interference;
-    assert!(f.iter().any(|f| f.parts[0].starts_with("knee") && f.parts[1].starts_with("tmt")), "{f:?}");
-    assert!(!an.passed());
+    let free = analyse(&d, &Options::default()).unwrap();
     let constrained = analyse(&rook_with("", &[]), &Options::default()).unwrap();
+    assert!(free.stack.solved && constrained.stack.solved);
+    let f = &free.interference.interference;
+    assert!(!f.is_empty() && f.iter().all(|f| f.parts[1] == "ground"), "{f:?}");
+    assert!(f.iter().any(|f| f.parts[0].starts_with("foot.")), "{f:?}");
+    assert!(!free.passed());
     assert!(constrained.interference.interference.is_empty() && constrained.passed());
+    assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (5, 3));
 }
 
 #[test]

@@ -1,4 +1,5 @@
-//! Snapshots of the rook's outputs (insta): report.md, the URDF, the MJCF and parts.svg.
+//! Snapshots of the rook's outputs (insta): report.md, the URDF, the MJCF, parts.svg and
+//! bom.csv.
 //! Any change to them shows in review as a diff of the .snap files; accept an intended
 //! one with `INSTA_UPDATE=always cargo test --release --test snapshots` (or cargo-insta).
 
@@ -19,4 +20,5 @@ fn the_rook_outputs_are_as_reviewed() {
     insta::assert_snapshot!("rook_urdf", text("rook.urdf"));
     insta::assert_snapshot!("rook_mjcf", text("rook.xml"));
     insta::assert_snapshot!("rook_parts_svg", text("parts.svg"));
+    insta::assert_snapshot!("rook_bom_csv", text("bom.csv"));
 }

@@ -301,7 +301,7 @@ fn a_warm_sweep_prints_what_its_neighbours_gave() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("warm starts: 3 of 7 points took a leg from a neighbour's"), "{stdout}");
+    assert!(stdout.contains("warm starts: 6 of 7 points took a leg from a neighbour's"), "{stdout}");
     let rows = read_csv(&out.join("sweep.csv"));
     let worst: Vec<f64> = rows[1..]
         .iter()

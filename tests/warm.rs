@@ -103,12 +103,13 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
 fn warm_starts_along_a_posture_search_from_the_neighbours_and_are_never_worse() {
     // A key that changes the mechanism problem (the gear model): a neighbour's leg is
     // only a start for a local search here. The rook's extended knee at 30°, 35°, 40°:
-    // alone, 30° and 35° interfere over the stroke; searched from the 40° leg they must
-    // not get worse, and at least one must get better (the local search did its work).
+    // searched from their neighbours' legs they must not get worse, and at least one
+    // must get better (the local search did its work: measured, 40° from 3.41° alone to
+    // 1.70° warm). (Alone, 30° and 35° met in the search's layers; the plate stack now
+    // builds them clear, in layers of their own.)
     let vary = ["postures.extended.knee=30:40:3"];
     let alone = sweep(ROOK, &vary, Execution::default());
     let warm = sweep(ROOK, &vary, WARM);
-    assert!(alone[0].rank.unwrap().interferences > 0 && alone[1].rank.unwrap().interferences > 0);
     assert_never_worse("rook", &alone, &warm);
     assert!(alone.iter().zip(&warm).any(|(a, w)| rank(w).better_than(&rank(a), 0.0)));
 }

@@ -2,10 +2,11 @@
 //! parts of the interference check so that parts that never meet there never meet in a
 //! simulator either.
 //!
-//! - **Depth.** Every part is a plate of `thickness` in its layer, centred at
+//! - **Depth.** Every part is in its plate of the stack ([`crate::stack`],
+//!   [`crate::parts::Parts::in_stack`]), `thickness` thick, centred at
 //!   y = layer × (thickness + layer_gap) ([`crate::design::Fabrication::layer_y_m`]).
 //!   Two neighbouring layers are `layer_gap` apart, so parts in different layers never
-//!   touch.
+//!   touch, and no two plates pinned together share a layer.
 //! - **Outline.** A link's planar outline is the capsule of the interference check
 //!   (`link_width` wide about its pin-to-pin line), extruded: a box between the pins and
 //!   a cylinder (axis y) at each pin. Two parts in one layer are as far apart as the
@@ -14,18 +15,11 @@
 //!   the last layer on the −y side, where it meets only the ground, unless `[body] layer`
 //!   puts it in a layer (then it is a plate of that layer). Its hip → Cg strut is a line
 //!   inside the body, not a plate: it has no collision of its own.
-//! - **Lap joints.** A coupler lies over the horns it is pinned to (the same layer in
-//!   the interference check, stacked where they meet). Its collision outline stops short
-//!   of each pin by the length over which the horn covers it,
-//!   ρ = (link_width + clearance) / sin α, α the least angle between the coupler and the
-//!   horn at that pin over the stroke (at most 90°): the two outlines stay `clearance`
-//!   apart at every pose, and no client needs a filter for them. A coupler shorter than
-//!   its two ρ has no collision.
-//! - **Pins.** The segments meet at the joints in layer 0, each joint between a parent and
-//!   its child, which every client leaves unchecked. Every pair of rigid bodies joined by
-//!   a pin is also listed in [`CollisionModel::pinned`] for the filters of the formats
-//!   that have them (Drake's collision filter groups, MJCF `<exclude>`, PyBullet's
-//!   `setCollisionFilterPair` from the loop sidecar).
+//! - **Pins.** Plates pinned together are in neighbouring layers, so no pair needs a
+//!   filter. Every pair of rigid bodies joined by a pin is still listed in
+//!   [`CollisionModel::pinned`] for the filters of the formats that have them (Drake's
+//!   collision filter groups, MJCF `<exclude>`, PyBullet's `setCollisionFilterPair` from
+//!   the loop sidecar), as a designer would filter a real pin joint.
 //! - **Ground.** The heel and the toe tip carry the ground contacts: cylinders of the
 //!   link width at the toe's two ends, their undersides on the toe's underside. Parts
 //!   pinned to the toe at the Tmt (the foot) touch the ground there by construction; as
@@ -38,10 +32,9 @@
 
 use crate::design::{Collisions, Design};
 use crate::frames::frame;
-use crate::parts::{Part, PartKind, Parts};
+use crate::parts::{Part, Parts};
 use crate::topology::{Anchor, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
-use std::f64::consts::FRAC_PI_2;
 
 /// A solid of the collision geometry, in its piece's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,46 +149,9 @@ fn capsule(p: &Part, a: Vector2<f64>, b: Vector2<f64>, design: &Design, out: &mu
     }
 }
 
-/// The least angle between two rays from a pin over the stroke, rad (π/2 at most).
-fn least_angle(stroke: &[WorldPose], heel_m: f64, pin: Anchor, a: Anchor, b: Anchor) -> f64 {
-    let mut least = FRAC_PI_2;
-    for w in stroke {
-        let p = pin.at(w, heel_m);
-        let (u, v) = (a.at(w, heel_m) - p, b.at(w, heel_m) - p);
-        if u.norm() > 0.0 && v.norm() > 0.0 {
-            least = least.min(u.angle(&v));
-        }
-    }
-    least
-}
-
-/// How far a coupler's collision outline stops short of its pin at `end` (the horn's
-/// other point `horn_from`), m.
-fn lap_trim_m(
-    design: &Design,
-    stroke: &[WorldPose],
-    heel_m: f64,
-    end: Anchor,
-    other: Anchor,
-    horn_from: Anchor,
-) -> f64 {
-    let fab = &design.fabrication;
-    let alpha = least_angle(stroke, heel_m, end, other, horn_from);
-    if alpha <= 1e-6 {
-        return f64::INFINITY;
-    }
-    (fab.link_width_m + fab.clearance_m) / alpha.sin()
-}
-
 /// The collision geometry of the parts `layout` at the pose `w` (the pose the robot
-/// description's frames are defined in), by the design's `[export] collisions`. `stroke`
-/// holds poses along the stroke, for the couplers' lap joints.
-pub fn collision_model(
-    design: &Design,
-    layout: &Parts,
-    w: &WorldPose,
-    stroke: &[WorldPose],
-) -> CollisionModel {
+/// description's frames are defined in), by the design's `[export] collisions`.
+pub fn collision_model(design: &Design, layout: &Parts, w: &WorldPose) -> CollisionModel {
     let mode = design.export.collisions;
     let fab = &design.fabrication;
     let (lw, t) = (fab.link_width_m, fab.thickness_m);
@@ -231,17 +187,6 @@ pub fn collision_model(
                 continue;
             }
             *tmt_end += d * (lw / d.norm());
-        }
-        if let PartKind::Coupler(fb) = p.kind {
-            let spec = fb.spec();
-            let d = pb - pa;
-            let ta = lap_trim_m(design, stroke, layout.heel_m, p.a, p.b, Anchor::joint(spec.input));
-            let tb = lap_trim_m(design, stroke, layout.heel_m, p.b, p.a, Anchor::joint(spec.output));
-            if !(ta + tb < d.norm()) {
-                continue;
-            }
-            let u = d / d.norm();
-            (pa, pb) = (pa + u * ta, pb - u * tb);
         }
         if !p.is_body() {
             capsule(p, f.local(pa), f.local(pb), design, &mut pieces);

@@ -2,12 +2,15 @@
 //! the parts nested onto stock sheets. The DXF and the parts drawing are both made from
 //! [`Fabrication`].
 //!
-//! - **A part** is one rigid body's plates: the segment and the horns fixed to it (the
-//!   body's bracket: the knee's input horn and the hip → Cg strut), or a coupler.
+//! - **A part** is one plate of the stack ([`crate::stack`]), named by its body and layer
+//!   (`shin.L+2`): the parts of one rigid body cut in one layer, the segment bar
+//!   included (the body bracket: the hip → Cg strut and the horns in its layer).
 //! - **Outline.** The union of its arms' capsules (`link_width` wide about each
-//!   pin-to-pin line), computed exactly with arcs by cavalier_contours, then closed by a
-//!   fillet of radius `link_width`/2 where arms meet (offset out and back in), then offset
-//!   outward by half the `kerf`. It is one closed polyline of lines and arcs (bulges).
+//!   pin-to-pin line), computed exactly with arcs by cavalier_contours, then offset
+//!   outward by half the `kerf`: the very shapes the interference check and the collision
+//!   model use. It is one closed polyline of lines and arcs (bulges).
+//! - **Fixing holes.** The body bracket's mounting holes and the rivet of a toe cut in
+//!   two plates ([`crate::stack::Fixing`]), the pins' diameter.
 //! - **Holes.** Ø = pin_diameter + pin_fit − kerf (the cutter's beam takes half the kerf on
 //!   each side), at the pin centres.
 //! - **Dimensions.** Every hole-to-hole distance, the angle between two arms at every
@@ -25,7 +28,7 @@
 use crate::design::Design;
 use crate::frames::{crouch_pose, frame};
 use crate::pipeline::Analysis;
-use crate::topology::{CHAIN, FOURBARS, Rigid, WorldPose};
+use crate::topology::{Anchor, Rigid, WorldPose};
 use cavalier_contours::polyline::{BooleanOp, PlineSource, PlineSourceMut, Polyline};
 use nalgebra::{Rotation2, Vector2};
 
@@ -321,13 +324,8 @@ fn capsule(a: Vector2<f64>, b: Vector2<f64>, r: f64) -> Polyline<f64> {
     p
 }
 
-/// The one closed outer contour of a union of arms, filleted, offset outward by `grow`.
-fn outline_of(
-    arms: &[(Vector2<f64>, Vector2<f64>)],
-    r: f64,
-    fillet: f64,
-    grow: f64,
-) -> Option<Polyline<f64>> {
+/// The one closed outer contour of a union of arms' capsules, offset outward by `grow`.
+fn outline_of(arms: &[(Vector2<f64>, Vector2<f64>)], r: f64, grow: f64) -> Option<Polyline<f64>> {
     // Merge each arm's capsule into the pieces it meets (arms come in any order; the
     // last ones may join pieces that were apart).
     let mut pieces: Vec<Polyline<f64>> = Vec::new();
@@ -349,15 +347,6 @@ fn outline_of(
     }
     let [one] = pieces.as_slice() else { return None };
     let mut p = one.clone();
-    // Closing: out by the fillet radius and back (cavalier: negative is outward for a
-    // counter-clockwise loop).
-    if fillet > 0.0 && arms.len() > 1 {
-        let out = p.parallel_offset(-fillet);
-        let [o] = out.as_slice() else { return None };
-        let back = o.parallel_offset(fillet);
-        let [b] = back.as_slice() else { return None };
-        p = b.clone();
-    }
     if grow > 0.0 {
         let out = p.parallel_offset(-grow);
         let [o] = out.as_slice() else { return None };
@@ -429,42 +418,45 @@ type Arms = Vec<(Vector2<f64>, Vector2<f64>)>;
 /// Named points of a part, mm.
 type Named = Vec<(String, Vector2<f64>)>;
 
-/// One rigid body's arms, holes and marks at the crouch, in its frame (mm).
+/// Each plate's arms, holes and marks at the crouch, in its body's frame (mm).
 fn rigid_geometry(an: &Analysis, w: &WorldPose) -> Vec<(String, Arms, Named, Named)> {
     let layout = &an.takeoff.layout;
-    let groups: Vec<(Rigid, String)> = CHAIN
-        .iter()
-        .map(|r| (*r, if *r == Rigid::Body { "body_bracket".to_string() } else { r.name() }))
-        .chain(FOURBARS.iter().map(|s| (Rigid::Coupler(s.name), Rigid::Coupler(s.name).name())))
-        .collect();
     let mut out = Vec::new();
-    for (r, name) in groups {
-        let fr = frame(r, w);
-        let (mut arms, mut holes, mut marks) = (vec![], vec![], vec![]);
-        for p in layout.of(r).filter(|p| !p.is_body()) {
-            let (a, b) = (fr.local(p.a.at(w, layout.heel_m)) * 1e3, fr.local(p.b.at(w, layout.heel_m)) * 1e3);
+    for plate in &an.stack.plates {
+        let fr = frame(plate.rigid, w);
+        let at = |a: Anchor| fr.local(a.at(w, layout.heel_m)) * 1e3;
+        let (mut arms, mut holes, mut marks): (Arms, Named, Named) = (vec![], vec![], vec![]);
+        let mut hole = |name: String, pt: Vector2<f64>| {
+            if !holes.iter().any(|(n, _)| *n == name) {
+                holes.push((name, pt));
+            }
+        };
+        for p in plate.members.iter().map(|&m| &layout.parts[m]) {
+            let (a, b) = (at(p.a), at(p.b));
             arms.push((a, b));
+            if p.is_body() {
+                // The bracket's strut: hip to the Cg mark along the body line.
+                marks.push(("Cg".to_string(), b));
+            }
             for (anc, pt) in [(p.a, a), (p.b, b)] {
-                if let Some(h) = anc.hole_name()
-                    && !holes.iter().any(|(n, _): &(String, Vector2<f64>)| *n == h)
-                {
-                    holes.push((h, pt));
+                if let Some(h) = anc.hole_name() {
+                    hole(h, pt);
+                }
+            }
+            for anc in &p.pins {
+                if let Some(h) = anc.hole_name() {
+                    hole(h, at(*anc));
                 }
             }
         }
-        if r == Rigid::Body {
-            // The bracket: hip to the Cg mark along the body line, and the knee horn.
-            let cg = fr.local(w.leg.cg) * 1e3;
-            arms.push((Vector2::zeros(), cg));
-            marks.push(("Cg".to_string(), cg));
-            if !holes.iter().any(|(n, _)| n == "hip") {
-                holes.insert(0, ("hip".to_string(), Vector2::zeros()));
-            }
+        for f in &plate.fixings {
+            let (a, b) = (at(f.from), at(f.to));
+            hole(f.name.clone(), a + (b - a) * f.at);
         }
-        if r == Rigid::Toe {
-            marks.push(("toe tip".to_string(), Vector2::new(an.design.segments.toe_m * 1e3, 0.0)));
+        if plate.rigid == Rigid::Toe {
+            marks.push(("toe tip".to_string(), at(Anchor::ToeTip)));
         }
-        out.push((name, arms, holes, marks));
+        out.push((plate.name.clone(), arms, holes, marks));
     }
     out
 }
@@ -480,8 +472,14 @@ fn dimensions(
     marks: &[(String, Vector2<f64>)],
 ) -> Vec<Dimension> {
     let mut dims = Vec::new();
+    // A fixing hole lies on its body's bar: it is dimensioned from the bar's pin (the
+    // part's first hole) alone.
+    let fixing = |n: &str| n.contains(" fix");
     for (i, (na, a)) in holes.iter().enumerate() {
         for (nb, b) in &holes[i + 1..] {
+            if (fixing(na) || fixing(nb)) && i != 0 {
+                continue;
+            }
             dims.push(Dimension::Distance { a: na.clone(), b: nb.clone(), mm: (b - a).norm() });
         }
     }
@@ -675,11 +673,9 @@ pub fn fabrication(an: &Analysis) -> Result<Fabrication, CutError> {
     let hole = (fab.pin_diameter_m + fab.pin_fit_m - fab.kerf_m) * 1e3;
     let mut parts = Vec::new();
     for (name, arms, holes, marks) in rigid_geometry(an, &w) {
-        let nominal =
-            outline_of(&arms, lw / 2.0, lw / 2.0, 0.0).ok_or_else(|| CutError::Outline(name.clone()))?;
+        let nominal = outline_of(&arms, lw / 2.0, 0.0).ok_or_else(|| CutError::Outline(name.clone()))?;
         let outline = if kerf > 0.0 {
-            outline_of(&arms, lw / 2.0, lw / 2.0, kerf / 2.0)
-                .ok_or_else(|| CutError::Outline(name.clone()))?
+            outline_of(&arms, lw / 2.0, kerf / 2.0).ok_or_else(|| CutError::Outline(name.clone()))?
         } else {
             nominal.clone()
         };

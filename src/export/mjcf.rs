@@ -242,14 +242,12 @@ impl Xml<'_> {
 }
 
 /// The MJCF text.
-/// `stroke`: the linkage's poses along the stroke (`StrokePath::poses`);
 /// `spring_nm_per_rad`: the resolved hip spring (`TakeoffAnalysis::spring_nm_per_rad`);
 /// `None` writes a hip without stiffness.
 pub fn mjcf(
     design: &Design,
     l: &LegLinkage,
     layout: &Parts,
-    stroke: &[WorldPose],
     spring_nm_per_rad: Option<f64>,
 ) -> Result<String, ExportError> {
     let w = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
@@ -257,7 +255,7 @@ pub fn mjcf(
     let r = design.fabrication.link_width_m / 2.0;
     let spring = spring_nm_per_rad.unwrap_or(0.0);
     let mu = design.jump.friction;
-    let collisions = collision_model(design, layout, &w, stroke);
+    let collisions = collision_model(design, layout, &w);
     let mut x = Xml {
         w: Writer::new_with_indent(Vec::new(), b' ', 2),
         open: vec![],

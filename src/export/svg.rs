@@ -293,6 +293,9 @@ pub fn assembly(an: &Analysis) -> String {
         for (spec, p) in FOURBARS.iter().zip(&pw.pins) {
             let mid = sheet.p(Point2::from((p.a.coords + p.b.coords) / 2.0));
             labels.push((format!("{} coupler", spec.label), mid, 2.2, *color));
+            // The four-bars' pins, named as on the parts sheet and in bom.csv.
+            labels.push((format!("{} A", spec.label), sheet.p(p.a), 2.2, *color));
+            labels.push((format!("{} B", spec.label), sheet.p(p.b), 2.2, *color));
         }
         for (txt, at, size, col) in labels {
             if let Some((x, y)) = place_label(at, &txt, size, &obstacles, &mut placed, frame) {
@@ -346,6 +349,31 @@ pub fn assembly(an: &Analysis) -> String {
         .add(line((gap, sy - 1.5), (gap, sy + 1.5), "#000", 0.4))
         .add(line((gap + 50.0, sy - 1.5), (gap + 50.0, sy + 1.5), "#000", 0.4))
         .add(text(gap + 18.0, sy - 2.0, 3.0, "50 mm"));
+    // The parts list: the plates by layer, and where the rest is.
+    let (lo, hi) = an.stack.range();
+    let mut list: Vec<String> = (lo..=hi)
+        .map(|l| {
+            let names: Vec<&str> =
+                an.stack.plates.iter().filter(|p| p.layer == l).map(|p| p.name.as_str()).collect();
+            format!("{}: {}", crate::stack::layer_label(l), names.join(", "))
+        })
+        .collect();
+    let pins = an.stack.pins.iter().filter(|p| p.turning).count();
+    list.push(format!("{pins} pins with washers and e-clips: bom.csv; each pin in section: stack.svg"));
+    let room = (w_mm - 160.0 - gap).max(40.0);
+    let mut lines = vec!["Parts by layer:".to_string()];
+    for item in list {
+        match lines.last_mut() {
+            Some(last) if text_width(&format!("{last}; {item}"), 2.5) <= room => {
+                let sep = if last.ends_with(':') { " " } else { "; " };
+                *last = format!("{last}{sep}{item}");
+            }
+            _ => lines.push(item),
+        }
+    }
+    for (k, l) in lines.iter().enumerate() {
+        doc = doc.add(text(gap, sy + 7.0 + 3.6 * k as f64, 2.5, l.clone()).set("class", "parts-list"));
+    }
     doc = title_block(
         doc,
         w_mm,

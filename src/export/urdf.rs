@@ -251,16 +251,9 @@ fn robot_text(robot: &u::Robot, head: &str, tail: &str, friction: f64) -> Result
 }
 
 /// `<name>.urdf`: the mechanism with its four-bars, the loops cut at the output pins.
-/// `stroke`: the linkage's poses along the stroke (`StrokePath::poses`), for the
-/// collision model's lap joints.
-pub fn mechanism_urdf(
-    design: &Design,
-    l: &LegLinkage,
-    layout: &Parts,
-    stroke: &[WorldPose],
-) -> Result<String, ExportError> {
+pub fn mechanism_urdf(design: &Design, l: &LegLinkage, layout: &Parts) -> Result<String, ExportError> {
     let crouch = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
-    let collisions = collision_model(design, layout, &crouch, stroke);
+    let collisions = collision_model(design, layout, &crouch);
     let mut links = Vec::new();
     for r in CHAIN {
         links.push(rigid_link(layout, r, &crouch, design, &collisions)?);
@@ -346,7 +339,7 @@ pub fn mechanism_urdf(
 /// `<name>_gear.urdf`: the ideal gear model, knee, ankle and tmt mimicking the hip.
 pub fn gear_urdf(design: &Design, layout: &Parts) -> Result<String, ExportError> {
     let w = crate::takeoff::gear_pose(design, design.gear.crouch.hip_rad);
-    let collisions = collision_model(design, layout, &w, &[]);
+    let collisions = collision_model(design, layout, &w);
     let mut links = Vec::new();
     for r in CHAIN {
         links.push(rigid_link(layout, r, &w, design, &collisions)?);

@@ -109,6 +109,14 @@ def spec_positions(design, posture):
     return {"toe": tmt, "foot": ankle, "shin": knee, "thigh": hip, "cg": cg}
 
 
+def plate(report, body):
+    """The one plate of a body in the stack (report.json): `shin` -> `shin.L+2`. The
+    designs these tests run are one plate a body."""
+    names = [p["name"] for p in report["stack"]["plates"] if p["name"].split(".")[0] == body]
+    assert len(names) == 1, (body, names)
+    return names[0]
+
+
 def record(key, value):
     """Keeps a measured figure for the closing note (target/client-results.json)."""
     data = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}

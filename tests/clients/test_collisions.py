@@ -285,6 +285,42 @@ def test_mjcf_parts_collide_without_touching_and_stand_on_the_spheres(sim_output
     assert on_floor <= {"floor", "heel", "toe_tip"}, on_floor
 
 
+def test_mjcf_without_any_filter_no_two_plates_touch(sim_outputs):
+    # The plate stack puts every two plates pinned together in neighbouring layers, so
+    # the MJCF needs none of its filters: with its excludes taken out and MuJoCo's own
+    # parent-child filter off, no two parts touch at any of the stroke's 201 poses
+    # (before the stack, shin and thigh, and foot and shin, overlapped by 3 mm at every
+    # pose with the filters off).
+    import re
+
+    import mujoco
+
+    name, out, design, report = sim_outputs
+    text = (out / f"{name}.xml").read_text()
+    text = re.sub(r"\s*<exclude [^>]*/>", "", text)
+    text = text.replace("<option ", '<option><flag filterparent="disable"/></option>\n  <option ', 1)
+    model = mujoco.MjModel.from_xml_string(text)
+    assert model.nexclude == 0
+    assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    data = mujoco.MjData(model)
+    free = model.jnt_qposadr[model.joint("root").id]
+    found = set()
+    poses = list(stroke(report))
+    assert len(poses) == 201
+    for chain, couplers in poses:
+        mujoco.mj_resetData(model, data)
+        for j, q in {**chain, **couplers}.items():
+            data.qpos[model.jnt_qposadr[model.joint(j).id]] = q
+        data.qpos[free + 2] += 1.0
+        mujoco.mj_forward(model, data)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            if c.dist < 0:
+                found.add((model.geom(c.geom1).name, model.geom(c.geom2).name))
+    assert not found, sorted(found)
+    record(f"{name}.mjcf_unfiltered_contacts", 0)
+
+
 # ---------------------------------------------------------------------------------------
 # PyBullet
 # ---------------------------------------------------------------------------------------

@@ -6,16 +6,18 @@ and the design's segment lengths to 1e-3 mm); kerf and fit move outlines and hol
 stated amounts."""
 
 import itertools
+import json
 import math
 import subprocess
 
 import pytest
 
-from conftest import ROOT, record, synth_binary
+from conftest import ROOT, plate, record, synth_binary
 
 # Holes of each part, from the leg's topology (docs/conventions.md): each segment carries its
-# joints and the horns fixed to it, each coupler its two pins.
-HOLES = {"body_bracket": 2, "thigh": 3, "shin": 4, "foot": 3, "toe": 2, "knee_coupler": 2, "ankle_coupler": 2, "tmt_coupler": 2}
+# joints and the horns fixed to it, each coupler its two pins; the body bracket the hip,
+# knee A and its two mounting holes.
+HOLES = {"body_bracket": 4, "thigh": 3, "shin": 4, "foot": 3, "toe": 2, "knee_coupler": 2, "ankle_coupler": 2, "tmt_coupler": 2}
 
 
 def read(path):
@@ -40,9 +42,23 @@ def polygons(doc, layer):
     out = []
     for e in entities(doc, "LWPOLYLINE", layer):
         assert e.closed
-        pts = [(v.x, v.y) for v in path.make_path(e).flattening(0.001)]
-        out.append(Polygon(pts))
+        out.append(Polygon(ring_points(e)))
     return out
+
+
+def ring_points(e):
+    """A closed LWPOLYLINE's points, its arcs flattened to 1 um, without the repeated
+    closing point (the flattened last arc ends on the first vertex to rounding, which
+    shapely would read as a spike)."""
+    import math
+
+    from ezdxf import path
+
+    pts = [(v.x, v.y) for v in path.make_path(e).flattening(0.001)]
+    pts = [p for i, p in enumerate(pts) if i == 0 or math.dist(p, pts[i - 1]) > 1e-9]
+    if len(pts) > 1 and math.dist(pts[0], pts[-1]) < 1e-9:
+        pts = pts[:-1]
+    return pts
 
 
 def circles(doc):
@@ -68,7 +84,7 @@ def test_every_dxf_reads_clean_and_the_sheet_parts_are_cut_ready(sim_outputs):
 
     name, out, design, report = sim_outputs
     files = sorted(out.glob("*.dxf"))
-    assert {f.name for f in files} == {"parts_a4.dxf"} | {f"part_{p}.dxf" for p in HOLES}
+    assert {f.name for f in files} == {"parts_a4.dxf"} | {f"part_{plate(report, p)}.dxf" for p in HOLES}
     for f in files:
         read(f)
     doc = read(out / "parts_a4.dxf")
@@ -87,13 +103,13 @@ def test_every_dxf_reads_clean_and_the_sheet_parts_are_cut_ready(sim_outputs):
         assert not a.intersects(b), "parts overlap"
     # Hole counts per part, from the single-part files.
     for part, n in HOLES.items():
-        single = parts_with_holes(read(out / f"part_{part}.dxf"))
+        single = parts_with_holes(read(out / f"part_{plate(report, part)}.dxf"))
         assert len(single) == 1 and len(single[0][1]) == n, (part, len(single[0][1]))
     record(f"{name}.dxf_sheets", len(sheets))
 
 
-def distances(out, part):
-    ((_, holes),) = parts_with_holes(read(out / f"part_{part}.dxf"))
+def distances(out, report, part):
+    ((_, holes),) = parts_with_holes(read(out / f"part_{plate(report, part)}.dxf"))
     return [math.dist(a[:2], b[:2]) for a, b in itertools.combinations(holes, 2)]
 
 
@@ -114,7 +130,7 @@ def test_hole_centres_are_where_the_linkage_puts_them(sim_outputs):
     }
     worst = 0.0
     for part, lengths in expect.items():
-        got = distances(out, part)
+        got = distances(out, report, part)
         for length in lengths:
             err = min(abs(g - length) for g in got)
             worst = max(worst, err)
@@ -134,15 +150,21 @@ def test_kerf_and_fit_change_outlines_and_holes_by_the_stated_amounts(tmp_path):
         proc = subprocess.run([str(synth_binary()), str(tmp_path / f"{label}.toml"), "--out", str(out), "--quiet"], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr
         runs[label] = out
+    reports = {k: json.loads((v / "report.json").read_text()) for k, v in runs.items()}
     for part in HOLES:
-        ((a, ha),) = parts_with_holes(read(runs["nominal"] / f"part_{part}.dxf"))
-        ((b, hb),) = parts_with_holes(read(runs["cut"] / f"part_{part}.dxf"))
+        ((a, ha),) = parts_with_holes(read(runs["nominal"] / f"part_{plate(reports['nominal'], part)}.dxf"))
+        ((b, hb),) = parts_with_holes(read(runs["cut"] / f"part_{plate(reports['cut'], part)}.dxf"))
         # Holes: pin 3 + default fit 0.1 as designed; 3 + 0.3 - 0.2 with kerf and fit.
         assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in ha)
         assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in hb)
         # The contour: half the kerf outside, everywhere.
         assert a.buffer(0.1, quad_segs=64).symmetric_difference(b).area < 1e-3 * b.length
-        assert abs(b.exterior.hausdorff_distance(a.exterior) - 0.1) < 2e-3
+        # Every point of the cut contour half the kerf from the designed one (an outward
+        # offset; the designed contour's sharp re-entrant corners move by more, as an
+        # offset's do).
+        ring = b.exterior
+        worst = max(abs(a.exterior.distance(ring.interpolate(t, normalized=True)) - 0.1) for t in [k / 2000 for k in range(2000)])
+        assert worst < 2e-3, (part, worst)
 
 
 def test_the_cut_files_follow_shop_conventions(sim_outputs):
@@ -173,10 +195,10 @@ def test_the_cut_files_follow_shop_conventions(sim_outputs):
             t = e.dxf.text
             assert "Ø" not in t and "°" not in t and "\\U+" not in t, t
     doc = read(out / "parts_a4.dxf")
-    outlines = [Polygon([(v.x, v.y) for v in path.make_path(e).flattening(0.001)]) for e in entities(doc, "LWPOLYLINE", "CUT")]
+    outlines = [Polygon(ring_points(e)) for e in entities(doc, "LWPOLYLINE", "CUT")]
     holes = circles(doc)
     names = [e for e in doc.modelspace().query("TEXT") if e.dxf.layer == "ENGRAVE"]
-    assert sorted(e.dxf.text for e in names) == sorted(HOLES), [e.dxf.text for e in names]
+    assert sorted(e.dxf.text for e in names) == sorted(plate(report, p) for p in HOLES), [e.dxf.text for e in names]
     worst = math.inf
     for e in names:
         h = e.dxf.height

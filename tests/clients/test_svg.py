@@ -6,7 +6,7 @@ import itertools
 import math
 import xml.etree.ElementTree as ET
 
-from conftest import record
+from conftest import plate, record
 
 NS = {"s": "http://www.w3.org/2000/svg"}
 DRAWINGS = ["assembly", "parts", "construction", "error"]
@@ -53,7 +53,7 @@ def test_coupler_holes_are_the_coupler_length_apart(outputs):
     parts = parts_of(out)
     worst = 0.0
     for fb in report["fourbars"]:
-        _, holes = parts[f"{fb['name']}_coupler"]
+        _, holes = parts[plate(report, f"{fb['name']}_coupler")]
         assert len(holes) == 2
         (_, x1, y1, r1), (_, x2, y2, r2) = holes
         worst = max(worst, abs(math.hypot(x2 - x1, y2 - y1) - fb["c_mm"]))
@@ -70,7 +70,7 @@ def test_horn_holes_match_the_synthesis(outputs):
     seg = {"knee": "shin", "ankle": "foot", "tmt": "toe"}
     pivot = {"knee": "knee", "ankle": "ankle", "tmt": "Tmt"}
     for fb in report["fourbars"]:
-        _, holes = parts[seg[fb["name"]]]
+        _, holes = parts[plate(report, seg[fb["name"]])]
         h = {n: (x, y) for n, x, y, _ in holes}
         d = math.dist(h[pivot[fb["name"]]], h[f"{fb['name']} B"])
         assert abs(d - fb["b_mm"]) < 0.01, (fb["name"], d, fb["b_mm"])

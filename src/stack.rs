@@ -1,0 +1,536 @@
+//! The leg as plates in layers: which layer each part is cut into, the plates that
+//! makes, and what goes through each pin (docs/fabrication.md#the-plate-stack).
+//!
+//! Every part ([`crate::parts::Part`]: a segment, the body's strut, a horn, a coupler)
+//! gets a layer. A rigid body's parts in one layer are one **plate**, and every plate of
+//! a segment carries the whole segment bar too, so that the plates of one body are held
+//! together by the body's own two pins (the toe and the body bracket have one pin each:
+//! their plates are riveted at a fixing hole besides). The solver picks the layers so
+//! that:
+//! - two plates in one layer never come closer than the clearance anywhere in the
+//!   stroke: no two plates of different bodies share a layer where they meet, pinned
+//!   pairs included (a shared hole is a meeting);
+//! - every pin passes through its plates, one per layer, and through a spacer sleeve (a
+//!   link width across, at most [`MAX_SPACERS`] a pin) in each layer between them that
+//!   holds none of them; a spacer keeps clear of the plates and spacers of its layer as a
+//!   plate does (two plates pinned together are in neighbouring layers, or a spacer apart,
+//!   or one body is a clevis with the other between its plates);
+//! - the plates of the toe and of the body bracket are in adjacent layers (their rivet
+//!   passes through nothing else).
+//!
+//! Of the assignments that do, it takes the one with the fewest layers, then the fewest
+//! plates and spacers (the first such in a fixed order of search), and numbers the layers so that
+//! the body bracket's first plate is layer 0. `[linkage.<fourbar>] layer` fixes that
+//! four-bar's coupler's layer.
+//!
+//! Entry points: [`solve`], [`Stack`].
+
+use crate::design::Design;
+use crate::parts::{PartKind, Parts};
+use crate::topology::{Anchor, CHAIN, FOURBARS, Rigid};
+
+/// Most layers a stack may have.
+pub const MAX_LAYERS: usize = 9;
+
+/// Most spacers one pin may carry.
+pub const MAX_SPACERS: usize = 2;
+
+/// Every pin of the parts, each once, in part order: the solver's spacer `k` (index
+/// `parts.parts.len() + k` in its `conflict`) sits on pin `k`.
+pub fn pin_anchors(parts: &Parts) -> Vec<Anchor> {
+    let mut anchors: Vec<Anchor> = Vec::new();
+    for p in &parts.parts {
+        for a in &p.pins {
+            if !anchors.contains(a) {
+                anchors.push(*a);
+            }
+        }
+    }
+    anchors
+}
+
+/// Most search nodes the solver visits for one number of layers before it gives up on it.
+const NODE_BUDGET: usize = 4_000_000;
+
+/// A hole that is not a joint: a rivet that holds a body's plates together, or a
+/// bracket's mounting hole.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fixing {
+    /// Its name (`toe fix`, `body fix 1`, …).
+    pub name: String,
+    /// The bar it lies on: from.
+    pub from: Anchor,
+    /// To.
+    pub to: Anchor,
+    /// Where along it, 0 at `from`, 1 at `to`.
+    pub at: f64,
+}
+
+/// One plate: the parts of one rigid body cut as one contour in one layer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plate {
+    /// Its name: the body's and the layer (`shin.L+1`, `body_bracket.L0`).
+    pub name: String,
+    /// The rigid body it belongs to.
+    pub rigid: Rigid,
+    /// Its layer.
+    pub layer: i64,
+    /// Its parts (indices into [`Parts::parts`]): the body's segment bar first, where it
+    /// has one, then the parts cut in this layer.
+    pub members: Vec<usize>,
+    /// Its fixing holes.
+    pub fixings: Vec<Fixing>,
+}
+
+/// What one pin passes through.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinStack {
+    /// Its name, as on the cut sheet (`knee`, `ankle A`, `toe fix`).
+    pub name: String,
+    /// The plates on it (indices into [`Stack::plates`]), in layer order.
+    pub plates: Vec<usize>,
+    /// Whether it is a joint of the leg or a four-bar (the plates turn on it) rather
+    /// than a rivet or mounting hole (they do not).
+    pub turning: bool,
+    /// Where it is: the point of the leg (`None` for a fixing hole).
+    pub anchor: Option<Anchor>,
+    /// The layers between its plates that hold none of them, filled by a spacer sleeve
+    /// of the link's width on the pin.
+    pub spacers: Vec<i64>,
+}
+
+impl PinStack {
+    /// The lowest and highest layer it passes through.
+    pub fn span(&self, stack: &Stack) -> (i64, i64) {
+        let l = |k: &usize| stack.plates[*k].layer;
+        (self.plates.iter().map(l).min().unwrap_or(0), self.plates.iter().map(l).max().unwrap_or(0))
+    }
+}
+
+/// The solved stack.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stack {
+    /// Each part's layer (indices as [`Parts::parts`]).
+    pub part_layers: Vec<i64>,
+    /// Every plate: the chain's bodies from the body bracket to the toe, then the couplers.
+    pub plates: Vec<Plate>,
+    /// Every pin and fixing hole.
+    pub pins: Vec<PinStack>,
+    /// Whether the layers satisfy every rule. When no assignment of at most
+    /// [`MAX_LAYERS`] layers does, this is `false` and the stack is the design's layers
+    /// (segments in 0, each four-bar's parts in its `layer`), which the interference
+    /// check then finds at fault.
+    pub solved: bool,
+}
+
+impl Stack {
+    /// The lowest and highest layer.
+    pub fn range(&self) -> (i64, i64) {
+        let l = self.plates.iter().map(|p| p.layer);
+        (l.clone().min().unwrap_or(0), l.max().unwrap_or(0))
+    }
+
+    /// The number of layers.
+    pub fn layer_count(&self) -> usize {
+        let (lo, hi) = self.range();
+        (hi - lo + 1) as usize
+    }
+
+    /// The stack's thickness across the plane: every layer's plate and a `gap_m` washer
+    /// between neighbours, m.
+    pub fn thickness_m(&self, plate_m: f64, gap_m: f64) -> f64 {
+        let n = self.layer_count() as f64;
+        n * plate_m + (n - 1.0) * gap_m
+    }
+
+    /// The plates of one rigid body.
+    pub fn of(&self, r: Rigid) -> impl Iterator<Item = &Plate> {
+        self.plates.iter().filter(move |p| p.rigid == r)
+    }
+}
+
+/// The segment bar (or the body's strut) of a rigid body: the part every plate of it carries.
+fn base_of(parts: &Parts, r: Rigid) -> Option<usize> {
+    parts.parts.iter().position(|p| p.rigid == r && matches!(p.kind, PartKind::Segment | PartKind::Body))
+}
+
+/// The rigid bodies in plate order: the chain, then the couplers present.
+fn rigids(parts: &Parts) -> Vec<Rigid> {
+    let mut out: Vec<Rigid> = CHAIN.to_vec();
+    out.extend(FOURBARS.iter().map(|s| Rigid::Coupler(s.name)).filter(|r| parts.of(*r).next().is_some()));
+    out
+}
+
+/// Name of a rigid body's plates.
+fn plate_stem(r: Rigid) -> String {
+    if r == Rigid::Body { "body_bracket".to_string() } else { r.name() }
+}
+
+/// A layer as written in a plate's name: `L0`, `L+1`, `L-2`.
+pub fn layer_label(layer: i64) -> String {
+    if layer == 0 { "L0".to_string() } else { format!("L{layer:+}") }
+}
+
+/// Whether a body's plates need a rivet besides its pins: it has one pin of its own.
+fn single_pin(parts: &Parts, r: Rigid) -> bool {
+    base_of(parts, r).is_some_and(|b| parts.parts[b].pins.len() < 2)
+}
+
+struct Solver<'a> {
+    parts: &'a Parts,
+    conflict: &'a dyn Fn(usize, usize) -> bool,
+    /// Variables in search order (part indices).
+    order: Vec<usize>,
+    /// Each part's rigid body index (into `rigids`).
+    rigid_of: Vec<usize>,
+    rigids: Vec<Rigid>,
+    base: Vec<Option<usize>>,
+    /// Fixed layers relative to the body bracket's base: (part, offset).
+    fixed: Vec<Option<i64>>,
+    /// Checks to run once the variable at this search position is set.
+    ready: Vec<Vec<Check>>,
+    /// The pins, as [`pin_anchors`].
+    anchors: Vec<Anchor>,
+    span: i64,
+    layer: Vec<Option<i64>>,
+    best: Option<(usize, Vec<i64>)>,
+    nodes: usize,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Check {
+    /// The plates carrying pin `anchors[k]` one a layer, a spacer clear of the plates in
+    /// every layer between them that holds none.
+    Pin(usize),
+    /// A one-pin body's plates in adjacent layers.
+    Contiguous(usize),
+}
+
+impl Solver<'_> {
+    fn layers_of(&self, r: usize) -> Vec<i64> {
+        let mut l: Vec<i64> = (0..self.parts.parts.len())
+            .filter(|&i| self.rigid_of[i] == r)
+            .filter_map(|i| self.layer[i])
+            .collect();
+        l.sort_unstable();
+        l.dedup();
+        l
+    }
+
+    fn members(&self, r: usize, l: i64) -> Vec<usize> {
+        let mut m: Vec<usize> = self.base[r].into_iter().collect();
+        m.extend((0..self.parts.parts.len()).filter(|&i| self.rigid_of[i] == r && self.layer[i] == Some(l)));
+        m.sort_unstable();
+        m.dedup();
+        m
+    }
+
+    fn plate_count(&self) -> usize {
+        (0..self.rigids.len()).map(|r| self.layers_of(r).len()).sum()
+    }
+
+    fn clash(&self, i: usize, j: usize) -> bool {
+        let (p, q) = (&self.parts.parts[i], &self.parts.parts[j]);
+        p.pins.iter().any(|x| q.pins.contains(x)) || (self.conflict)(i, j)
+    }
+
+    /// Whether part `i`, just set, keeps its layer clear of the other bodies there.
+    fn clear(&self, i: usize) -> bool {
+        let Some(l) = self.layer[i] else { return true };
+        let r = self.rigid_of[i];
+        let mine = self.members(r, l);
+        (0..self.rigids.len()).filter(|&s| s != r).all(|s| {
+            if !self.layers_of(s).contains(&l) {
+                return true;
+            }
+            let theirs = self.members(s, l);
+            mine.iter().all(|&a| theirs.iter().all(|&b| !self.clash(a, b)))
+        })
+    }
+
+    /// The layers of the plates on pin `x` (sorted), or `None` where two share a layer.
+    fn pin_layers(&self, x: Anchor) -> Option<Vec<i64>> {
+        let mut l = Vec::new();
+        for r in 0..self.rigids.len() {
+            for layer in self.layers_of(r) {
+                if self.members(r, layer).iter().any(|&m| self.parts.parts[m].pins.contains(&x)) {
+                    l.push(layer);
+                }
+            }
+        }
+        let n = l.len();
+        l.sort_unstable();
+        l.dedup();
+        (l.len() == n).then_some(l)
+    }
+
+    /// The layers a pin's spacers fill: those between its plates that hold none of them.
+    fn gaps(l: &[i64]) -> Vec<i64> {
+        match (l.first(), l.last()) {
+            (Some(&lo), Some(&hi)) => (lo..=hi).filter(|g| !l.contains(g)).collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Whether pin `k`'s spacer in layer `g` keeps clear of the plates set there.
+    fn spacer_clear(&self, k: usize, g: i64) -> bool {
+        let spacer = self.parts.parts.len() + k;
+        (0..self.rigids.len())
+            .filter(|&r| self.layers_of(r).contains(&g))
+            .all(|r| self.members(r, g).iter().all(|&m| !(self.conflict)(spacer, m)))
+    }
+
+    fn holds(&self, c: Check) -> bool {
+        let adjacent = |mut l: Vec<i64>| {
+            l.sort_unstable();
+            l.windows(2).all(|w| w[1] == w[0] + 1)
+        };
+        match c {
+            Check::Contiguous(r) => adjacent(self.layers_of(r)),
+            Check::Pin(k) => match self.pin_layers(self.anchors[k]) {
+                None => false,
+                Some(l) => {
+                    let gaps = Solver::gaps(&l);
+                    gaps.len() <= MAX_SPACERS && gaps.iter().all(|&g| self.spacer_clear(k, g))
+                }
+            },
+        }
+    }
+
+    /// The spacers of a complete assignment, (pin, layer), where every one keeps clear of
+    /// the plates and the other spacers of its layer; `None` where one does not.
+    fn spacers(&self) -> Option<Vec<(usize, i64)>> {
+        let mut out = Vec::new();
+        for k in 0..self.anchors.len() {
+            for g in Solver::gaps(&self.pin_layers(self.anchors[k])?) {
+                if !self.spacer_clear(k, g) {
+                    return None;
+                }
+                out.push((k, g));
+            }
+        }
+        let n = self.parts.parts.len();
+        for (a, &(k, g)) in out.iter().enumerate() {
+            if out[a + 1..].iter().any(|&(j, h)| h == g && (self.conflict)(n + k, n + j)) {
+                return None;
+            }
+        }
+        Some(out)
+    }
+
+    fn search(&mut self, k: usize) {
+        self.nodes += 1;
+        if self.nodes > NODE_BUDGET {
+            return;
+        }
+        if self.best.as_ref().is_some_and(|(b, _)| self.plate_count() >= *b) {
+            return;
+        }
+        if k == self.order.len() {
+            let Some(spacers) = self.spacers() else { return };
+            let cost = self.plate_count() + spacers.len();
+            if self.best.as_ref().is_none_or(|(b, _)| cost < *b) {
+                let l: Vec<i64> = self.layer.iter().map(|l| l.unwrap_or(0)).collect();
+                self.best = Some((cost, l));
+            }
+            return;
+        }
+        let i = self.order[k];
+        let body_base = self.base[0].and_then(|b| self.layer[b]);
+        let values: Vec<i64> = match (self.fixed[i], body_base) {
+            (Some(off), Some(b)) => vec![b + off],
+            _ => (0..self.span).collect(),
+        };
+        for v in values {
+            if !(0..self.span).contains(&v) {
+                continue;
+            }
+            self.layer[i] = Some(v);
+            if self.clear(i) && self.ready[k].iter().all(|&c| self.holds(c)) {
+                self.search(k + 1);
+            }
+            self.layer[i] = None;
+        }
+    }
+}
+
+/// The layers of a leg's parts.
+///
+/// `conflict(i, j)` says whether parts `i` and `j` (of different bodies, indices into
+/// `parts.parts`) come closer than the clearance anywhere in the stroke, were they in one
+/// layer; pinned pairs always do. The design gives the fixed coupler layers
+/// (`[linkage.<fourbar>] layer`) and the room the fixing holes need; the layers of
+/// [`Parts`] are the fallback.
+pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> bool) -> Stack {
+    let coupler_layers = design.linkage.layers_given;
+    let rigids = rigids(parts);
+    let n = parts.parts.len();
+    let rigid_of: Vec<usize> =
+        parts.parts.iter().map(|p| rigids.iter().position(|r| *r == p.rigid).unwrap_or(0)).collect();
+    let base: Vec<Option<usize>> = rigids.iter().map(|r| base_of(parts, *r)).collect();
+    // Search order: each chain body's bar, then its horns; the couplers last.
+    let mut order = Vec::with_capacity(n);
+    for (r, _) in rigids.iter().enumerate() {
+        order.extend(base[r]);
+        order.extend((0..n).filter(|&i| rigid_of[i] == r && Some(i) != base[r]));
+    }
+    let fixed: Vec<Option<i64>> = parts
+        .parts
+        .iter()
+        .map(|p| match p.kind {
+            PartKind::Coupler(f) => coupler_layers[f.index()],
+            _ => None,
+        })
+        .collect();
+    // A check is ready once every part that can put a plate on it is set.
+    let pos = |i: usize| order.iter().position(|&o| o == i).unwrap_or(0);
+    let last_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).map(pos).max().unwrap_or(0);
+    let mut ready: Vec<Vec<Check>> = vec![Vec::new(); n];
+    let anchors = pin_anchors(parts);
+    for (k, &a) in anchors.iter().enumerate() {
+        let touching = (0..rigids.len()).filter(|&r| {
+            (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
+                || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
+        });
+        let at = touching.map(last_of_rigid).max().unwrap_or(0);
+        ready[at].push(Check::Pin(k));
+    }
+    for (r, rigid) in rigids.iter().enumerate() {
+        if single_pin(parts, *rigid) {
+            ready[last_of_rigid(r)].push(Check::Contiguous(r));
+        }
+    }
+    let mut solver = Solver {
+        parts,
+        conflict,
+        order,
+        rigid_of,
+        rigids: rigids.clone(),
+        base,
+        fixed,
+        ready,
+        anchors: anchors.clone(),
+        span: 1,
+        layer: vec![None; n],
+        best: None,
+        nodes: 0,
+    };
+    for span in 1..=MAX_LAYERS as i64 {
+        solver.span = span;
+        solver.nodes = 0;
+        solver.search(0);
+        if solver.best.is_some() {
+            break;
+        }
+    }
+    match solver.best {
+        Some((_, layers)) => {
+            let zero = solver.base[0].map_or(0, |b| layers[b]);
+            let layers: Vec<i64> = layers.iter().map(|l| l - zero).collect();
+            build(design, parts, &rigids, layers, true)
+        }
+        None => build(design, parts, &rigids, parts.parts.iter().map(|p| p.layer).collect(), false),
+    }
+}
+
+/// The plates and pins of a layer assignment.
+fn build(design: &Design, parts: &Parts, rigids: &[Rigid], part_layers: Vec<i64>, solved: bool) -> Stack {
+    let mut plates = Vec::new();
+    for &r in rigids {
+        let base = base_of(parts, r);
+        let mut layers: Vec<i64> =
+            (0..parts.parts.len()).filter(|&i| parts.parts[i].rigid == r).map(|i| part_layers[i]).collect();
+        layers.sort_unstable();
+        layers.dedup();
+        let fixings = fixings(design, parts, r, layers.len());
+        for l in layers {
+            let mut members: Vec<usize> = base.into_iter().collect();
+            members.extend(
+                (0..parts.parts.len())
+                    .filter(|&i| parts.parts[i].rigid == r && part_layers[i] == l && Some(i) != base),
+            );
+            plates.push(Plate {
+                name: format!("{}.{}", plate_stem(r), layer_label(l)),
+                rigid: r,
+                layer: l,
+                members,
+                fixings: fixings.clone(),
+            });
+        }
+    }
+    let mut pins: Vec<PinStack> = Vec::new();
+    for (k, pl) in plates.iter().enumerate() {
+        let mut names: Vec<(String, Option<Anchor>)> = Vec::new();
+        for &m in &pl.members {
+            for a in &parts.parts[m].pins {
+                if let Some(h) = a.hole_name() {
+                    names.push((h, Some(*a)));
+                }
+            }
+        }
+        names.extend(pl.fixings.iter().map(|f| (f.name.clone(), None)));
+        let mut seen: Vec<String> = Vec::new();
+        for (name, anchor) in names {
+            if seen.contains(&name) {
+                continue;
+            }
+            seen.push(name.clone());
+            match pins.iter_mut().find(|p| p.name == name) {
+                Some(p) if !p.plates.contains(&k) => p.plates.push(k),
+                Some(_) => {}
+                None => pins.push(PinStack {
+                    name,
+                    plates: vec![k],
+                    turning: anchor.is_some(),
+                    anchor,
+                    spacers: Vec::new(),
+                }),
+            }
+        }
+    }
+    for p in &mut pins {
+        p.plates.sort_by_key(|&k| plates[k].layer);
+        let l: Vec<i64> = p.plates.iter().map(|&k| plates[k].layer).collect();
+        p.spacers = Solver::gaps(&l);
+    }
+    Stack { part_layers, plates, pins, solved }
+}
+
+/// The fixing holes of a rigid body's plates, where they keep [`fixing_spacing_m`] from
+/// every other hole: the body bracket's two mounting holes (a third and two thirds of the
+/// way from the hip to the Cg), and the toe's rivet (at its tip, else at the heel) when it
+/// has more than one plate.
+fn fixings(design: &Design, parts: &Parts, r: Rigid, plates: usize) -> Vec<Fixing> {
+    if base_of(parts, r).is_none() {
+        return Vec::new();
+    }
+    let room = fixing_spacing_m(design);
+    let s = &design.segments;
+    match r {
+        Rigid::Body => [1.0 / 3.0, 2.0 / 3.0]
+            .into_iter()
+            .filter(|_| s.hip_cg_m / 3.0 >= room)
+            .enumerate()
+            .map(|(k, at)| Fixing {
+                name: format!("body fix {}", k + 1),
+                from: Anchor::Hip,
+                to: Anchor::Cg,
+                at,
+            })
+            .collect(),
+        Rigid::Toe if plates > 1 => {
+            let ends = [(Anchor::ToeTip, s.toe_m), (Anchor::Heel, s.heel_m)];
+            let end = ends.into_iter().find(|(_, d)| *d >= room);
+            end.map(|(to, _)| Fixing { name: "toe fix".into(), from: Anchor::Tmt, to, at: 1.0 })
+                .into_iter()
+                .collect()
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// Least centre distance of a fixing hole from another hole: a link width plus a pin
+/// diameter, so that a full wall stands between them, m.
+pub fn fixing_spacing_m(design: &Design) -> f64 {
+    design.fabrication.link_width_m + design.fabrication.pin_diameter_m
+}
