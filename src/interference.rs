@@ -316,7 +316,10 @@ impl Layout {
                 }
             }
         }
-        let grounded = (0..shapes.len()).filter(|&i| !shapes[i].is_toe).collect();
+        // A spacer or pin end at the Tmt stands where the toe lies on the ground by
+        // construction: exempt, as the parts pinned there are within a link width of it.
+        let at_tmt = |s: &Shape| s.spacer && s.pins.first() == Some(&Anchor::Tmt);
+        let grounded = (0..shapes.len()).filter(|&i| !shapes[i].is_toe && !at_tmt(&shapes[i])).collect();
         Layout::assemble(design, shapes, pairs, grounded)
     }
 
