@@ -265,10 +265,7 @@ impl Layout {
         for i in 0..shapes.len() {
             for j in i + 1..shapes.len() {
                 let (p, q) = (&shapes[i], &shapes[j]);
-                // A spacer meets its own pin's bodies only through its pin; any other
-                // plate of theirs it may meet.
-                if (p.rigid != q.rigid || p.spacer || q.spacer) && !p.pins.iter().any(|x| q.pins.contains(x))
-                {
+                if p.rigid != q.rigid && !p.pins.iter().any(|x| q.pins.contains(x)) {
                     pairs.push((i, j));
                 }
             }
@@ -277,10 +274,8 @@ impl Layout {
     }
 
     /// The plates of a solved stack, each named as its plate and made of its members'
-    /// shapes, its spacers, its pins' ends (`clip <pin>`, in the layers just beyond their
-    /// outer plates) and the body's outline: every pair of plates of different bodies
-    /// that share a layer is checked, pinned pairs included, every spacer and pin end
-    /// against the plates of its layer not on its pin, and every plate but the toe's
+    /// shapes, and the body's outline: every pair of plates of different bodies that
+    /// share a layer is checked, pinned pairs included, and every plate but the toe's
     /// against the ground.
     pub fn of_stack(design: &Design, parts: &Parts, stack: &Stack) -> Layout {
         let mut shapes = Vec::new();
@@ -297,12 +292,6 @@ impl Layout {
             for &g in &pin.spacers {
                 shapes.extend(pin.anchor.map(|x| Shape::spacer(parts, x, g)));
             }
-            for &g in &pin.clips {
-                shapes.extend(
-                    pin.anchor
-                        .map(|x| Shape { name: format!("clip {}", pin.name), ..Shape::spacer(parts, x, g) }),
-                );
-            }
         }
         shapes.push(Shape::outline(design.body.layer.unwrap_or(BODY_BESIDE_LEG)));
         let mut pairs = Vec::new();
@@ -310,8 +299,7 @@ impl Layout {
             for j in i + 1..shapes.len() {
                 let (p, q) = (&shapes[i], &shapes[j]);
                 let on_its_pin = |a: &Shape, b: &Shape| a.spacer && b.pins.contains(&a.pins[0]);
-                let bodies = p.rigid != q.rigid || p.spacer || q.spacer;
-                if p.layer == q.layer && bodies && !on_its_pin(p, q) && !on_its_pin(q, p) {
+                if p.layer == q.layer && p.rigid != q.rigid && !on_its_pin(p, q) && !on_its_pin(q, p) {
                     pairs.push((i, j));
                 }
             }

@@ -14,14 +14,12 @@
 //!   link width across, at most [`MAX_SPACERS`] a pin) in each layer between them that
 //!   holds none of them; a spacer keeps clear of the plates and spacers of its layer as a
 //!   plate does (two plates pinned together are in neighbouring layers, or a spacer apart,
-//!   or one body is a clevis with the other between its plates); its ends (the e-clips)
-//!   reach into the layers just beyond its outer plates, and keep clear there likewise;
+//!   or one body is a clevis with the other between its plates);
 //! - the plates of the toe and of the body bracket are in adjacent layers (their rivet
 //!   passes through nothing else).
 //!
 //! Of the assignments that do, it takes the one with the fewest layers, then the fewest
-//! plates and spacers (the first such in a fixed order of search, which visits at most
-//! [`NODE_BUDGET`] assignments for each number of layers), and numbers the layers so that
+//! plates and spacers (the first such in a fixed order of search), and numbers the layers so that
 //! the body bracket's first plate is layer 0. `[linkage.<fourbar>] layer` fixes that
 //! four-bar's coupler's layer.
 //!
@@ -52,7 +50,7 @@ pub fn pin_anchors(parts: &Parts) -> Vec<Anchor> {
 }
 
 /// Most search nodes the solver visits for one number of layers before it gives up on it.
-pub const NODE_BUDGET: usize = 300_000;
+const NODE_BUDGET: usize = 4_000_000;
 
 /// A hole that is not a joint: a rivet that holds a body's plates together, or a
 /// bracket's mounting hole.
@@ -99,9 +97,6 @@ pub struct PinStack {
     /// The layers between its plates that hold none of them, filled by a spacer sleeve
     /// of the link's width on the pin.
     pub spacers: Vec<i64>,
-    /// The layers just beyond its outer plates that hold a plate of the stack: its ends
-    /// and e-clips reach into them, and must keep clear of their plates as a spacer does.
-    pub clips: Vec<i64>,
 }
 
 impl PinStack {
@@ -181,7 +176,9 @@ fn single_pin(parts: &Parts, r: Rigid) -> bool {
     base_of(parts, r).is_some_and(|b| parts.parts[b].pins.len() < 2)
 }
 
-struct Solver {
+struct Solver<'a> {
+    parts: &'a Parts,
+    conflict: &'a dyn Fn(usize, usize) -> bool,
     /// Variables in search order (part indices).
     order: Vec<usize>,
     /// Each part's rigid body index (into `rigids`).
@@ -194,20 +191,6 @@ struct Solver {
     ready: Vec<Vec<Check>>,
     /// The pins, as [`pin_anchors`].
     anchors: Vec<Anchor>,
-    /// The parts whose layers settle each pin's plates (every part of a body on it).
-    touch: Vec<Vec<usize>>,
-    /// The parts of each rigid body.
-    of_rigid: Vec<Vec<usize>>,
-    /// Each part's pins, a bit each (bit k: `anchors[k]`).
-    pinmask: Vec<u32>,
-    /// Parts count.
-    n: usize,
-    /// Whether two parts may not share a layer (pinned, or too close), n × n.
-    clash_m: Vec<bool>,
-    /// Whether pin k's spacer meets part m, anchors × n.
-    spacer_m: Vec<bool>,
-    /// Whether two pins' spacers meet, anchors × anchors.
-    spacer_spacer: Vec<bool>,
     span: i64,
     layer: Vec<Option<i64>>,
     best: Option<(usize, Vec<i64>)>,
@@ -223,146 +206,65 @@ enum Check {
     Contiguous(usize),
 }
 
-/// The layers of a bit mask, lowest first.
-fn bits(m: u32) -> impl Iterator<Item = i64> {
-    (0..32).filter(move |b| m & (1 << b) != 0).map(i64::from)
-}
-
-/// The layers between the lowest and the highest of a mask that it does not hold.
-fn gaps_of(m: u32) -> u32 {
-    if m == 0 {
-        return 0;
-    }
-    let (lo, hi) = (m.trailing_zeros(), 31 - m.leading_zeros());
-    let span = if hi - lo >= 31 { u32::MAX } else { ((1u32 << (hi - lo + 1)) - 1) << lo };
-    span & !m
-}
-
-/// The layers just beyond a mask's lowest and highest (where a pin's ends stand), within
-/// `span` layers.
-fn clips_of(m: u32, span: i64) -> u32 {
-    if m == 0 {
-        return 0;
-    }
-    let (lo, hi) = (m.trailing_zeros() as i64, 31 - m.leading_zeros() as i64);
-    let mut c = 0;
-    for g in [lo - 1, hi + 1] {
-        if (0..span).contains(&g) {
-            c |= 1 << g;
-        }
-    }
-    c
-}
-
-impl Solver {
-    /// The layers rigid body `r` has plates in, as a mask.
-    fn mask(&self, r: usize) -> u32 {
-        self.of_rigid[r].iter().filter_map(|&i| self.layer[i]).fold(0, |m, l| m | (1 << l))
+impl Solver<'_> {
+    fn layers_of(&self, r: usize) -> Vec<i64> {
+        let mut l: Vec<i64> = (0..self.parts.parts.len())
+            .filter(|&i| self.rigid_of[i] == r)
+            .filter_map(|i| self.layer[i])
+            .collect();
+        l.sort_unstable();
+        l.dedup();
+        l
     }
 
-    /// The parts of rigid body `r`'s plate in layer `l`: its bar, then its parts there.
-    fn members(&self, r: usize, l: i64) -> impl Iterator<Item = usize> + '_ {
-        let base = self.base[r];
-        base.into_iter().chain(
-            self.of_rigid[r].iter().copied().filter(move |&i| Some(i) != base && self.layer[i] == Some(l)),
-        )
+    fn members(&self, r: usize, l: i64) -> Vec<usize> {
+        let mut m: Vec<usize> = self.base[r].into_iter().collect();
+        m.extend((0..self.parts.parts.len()).filter(|&i| self.rigid_of[i] == r && self.layer[i] == Some(l)));
+        m.sort_unstable();
+        m.dedup();
+        m
     }
 
     fn plate_count(&self) -> usize {
-        (0..self.rigids.len()).map(|r| self.mask(r).count_ones() as usize).sum()
+        (0..self.rigids.len()).map(|r| self.layers_of(r).len()).sum()
     }
 
     fn clash(&self, i: usize, j: usize) -> bool {
-        self.clash_m[i * self.n + j]
+        let (p, q) = (&self.parts.parts[i], &self.parts.parts[j]);
+        p.pins.iter().any(|x| q.pins.contains(x)) || (self.conflict)(i, j)
     }
 
-    fn spacer_meets(&self, k: usize, m: usize) -> bool {
-        self.spacer_m[k * self.n + m]
-    }
-
-    /// Whether part `i`, just set, keeps its layer clear of the other bodies there, and of
-    /// the spacers and ends of the pins already settled.
+    /// Whether part `i`, just set, keeps its layer clear of the other bodies there.
     fn clear(&self, i: usize) -> bool {
         let Some(l) = self.layer[i] else { return true };
         let r = self.rigid_of[i];
-        let plates = (0..self.rigids.len())
-            .filter(|&s| s != r && self.mask(s) & (1 << l) != 0)
-            .all(|s| self.members(r, l).all(|a| self.members(s, l).all(|b| !self.clash(a, b))));
-        plates
-            && (0..self.anchors.len())
-                .filter(|&k| self.touch[k].iter().all(|&m| self.layer[m].is_some()))
-                .all(|k| {
-                    let Some(pl) = self.pin_mask(k) else { return true };
-                    (gaps_of(pl) | clips_of(pl, self.span)) & (1 << l) == 0 || self.spacer_clear(k, l)
-                })
+        let mine = self.members(r, l);
+        (0..self.rigids.len()).filter(|&s| s != r).all(|s| {
+            if !self.layers_of(s).contains(&l) {
+                return true;
+            }
+            let theirs = self.members(s, l);
+            mine.iter().all(|&a| theirs.iter().all(|&b| !self.clash(a, b)))
+        })
     }
 
-    /// The layers of the plates on pin `k` as a mask, or `None` where two share a layer.
-    fn pin_mask(&self, k: usize) -> Option<u32> {
-        let bit = 1u32 << k;
-        let mut m = 0u32;
+    /// The layers of the plates on pin `x` (sorted), or `None` where two share a layer.
+    fn pin_layers(&self, x: Anchor) -> Option<Vec<i64>> {
+        let mut l = Vec::new();
         for r in 0..self.rigids.len() {
-            for l in bits(self.mask(r)) {
-                if self.members(r, l).any(|x| self.pinmask[x] & bit != 0) {
-                    if m & (1 << l) != 0 {
-                        return None;
-                    }
-                    m |= 1 << l;
+            for layer in self.layers_of(r) {
+                if self.members(r, layer).iter().any(|&m| self.parts.parts[m].pins.contains(&x)) {
+                    l.push(layer);
                 }
             }
         }
-        Some(m)
+        let n = l.len();
+        l.sort_unstable();
+        l.dedup();
+        (l.len() == n).then_some(l)
     }
 
-    /// Whether pin `k`'s spacer (or its end) in layer `g` keeps clear of the plates set
-    /// there, its own body's included.
-    fn spacer_clear(&self, k: usize, g: i64) -> bool {
-        (0..self.rigids.len())
-            .filter(|&r| self.mask(r) & (1 << g) != 0)
-            .all(|r| self.members(r, g).all(|m| !self.spacer_meets(k, m)))
-    }
-
-    fn holds(&self, c: Check) -> bool {
-        match c {
-            Check::Contiguous(r) => {
-                let m = self.mask(r);
-                gaps_of(m) == 0
-            }
-            Check::Pin(k) => match self.pin_mask(k) {
-                None => false,
-                Some(l) => {
-                    let gaps = gaps_of(l);
-                    gaps.count_ones() as usize <= MAX_SPACERS
-                        && bits(gaps | clips_of(l, self.span)).all(|g| self.spacer_clear(k, g))
-                }
-            },
-        }
-    }
-
-    /// The spacers of a complete assignment, (pin, layer), where every one, and every
-    /// pin's ends, keep clear of the plates and the other spacers and ends of its layer;
-    /// `None` where one does not.
-    fn spacers(&self) -> Option<Vec<(usize, i64)>> {
-        let mut out = Vec::new();
-        let mut all = Vec::new();
-        for k in 0..self.anchors.len() {
-            let l = self.pin_mask(k)?;
-            out.extend(bits(gaps_of(l)).map(|g| (k, g)));
-            all.extend(bits(gaps_of(l) | clips_of(l, self.span)).map(|g| (k, g)));
-        }
-        if !all.iter().all(|&(k, g)| self.spacer_clear(k, g)) {
-            return None;
-        }
-        let a_n = self.anchors.len();
-        for (a, &(k, g)) in all.iter().enumerate() {
-            if all[a + 1..].iter().any(|&(j, h)| h == g && j != k && self.spacer_spacer[k * a_n + j]) {
-                return None;
-            }
-        }
-        Some(out)
-    }
-
-    /// Gaps of a sorted list of layers (the built stack's).
+    /// The layers a pin's spacers fill: those between its plates that hold none of them.
     fn gaps(l: &[i64]) -> Vec<i64> {
         match (l.first(), l.last()) {
             (Some(&lo), Some(&hi)) => (lo..=hi).filter(|g| !l.contains(g)).collect(),
@@ -370,12 +272,50 @@ impl Solver {
         }
     }
 
-    /// The layers just beyond a sorted list of layers' ends.
-    fn clips(l: &[i64]) -> Vec<i64> {
-        match (l.first(), l.last()) {
-            (Some(&lo), Some(&hi)) => vec![lo - 1, hi + 1],
-            _ => Vec::new(),
+    /// Whether pin `k`'s spacer in layer `g` keeps clear of the plates set there.
+    fn spacer_clear(&self, k: usize, g: i64) -> bool {
+        let spacer = self.parts.parts.len() + k;
+        (0..self.rigids.len())
+            .filter(|&r| self.layers_of(r).contains(&g))
+            .all(|r| self.members(r, g).iter().all(|&m| !(self.conflict)(spacer, m)))
+    }
+
+    fn holds(&self, c: Check) -> bool {
+        let adjacent = |mut l: Vec<i64>| {
+            l.sort_unstable();
+            l.windows(2).all(|w| w[1] == w[0] + 1)
+        };
+        match c {
+            Check::Contiguous(r) => adjacent(self.layers_of(r)),
+            Check::Pin(k) => match self.pin_layers(self.anchors[k]) {
+                None => false,
+                Some(l) => {
+                    let gaps = Solver::gaps(&l);
+                    gaps.len() <= MAX_SPACERS && gaps.iter().all(|&g| self.spacer_clear(k, g))
+                }
+            },
         }
+    }
+
+    /// The spacers of a complete assignment, (pin, layer), where every one keeps clear of
+    /// the plates and the other spacers of its layer; `None` where one does not.
+    fn spacers(&self) -> Option<Vec<(usize, i64)>> {
+        let mut out = Vec::new();
+        for k in 0..self.anchors.len() {
+            for g in Solver::gaps(&self.pin_layers(self.anchors[k])?) {
+                if !self.spacer_clear(k, g) {
+                    return None;
+                }
+                out.push((k, g));
+            }
+        }
+        let n = self.parts.parts.len();
+        for (a, &(k, g)) in out.iter().enumerate() {
+            if out[a + 1..].iter().any(|&(j, h)| h == g && (self.conflict)(n + k, n + j)) {
+                return None;
+            }
+        }
+        Some(out)
     }
 
     fn search(&mut self, k: usize) {
@@ -383,8 +323,7 @@ impl Solver {
         if self.nodes > NODE_BUDGET {
             return;
         }
-        // One plate a body and no spacer is the least there is: nothing beats it.
-        if self.best.as_ref().is_some_and(|(b, _)| self.plate_count() >= *b || *b <= self.rigids.len()) {
+        if self.best.as_ref().is_some_and(|(b, _)| self.plate_count() >= *b) {
             return;
         }
         if k == self.order.len() {
@@ -400,9 +339,6 @@ impl Solver {
         let body_base = self.base[0].and_then(|b| self.layer[b]);
         let values: Vec<i64> = match (self.fixed[i], body_base) {
             (Some(off), Some(b)) => vec![b + off],
-            // A stack turned over is the same stack: the first part in the lower half
-            // (unless a fixed layer breaks the symmetry).
-            _ if k == 0 && self.fixed.iter().all(Option::is_none) => (0..=(self.span - 1) / 2).collect(),
             _ => (0..self.span).collect(),
         };
         for v in values {
@@ -451,26 +387,22 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
     let last_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).map(pos).max().unwrap_or(0);
     let mut ready: Vec<Vec<Check>> = vec![Vec::new(); n];
     let anchors = pin_anchors(parts);
-    let mut touch = Vec::new();
     for (k, &a) in anchors.iter().enumerate() {
-        let touching: Vec<usize> = (0..rigids.len())
-            .filter(|&r| {
-                (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
-                    || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
-            })
-            .collect();
-        let at = touching.iter().map(|&r| last_of_rigid(r)).max().unwrap_or(0);
+        let touching = (0..rigids.len()).filter(|&r| {
+            (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
+                || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
+        });
+        let at = touching.map(last_of_rigid).max().unwrap_or(0);
         ready[at].push(Check::Pin(k));
-        touch.push((0..n).filter(|&i| touching.contains(&rigid_of[i])).collect());
     }
     for (r, rigid) in rigids.iter().enumerate() {
         if single_pin(parts, *rigid) {
             ready[last_of_rigid(r)].push(Check::Contiguous(r));
         }
     }
-    let of_rigid: Vec<Vec<usize>> =
-        (0..rigids.len()).map(|r| (0..n).filter(|&i| rigid_of[i] == r).collect()).collect();
     let mut solver = Solver {
+        parts,
+        conflict,
         order,
         rigid_of,
         rigids: rigids.clone(),
@@ -478,31 +410,6 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
         fixed,
         ready,
         anchors: anchors.clone(),
-        touch,
-        of_rigid,
-        pinmask: parts
-            .parts
-            .iter()
-            .map(|p| {
-                anchors
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, a)| p.pins.contains(a))
-                    .fold(0, |m, (k, _)| m | (1 << k))
-            })
-            .collect(),
-        n,
-        clash_m: (0..n * n)
-            .map(|x| {
-                let (i, j) = (x / n, x % n);
-                let (p, q) = (&parts.parts[i], &parts.parts[j]);
-                i != j && (p.pins.iter().any(|a| q.pins.contains(a)) || conflict(i, j))
-            })
-            .collect(),
-        spacer_m: (0..anchors.len() * n).map(|x| conflict(n + x / n, x % n)).collect(),
-        spacer_spacer: (0..anchors.len() * anchors.len())
-            .map(|x| conflict(n + x / anchors.len(), n + x % anchors.len()))
-            .collect(),
         span: 1,
         layer: vec![None; n],
         best: None,
@@ -577,22 +484,14 @@ fn build(design: &Design, parts: &Parts, rigids: &[Rigid], part_layers: Vec<i64>
                     turning: anchor.is_some(),
                     anchor,
                     spacers: Vec::new(),
-                    clips: Vec::new(),
                 }),
             }
         }
     }
-    let (lo, hi) = (
-        plates.iter().map(|p| p.layer).min().unwrap_or(0),
-        plates.iter().map(|p| p.layer).max().unwrap_or(0),
-    );
     for p in &mut pins {
         p.plates.sort_by_key(|&k| plates[k].layer);
         let l: Vec<i64> = p.plates.iter().map(|&k| plates[k].layer).collect();
         p.spacers = Solver::gaps(&l);
-        if p.turning {
-            p.clips = Solver::clips(&l).into_iter().filter(|g| (lo..=hi).contains(g)).collect();
-        }
     }
     Stack { part_layers, plates, pins, solved }
 }

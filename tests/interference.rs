@@ -153,7 +153,7 @@ fn the_unconstrained_search_needs_a_thicker_stack() {
     // With interference left out of the search (docs/synthesis.md#interference), the
     // rook's best four-bars run into each other in the search's layers (knee and tmt
     // share +1). The plate stack still builds them clear of each other, but only in more
-    // layers: measured, 7 where the constrained search's leg takes 3. What no layer can
+    // layers: measured, 5 where the constrained search's leg takes 3. What no layer can
     // help remains: the free leg's ankle four-bar (its output horn on the foot, and its
     // coupler) dips 74 mm below the ground, and it fails on that alone; the constrained
     // leg passes.
@@ -166,7 +166,7 @@ fn the_unconstrained_search_needs_a_thicker_stack() {
     assert!(f.iter().any(|f| f.parts[0].starts_with("foot.")), "{f:?}");
     assert!(!free.passed());
     assert!(constrained.interference.interference.is_empty() && constrained.passed());
-    assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (7, 3));
+    assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (5, 3));
 }
 
 #[test]
