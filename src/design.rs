@@ -69,6 +69,34 @@ pub fn numeric_keys() -> &'static [&'static str] {
     })
 }
 
+/// A key's axis name with its unit, for plots: `segments.foot` → `foot segment (mm)`,
+/// `postures.crouch.knee` → `crouch knee angle (°)`, `linkage.max_link` → `max link
+/// (× the ground segment)`. A dimensionless key gets `(–)`.
+pub fn key_label(key: &str) -> String {
+    let unit = match key {
+        "jump.delay_s" => "s",
+        "jump.target_angle_deg" => "°",
+        "jump.friction" => "–",
+        _ => limits_of(key).map_or("–", |(_, _, u)| if u.is_empty() { "–" } else { u }),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    let words = |s: &str| s.replace('_', " ");
+    let name = match parts.as_slice() {
+        ["segments", "hip_cg"] => "hip–Cg strut".to_string(),
+        ["segments", "heel"] => "heel length".to_string(),
+        ["segments", seg] => format!("{} segment", words(seg)),
+        ["postures", posture, joint] => format!("{posture} {} angle", words(joint)),
+        ["gear", "ratios", joint] => format!("{} gear ratio", words(joint)),
+        ["gear", "hip_extended"] => "extended hip angle".to_string(),
+        ["mass", "parts", seg] => format!("{} mass", words(seg)),
+        ["jump", "delay_s"] => "hold at the crouch".to_string(),
+        ["jump", "target_angle_deg"] => "target take-off angle".to_string(),
+        [.., last] => words(last),
+        [] => String::new(),
+    };
+    format!("{name} ({unit})")
+}
+
 /// Whether `key` is one of [`numeric_keys`].
 pub fn is_numeric_key(key: &str) -> bool {
     numeric_keys().contains(&key)
@@ -1682,6 +1710,21 @@ impl Design {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_numeric_key_has_an_axis_name_with_a_unit() {
+        // The units are LIMITS' (the file's own units); a plot's axis reads `name (unit)`.
+        assert_eq!(key_label("segments.foot"), "foot segment (mm)");
+        assert_eq!(key_label("postures.crouch.knee"), "crouch knee angle (°)");
+        assert_eq!(key_label("linkage.max_link"), "max link (× the ground segment)");
+        assert_eq!(key_label("jump.friction"), "friction (–)");
+        for k in numeric_keys() {
+            let l = key_label(k);
+            let unit = l.rsplit_once(" (").map(|(_, u)| u.trim_end_matches(')'));
+            assert!(matches!(unit, Some(u) if !u.is_empty()) && !l.starts_with(' '), "{k}: {l}");
+            assert!(!l.contains('_') && !l.contains('.'), "{k}: {l}");
+        }
+    }
 
     const ROOK: &str = include_str!("../templates/rook.toml");
 

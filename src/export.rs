@@ -3,6 +3,7 @@
 //!
 //! Entry point: [`files`] (every output of an analysis, all or nothing).
 
+pub mod chrono;
 pub mod collision;
 pub mod cut;
 pub mod dxf;

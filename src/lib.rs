@@ -30,6 +30,7 @@
 //! - [`templates`]: the shipped designs (thesis Tables 5.2 and 5.3).
 //! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
 //! - [`numeric`]: small shared kernels (golden section, Nelder–Mead).
+//! - [`palette`]: the one colour language of every drawing and view.html.
 //! - [`plot`]: the one plotting engine of the drawings.
 //!
 //! # Example
@@ -56,6 +57,7 @@ pub mod linkage;
 pub mod numeric;
 pub mod objective;
 pub mod output;
+pub mod palette;
 pub mod parts;
 pub mod pipeline;
 pub mod plot;

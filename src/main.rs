@@ -624,6 +624,8 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         return Err(anyhow::anyhow!("every point of the sweep is unusable, e.g. {why}").into());
     }
     let max_error_deg = design.linkage.max_error_rad.to_degrees();
+    let min_transmission_deg = Some(design.linkage.min_transmission_rad.to_degrees());
+    let bounds = synth::export::sweep::Bounds { max_error_deg, min_transmission_deg };
     let files = match shard {
         // A shard: its rows and what they are a slice of; the plot comes with the merge.
         Some(s) => {
@@ -633,6 +635,7 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
                 shard: s,
                 total: study.len(),
                 max_error_deg,
+                min_transmission_deg,
                 effort: effort.name().to_string(),
                 design_fingerprint: synth::sweep::design_fingerprint(&text),
             };
@@ -644,7 +647,7 @@ fn sweep(args: &SweepArgs) -> Result<u8, Failure> {
         }
         None => vec![
             OutputFile::text("sweep.csv", csv(&vary, &points).context("sweep.csv")?),
-            OutputFile::text("sweep.svg", svg(&study, &points, max_error_deg)),
+            OutputFile::text("sweep.svg", svg(&study, &points, bounds)),
         ],
     };
     write_files(&out, &files, if shard.is_some() { "shard" } else { "sweep" }).map_err(|e| {
@@ -730,7 +733,17 @@ fn sweep_merge(dirs: &[PathBuf], out: Option<PathBuf>) -> Result<u8, Failure> {
     let out = out_dir(Some(out), &rec.design)?;
     let files = [
         OutputFile::text("sweep.csv", csv(&rec.study.vary(), &points).context("sweep.csv")?),
-        OutputFile::text("sweep.svg", svg(&rec.study, &points, rec.max_error_deg)),
+        OutputFile::text(
+            "sweep.svg",
+            svg(
+                &rec.study,
+                &points,
+                synth::export::sweep::Bounds {
+                    max_error_deg: rec.max_error_deg,
+                    min_transmission_deg: rec.min_transmission_deg,
+                },
+            ),
+        ),
     ];
     write_files(&out, &files, "sweep").map_err(|e| {
         Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))

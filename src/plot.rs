@@ -2,19 +2,18 @@
 //! common x, each panel with its own y axis, ticks, grid, bound lines, a legend and
 //! optional marks. Used by `error.svg`, `sweep.svg` and `jump.svg`.
 //!
-//! Layout rules: the legend sits to the right of its panel, one entry per row, and the
-//! bound's label is a legend entry of its own below the series (never drawn over them);
-//! tick labels sit outside the frame. Sizes are millimetres.
+//! Layout rules: the legend sits inside its frame, one entry per row, in the corner that
+//! covers the fewest data points, and the bound's label is a legend entry of its own
+//! below the series; tick labels sit outside the frame; every series has a colour, a
+//! dash and (when sparse) a marker of its own; the colours are [`crate::palette`]'s.
+//! Sizes are millimetres.
 //!
-//! Entry points: [`Panel`], [`panels`], [`text`].
+//! Entry points: [`Panel`], [`panels`], [`marker`], [`text`], [`arrow`].
 
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
 
 const FONT: &str = "DejaVu Sans, Arial, sans-serif";
-
-/// The series colours, in order.
-pub const COLORS: [&str; 4] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd"];
 
 /// Rounds a coordinate for the file (0.1 µm is below anything that matters).
 pub fn r(x: f64) -> f64 {
@@ -38,10 +37,40 @@ pub fn line(a: (f64, f64), b: (f64, f64), color: &str, width: f64) -> Line {
         .set("stroke-width", width)
 }
 
+/// An arrow from `a` to `b` (mm on the page) with a filled head `head` mm long.
+pub fn arrow(a: (f64, f64), b: (f64, f64), colour: &str, width: f64, head: f64) -> Group {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len = dx.hypot(dy);
+    let g = Group::new().set("class", "arrow");
+    if !(len > 1e-9) {
+        return g;
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let h = head.min(0.6 * len);
+    let base = (b.0 - ux * h, b.1 - uy * h);
+    let (nx, ny) = (-uy * h * 0.4, ux * h * 0.4);
+    g.add(line(a, base, colour, width)).add(
+        Path::new()
+            .set(
+                "d",
+                format!(
+                    "M{} {}L{} {}L{} {}Z",
+                    r(b.0),
+                    r(b.1),
+                    r(base.0 + nx),
+                    r(base.1 + ny),
+                    r(base.0 - nx),
+                    r(base.1 - ny)
+                ),
+            )
+            .set("fill", colour),
+    )
+}
+
 /// One panel.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Panel {
-    /// Title above the frame.
+    /// Title above the frame: the y quantity and its unit, `name (unit)`.
     pub title: String,
     /// Named series, one value per x (NaN: a gap).
     pub series: Vec<(String, Vec<f64>)>,
@@ -49,8 +78,12 @@ pub struct Panel {
     pub bounds: Option<(Vec<f64>, String)>,
     /// Fixed y range; `None`: from the data (and the bounds).
     pub y_range: Option<(f64, f64)>,
-    /// x positions to mark with a red dot on the axis (e.g. failing points).
+    /// x positions to mark in the fails colour on the axis (failing points).
     pub marks: Vec<f64>,
+    /// Shaded x intervals with their labels (the jump's phases).
+    pub bands: Vec<(f64, f64, String)>,
+    /// Labelled vertical lines (the postures on the hip axis).
+    pub vlines: Vec<(f64, String)>,
 }
 
 /// Tick values for a range: steps of 1, 2 or 5 × 10ⁿ, about `n` of them.
@@ -117,7 +150,7 @@ impl Frame {
                 .set("stroke", "#000")
                 .set("stroke-width", 0.3),
         );
-        g = g.add(text(px0, y0 - 3.0, 3.2, title));
+        g = g.add(text(px0, y0 - 3.0, 3.2, title).set("class", "axis-title"));
         let yt = ticks(self.y_range.0, self.y_range.1, 5);
         let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
         for v in &yt {
@@ -140,12 +173,28 @@ impl Frame {
                 s,
             ));
         }
-        g.add(text((px0 + px1) / 2.0 - 0.75 * x_label.chars().count() as f64, y1 + 9.0, 2.7, x_label))
+        g.add(
+            text((px0 + px1) / 2.0 - 0.75 * x_label.chars().count() as f64, y1 + 9.0, 2.7, x_label)
+                .set("class", "axis-title"),
+        )
     }
 }
 
+/// The largest number of sampled points that get a marker each: up to it, every
+/// sampled point is seen as a point; beyond it the series is a dense curve.
+pub const MARKERS_UP_TO: usize = 60;
+
+/// A legend entry's row height and the legend's padding, mm.
+const ROW_MM: f64 = 4.2;
+
 /// Draws `panels` stacked, each `panel_h` high, against `xs` over `x_range`, in a
 /// `width` × returned-height area starting at `top`. Returns the group and its height.
+///
+/// Every series has its own colour and dash ([`crate::palette::SERIES`],
+/// [`crate::palette::DASHES`]) and, with at most [`MARKERS_UP_TO`] points, a marker on
+/// each. The legend sits inside the frame, in the corner that covers the fewest data
+/// points. Text carries classes the drawing tests read: `axis-title` (with its unit),
+/// `legend-entry` with `data-key`, matched by the drawn `series` of the same key.
 pub fn panels(
     xs: &[f64],
     x_range: (f64, f64),
@@ -155,7 +204,8 @@ pub fn panels(
     top: f64,
     panel_h: f64,
 ) -> (Group, f64) {
-    let (gap, left, legend_w) = (20.0, 22.0, 44.0);
+    use crate::palette::{DASHES, FAILS, LIMIT, SERIES};
+    let (gap, left, right) = (20.0, 22.0, 6.0);
     let (x0v, mut x1v) = x_range;
     if !(x1v > x0v) {
         x1v = x0v + 1.0;
@@ -164,7 +214,8 @@ pub fn panels(
     for (pi, panel) in panels.iter().enumerate() {
         let y0 = top + pi as f64 * (panel_h + gap);
         let y1 = y0 + panel_h;
-        let (px0, px1) = (left, width - legend_w);
+        let (px0, px1) = (left, width - right);
+        let auto = panel.y_range.is_none();
         let (lo, hi) = panel.y_range.unwrap_or_else(|| {
             let mut vals: Vec<f64> =
                 panel.series.iter().flat_map(|(_, v)| v.iter().copied()).filter(|x| x.is_finite()).collect();
@@ -185,9 +236,107 @@ pub fn panels(
             let pad = 0.05 * (hi - lo);
             (lo - pad, hi + pad)
         });
+        // The legend's box, and the corner it takes: one with no data point under it;
+        // when every corner covers data and the range is the data's, the range grows at
+        // the top until the legend sits above the data.
+        let mut entries: Vec<(String, &str, &str, usize)> = panel
+            .series
+            .iter()
+            .enumerate()
+            .map(|(si, (n, _))| (n.clone(), SERIES[si % SERIES.len()], DASHES[si % DASHES.len()], si))
+            .collect();
+        if let Some((_, name)) = &panel.bounds {
+            entries.push((name.clone(), LIMIT, "2 1", usize::MAX));
+        }
+        let chars = entries.iter().map(|e| e.0.chars().count()).max().unwrap_or(0) as f64;
+        let (bw, bh) = (12.0 + 1.45 * chars, 2.0 + ROW_MM * entries.len() as f64);
+        let corners = [
+            (px1 - bw - 1.5, y0 + 1.5),
+            (px0 + 1.5, y0 + 1.5),
+            (px1 - bw - 1.5, y1 - bh - 1.5),
+            (px0 + 1.5, y1 - bh - 1.5),
+        ];
+        let page_points = |y_range: (f64, f64)| -> Vec<(f64, f64)> {
+            let f = Frame { px0, px1, y0, y1, x_range: (x0v, x1v), y_range };
+            let mut pts = Vec::new();
+            for (_, vals) in &panel.series {
+                let mut last: Option<(f64, f64)> = None;
+                for (x, v) in xs.iter().zip(vals) {
+                    if v.is_finite() {
+                        let q = (f.px(*x), f.py(*v));
+                        // The line between samples too, every 1 mm.
+                        if let Some(a) = last {
+                            let n = ((q.0 - a.0).hypot(q.1 - a.1)).ceil().max(1.0) as usize;
+                            pts.extend((1..n).map(|k| {
+                                let t = k as f64 / n as f64;
+                                (a.0 + t * (q.0 - a.0), a.1 + t * (q.1 - a.1))
+                            }));
+                        }
+                        pts.push(q);
+                        last = Some(q);
+                    } else {
+                        last = None;
+                    }
+                }
+            }
+            if let Some((bs, _)) = &panel.bounds {
+                for b in bs {
+                    let y = f.py(*b);
+                    pts.extend((0..=((px1 - px0) as usize)).map(|k| (px0 + k as f64, y)));
+                }
+            }
+            pts
+        };
+        let under = |pts: &[(f64, f64)], c: &(f64, f64)| {
+            pts.iter()
+                .filter(|p| {
+                    p.0 >= c.0 - 1.0 && p.0 <= c.0 + bw + 1.0 && p.1 >= c.1 - 1.0 && p.1 <= c.1 + bh + 1.0
+                })
+                .count()
+        };
+        let mut hi = hi;
+        let mut corner = None;
+        for grow in 0..8 {
+            let pts = page_points((lo, hi));
+            if let Some(c) = corners.iter().find(|c| under(&pts, c) == 0) {
+                corner = Some(*c);
+                break;
+            }
+            if !auto || entries.is_empty() || grow == 7 {
+                corner = corners.iter().copied().min_by_key(|c| under(&pts, c));
+                break;
+            }
+            // Room for the legend's height above the data.
+            let share = ((bh + 3.0) / panel_h).min(0.6);
+            hi = lo + (hi - lo) / (1.0 - share);
+        }
+        let (bx, by) = corner.unwrap_or(corners[0]);
         let frame = Frame { px0, px1, y0, y1, x_range: (x0v, x1v), y_range: (lo, hi) };
         let (px, py) = (|x: f64| frame.px(x), |v: f64| frame.py(v));
-        let pg = Group::new().set("id", format!("panel-{pi}"));
+        let mut pg = Group::new().set("id", format!("panel-{pi}"));
+        // Bands under everything.
+        for (k, (a, b, name)) in panel.bands.iter().enumerate() {
+            let (xa, xb) = (px(a.max(x0v)), px(b.min(x1v)));
+            if xb <= xa {
+                continue;
+            }
+            let shade = ["#f2f2f2", "#e3e3e3"][k % 2];
+            pg = pg
+                .add(
+                    Rectangle::new()
+                        .set("x", r(xa))
+                        .set("y", r(y0))
+                        .set("width", r(xb - xa))
+                        .set("height", r(panel_h))
+                        .set("fill", shade),
+                )
+                .add(
+                    text(0.5 * (xa + xb), y0 - 0.7, 2.0, name.clone())
+                        .set("text-anchor", "middle")
+                        .set("class", "band-label")
+                        .set("fill", "#555"),
+                );
+        }
         let mut pg = frame.axes(pg, &panel.title, x_label);
         let clip = format!("clip-panel-{pi}");
         pg = pg.add(
@@ -200,63 +349,153 @@ pub fn panels(
             ),
         );
         let mut inner = Group::new().set("clip-path", format!("url(#{clip})"));
-        if let Some((bs, _)) = &panel.bounds {
+        if let Some((bs, name)) = &panel.bounds {
             for b in bs {
-                inner =
-                    inner.add(line((px0, py(*b)), (px1, py(*b)), "#c00", 0.3).set("stroke-dasharray", "2 1"));
+                inner = inner.add(
+                    line((px0, py(*b)), (px1, py(*b)), LIMIT, 0.35)
+                        .set("stroke-dasharray", "2 1")
+                        .set("class", "series")
+                        .set("data-key", name.clone()),
+                );
             }
         }
-        for (si, (_, vals)) in panel.series.iter().enumerate() {
+        for (x, name) in &panel.vlines {
+            let xv = px(*x);
+            inner = inner.add(line((xv, y0), (xv, y1), "#777", 0.25).set("stroke-dasharray", "0.6 0.6"));
+            // The label inside the frame, at its foot, on the side away from the edge.
+            let t = if xv > 0.5 * (px0 + px1) {
+                text(xv - 0.8, y1 - 1.5, 2.2, name.clone()).set("text-anchor", "end")
+            } else {
+                text(xv + 0.8, y1 - 1.5, 2.2, name.clone())
+            };
+            pg = pg.add(t.set("fill", "#555").set("class", "vline-label"));
+        }
+        let markers = xs.len() <= MARKERS_UP_TO;
+        for (si, (name, vals)) in panel.series.iter().enumerate() {
+            let colour = SERIES[si % SERIES.len()];
             let mut data = Data::new();
             let mut started = false;
+            let mut sg = Group::new().set("class", "series").set("data-key", name.clone());
             for (x, v) in xs.iter().zip(vals) {
                 if v.is_finite() {
                     let pt = (r(px(*x)), r(py(*v)));
                     data = if started { data.line_to(pt) } else { data.move_to(pt) };
                     started = true;
+                    if markers {
+                        sg = sg.add(marker(pt, si, colour));
+                    }
                 } else {
                     started = false;
                 }
             }
             if started || !vals.is_empty() {
-                inner = inner.add(
+                sg = sg.add(
                     Path::new()
                         .set("d", data)
                         .set("fill", "none")
-                        .set("stroke", COLORS[si % COLORS.len()])
-                        .set("stroke-width", 0.5),
+                        .set("stroke", colour)
+                        .set("stroke-width", 0.5)
+                        .set("stroke-dasharray", DASHES[si % DASHES.len()]),
                 );
             }
+            inner = inner.add(sg);
         }
         pg = pg.add(inner);
-        // Legend: one row per series, then the bound.
-        let lx = px1 + 3.0;
-        let mut row = 0.0;
-        for (si, (name, _)) in panel.series.iter().enumerate() {
-            let ly = y0 + 3.0 + 4.2 * row;
-            pg = pg.add(line((lx, ly), (lx + 6.0, ly), COLORS[si % COLORS.len()], 0.8)).add(text(
-                lx + 7.5,
-                ly + 1.0,
-                2.5,
-                name.clone(),
-            ));
-            row += 1.0;
-        }
-        if let Some((_, name)) = &panel.bounds {
-            let ly = y0 + 3.0 + 4.2 * row;
-            pg = pg
-                .add(line((lx, ly), (lx + 6.0, ly), "#c00", 0.3).set("stroke-dasharray", "2 1"))
-                .add(text(lx + 7.5, ly + 1.0, 2.5, name.clone()).set("fill", "#c00"));
+        // Legend: inside the frame, in the corner chosen above.
+        if !entries.is_empty() {
+            let mut lg = Group::new().set("class", "legend").add(
+                Rectangle::new()
+                    .set("x", r(bx))
+                    .set("y", r(by))
+                    .set("width", r(bw))
+                    .set("height", r(bh))
+                    .set("fill", "white")
+                    .set("fill-opacity", 0.9)
+                    .set("stroke", "#999")
+                    .set("stroke-width", 0.2),
+            );
+            for (row, (name, colour, dash, si)) in entries.iter().enumerate() {
+                let ly = by + 3.0 + ROW_MM * row as f64;
+                let mut e = Group::new()
+                    .set("class", "legend-entry")
+                    .set("data-key", name.clone())
+                    .add(line((bx + 1.5, ly), (bx + 8.5, ly), colour, 0.6).set("stroke-dasharray", *dash));
+                if markers && *si != usize::MAX {
+                    e = e.add(marker((bx + 5.0, ly), *si, colour));
+                }
+                let t = text(bx + 10.0, ly + 0.9, 2.5, name.clone());
+                lg = lg.add(e.add(if *si == usize::MAX { t.set("fill", LIMIT) } else { t }));
+            }
+            pg = pg.add(lg);
         }
         for x in &panel.marks {
             pg = pg.add(
-                Circle::new().set("cx", r(px(*x))).set("cy", r(y1 - 1.5)).set("r", 0.8).set("fill", "#c00"),
+                Circle::new()
+                    .set("class", "fails")
+                    .set("cx", r(px(*x)))
+                    .set("cy", r(y1 - 1.5))
+                    .set("r", 0.9)
+                    .set("fill", FAILS),
             );
         }
         g = g.add(pg);
     }
     let h = panels.len() as f64 * (panel_h + gap);
     (g, h)
+}
+
+/// The marker of series `si` at `at`: a filled circle, an open square, a triangle, a
+/// diamond (each series its own shape, as its own dash).
+pub fn marker(at: (f64, f64), si: usize, colour: &str) -> svg::node::element::Element {
+    let (x, y) = at;
+    let s = 0.9;
+    let shape: svg::node::element::Element = match si % 4 {
+        0 => Circle::new().set("cx", r(x)).set("cy", r(y)).set("r", 0.75).set("fill", colour).into(),
+        1 => Rectangle::new()
+            .set("x", r(x - s * 0.8))
+            .set("y", r(y - s * 0.8))
+            .set("width", r(1.6 * s))
+            .set("height", r(1.6 * s))
+            .set("fill", "white")
+            .set("stroke", colour)
+            .set("stroke-width", 0.3)
+            .into(),
+        2 => Path::new()
+            .set(
+                "d",
+                format!(
+                    "M{} {}L{} {}L{} {}Z",
+                    r(x),
+                    r(y - s),
+                    r(x + s),
+                    r(y + 0.7 * s),
+                    r(x - s),
+                    r(y + 0.7 * s)
+                ),
+            )
+            .set("fill", colour)
+            .into(),
+        _ => Path::new()
+            .set(
+                "d",
+                format!(
+                    "M{} {}L{} {}L{} {}L{} {}Z",
+                    r(x),
+                    r(y - s),
+                    r(x + s),
+                    r(y),
+                    r(x),
+                    r(y + s),
+                    r(x - s),
+                    r(y)
+                ),
+            )
+            .set("fill", "white")
+            .set("stroke", colour)
+            .set("stroke-width", 0.3)
+            .into(),
+    };
+    shape
 }
 
 #[cfg(test)]

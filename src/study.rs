@@ -392,6 +392,9 @@ pub struct ShardRecord {
     pub total: usize,
     /// The design's `max_error`, degrees (the plots' bound).
     pub max_error_deg: f64,
+    /// The design's `min_transmission`, degrees (the plots' μ bound; absent in an older record).
+    #[serde(default)]
+    pub min_transmission_deg: Option<f64>,
     /// The search's effort, `--effort` ("full" in a record without it).
     #[serde(default = "full_effort")]
     pub effort: String,

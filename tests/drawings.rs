@@ -95,3 +95,122 @@ fn labels_of_the_assembly_and_the_sheets_do_not_overlap() {
         }
     }
 }
+
+/// Every text's box on the page (usvg's laid-out bounding box, user units = mm) and its string.
+fn text_boxes(tree: &resvg::usvg::Tree) -> Vec<(String, [f64; 4])> {
+    fn walk(g: &resvg::usvg::Group, out: &mut Vec<(String, [f64; 4])>) {
+        for n in g.children() {
+            match n {
+                resvg::usvg::Node::Group(g) => walk(g, out),
+                // A block of several lines (a part's label on the sheets) is checked by its
+                // own boxes (`labels_of_the_assembly_and_the_sheets_do_not_overlap`).
+                // So is a rotated text (an engraving along its part), whose upright box is
+                // not its extent.
+                resvg::usvg::Node::Text(t)
+                    if t.chunks().len() == 1
+                        && t.abs_transform().kx.abs() < 1e-6
+                        && t.abs_transform().ky.abs() < 1e-6 =>
+                {
+                    // Canvas px at 96 per inch, back to the page's mm.
+                    let b = t.abs_bounding_box();
+                    let k = 25.4 / 96.0;
+                    let s: String = t.chunks().iter().map(|c| c.text()).collect();
+                    out.push((
+                        s,
+                        [b.x() as f64 * k, b.y() as f64 * k, b.width() as f64 * k, b.height() as f64 * k],
+                    ));
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(tree.root(), &mut out);
+    out
+}
+
+/// The values of attribute `attr` of every element whose class list holds `class`.
+fn attrs_of_class(svg: &str, class: &str, attr: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for chunk in svg.split('<').skip(1) {
+        let head = chunk.split('>').next().unwrap_or("");
+        let Some(classes) = head.split("class=\"").nth(1).and_then(|r| r.split('"').next()) else { continue };
+        if !classes.split_whitespace().any(|c| c == class) {
+            continue;
+        }
+        if attr == "#text" {
+            out.push(chunk.split('>').nth(1).unwrap_or("").split('<').next().unwrap_or("").to_string());
+        } else if let Some(v) = head.split(&format!("{attr}=\"")).nth(1).and_then(|r| r.split('"').next()) {
+            out.push(v.to_string());
+        }
+    }
+    out
+}
+
+/// The pictures' rules (docs/outputs.md, "Pictures"), on every SVG of both templates:
+/// no two texts overlap (their laid-out boxes, resvg's layout with the system fonts);
+/// every text lies on the page of the stated size; every axis title names a unit in
+/// parentheses; every legend entry's key is drawn (an element of class `series` with
+/// the same key).
+#[test]
+fn every_picture_keeps_its_texts_apart_on_the_page_with_units_and_legends() {
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut().load_system_fonts();
+    for name in ["rook", "rook-initial"] {
+        for f in outputs(name).iter().filter(|f| f.name.ends_with(".svg")) {
+            let text = std::str::from_utf8(&f.bytes).unwrap();
+            let tree = resvg::usvg::Tree::from_str(text, &opt).unwrap();
+            let (w, h) =
+                (tree.size().width() as f64 * 25.4 / 96.0, tree.size().height() as f64 * 25.4 / 96.0);
+            // usvg's size is in px at 96 dpi; the viewBox is in mm.
+            let vb: Vec<f64> = text
+                .split("viewBox=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            assert!(
+                (vb[2] - w).abs() < 0.1 && (vb[3] - h).abs() < 0.1,
+                "{name} {}: {vb:?} vs {w} × {h} mm",
+                f.name
+            );
+            let boxes = text_boxes(&tree);
+            for (s, b) in &boxes {
+                assert!(
+                    b[0] >= -0.01
+                        && b[1] >= -0.01
+                        && b[0] + b[2] <= vb[2] + 0.01
+                        && b[1] + b[3] <= vb[3] + 0.01,
+                    "{name} {}: {s:?} at {b:?} leaves the page {} × {} mm",
+                    f.name,
+                    vb[2],
+                    vb[3]
+                );
+            }
+            // Overlap: more than 0.3 mm both ways (a glyph's ascent box is a little generous).
+            for (i, (sa, a)) in boxes.iter().enumerate() {
+                for (sb, b) in &boxes[i + 1..] {
+                    let ox = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
+                    let oy = (a[1] + a[3]).min(b[1] + b[3]) - a[1].max(b[1]);
+                    assert!(ox < 0.3 || oy < 0.3, "{name} {}: {sa:?} {a:?} and {sb:?} {b:?} overlap", f.name);
+                }
+            }
+            for t in attrs_of_class(text, "axis-title", "#text") {
+                let unit = t.rsplit_once('(').map(|(_, u)| u.trim_end_matches(')'));
+                assert!(
+                    matches!(unit, Some(u) if !u.is_empty()) && t.contains(')'),
+                    "{name} {}: axis {t:?} has no unit",
+                    f.name
+                );
+            }
+            let drawn = attrs_of_class(text, "series", "data-key");
+            for k in attrs_of_class(text, "legend-entry", "data-key") {
+                assert!(drawn.contains(&k), "{name} {}: the legend's {k:?} is not drawn", f.name);
+            }
+        }
+    }
+}

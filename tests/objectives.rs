@@ -252,8 +252,14 @@ fn front_is_non_dominated_and_marks_every_objective() {
         .collect();
     assert!(sim.windows(2).all(|w| w[1] <= w[0] + 1e-9), "{sim:?}");
     let svg = std::fs::read_to_string(dir.path().join("front.svg")).unwrap();
+    // Each panel's legend names every objective and the bound once, and each is drawn there.
     for label in ["objective joints", "objective body", "objective takeoff", "objective jump", "max_error"] {
-        assert_eq!(svg.matches(label).count(), 2, "{label}");
+        assert_eq!(
+            svg.matches(&format!("class=\"legend-entry\" data-key=\"{label}\"")).count(),
+            2,
+            "{label}"
+        );
+        assert!(svg.matches(&format!("data-key=\"{label}\"")).count() >= 4, "{label} is not drawn");
     }
 }
 

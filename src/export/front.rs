@@ -8,6 +8,7 @@
 //! Entry points: [`csv()`], [`svg()`], [`on_fronts`].
 
 use crate::objective::{Front, dominated};
+use crate::palette::LIMIT;
 use crate::plot::{Frame, line, r, text};
 use svg::Document;
 use svg::node::element::path::Data;
@@ -78,7 +79,7 @@ const MARK_COLORS: [(&str, &str); 4] =
 /// against the worst joint error; every point grey, the front joined in black, where
 /// each objective lands marked and named, the joint bound dashed.
 pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
-    let (w, ph, top) = (200.0, 70.0, 16.0);
+    let (w, ph, top) = (170.0, 70.0, 16.0);
     let on = on_fronts(front);
     let xs: Vec<f64> = front.toe_flat().iter().map(|p| p.0).collect();
     let (mut x0, mut x1) =
@@ -109,12 +110,17 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
             4.0,
             format!("{name}: worst joint error against take-off direction error (the front joined)"),
         ));
-    let (left, right) = (24.0, w - 44.0);
+    let (left, right) = (24.0, w - 8.0);
     for (pi, (title, pts, front_on)) in panels.iter().enumerate() {
         let y0 = top + 6.0 + pi as f64 * (ph + 26.0);
         let y1 = y0 + ph;
         let ys: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
         let hi = ys.iter().copied().fold(0.0_f64, f64::max).max(0.1) * 1.08;
+        // The legend's band at the top of the frame, two columns: the data keep clear of it.
+        let n_entries =
+            3 + MARK_COLORS.iter().filter(|(src, _)| front.points.iter().any(|p| p.source == *src)).count();
+        let legend_h = 2.0 + 4.2 * n_entries.div_ceil(2) as f64;
+        let hi = hi / (1.0 - (legend_h + 2.0) / ph);
         // A little room under 0, so that points at 0 stand clear of the frame.
         let frame = Frame { px0: left, px1: right, y0, y1, x_range: (x0, x1), y_range: (-0.04 * hi, hi) };
         let (px, py) = (|x: f64| frame.px(x), |v: f64| frame.py(v));
@@ -122,15 +128,29 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         let mut g = frame.axes(g, title, "worst joint error against the gear model (°)");
         // The joint bound.
         g = g.add(
-            line((px(max_error_deg), y0), (px(max_error_deg), y1), "#c00", 0.3)
-                .set("stroke-dasharray", "2 1"),
+            line((px(max_error_deg), y0), (px(max_error_deg), y1), LIMIT, 0.35)
+                .set("stroke-dasharray", "2 1")
+                .set("class", "series")
+                .set("data-key", "max_error"),
         );
-        // Every point, then the front joined in order of joint error.
+        // Every point, coincident ones (within 0.4 mm on the page) drawn once with their
+        // count, then the front joined in order of joint error.
+        let mut seen: Vec<((f64, f64), usize)> = Vec::new();
         for p in pts.iter().filter(|p| p.1.is_finite()) {
-            g = g.add(
-                Circle::new().set("cx", r(px(p.0))).set("cy", r(py(p.1))).set("r", 0.7).set("fill", "#999"),
-            );
+            let q = (px(p.0), py(p.1));
+            match seen.iter_mut().find(|(s, _)| (s.0 - q.0).hypot(s.1 - q.1) < 0.4) {
+                Some((_, n)) => *n += 1,
+                None => seen.push((q, 1)),
+            }
         }
+        let mut sg = Group::new().set("class", "series").set("data-key", "ε-sweep point");
+        for (q, n) in &seen {
+            sg = sg.add(Circle::new().set("cx", r(q.0)).set("cy", r(q.1)).set("r", 0.7).set("fill", "#999"));
+            if *n > 1 {
+                sg = sg.add(text(q.0 + 1.2, q.1 - 1.2, 2.2, format!("×{n}")).set("class", "count"));
+            }
+        }
+        g = g.add(sg);
         let mut fr: Vec<(f64, f64)> =
             pts.iter().zip(front_on).filter(|(_, o)| **o).map(|(p, _)| *p).collect();
         fr.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -139,64 +159,104 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
             let q = (r(px(p.0)), r(py(p.1)));
             d = if k == 0 { d.move_to(q) } else { d.line_to(q) };
         }
+        let mut fg = Group::new().set("class", "series").set("data-key", "front");
         if !fr.is_empty() {
-            g = g.add(
+            fg = fg.add(
                 Path::new().set("d", d).set("fill", "none").set("stroke", "#000").set("stroke-width", 0.4),
             );
         }
         for p in &fr {
-            g = g.add(
+            fg = fg.add(
                 Circle::new().set("cx", r(px(p.0))).set("cy", r(py(p.1))).set("r", 0.9).set("fill", "#000"),
             );
         }
-        // Where each objective lands.
+        g = g.add(fg);
+        // Where each objective lands; objectives on one spot as concentric rings.
+        let mut rings: Vec<(f64, f64)> = Vec::new();
         for (src, color) in MARK_COLORS {
             if let Some(i) = front.points.iter().position(|p| p.source == src)
                 && pts[i].1.is_finite()
             {
+                let q = (px(pts[i].0), py(pts[i].1));
+                let k = rings.iter().filter(|s| (s.0 - q.0).hypot(s.1 - q.1) < 1.0).count();
+                rings.push(q);
                 g = g.add(
                     Circle::new()
-                        .set("cx", r(px(pts[i].0)))
-                        .set("cy", r(py(pts[i].1)))
-                        .set("r", 1.4)
+                        .set("class", "series")
+                        .set("data-key", format!("objective {src}"))
+                        .set("cx", r(q.0))
+                        .set("cy", r(q.1))
+                        .set("r", r(1.4 + 0.7 * k as f64))
                         .set("fill", "none")
                         .set("stroke", color)
-                        .set("stroke-width", 0.6),
+                        .set("stroke-width", 0.5),
                 );
             }
         }
-        // Legend at the right.
-        let lx = right + 3.0;
-        let mut ly = y0 + 3.0;
-        g = g
-            .add(Circle::new().set("cx", r(lx + 3.0)).set("cy", r(ly)).set("r", 0.7).set("fill", "#999"))
-            .add(text(lx + 7.5, ly + 1.0, 2.5, "ε-sweep point"));
-        ly += 4.2;
-        g = g
-            .add(line((lx, ly), (lx + 6.0, ly), "#000", 0.4))
-            .add(Circle::new().set("cx", r(lx + 3.0)).set("cy", r(ly)).set("r", 0.9).set("fill", "#000"))
-            .add(text(lx + 7.5, ly + 1.0, 2.5, "front"));
+        // Legend inside the frame, top left (the front falls from there to the right).
+        let mut entries: Vec<(String, Group)> = Vec::new();
+        entries.push((
+            "ε-sweep point (×N: N on one spot)".into(),
+            Group::new().add(Circle::new().set("cx", 3.0).set("cy", 0).set("r", 0.7).set("fill", "#999")),
+        ));
+        entries.push((
+            "front".into(),
+            Group::new()
+                .add(line((0.0, 0.0), (6.0, 0.0), "#000", 0.4))
+                .add(Circle::new().set("cx", 3.0).set("cy", 0).set("r", 0.9).set("fill", "#000")),
+        ));
         for (src, color) in MARK_COLORS {
-            if !front.points.iter().any(|p| p.source == src) {
-                continue;
+            if front.points.iter().any(|p| p.source == src) {
+                entries.push((
+                    format!("objective {src}"),
+                    Group::new().add(
+                        Circle::new()
+                            .set("cx", 3.0)
+                            .set("cy", 0)
+                            .set("r", 1.4)
+                            .set("fill", "none")
+                            .set("stroke", color)
+                            .set("stroke-width", 0.5),
+                    ),
+                ));
             }
-            ly += 4.2;
-            g = g
-                .add(
-                    Circle::new()
-                        .set("cx", r(lx + 3.0))
-                        .set("cy", r(ly))
-                        .set("r", 1.4)
-                        .set("fill", "none")
-                        .set("stroke", color)
-                        .set("stroke-width", 0.6),
-                )
-                .add(text(lx + 7.5, ly + 1.0, 2.5, format!("objective {src}")));
         }
-        ly += 4.2;
-        g = g
-            .add(line((lx, ly), (lx + 6.0, ly), "#c00", 0.3).set("stroke-dasharray", "2 1"))
-            .add(text(lx + 7.5, ly + 1.0, 2.5, "max_error").set("fill", "#c00"));
+        entries.push((
+            "max_error".into(),
+            Group::new().add(line((0.0, 0.0), (6.0, 0.0), LIMIT, 0.35).set("stroke-dasharray", "2 1")),
+        ));
+        let rows = entries.len().div_ceil(2);
+        let col_chars = |c: usize| {
+            entries.iter().skip(c * rows).take(rows).map(|e| e.0.chars().count()).max().unwrap_or(0) as f64
+        };
+        let col_w = 11.0 + 1.45 * col_chars(0);
+        let (bw, bh) = (col_w + 11.0 + 1.45 * col_chars(1), legend_h);
+        let (bx, by) = (right - bw - 1.5, y0 + 1.5);
+        let mut lg = Group::new().set("class", "legend").add(
+            Rectangle::new()
+                .set("x", r(bx))
+                .set("y", r(by))
+                .set("width", r(bw))
+                .set("height", r(bh))
+                .set("fill", "white")
+                .set("fill-opacity", 0.9)
+                .set("stroke", "#999")
+                .set("stroke-width", 0.2),
+        );
+        for (k, (name, sym)) in entries.into_iter().enumerate() {
+            let (col, row) = (k / rows, k % rows);
+            let bx = bx + col as f64 * col_w;
+            let ly = by + 3.0 + 4.2 * row as f64;
+            let key = name.split(" (").next().unwrap_or(&name).to_string();
+            lg = lg.add(
+                Group::new()
+                    .set("class", "legend-entry")
+                    .set("data-key", key)
+                    .add(sym.set("transform", format!("translate({} {})", r(bx + 1.5), r(ly))))
+                    .add(text(bx + 9.5, ly + 1.0, 2.5, name)),
+            );
+        }
+        g = g.add(lg);
         doc = doc.add(g);
     }
     doc.to_string() + "\n"

@@ -14,7 +14,7 @@
 
 use crate::leg::Joint;
 use crate::pipeline::Analysis;
-use crate::topology::{FOURBARS, Rigid, WorldPose};
+use crate::topology::{FOURBARS, WorldPose};
 use nalgebra::{Point2, Vector2};
 use svg::Document;
 use svg::node::element::path::Data;
@@ -51,17 +51,17 @@ fn circle(c: (f64, f64), r: f64, stroke: &str, fill: &str, width: f64) -> Circle
 
 /// The colours of the cut sheets, the DXF's: CUT red, ENGRAVE blue; what is neither
 /// (centre lines, hole crosses, labels) grey, so no cutter takes it for a cut.
-pub const CUT_COLOUR: &str = "#ff0000";
+pub const CUT_COLOUR: &str = crate::palette::CUT;
 /// ENGRAVE's colour.
-pub const ENGRAVE_COLOUR: &str = "#0000ff";
+pub const ENGRAVE_COLOUR: &str = crate::palette::ENGRAVE;
 /// Centre lines and construction marks on a cut sheet.
 pub const NOTE_COLOUR: &str = "#999999";
 /// Labels on a cut sheet.
 pub const LABEL_COLOUR: &str = "#444444";
 /// The one colour for "fails" on every drawing (never the cut colour).
-pub const FAILS_COLOUR: &str = "#c000c0";
+pub const FAILS_COLOUR: &str = crate::palette::FAILS;
 
-fn document(w_mm: f64, h_mm: f64) -> Document {
+pub(crate) fn document(w_mm: f64, h_mm: f64) -> Document {
     Document::new()
         .set("width", format!("{}mm", f(w_mm)))
         .set("height", format!("{}mm", f(h_mm)))
@@ -99,7 +99,7 @@ pub fn flag_fails(svg_text: String, fails: Option<&str>) -> String {
     format!("{head}{}{bg}\n{note}\n{}", &body[..close], &body[close..])
 }
 
-fn finish(doc: Document) -> String {
+pub(crate) fn finish(doc: Document) -> String {
     let mut s = doc.to_string();
     s.push('\n');
     s
@@ -167,12 +167,12 @@ pub fn assembly(an: &Analysis) -> String {
             poses.push((name, color, frac, st.posture, l.pose_world(&st)));
         }
     };
-    add("crouch", "#1f77b4", d.gear.crouch.hip_rad, 0.0);
+    add("crouch", crate::palette::posture("crouch"), d.gear.crouch.hip_rad, 0.0);
     if let Some(s) = d.stand {
         let frac = (s.hip_rad - d.gear.crouch.hip_rad) / (d.gear.extended.hip_rad - d.gear.crouch.hip_rad);
-        add("stand", "#2ca02c", s.hip_rad, frac);
+        add("stand", crate::palette::posture("stand"), s.hip_rad, frac);
     }
-    add("extended", "#d62728", d.gear.extended.hip_rad, 1.0);
+    add("extended", crate::palette::posture("extended"), d.gear.extended.hip_rad, 1.0);
     let (bl, bh) = (d.body.length_m * 1e3 / 2.0, d.body.height_m * 1e3 / 2.0);
     let r = bl.max(bh);
     // Vertical extent shared by the panels (one ground line); each panel's own width.
@@ -245,9 +245,22 @@ pub fn assembly(an: &Analysis) -> String {
             ("foot", lp.tmt, lp.ankle, s.foot_m),
             ("shin", lp.ankle, lp.knee, s.shin_m),
             ("thigh", lp.knee, lp.hip, s.thigh_m),
-            ("hip - Cg", lp.hip, lp.cg, s.hip_cg_m),
+            ("hip–Cg strut", lp.hip, lp.cg, s.hip_cg_m),
         ];
         let mut obstacles = Vec::new();
+        // The body's outline, as a polygon of obstacles.
+        {
+            let rot = nalgebra::Rotation2::new(lp.dir.body_rad);
+            let n = 48;
+            let pt = |k: usize| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                let v = rot * Vector2::new(d.body.length_m / 2.0 * t.cos(), d.body.height_m / 2.0 * t.sin());
+                sheet.p(lp.cg + v)
+            };
+            for k in 0..n {
+                obstacles.push((pt(k), pt(k + 1), 0.15));
+            }
+        }
         for (_, a, b, _) in &segs {
             let (pa, pb) = (sheet.p(*a), sheet.p(*b));
             grp = grp.add(line(pa, pb, color, w).set("stroke-opacity", 0.35));
@@ -300,6 +313,13 @@ pub fn assembly(an: &Analysis) -> String {
         for (txt, at, size, col) in labels {
             if let Some((x, y)) = place_label(at, &txt, size, &obstacles, &mut placed, frame) {
                 let b = placed.last().copied().unwrap_or_default();
+                // A label pushed away from what it names gets a leader to it.
+                let (cx, cy) =
+                    ((b.0 + b.2 / 2.0).clamp(b.0, b.0 + b.2), (b.1 + b.3 / 2.0).clamp(b.1, b.1 + b.3));
+                if (cx - at.0).hypot(cy - at.1) > 7.0 {
+                    let near = (at.0.clamp(b.0, b.0 + b.2), at.1.clamp(b.1, b.1 + b.3));
+                    grp = grp.add(line(near, at, "#999", 0.15).set("class", "leader"));
+                }
                 grp = grp.add(
                     text(x, y, size, txt)
                         .set("fill", col)
@@ -653,15 +673,33 @@ pub fn construction(an: &Analysis) -> String {
         // Perpendicular bisector of A₁A₂′, long enough to cross the panel.
         let span = ((hi - lo).norm() + 0.02) * 1.0;
         let (e0, e1) = (c.mid - span * c.bisector, c.mid + span * c.bisector);
+        // Every line drawn is an obstacle the labels keep clear of.
+        let mut obstacles: Vec<Obstacle> =
+            vec![(p(e0), p(e1), 0.15), (p(c.a1), p(c.a2_inv), 0.15), (p(o_in), p(o_out), 0.6)];
         g = g
             .add(line(p(e0), p(e1), "#999", 0.3).set("stroke-dasharray", "2 1").set("class", "bisector"))
             .add(line(p(c.a1), p(c.a2_inv), "#999", 0.25).set("stroke-dasharray", "0.6 0.6"));
         // Ground link.
         g = g.add(line(p(o_in), p(o_out), "#000", 1.2));
-        // The links at the crouch (solid) and extended (dashed).
-        for (a, b, dash, col) in [(c.a1, c.b1, "none", "#1f77b4"), (c.a2, c.b2, "2 1", "#d62728")] {
+        // The links at the crouch (solid) and extended (dashed), in the postures' colours.
+        let (crouch_c, extended_c) = (crate::palette::posture("crouch"), crate::palette::posture("extended"));
+        for (a, b, dash, col) in [(c.a1, c.b1, "none", crouch_c), (c.a2, c.b2, "2 1", extended_c)] {
             for (u, v) in [(o_in, a), (a, b), (o_out, b)] {
                 g = g.add(line(p(u), p(v), col, 0.7).set("stroke-dasharray", dash));
+                obstacles.push((p(u), p(v), 0.35));
+            }
+        }
+        // The inversion's arc, as a polyline of obstacles.
+        {
+            let r_a2 = c.a2 - o_out;
+            let n = 48;
+            let mut prev = p(c.a2);
+            for k in 1..=n {
+                let t = -s.task.dpsi_rad * k as f64 / n as f64;
+                let q = o_out + nalgebra::Rotation2::new(t) * r_a2;
+                let pq = p(q);
+                obstacles.push((prev, pq, 0.15));
+                prev = pq;
             }
         }
         // A₂ turned back by −Δψ about O_out to A₂′: the arc of the inversion.
@@ -697,10 +735,28 @@ pub fn construction(an: &Analysis) -> String {
             ("B₁", c.b1),
             ("B₂", c.b2),
         ];
+        let mut placed: Vec<Box2> = labelled
+            .iter()
+            .map(|(_, q)| {
+                let (x, y) = p(*q);
+                (x - 1.2, y - 1.2, 2.4, 2.4)
+            })
+            .collect();
+        let frame = (x_off, top, *wpanel, *hpanel);
+        let mut names = Group::new();
         for (name, q) in labelled {
             let (x, y) = p(q);
-            g = g.add(circle((x, y), 1.0, "#000", "white", 0.3)).add(text(x + 1.6, y - 1.6, 3.0, name));
+            g = g.add(circle((x, y), 1.0, "#000", "white", 0.3));
+            if let Some((lx, ly)) = place_label((x, y), name, 3.0, &obstacles, &mut placed, frame) {
+                let b = placed.last().copied().unwrap_or_default();
+                names = names.add(
+                    text(lx, ly, 3.0, name)
+                        .set("class", "label")
+                        .set("data-box", format!("{} {} {} {}", f(b.0), f(b.1), f(b.2), f(b.3))),
+                );
+            }
         }
+        g = g.add(names);
         let x0 = x_off + 1.0;
         let y0 = top + hpanel + 6.0;
         let labels = Group::new()
@@ -738,7 +794,7 @@ pub fn construction(an: &Analysis) -> String {
         "1. A₁ and A₂: the input horn's pin at the crouch and at the extended posture, on the circle of radius a about O_in (φ₁ and φ₁ + Δφ).",
         "2. A₂′: A₂ turned about O_out by −Δψ (the grey dotted arc): the extended pin seen from the output horn, as if the output stood still.",
         "3. The perpendicular bisector of A₁A₂′ (grey dashed): every point on it is as far from A₁ as from A₂′, so a coupler from A₁ reaches it in both.",
-        "4. B₁: the output horn's pin at the crouch, on the bisector at the output angle ψ₁; B₂ is B₁ turned by Δψ about O_out. Blue: crouch; red dashed: extended.",
+        "4. B₁: the output horn's pin at the crouch, on the bisector at the output angle ψ₁; B₂ is B₁ turned by Δψ about O_out. Blue: crouch; orange dashed: extended.",
     ];
     let y = top + heights.iter().fold(0.0, |a: f64, b| a.max(*b)) + cap_h;
     for (k, line) in steps.iter().enumerate() {
@@ -753,7 +809,7 @@ pub fn construction(an: &Analysis) -> String {
             gap + 23.0,
             sy + 1.0,
             2.8,
-            "20 mm - every panel at 1:1 (print at 100 %), lengths in mm, angles in degrees",
+            "20 mm; every panel at 1:1 (print at 100 %), lengths in mm, angles in degrees",
         ));
     finish(doc)
 }
@@ -775,211 +831,49 @@ pub fn error_plot(an: &Analysis) -> String {
             .map(|(s, v)| (format!("{}{suffix}", s.label), v.clone()))
             .collect()
     };
+    // The postures on the hip axis: where the gear model is met exactly.
+    let mut vlines = vec![(d.gear.crouch.hip_rad.to_degrees(), "crouch".to_string())];
+    if let Some(st) = d.stand {
+        vlines.push((st.hip_rad.to_degrees(), "stand".to_string()));
+    }
+    vlines.push((d.gear.extended.hip_rad.to_degrees(), "extended".to_string()));
     let panels = [
         crate::plot::Panel {
-            title: "joint error vs gear model (°)".into(),
+            title: "joint error against the gear model (°)".into(),
             series: named(&errs, ""),
             bounds: Some((vec![-bound, bound], format!("±max_error {bound:.1}°"))),
             y_range: Some((-emax, emax)),
-            marks: vec![],
+            vlines: vlines.clone(),
+            ..Default::default()
         },
         crate::plot::Panel {
             title: "transmission angle μ (°)".into(),
             series: named(&mus, " four-bar"),
             bounds: Some((vec![mu_lo, 180.0 - mu_lo], format!("{mu_lo:.0}°…{:.0}°", 180.0 - mu_lo))),
             y_range: Some((0.0, 180.0)),
-            marks: vec![],
+            vlines,
+            ..Default::default()
         },
     ];
     let (hmin, hmax) = (
         d.gear.crouch.hip_rad.to_degrees().min(d.gear.extended.hip_rad.to_degrees()),
         d.gear.crouch.hip_rad.to_degrees().max(d.gear.extended.hip_rad.to_degrees()),
     );
-    let w_mm = 215.0;
-    let (g, h) = crate::plot::panels(&hips, (hmin, hmax), "hip angle (°)", &panels, w_mm, 22.0, 80.0);
-    let doc = document(w_mm, h + 32.0).add(g).add(text(
-        22.0,
-        h + 26.0,
-        2.6,
+    // A little room either side so the crouch and extended lines are seen.
+    let pad = 0.02 * (hmax - hmin).max(1.0);
+    let w_mm = 190.0;
+    let (g, h) =
+        crate::plot::panels(&hips, (hmin - pad, hmax + pad), "hip angle (°)", &panels, w_mm, 26.0, 80.0);
+    let doc = document(w_mm, h + 26.0).add(g).add(text(
+        10.0,
+        9.0,
+        3.2,
         format!("{}: the linkage against its gear model over the stroke", d.name),
     ));
     finish(doc)
 }
 
-/// `jump.svg`: the simulated take-off of the linkage with every part's mass (thesis Figs.
-/// 5.22, 5.27): snapshots of the leg from the release to lift-off with the system Cg's
-/// path, the contact points and the lift-off velocity, then the Cg speed and the contact
-/// forces against time.
+/// `jump.svg`: the chronophotograph of the simulated take-off ([`super::chrono::jump`]).
 pub fn jump(an: &Analysis) -> String {
-    use crate::jump::{Model, Sample, world_bars};
-    let d = &an.design;
-    let run = match &an.jump.linkage_massed {
-        Ok(run) => run,
-        Err(e) => {
-            return finish(document(160.0, 20.0).add(text(
-                5.0,
-                12.0,
-                4.0,
-                format!("no simulated take-off: {e}"),
-            )));
-        }
-    };
-    let j = &run.jump;
-    let parts = &an.takeoff.layout;
-    let model = Model::Linkage(&an.linkage);
-    let samples = &j.samples;
-    if samples.is_empty() {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples")));
-    }
-    // Snapshot times: the start of the hold, the release, the extension in quarters, lift-off.
-    let t_end = samples.last().map_or(0.0, |s| s.t_s);
-    let mut times = vec![samples[0].t_s];
-    if j.delay_s > 0.0 {
-        times.push(0.0);
-    }
-    for f in [0.25, 0.5, 0.75, 1.0] {
-        times.push(f * t_end.max(0.0));
-    }
-    times.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-    let at = |t: f64| -> &Sample {
-        samples.iter().min_by(|a, b| (a.t_s - t).abs().total_cmp(&(b.t_s - t).abs())).unwrap_or(&samples[0])
-    };
-    // The frame every cell shares: everything any snapshot reaches, at 1:2.
-    let scale = 0.5;
-    let (mut lo, mut hi) =
-        (Vector2::new(f64::INFINITY, 0.0), Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
-    for t in &times {
-        if let Some(bars) = world_bars(d, model, parts, at(*t)) {
-            for (_, a, b) in bars {
-                lo = lo.inf(&a).inf(&b);
-                hi = hi.sup(&a).sup(&b);
-            }
-        }
-    }
-    let pad = 0.01;
-    let (lo, hi) = (lo - Vector2::new(pad, 0.0), hi + Vector2::new(pad, pad));
-    // One frame, the snapshots overlaid from the first (faint) to lift-off (bold), as in
-    // thesis Fig. 5.22; the legend gives each one's time and phase.
-    let m = 12.0;
-    let legend_w = 62.0;
-    let frame_w = (hi.x - lo.x) * 1e3 * scale;
-    let frame_h = (hi.y - lo.y.min(0.0)) * 1e3 * scale;
-    let w_mm = (m * 2.0 + frame_w + legend_w).max(240.0);
-    let colors = ["#9ecae1", "#6baed6", "#4292c6", "#2171b5", "#08519c", "#08306b"];
-    let top = 22.0;
-    let to = |p: Vector2<f64>| {
-        (m + (p.x - lo.x) * 1e3 * scale, top + frame_h - (p.y - lo.y.min(0.0)) * 1e3 * scale)
-    };
-    let mut doc_parts = Group::new().set("id", "snapshots");
-    doc_parts = doc_parts.add(line(to(Vector2::new(lo.x, 0.0)), to(Vector2::new(hi.x, 0.0)), "#555", 0.5));
-    let mut path = Data::new();
-    for (k, p) in samples.iter().enumerate() {
-        let q = to(p.cg_m);
-        path = if k == 0 { path.move_to((f(q.0), f(q.1))) } else { path.line_to((f(q.0), f(q.1))) };
-    }
-    doc_parts = doc_parts.add(
-        Path::new()
-            .set("d", path)
-            .set("fill", "none")
-            .set("stroke", "#c00")
-            .set("stroke-width", 0.35)
-            .set("stroke-dasharray", "1 0.6"),
-    );
-    let n = times.len();
-    for (ci, t) in times.iter().enumerate() {
-        let s = at(*t);
-        let col = colors[(ci * (colors.len() - 1)) / (n - 1).max(1)];
-        let mut g = Group::new().set("id", format!("snapshot-{ci}"));
-        if let Some(bars) = world_bars(d, model, parts, s) {
-            for (rigid, a, b) in bars {
-                let width = if matches!(rigid, Rigid::Coupler(_)) { 0.4 } else { 0.9 };
-                g = g.add(line(to(a), to(b), col, width));
-            }
-        }
-        for (x, load) in [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)] {
-            let p = s.toe_xz_m + nalgebra::Rotation2::new(s.tilt_rad) * Vector2::new(x, 0.0);
-            let fill = if load > 1e-6 { "#000" } else { "white" };
-            g = g.add(circle(to(p), 0.9, "#000", fill, 0.25));
-        }
-        g = g.add(circle(to(s.cg_m), 1.2, col, "white", 0.4));
-        if ci + 1 == n && j.ending == crate::jump::Ending::LiftOff {
-            // The lift-off velocity, 10 mm per m/s on the sheet.
-            let c = to(s.cg_m);
-            let v = j.v_mps;
-            let tip = (c.0 + v.x * 10.0, c.1 - v.y * 10.0);
-            g = g.add(line(c, tip, "#c00", 0.6));
-        }
-        let phase = j.phases.get(s.phase).map_or("", |p| p.0.as_str());
-        let ly = top + 4.0 + 5.0 * ci as f64;
-        let lx = m + frame_w + 6.0;
-        g = g.add(line((lx, ly), (lx + 6.0, ly), col, 1.2)).add(text(
-            lx + 8.0,
-            ly + 1.0,
-            2.6,
-            format!("{:+.1} ms, {phase}", s.t_s * 1e3),
-        ));
-        doc_parts = doc_parts.add(g);
-    }
-    let lx = m + frame_w + 6.0;
-    if j.ending == crate::jump::Ending::LiftOff {
-        doc_parts = doc_parts.add(
-            text(
-                lx,
-                top + 14.0 + 5.0 * n as f64,
-                2.6,
-                format!(
-                    "lift-off: V {:.2} m/s at {:.1}°, ω {:.1} rad/s (red arrow)",
-                    j.speed_mps(),
-                    j.angle_deg(),
-                    j.omega_radps
-                ),
-            )
-            .set("fill", "#c00"),
-        );
-    }
-    doc_parts = doc_parts
-        .add(text(lx, top + 6.0 + 5.0 * n as f64, 2.4, "dashed red: system Cg path"))
-        .add(text(lx, top + 10.0 + 5.0 * n as f64, 2.4, "dots: heel, toe tip (filled: on the ground)"));
-    let cell_h = frame_h;
-    // Speed and forces against time.
-    let ts: Vec<f64> = samples.iter().map(|s| s.t_s * 1e3).collect();
-    let speed: Vec<f64> = samples.iter().map(|s| s.cg_v_mps.norm()).collect();
-    let series = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
-    let panels = [
-        crate::plot::Panel {
-            title: "system Cg speed (m/s)".into(),
-            series: vec![("speed".into(), speed)],
-            ..Default::default()
-        },
-        crate::plot::Panel {
-            title: "contact forces (N)".into(),
-            series: vec![
-                ("heel normal".into(), series(|s| s.forces.heel_n)),
-                ("heel tangential".into(), series(|s| s.forces.heel_t)),
-                ("toe tip normal".into(), series(|s| s.forces.tip_n)),
-                ("toe tip tangential".into(), series(|s| s.forces.tip_t)),
-            ],
-            ..Default::default()
-        },
-    ];
-    let t_lo = ts.first().copied().unwrap_or(0.0);
-    let t_hi = ts.last().copied().unwrap_or(1.0);
-    let plot_top = top + cell_h + 18.0;
-    let (pg, ph) = crate::plot::panels(
-        &ts,
-        (t_lo, t_hi),
-        "time from the release of the hip (ms)",
-        &panels,
-        w_mm.clamp(200.0, 240.0),
-        plot_top,
-        45.0,
-    );
-    let h_mm = plot_top + ph + 14.0;
-    let title = format!(
-        "{}: simulated take-off, linkage with every part's mass (hold {:.3} s, friction {:.2}), scale 1:2",
-        d.name,
-        run.solved_delay_s.unwrap_or(j.delay_s),
-        d.jump.friction
-    );
-    finish(document(w_mm.max(240.0), h_mm).add(text(m, 10.0, 3.2, title)).add(doc_parts).add(pg))
+    super::chrono::jump(an)
 }

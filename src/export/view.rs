@@ -161,7 +161,11 @@ pub fn view_html(an: &Analysis) -> String {
     });
     // `</` cannot end the data block early: JSON has no such sequence but a name could.
     let data = data.to_string().replace("</", "<\\/");
-    PAGE.replace("{{NAME}}", &html_escape(&d.name)).replace("{{DATA}}", &data)
+    PAGE.replace("{{NAME}}", &html_escape(&d.name))
+        .replace("{{LINKAGE}}", crate::palette::LINKAGE)
+        .replace("{{GEAR}}", crate::palette::GEAR)
+        .replace("{{CG}}", crate::palette::CG)
+        .replace("{{DATA}}", &data)
 }
 
 fn html_escape(s: &str) -> String {
@@ -182,7 +186,12 @@ const PAGE: &str = r##"<!DOCTYPE html>
   #controls { padding: 8px 12px; display: flex; gap: 10px; align-items: center; flex-wrap: wrap; }
   #slider { flex: 1; min-width: 200px; }
   pre { font: 12px ui-monospace, monospace; white-space: pre-wrap; margin: 6px 0; }
-  .legend span { display: inline-block; width: 18px; height: 4px; vertical-align: middle; margin-right: 4px; }
+  .legend { list-style: none; padding: 0; margin: 6px 0; }
+  .legend span { display: inline-block; width: 18px; height: 4px; vertical-align: middle; margin-right: 6px; }
+  .legend span.dot { width: 8px; height: 8px; border-radius: 50%; border: 1px solid #000; background: white; margin: 0 11px 0 1px; }
+  .legend span.dot.filled { background: #000; }
+  .legend span.ring { width: 8px; height: 8px; border-radius: 50%; border: 1.5px solid #000; background: none; margin: 0 11px 0 1px; }
+  .legend span.dash { height: 0; border-top: 2px dashed; background: none; }
 </style>
 </head>
 <body>
@@ -199,18 +208,35 @@ const PAGE: &str = r##"<!DOCTYPE html>
       <line id="ground" stroke="#555" stroke-width="0.6"/>
       <line id="span" stroke="#000" stroke-width="0.8" stroke-dasharray="3 2"/>
       <g id="ghost" opacity="0.35"></g>
-      <polyline id="cgpath" fill="none" stroke="#c00" stroke-width="0.5" stroke-dasharray="2 1.2"/>
+      <polyline id="cgpath" fill="none" stroke="{{CG}}" stroke-width="0.5" stroke-dasharray="2 1.2"/>
       <ellipse id="body" fill="none" stroke="#555" stroke-width="0.5" stroke-dasharray="2 1"/>
       <g id="leg"></g>
       <g id="markers"></g>
-      <line id="vel" stroke="#c00" stroke-width="1.2" visibility="hidden"/>
+      <line id="vel" stroke="{{CG}}" stroke-width="1.0" marker-end="url(#arrowhead)" visibility="hidden"/>
     </g>
+    <defs><marker id="arrowhead" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="5" markerHeight="5" orient="auto-start-reverse"><path d="M0 0L10 5L0 10z" fill="{{CG}}"/></marker></defs>
+    <g id="labels" font-size="4" font-family="system-ui, sans-serif" fill="#222"></g>
+    <g id="scalebar"><line id="scalebar-line" stroke="#000" stroke-width="0.8"/><text id="scalebar-text" font-size="4" font-family="system-ui, sans-serif">50 mm</text></g>
+    <text id="vel-label" font-size="4" font-family="system-ui, sans-serif" fill="{{CG}}" visibility="hidden"></text>
   </svg>
 </div>
 <div id="side">
   <h3 id="title">{{NAME}}</h3>
   <p id="verdict"></p>
-  <div class="legend"><span style="background:#1f4e79"></span>segments <span style="background:#e07b00"></span>horns <span style="background:#2a9d2a"></span>couplers<br><span style="background:#999"></span>gear model (ghost) <span style="background:#c00"></span>Cg path, lift-off velocity</div>
+  <label><input type="checkbox" id="ghost-toggle" checked> show the gear model (ghost)</label>
+  <ul class="legend" id="legend">
+    <li data-key="segments"><span style="background:{{LINKAGE}}"></span>segments (linkage)</li>
+    <li data-key="horns"><span style="background:#e07b00"></span>horns</li>
+    <li data-key="couplers"><span style="background:#2a9d2a"></span>couplers</li>
+    <li data-key="ghost"><span style="background:{{GEAR}}"></span>gear model (ghost)</li>
+    <li data-key="joints"><span class="dot"></span>hip, knee, ankle, Tmt joints</li>
+    <li data-key="cg"><span class="ring"></span>system Cg; dashed: its path</li>
+    <li data-key="body"><span class="dash" style="border-color:#555"></span>body outline</li>
+    <li data-key="span"><span class="dash" style="border-color:#000"></span>ground contact span (heel to toe tip)</li>
+    <li data-key="contacts"><span class="dot filled"></span>contact on the ground; open: off it</li>
+    <li data-key="vel"><span style="background:{{CG}}"></span>&#x2192; lift-off velocity</li>
+    <li data-key="scalebar"><span style="background:#000"></span>scale bar, 50 mm</li>
+  </ul>
   <pre id="readout"></pre>
   <p>Millimetres, leg frame: x forward, z up, origin at the Tmt joint. Angles in degrees.</p>
 </div>
@@ -222,20 +248,26 @@ const NS = "http://www.w3.org/2000/svg";
 const svg = document.getElementById("view"), world = document.getElementById("world");
 const slider = document.getElementById("slider"), label = document.getElementById("label");
 const readout = document.getElementById("readout"), modeSel = document.getElementById("mode");
-const COLORS = ["#1f4e79", "#e07b00", "#2a9d2a", "#1f4e79"];
+const COLORS = ["{{LINKAGE}}", "#e07b00", "#2a9d2a", "{{LINKAGE}}"];
 const WIDTHS = [D.width * 0.8, D.width * 0.45, D.width * 0.35, D.width * 0.5];
 function pool(g, n, make) { while (g.childNodes.length < n) g.appendChild(make()); while (g.childNodes.length > n) g.removeChild(g.lastChild); return g.childNodes; }
 function mkLine() { const l = document.createElementNS(NS, "line"); l.setAttribute("stroke-linecap", "round"); return l; }
 function setBars(g, bars, ghost) {
   const ls = pool(g, bars.length, mkLine);
   bars.forEach((b, i) => { const l = ls[i]; l.setAttribute("x1", b[0]); l.setAttribute("y1", b[1]); l.setAttribute("x2", b[2]); l.setAttribute("y2", b[3]);
-    l.setAttribute("stroke", ghost ? "#999" : COLORS[b[4]]); l.setAttribute("stroke-width", WIDTHS[b[4]]); l.setAttribute("stroke-opacity", b[4] === 0 && !ghost ? 0.8 : 1); });
+    l.setAttribute("stroke", ghost ? "{{GEAR}}" : COLORS[b[4]]); l.setAttribute("stroke-width", WIDTHS[b[4]]); l.setAttribute("stroke-opacity", b[4] === 0 && !ghost ? 0.8 : 1); });
 }
 const markers = document.getElementById("markers");
 const names = ["hip", "knee", "ankle", "tmt"];
 for (const n of names) { const c = document.createElementNS(NS, "circle"); c.id = "marker-" + n; c.setAttribute("r", D.width * 0.35); c.setAttribute("fill", "white"); c.setAttribute("stroke", "#000"); c.setAttribute("stroke-width", 0.4); markers.appendChild(c); }
-const cgm = document.createElementNS(NS, "circle"); cgm.id = "marker-cg"; cgm.setAttribute("r", 2.2); cgm.setAttribute("fill", "none"); cgm.setAttribute("stroke", "#c00"); cgm.setAttribute("stroke-width", 0.6); markers.appendChild(cgm);
+const cgm = document.createElementNS(NS, "circle"); cgm.id = "marker-cg"; cgm.setAttribute("r", 2.2); cgm.setAttribute("fill", "none"); cgm.setAttribute("stroke", "{{CG}}"); cgm.setAttribute("stroke-width", 0.6); markers.appendChild(cgm);
 const contactG = document.createElementNS(NS, "g"); markers.appendChild(contactG);
+// Joint labels: outside the flipped world, so that text reads upright (page y = −z).
+const labelsG = document.getElementById("labels");
+for (const n of names) { const t = document.createElementNS(NS, "text"); t.id = "label-" + n; t.textContent = n === "tmt" ? "Tmt" : n; labelsG.appendChild(t); }
+function setLabel(n, p, show) { const t = document.getElementById("label-" + n); t.setAttribute("x", p[0] + D.width * 0.6 + 1); t.setAttribute("y", -p[1] - D.width * 0.6 - 1); t.setAttribute("visibility", show ? "visible" : "hidden"); }
+const ghostToggle = document.getElementById("ghost-toggle");
+ghostToggle.addEventListener("change", () => { document.getElementById("ghost").setAttribute("visibility", ghostToggle.checked ? "visible" : "hidden"); });
 // The frame: everything either mode reaches, z up.
 let xs = [D.span[0], D.span[1]], zs = [D.ground_z];
 const r = Math.max(D.body.rx, D.body.rz);
@@ -248,8 +280,12 @@ const ground = document.getElementById("ground");
 ground.setAttribute("x1", x0); ground.setAttribute("x2", x1); ground.setAttribute("y1", D.ground_z); ground.setAttribute("y2", D.ground_z);
 const span = document.getElementById("span");
 span.setAttribute("x1", D.span[0]); span.setAttribute("x2", D.span[1]); span.setAttribute("y1", D.ground_z - 3); span.setAttribute("y2", D.ground_z - 3);
+// The scale bar: 50 mm at the lower left, in page units (1 unit = 1 mm).
+const sb = document.getElementById("scalebar-line"), sbt = document.getElementById("scalebar-text");
+sb.setAttribute("x1", x0 + 8); sb.setAttribute("x2", x0 + 58); sb.setAttribute("y1", -z0 - 6); sb.setAttribute("y2", -z0 - 6);
+sbt.setAttribute("x", x0 + 60); sbt.setAttribute("y", -z0 - 4.6);
 const bodyEl = document.getElementById("body"); bodyEl.setAttribute("rx", D.body.rx); bodyEl.setAttribute("ry", D.body.rz);
-const cgpath = document.getElementById("cgpath"), vel = document.getElementById("vel");
+const cgpath = document.getElementById("cgpath"), vel = document.getElementById("vel"), velLabel = document.getElementById("vel-label");
 function setBody(b) { if (!b) return; bodyEl.setAttribute("cx", b[0]); bodyEl.setAttribute("cy", b[1]); bodyEl.setAttribute("transform", `rotate(${b[2]} ${b[0]} ${b[1]})`); }
 function fmt(x, n) { return (x >= 0 ? " " : "") + x.toFixed(n); }
 function esc(t) { return String(t).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;"); }
@@ -260,9 +296,9 @@ function drawStroke(i) {
   const f = D.stroke.frames[i];
   setBars(document.getElementById("leg"), f.bars, false);
   setBars(document.getElementById("ghost"), f.gear, true);
-  for (const n of names) { const c = document.getElementById("marker-" + n); c.setAttribute("cx", f.joints[n][0]); c.setAttribute("cy", f.joints[n][1]); c.setAttribute("visibility", "visible"); }
+  for (const n of names) { const c = document.getElementById("marker-" + n); c.setAttribute("cx", f.joints[n][0]); c.setAttribute("cy", f.joints[n][1]); c.setAttribute("visibility", "visible"); setLabel(n, f.joints[n], true); }
   cgm.setAttribute("cx", f.cg[0]); cgm.setAttribute("cy", f.cg[1]); setBody(f.body);
-  pool(contactG, 0, mkLine); vel.setAttribute("visibility", "hidden");
+  pool(contactG, 0, mkLine); vel.setAttribute("visibility", "hidden"); velLabel.setAttribute("visibility", "hidden");
   cgpath.setAttribute("points", D.stroke.frames.slice(0, i + 1).map(g => g.cg.join(",")).join(" "));
   const hip = D.stroke.hip_deg[i];
   label.textContent = `hip ${hip.toFixed(2)}°`;
@@ -282,14 +318,15 @@ function drawJump(i) {
   const J = D.jump, f = J.frames[i];
   setBars(document.getElementById("leg"), f.bars, false);
   pool(document.getElementById("ghost"), 0, mkLine);
-  for (const n of names) document.getElementById("marker-" + n).setAttribute("visibility", "hidden");
+  for (const n of names) { document.getElementById("marker-" + n).setAttribute("visibility", "hidden"); setLabel(n, [0, 0], false); }
   cgm.setAttribute("cx", f.cg[0]); cgm.setAttribute("cy", f.cg[1]); setBody(f.body);
   const cs = pool(contactG, f.contacts.length, () => document.createElementNS(NS, "circle"));
   f.contacts.forEach((c, k) => { const e = cs[k]; e.setAttribute("cx", c[0]); e.setAttribute("cy", c[1]); e.setAttribute("r", 1.6); e.setAttribute("fill", c[2] ? "#000" : "white"); e.setAttribute("stroke", "#000"); e.setAttribute("stroke-width", 0.4); });
   cgpath.setAttribute("points", J.frames.slice(0, i + 1).map(g => g.cg.join(",")).join(" "));
   const last = i === J.frames.length - 1 && J.liftoff;
-  if (last) { const L = J.liftoff; vel.setAttribute("x1", f.cg[0]); vel.setAttribute("y1", f.cg[1]); vel.setAttribute("x2", f.cg[0] + L.vx * 20); vel.setAttribute("y2", f.cg[1] + L.vz * 20); vel.setAttribute("visibility", "visible"); }
-  else vel.setAttribute("visibility", "hidden");
+  if (last) { const L = J.liftoff; vel.setAttribute("x1", f.cg[0]); vel.setAttribute("y1", f.cg[1]); vel.setAttribute("x2", f.cg[0] + L.vx * 20); vel.setAttribute("y2", f.cg[1] + L.vz * 20); vel.setAttribute("visibility", "visible");
+    velLabel.textContent = `${L.v_mps.toFixed(2)} m/s at ${L.angle_deg.toFixed(1)}°`; velLabel.setAttribute("x", f.cg[0] + L.vx * 20 + 2); velLabel.setAttribute("y", -(f.cg[1] + L.vz * 20)); velLabel.setAttribute("visibility", "visible"); }
+  else { vel.setAttribute("visibility", "hidden"); velLabel.setAttribute("visibility", "hidden"); }
   label.textContent = `t ${J.t_ms[i].toFixed(1)} ms (${J.phase[i]})`;
   let t = `${D.name}: simulated take-off\nlinkage, every part's mass\nhold ${J.delay_s.toFixed(3)} s\n\nt ${J.t_ms[i].toFixed(1)} ms from release\nphase: ${J.phase[i]}\nCg speed ${f.v.toFixed(3)} m/s\n`;
   if (J.liftoff) { const L = J.liftoff; t += `\nlift-off at ${L.t_ms.toFixed(1)} ms:\n  ${L.v_mps.toFixed(3)} m/s at ${L.angle_deg.toFixed(1)}° from +x\n  ω ${L.omega_radps.toFixed(2)} rad/s\n  hip ${L.hip_deg.toFixed(1)}°\n`; }

@@ -138,3 +138,45 @@ def test_view_flags_what_fails(browser, outputs):
             assert any(over[0]["name"] in t for t in flagged), flagged
     ctx.close()
     assert not errors, errors
+
+
+def test_view_has_a_scale_bar_joint_labels_and_a_full_legend(browser, outputs):
+    """The scale bar is 50 mm long at the drawing's own scale (the world group's screen
+    transform, which the marker test above checks against the joints); each joint is
+    labelled beside its marker; the gear model's ghost can be hidden; every kind of
+    thing drawn has a legend entry."""
+    name, out, design, report = outputs
+    errors = []
+    ctx, page = open_view(browser, out, errors)
+    got = page.evaluate(
+        """() => {
+            const ctm = document.getElementById('world').getScreenCTM();
+            const px_per_mm = Math.hypot(ctm.a, ctm.b);
+            const r = document.getElementById('scalebar-line').getBoundingClientRect();
+            return [r.width / px_per_mm, document.getElementById('scalebar-text').textContent];
+        }"""
+    )
+    assert abs(got[0] - 50.0) < 0.5 and got[1] == "50 mm", got
+    for joint in ["hip", "knee", "ankle", "tmt"]:
+        d = page.evaluate(
+            """n => {
+                const a = document.getElementById('label-' + n).getBoundingClientRect();
+                const m = document.getElementById('marker-' + n).getBoundingClientRect();
+                const ctm = document.getElementById('world').getScreenCTM();
+                const px_per_mm = Math.hypot(ctm.a, ctm.b);
+                const dx = a.x - (m.x + m.width / 2), dy = (a.y + a.height) - (m.y + m.height / 2);
+                return [document.getElementById('label-' + n).textContent, Math.hypot(dx, dy) / px_per_mm,
+                        getComputedStyle(document.getElementById('label-' + n)).visibility];
+            }""",
+            joint,
+        )
+        assert d[0].lower() == joint and d[1] < 12.0 and d[2] == "visible", (joint, d)
+    page.uncheck("#ghost-toggle")
+    assert page.get_attribute("#ghost", "visibility") == "hidden"
+    page.check("#ghost-toggle")
+    keys = set(page.evaluate("[...document.querySelectorAll('#legend li')].map(e => e.dataset.key)"))
+    drawn = {"segments", "horns", "couplers", "ghost", "joints", "cg", "body", "span", "contacts", "vel", "scalebar"}
+    assert drawn <= keys, drawn - keys
+    page.screenshot(path=str(SHOTS / f"{name}_labels.png"))
+    ctx.close()
+    assert not errors, errors
