@@ -84,6 +84,9 @@ pub struct Panel {
     pub bands: Vec<(f64, f64, String)>,
     /// Labelled vertical lines (the postures on the hip axis).
     pub vlines: Vec<(f64, String)>,
+    /// A colour of its own for series `i` (the gear model's grey), by index; `None` or
+    /// absent: the series colour of its place.
+    pub colours: Vec<Option<&'static str>>,
 }
 
 /// Tick values for a range: steps of 1, 2 or 5 × 10ⁿ, about `n` of them.
@@ -236,6 +239,8 @@ pub fn panels(
             let pad = 0.05 * (hi - lo);
             (lo - pad, hi + pad)
         });
+        let colour_of =
+            |si: usize| panel.colours.get(si).copied().flatten().unwrap_or(SERIES[si % SERIES.len()]);
         // The legend's box, and the corner it takes: one with no data point under it;
         // when every corner covers data and the range is the data's, the range grows at
         // the top until the legend sits above the data.
@@ -243,7 +248,7 @@ pub fn panels(
             .series
             .iter()
             .enumerate()
-            .map(|(si, (n, _))| (n.clone(), SERIES[si % SERIES.len()], DASHES[si % DASHES.len()], si))
+            .map(|(si, (n, _))| (n.clone(), colour_of(si), DASHES[si % DASHES.len()], si))
             .collect();
         if let Some((_, name)) = &panel.bounds {
             entries.push((name.clone(), LIMIT, "2 1", usize::MAX));
@@ -372,7 +377,7 @@ pub fn panels(
         }
         let markers = xs.len() <= MARKERS_UP_TO;
         for (si, (name, vals)) in panel.series.iter().enumerate() {
-            let colour = SERIES[si % SERIES.len()];
+            let colour = colour_of(si);
             let mut data = Data::new();
             let mut started = false;
             let mut sg = Group::new().set("class", "series").set("data-key", name.clone());

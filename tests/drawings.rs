@@ -154,63 +154,172 @@ fn attrs_of_class(svg: &str, class: &str, attr: &str) -> Vec<String> {
 /// the same key).
 #[test]
 fn every_picture_keeps_its_texts_apart_on_the_page_with_units_and_legends() {
-    let mut opt = resvg::usvg::Options::default();
-    opt.fontdb_mut().load_system_fonts();
     for name in ["rook", "rook-initial"] {
         for f in outputs(name).iter().filter(|f| f.name.ends_with(".svg")) {
-            let text = std::str::from_utf8(&f.bytes).unwrap();
-            let tree = resvg::usvg::Tree::from_str(text, &opt).unwrap();
-            let (w, h) =
-                (tree.size().width() as f64 * 25.4 / 96.0, tree.size().height() as f64 * 25.4 / 96.0);
-            // usvg's size is in px at 96 dpi; the viewBox is in mm.
-            let vb: Vec<f64> = text
-                .split("viewBox=\"")
-                .nth(1)
-                .unwrap()
-                .split('"')
-                .next()
-                .unwrap()
-                .split_whitespace()
-                .map(|x| x.parse().unwrap())
-                .collect();
-            assert!(
-                (vb[2] - w).abs() < 0.1 && (vb[3] - h).abs() < 0.1,
-                "{name} {}: {vb:?} vs {w} × {h} mm",
-                f.name
-            );
-            let boxes = text_boxes(&tree);
-            for (s, b) in &boxes {
-                assert!(
-                    b[0] >= -0.01
-                        && b[1] >= -0.01
-                        && b[0] + b[2] <= vb[2] + 0.01
-                        && b[1] + b[3] <= vb[3] + 0.01,
-                    "{name} {}: {s:?} at {b:?} leaves the page {} × {} mm",
-                    f.name,
-                    vb[2],
-                    vb[3]
-                );
+            picture_rules(&format!("{name} {}", f.name), std::str::from_utf8(&f.bytes).unwrap());
+        }
+    }
+}
+
+/// The same rules on the studies' pictures: a one-key sweep (markers, panels per unit),
+/// a two-key sweep (the heat map) and the front, each written by the binary.
+#[test]
+fn the_studies_pictures_follow_the_same_rules() {
+    let dir = tempfile::tempdir().unwrap();
+    let rook = concat!(env!("CARGO_MANIFEST_DIR"), "/templates/rook.toml");
+    let runs: [(&str, Vec<&str>); 3] = [
+        ("sweep1", vec!["sweep", rook, "--vary", "segments.foot=40:60:4"]),
+        ("sweep2", vec!["sweep", rook, "--vary", "segments.foot=40:60:3", "--vary", "segments.toe=30:45:3"]),
+        ("front", vec!["front", rook, "--steps", "3"]),
+    ];
+    for (tag, args) in runs {
+        let out = dir.path().join(tag);
+        let st = std::process::Command::new(env!("CARGO_BIN_EXE_synth"))
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(st.status.code().is_some_and(|c| c <= 1), "{tag}: {}", String::from_utf8_lossy(&st.stderr));
+        let file = if tag == "front" { "front.svg" } else { "sweep.svg" };
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        picture_rules(&format!("{tag} {file}"), &text);
+        assert!(!attrs_of_class(&text, "axis-title", "#text").is_empty(), "{tag}: no axis titles");
+    }
+}
+
+/// The pictures' rules (docs/outputs.md, "Pictures") on one SVG: no two texts overlap
+/// (their laid-out boxes, resvg's layout with the system fonts); every text lies on the
+/// page of the stated size; every axis title names a unit in parentheses; every legend
+/// entry's key is drawn (an element of class `series` with the same key).
+fn picture_rules(what: &str, text: &str) {
+    let mut opt = resvg::usvg::Options::default();
+    opt.fontdb_mut().load_system_fonts();
+    let tree = resvg::usvg::Tree::from_str(text, &opt).unwrap();
+    let (w, h) = (tree.size().width() as f64 * 25.4 / 96.0, tree.size().height() as f64 * 25.4 / 96.0);
+    // usvg's size is in px at 96 dpi; the viewBox is in mm.
+    let vb: Vec<f64> = text
+        .split("viewBox=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((vb[2] - w).abs() < 0.1 && (vb[3] - h).abs() < 0.1, "{what}: {vb:?} vs {w} × {h} mm");
+    let boxes = text_boxes(&tree);
+    for (s, b) in &boxes {
+        assert!(
+            b[0] >= -0.01 && b[1] >= -0.01 && b[0] + b[2] <= vb[2] + 0.01 && b[1] + b[3] <= vb[3] + 0.01,
+            "{what}: {s:?} at {b:?} leaves the page {} × {} mm",
+            vb[2],
+            vb[3]
+        );
+    }
+    // Overlap: more than 0.3 mm both ways (a glyph's ascent box is a little generous).
+    for (i, (sa, a)) in boxes.iter().enumerate() {
+        for (sb, b) in &boxes[i + 1..] {
+            let ox = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
+            let oy = (a[1] + a[3]).min(b[1] + b[3]) - a[1].max(b[1]);
+            assert!(ox < 0.3 || oy < 0.3, "{what}: {sa:?} {a:?} and {sb:?} {b:?} overlap");
+        }
+    }
+    for t in attrs_of_class(text, "axis-title", "#text") {
+        let unit = t.rsplit_once('(').map(|(_, u)| u.trim().trim_end_matches(')'));
+        assert!(
+            matches!(unit, Some(u) if !u.is_empty()) && t.contains(')'),
+            "{what}: axis {t:?} has no unit"
+        );
+    }
+    let drawn = attrs_of_class(text, "series", "data-key");
+    for k in attrs_of_class(text, "legend-entry", "data-key") {
+        assert!(drawn.contains(&k), "{what}: the legend's {k:?} is not drawn");
+    }
+}
+
+/// Whether the segment `p`–`q` meets the box `b` (x y w h), by clipping (Liang–Barsky).
+fn segment_meets_box(p: (f64, f64), q: (f64, f64), b: [f64; 4]) -> bool {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (den, num) in [(-dx, p.0 - b[0]), (dx, b[0] + b[2] - p.0), (-dy, p.1 - b[1]), (dy, b[1] + b[3] - p.1)]
+    {
+        if den == 0.0 {
+            if num < 0.0 {
+                return false;
             }
-            // Overlap: more than 0.3 mm both ways (a glyph's ascent box is a little generous).
-            for (i, (sa, a)) in boxes.iter().enumerate() {
-                for (sb, b) in &boxes[i + 1..] {
-                    let ox = (a[0] + a[2]).min(b[0] + b[2]) - a[0].max(b[0]);
-                    let oy = (a[1] + a[3]).min(b[1] + b[3]) - a[1].max(b[1]);
-                    assert!(ox < 0.3 || oy < 0.3, "{name} {}: {sa:?} {a:?} and {sb:?} {b:?} overlap", f.name);
+        } else {
+            let t = num / den;
+            if den < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// A number attribute of an element's head.
+fn num_attr(head: &str, name: &str) -> Option<f64> {
+    head.split(&format!(" {name}=\"")).nth(1)?.split('"').next()?.parse().ok()
+}
+
+/// The pictures that place labels (construction.svg's point names, assembly.svg's names
+/// and dimensions): no label's box crosses a line drawn in its panel, widened by half
+/// the line's stroke (a leader, which ends on its label's box, excepted), and each
+/// sheet fits A2 (594 × 420 mm, ISO 216).
+#[test]
+fn labels_cross_no_line_and_the_assembly_fits_a2() {
+    for name in ["rook", "rook-initial"] {
+        for (file, panel) in [("construction.svg", "id=\"construction-"), ("assembly.svg", "id=\"posture-")] {
+            let all = outputs(name);
+            let f = all.iter().find(|f| f.name == file).unwrap();
+            let text = std::str::from_utf8(&f.bytes).unwrap();
+            if file == "assembly.svg" {
+                let w: f64 =
+                    text.split("width=\"").nth(1).unwrap().split("mm").next().unwrap().parse().unwrap();
+                let h: f64 =
+                    text.split("height=\"").nth(1).unwrap().split("mm").next().unwrap().parse().unwrap();
+                assert!(w <= 594.0 && h <= 420.0, "{name} {file}: {w} × {h} mm is larger than A2");
+            }
+            let mut labels = 0;
+            for chunk in text.split(panel).skip(1) {
+                let boxes = label_boxes(chunk);
+                labels += boxes.len();
+                for part in chunk.split("<line").skip(1) {
+                    let head = part.split('>').next().unwrap_or("");
+                    if head.contains("class=\"leader\"") {
+                        continue;
+                    }
+                    let (Some(x1), Some(y1), Some(x2), Some(y2)) = (
+                        num_attr(head, "x1"),
+                        num_attr(head, "y1"),
+                        num_attr(head, "x2"),
+                        num_attr(head, "y2"),
+                    ) else {
+                        continue;
+                    };
+                    let hw = num_attr(head, "stroke-width").unwrap_or(0.0) / 2.0;
+                    for (t, b) in &boxes {
+                        let g = [
+                            b[0] - hw + 0.05,
+                            b[1] - hw + 0.05,
+                            b[2] + 2.0 * hw - 0.1,
+                            b[3] + 2.0 * hw - 0.1,
+                        ];
+                        assert!(
+                            !segment_meets_box((x1, y1), (x2, y2), g),
+                            "{name} {file}: {t:?} {b:?} crosses the line ({x1}, {y1})–({x2}, {y2})"
+                        );
+                    }
                 }
             }
-            for t in attrs_of_class(text, "axis-title", "#text") {
-                let unit = t.rsplit_once('(').map(|(_, u)| u.trim_end_matches(')'));
-                assert!(
-                    matches!(unit, Some(u) if !u.is_empty()) && t.contains(')'),
-                    "{name} {}: axis {t:?} has no unit",
-                    f.name
-                );
-            }
-            let drawn = attrs_of_class(text, "series", "data-key");
-            for k in attrs_of_class(text, "legend-entry", "data-key") {
-                assert!(drawn.contains(&k), "{name} {}: the legend's {k:?} is not drawn", f.name);
-            }
+            assert!(labels >= 7, "{name} {file}: {labels} labels");
         }
     }
 }

@@ -351,6 +351,7 @@ pub fn jump(an: &Analysis) -> String {
         crate::plot::Panel {
             title: "system Cg speed (m/s)".into(),
             series: speed,
+            colours: vec![None, Some(GEAR)],
             bands: phases.clone(),
             ..Default::default()
         },

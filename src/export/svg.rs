@@ -1,4 +1,5 @@
-//! The drawings, in millimetres at 1:1 (docs/outputs.md), made with the svg crate.
+//! The drawings, in millimetres (docs/outputs.md), made with the svg crate: the cut sheets
+//! and the construction at 1:1, the assembly at 1:1 or smaller to fit A2.
 //!
 //! - [`assembly`]: crouch, stand and extended overlaid, ground line, Cg marks, the
 //!   contact span, a scale bar and a title block.
@@ -111,13 +112,20 @@ struct Sheet {
     x0_mm: f64,
     z_top_mm: f64,
     margin_mm: f64,
+    /// Page mm per mm of the leg (1 at 1:1, 0.5 at 1:2).
+    scale: f64,
 }
 
 impl Sheet {
     fn p(&self, p: Point2<f64>) -> (f64, f64) {
-        (p.x * 1e3 - self.x0_mm + self.margin_mm, self.z_top_mm - p.y * 1e3 + self.margin_mm)
+        let k = 1e3 * self.scale;
+        (p.x * k - self.x0_mm + self.margin_mm, self.z_top_mm - p.y * k + self.margin_mm)
     }
 }
+
+/// The largest sheet a drawing at 1:1 may take before it is drawn at a smaller scale:
+/// A2 landscape, mm (ISO 216).
+pub const A2_MM: (f64, f64) = (594.0, 420.0);
 
 /// Every point worth framing in a pose.
 fn pose_points(w: &WorldPose) -> Vec<Point2<f64>> {
@@ -155,9 +163,10 @@ fn place_label(
     Some((b.0, b.1 + 0.78 * th))
 }
 
-/// `assembly.svg`: one panel per posture (crouch, stand, extended) at 1:1 on one ground
-/// line, the joints and parts labelled, the segments dimensioned, and each posture's Cg
-/// from the design (gear model) and from the linkage.
+/// `assembly.svg`: one panel per posture (crouch, stand, extended) on one ground line, at
+/// 1:1 or the first smaller scale that fits [`A2_MM`]; the joints and parts labelled, the
+/// segments dimensioned, and each posture's Cg from the design (gear model) and from the
+/// linkage.
 pub fn assembly(an: &Analysis) -> String {
     let d = &an.design;
     let l = &an.linkage;
@@ -173,41 +182,58 @@ pub fn assembly(an: &Analysis) -> String {
         add("stand", crate::palette::posture("stand"), s.hip_rad, frac);
     }
     add("extended", crate::palette::posture("extended"), d.gear.extended.hip_rad, 1.0);
-    let (bl, bh) = (d.body.length_m * 1e3 / 2.0, d.body.height_m * 1e3 / 2.0);
-    let r = bl.max(bh);
-    // Vertical extent shared by the panels (one ground line); each panel's own width.
-    let mut zs = vec![-10.0];
-    let mut xr = Vec::new();
-    for (_, _, _, _, w) in &poses {
-        let mut xs = vec![-d.segments.heel_m * 1e3, d.segments.toe_m * 1e3];
-        for p in pose_points(w) {
-            xs.push(p.x * 1e3);
-            zs.push(p.y * 1e3);
-        }
-        xs.push(w.leg.cg.x * 1e3 - r);
-        xs.push(w.leg.cg.x * 1e3 + r);
-        zs.push(w.leg.cg.y * 1e3 + r);
-        zs.push(w.leg.cg.y * 1e3 - r);
-        let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
-        xr.push((lo, hi));
-    }
-    let (zmin, zmax) = zs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
     let (m, top, gap, cap_h, title_h) = (16.0, 14.0, 6.0, 22.0, 30.0);
-    let panel_h = zmax - zmin + 2.0 * m;
-    let widths: Vec<f64> = xr.iter().map(|(lo, hi)| hi - lo + 2.0 * m).collect();
-    let w_mm = (widths.iter().sum::<f64>() + gap * (widths.len() + 1) as f64).max(200.0);
-    let h_mm = top + panel_h + cap_h + title_h + 12.0;
+    // The sheet at a scale of 1:n: its panels' extents, mm on the page.
+    let layout = |k: f64| {
+        let mm = 1e3 * k;
+        let r = (d.body.length_m.max(d.body.height_m)) * mm / 2.0;
+        // Vertical extent shared by the panels (one ground line); each panel's own width.
+        let mut zs = vec![-10.0 * k];
+        let mut xr = Vec::new();
+        for (_, _, _, _, w) in &poses {
+            let mut xs = vec![-d.segments.heel_m * mm, d.segments.toe_m * mm];
+            for p in pose_points(w) {
+                xs.push(p.x * mm);
+                zs.push(p.y * mm);
+            }
+            xs.push(w.leg.cg.x * mm - r);
+            xs.push(w.leg.cg.x * mm + r);
+            zs.push(w.leg.cg.y * mm + r);
+            zs.push(w.leg.cg.y * mm - r);
+            let (lo, hi) =
+                xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+            xr.push((lo, hi));
+        }
+        let (zmin, zmax) =
+            zs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &x| (a.0.min(x), a.1.max(x)));
+        let panel_h = zmax - zmin + 2.0 * m;
+        let widths: Vec<f64> = xr.iter().map(|(lo, hi)| hi - lo + 2.0 * m).collect();
+        let w_mm = (widths.iter().sum::<f64>() + gap * (widths.len() + 1) as f64).max(200.0);
+        let h_mm = top + panel_h + cap_h + title_h + 12.0;
+        (xr, zmax, panel_h, widths, w_mm, h_mm)
+    };
+    // 1:1 when the sheet fits A2, else the first of 1:2, 1:4, 1:5, 1:10 that does.
+    let denom = [1.0, 2.0, 4.0, 5.0, 10.0]
+        .into_iter()
+        .find(|n| {
+            let (.., w, h) = layout(1.0 / n);
+            w <= A2_MM.0 && h <= A2_MM.1
+        })
+        .unwrap_or(10.0);
+    let k = 1.0 / denom;
+    let (xr, zmax, panel_h, widths, w_mm, h_mm) = layout(k);
+    let (bl, bh) = (d.body.length_m * 1e3 * k / 2.0, d.body.height_m * 1e3 * k / 2.0);
     let mut doc = document(w_mm, h_mm).add(text(
         gap,
         9.0,
         4.0,
         format!("{}: the linkage at the crouch, stand and extended postures", d.name),
     ));
-    let w = d.fabrication.link_width_m * 1e3;
+    let w = d.fabrication.link_width_m * 1e3 * k;
     let s = &d.segments;
     let mut x_off = gap;
     for ((name, color, frac, posture, pw), ((xlo, _), wpanel)) in poses.iter().zip(xr.iter().zip(&widths)) {
-        let sheet = Sheet { x0_mm: xlo - x_off, z_top_mm: zmax + top, margin_mm: m };
+        let sheet = Sheet { x0_mm: xlo - x_off, z_top_mm: zmax + top, margin_mm: m, scale: k };
         let frame = (x_off, top, *wpanel, panel_h);
         let mut grp = Group::new().set("id", format!("posture-{name}"));
         grp = grp.add(
@@ -247,7 +273,12 @@ pub fn assembly(an: &Analysis) -> String {
             ("thigh", lp.knee, lp.hip, s.thigh_m),
             ("hip–Cg strut", lp.hip, lp.cg, s.hip_cg_m),
         ];
-        let mut obstacles = Vec::new();
+        // The ground line and the Cg's cross are obstacles too.
+        let mut obstacles = vec![
+            ((frame.0, gy), (frame.0 + frame.2, gy), 0.25),
+            ((c.0 - 2.5, c.1), (c.0 + 2.5, c.1), 0.15),
+            ((c.0, c.1 - 2.5), (c.0, c.1 + 2.5), 0.15),
+        ];
         // The body's outline, as a polygon of obstacles.
         {
             let rot = nalgebra::Rotation2::new(lp.dir.body_rad);
@@ -365,10 +396,10 @@ pub fn assembly(an: &Analysis) -> String {
     // Scale bar: 50 mm.
     let sy = h_mm - title_h - 4.0;
     doc = doc
-        .add(line((gap, sy), (gap + 50.0, sy), "#000", 0.6).set("stroke-linecap", "butt"))
+        .add(line((gap, sy), (gap + 50.0 * k, sy), "#000", 0.6).set("stroke-linecap", "butt"))
         .add(line((gap, sy - 1.5), (gap, sy + 1.5), "#000", 0.4))
-        .add(line((gap + 50.0, sy - 1.5), (gap + 50.0, sy + 1.5), "#000", 0.4))
-        .add(text(gap + 18.0, sy - 2.0, 3.0, "50 mm"));
+        .add(line((gap + 50.0 * k, sy - 1.5), (gap + 50.0 * k, sy + 1.5), "#000", 0.4))
+        .add(text(gap + 50.0 * k + 3.0, sy + 1.0, 3.0, format!("50 mm at 1:{denom:.0}")));
     // The parts list: the plates by layer, and where the rest is.
     let (lo, hi) = an.stack.range();
     let mut list: Vec<String> = (lo..=hi)
@@ -399,7 +430,7 @@ pub fn assembly(an: &Analysis) -> String {
         w_mm,
         h_mm,
         &format!("{}: assembly, crouch / stand / extended", d.name),
-        "scale 1:1, mm; x forward, z up, origin at the Tmt joint; segment lengths in mm",
+        &format!("scale 1:{denom:.0}, mm; x forward, z up, origin at the Tmt joint; segment lengths in mm"),
     );
     finish(doc)
 }
@@ -643,6 +674,7 @@ pub fn construction(an: &Analysis) -> String {
             x0_mm: lo.x * 1e3 - x_off - (wpanel - content_w) / 2.0,
             z_top_mm: hi.y * 1e3 + top,
             margin_mm: m,
+            scale: 1.0,
         };
         let c = &s.construction;
         let p = |q: Point2<f64>| sheet.p(q);
