@@ -252,6 +252,26 @@ def test_mujoco_imports_each_urdf_without_self_contact(sim_outputs):
     record(f"{name}.mujoco_urdf_self_contacts", 0)
 
 
+def mujoco_touching_pairs(model, data, poses):
+    """The pairs of geoms that touch (negative distance) at any of the poses, with the
+    leg lifted 1 m off the floor so that only the parts meet one another."""
+    import mujoco
+
+    free = model.jnt_qposadr[model.joint("root").id]
+    found = set()
+    for chain, couplers in poses:
+        mujoco.mj_resetData(model, data)
+        for j, q in {**chain, **couplers}.items():
+            data.qpos[model.jnt_qposadr[model.joint(j).id]] = q
+        data.qpos[free + 2] += 1.0
+        mujoco.mj_forward(model, data)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            if c.dist < 0:
+                found.add((model.geom(c.geom1).name, model.geom(c.geom2).name))
+    return found
+
+
 def test_mjcf_parts_collide_without_touching_and_stand_on_the_spheres(sim_outputs):
     import mujoco
 
@@ -262,19 +282,7 @@ def test_mjcf_parts_collide_without_touching_and_stand_on_the_spheres(sim_output
     assert len(parts) > 20, "the MJCF carries the parts' collision geometry"
     # MuJoCo reads the MJCF's excludes: the ten pin-joined pairs.
     assert model.nexclude == 10, model.nexclude
-    free = model.jnt_qposadr[model.joint("root").id]
-    found = set()
-    for chain, couplers in stroke(report):
-        mujoco.mj_resetData(model, data)
-        for j, q in {**chain, **couplers}.items():
-            data.qpos[model.jnt_qposadr[model.joint(j).id]] = q
-        # Lift it off the floor: only the parts against each other.
-        data.qpos[free + 2] += 1.0
-        mujoco.mj_forward(model, data)
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if c.dist < 0:
-                found.add((model.geom(c.geom1).name, model.geom(c.geom2).name))
+    found = mujoco_touching_pairs(model, data, stroke(report))
     assert not found, sorted(found)
     # At the crouch on the floor, the floor carries it on the heel and toe-tip spheres alone.
     mujoco.mj_resetData(model, data)
@@ -303,20 +311,9 @@ def test_mjcf_without_any_filter_no_two_plates_touch(sim_outputs):
     assert model.nexclude == 0
     assert model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
     data = mujoco.MjData(model)
-    free = model.jnt_qposadr[model.joint("root").id]
-    found = set()
     poses = list(stroke(report))
     assert len(poses) == 201
-    for chain, couplers in poses:
-        mujoco.mj_resetData(model, data)
-        for j, q in {**chain, **couplers}.items():
-            data.qpos[model.jnt_qposadr[model.joint(j).id]] = q
-        data.qpos[free + 2] += 1.0
-        mujoco.mj_forward(model, data)
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if c.dist < 0:
-                found.add((model.geom(c.geom1).name, model.geom(c.geom2).name))
+    found = mujoco_touching_pairs(model, data, poses)
     assert not found, sorted(found)
     record(f"{name}.mjcf_unfiltered_contacts", 0)
 
