@@ -241,7 +241,7 @@ pub fn files(an: &Analysis) -> Made {
         file(format!("{n}_gear.urdf"), || urdf::gear_urdf(d, gear_layout)),
         file(format!("{n}_loops.json"), || urdf::loops_json(d, &an.linkage, &an.takeoff.layout)),
         file(format!("{n}.xml"), || {
-            mjcf::mjcf(d, &an.linkage, &an.takeoff.layout, an.takeoff.spring_nm_per_rad)
+            mjcf::mjcf(d, &an.linkage, &an.takeoff.layout, an.takeoff.spring_nm_per_rad, an.jump.hold_s(d))
         }),
         text("assembly.svg".into(), || svg::assembly(an)),
         text("stack.svg".into(), || stack::stack_svg(an)),

@@ -142,6 +142,19 @@ impl JumpAnalysis {
     }
 }
 
+impl JumpAnalysis {
+    /// The hold at the crouch of the take-off the outputs report (the linkage with every
+    /// part's mass), s: the one solved for `[jump] target_angle_deg` when one was found,
+    /// else `[jump] delay_s`. The MJCF carries it, so that a simulator reproduces that
+    /// take-off as written.
+    pub fn hold_s(&self, design: &Design) -> f64 {
+        match &self.linkage_massed {
+            Ok(run) => run.solved_delay_s.unwrap_or(run.jump.delay_s),
+            Err(_) => design.jump.delay_s,
+        }
+    }
+}
+
 /// Simulates the take-off of gear model and linkage, massless and massed.
 pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
     use crate::jump::Model;

@@ -13,9 +13,10 @@
 //!   floor, the contact spheres, the loops and the joint limits (MuJoCo mixes a contact's
 //!   solref from both geoms, so the floor is stiffened too), with a [`TIMESTEP_S`] step.
 //! - `hip_hold`, a joint equality on the hip with polycoef 0 (MuJoCo's joint equality is
-//!   relative to qpos0, the crouch), holds the hip for `[jump] delay_s`: it is active
-//!   when the design asks for a hold; switch it off with `data.eq_active[i] = 0` at the
-//!   delay.
+//!   relative to qpos0, the crouch), holds the hip for the hold of synth's take-off
+//!   (`[jump] delay_s`, or the one solved for `target_angle_deg`), written as the custom
+//!   numeric `hip_hold_s`: it is active when that hold is positive; switch it off with
+//!   `data.eq_active[i] = 0` at `hip_hold_s`.
 //! - Visual boxes are the parts of the interference check at their layers' depths; they
 //!   do not collide. The collision geometry is [`super::collision`]'s (classes `part` and
 //!   `toe_part`, MuJoCo group 3), the pin-joined pairs excluded: the parts meet each
@@ -243,12 +244,16 @@ impl Xml<'_> {
 
 /// The MJCF text.
 /// `spring_nm_per_rad`: the resolved hip spring (`TakeoffAnalysis::spring_nm_per_rad`);
-/// `None` writes a hip without stiffness.
+/// `None` writes a hip without stiffness. `hold_s`: the hold at the crouch synth's
+/// simulation used, s (`[jump] delay_s`, or the one solved for `target_angle_deg`): it
+/// sets `hip_hold` active when positive and is written as the custom numeric
+/// `hip_hold_s`, so that the file carries the hold that gives synth's take-off.
 pub fn mjcf(
     design: &Design,
     l: &LegLinkage,
     layout: &Parts,
     spring_nm_per_rad: Option<f64>,
+    hold_s: f64,
 ) -> Result<String, ExportError> {
     let w = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
     let (c, e) = (&design.gear.crouch, &design.gear.extended);
@@ -269,9 +274,13 @@ pub fn mjcf(
     x.comment(
         " Written by synth. Joint positions equal the design's joint angles (rad); the bodies are defined in the crouch. \
          Contacts, loops and joint limits are stiff (solref 1e-4 s) with a 1e-5 s step: released from the crouch, \
-         it jumps as synth's take-off simulation says. hip_hold holds the hip at the crouch for [jump] delay_s: \
-         set data.eq_active of hip_hold to 0 at the delay. ",
+         it jumps as synth's take-off simulation says. hip_hold holds the hip at the crouch for the hold in the \
+         custom numeric hip_hold_s ([jump] delay_s, or the hold solved for target_angle_deg): \
+         set data.eq_active of hip_hold to 0 at that time. ",
     )?;
+    x.start("custom", &[])?;
+    x.empty("numeric", &[("name", "hip_hold_s".into()), ("data", g(hold_s.max(0.0)))])?;
+    x.end()?;
     x.empty("compiler", &[("angle", "radian".into()), ("autolimits", "true".into())])?;
     x.empty(
         "option",
@@ -417,7 +426,7 @@ pub fn mjcf(
             ("joint1", Joint::Hip.name().into()),
             ("polycoef", "0 0 0 0 0".into()),
             ("solref", SOLREF.into()),
-            ("active", (design.jump.delay_s > 0.0).to_string()),
+            ("active", (hold_s > 0.0).to_string()),
         ],
     )?;
     x.end()?;

@@ -126,3 +126,25 @@ def test_the_mjcf_as_written_is_converged(case, tmp_path):
     assert a is not None and b is not None
     assert abs(a["speed_mps"] - b["speed_mps"]) / b["speed_mps"] < 0.01, (a, b)
     assert abs(a["angle_deg"] - b["angle_deg"]) < 1.0, (a, b)
+
+
+def test_a_target_angle_mjcf_carries_its_solved_hold(tmp_path):
+    # `[jump] target_angle_deg` solves the hold that gives the angle (docs/jump.md); the
+    # MJCF carries that hold (hip_hold active, its length in the custom numeric
+    # hip_hold_s), so MuJoCo run from the file as written, releasing at hip_hold_s,
+    # reproduces synth's take-off. Before the file carried it, hip_hold was inactive and
+    # MuJoCo fell 0.5-2.2 deg short of the solved angle.
+    import mujoco
+
+    text = short_toe(0.0).replace("[jump]\ndelay_s = 0.0\n", "[jump]\ntarget_angle_deg = 65\n")
+    out, report = synth_run(text, "short", tmp_path)
+    sim = report["jump"]["linkage_massed"]
+    assert abs(sim["angle_deg"] - 65.0) < 0.05, sim
+    xml = (out / "short.xml").read_text()
+    model = mujoco.MjModel.from_xml_string(xml)
+    hold = float(model.numeric("hip_hold_s").data[0])
+    assert hold == pytest.approx(sim["delay_s"], abs=1e-12) and hold > 0.05, (hold, sim["delay_s"])
+    assert model.eq_active0[model.equality("hip_hold").id] == 1
+    mj = mujoco_jump(xml, hold)
+    compare("short_toe.target_65", sim, mj)
+    assert abs(mj["angle_deg"] - 65.0) < 1.0, mj
