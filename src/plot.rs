@@ -8,7 +8,7 @@
 //! dash and (when sparse) a marker of its own; the colours are [`crate::palette`]'s.
 //! Sizes are millimetres.
 //!
-//! Entry points: [`Panel`], [`panels`], [`marker`], [`text`], [`arrow`].
+//! Entry points: [`Panel`], [`panels`], [`marker`], [`legend_box`], [`text`], [`arrow`].
 
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
@@ -64,6 +64,22 @@ pub fn arrow(a: (f64, f64), b: (f64, f64), colour: &str, width: f64, head: f64) 
                 ),
             )
             .set("fill", colour),
+    )
+}
+
+/// A legend's group: its white, grey-edged box (x, y, width, height, mm) inside a frame,
+/// over the data it keeps clear of; entries are added to it.
+pub fn legend_box(b: (f64, f64, f64, f64)) -> Group {
+    Group::new().set("class", "legend").add(
+        Rectangle::new()
+            .set("x", r(b.0))
+            .set("y", r(b.1))
+            .set("width", r(b.2))
+            .set("height", r(b.3))
+            .set("fill", "white")
+            .set("fill-opacity", 0.9)
+            .set("stroke", "#999")
+            .set("stroke-width", 0.2),
     )
 }
 
@@ -408,17 +424,7 @@ pub fn panels(
         pg = pg.add(inner);
         // Legend: inside the frame, in the corner chosen above.
         if !entries.is_empty() {
-            let mut lg = Group::new().set("class", "legend").add(
-                Rectangle::new()
-                    .set("x", r(bx))
-                    .set("y", r(by))
-                    .set("width", r(bw))
-                    .set("height", r(bh))
-                    .set("fill", "white")
-                    .set("fill-opacity", 0.9)
-                    .set("stroke", "#999")
-                    .set("stroke-width", 0.2),
-            );
+            let mut lg = legend_box((bx, by, bw, bh));
             for (row, (name, colour, dash, si)) in entries.iter().enumerate() {
                 let ly = by + 3.0 + ROW_MM * row as f64;
                 let mut e = Group::new()

@@ -240,6 +240,8 @@ fn picture_rules(what: &str, text: &str) {
 }
 
 /// Whether the segment `p`–`q` meets the box `b` (x y w h), by clipping (Liang–Barsky).
+/// Written here again on purpose: the label placer under test uses `export::cut`'s, and a
+/// fault there must not hide itself.
 fn segment_meets_box(p: (f64, f64), q: (f64, f64), b: [f64; 4]) -> bool {
     let (dx, dy) = (q.0 - p.0, q.1 - p.1);
     let (mut t0, mut t1) = (0.0_f64, 1.0_f64);

@@ -79,7 +79,7 @@ fn bands(j: &Jump) -> Vec<(f64, f64, String)> {
     {
         out.push((s.t_s * 1e3, 0.0, "held".to_string()));
     }
-    let modes: Vec<&(String, f64)> = j.contacts.iter().filter(|c| c.1 >= 0.0 || c.1 == -0.0).collect();
+    let modes: Vec<&(String, f64)> = j.contacts.iter().filter(|c| c.1 >= 0.0).collect();
     for (k, (mode, t0)) in modes.iter().map(|c| (&c.0, c.1.max(0.0))).enumerate() {
         let t1 = modes.get(k + 1).map_or(t_end, |c| c.1);
         if t1 > t0 {

@@ -232,17 +232,7 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
         let col_w = 11.0 + 1.45 * col_chars(0);
         let (bw, bh) = (col_w + 11.0 + 1.45 * col_chars(1), legend_h);
         let (bx, by) = (right - bw - 1.5, y0 + 1.5);
-        let mut lg = Group::new().set("class", "legend").add(
-            Rectangle::new()
-                .set("x", r(bx))
-                .set("y", r(by))
-                .set("width", r(bw))
-                .set("height", r(bh))
-                .set("fill", "white")
-                .set("fill-opacity", 0.9)
-                .set("stroke", "#999")
-                .set("stroke-width", 0.2),
-        );
+        let mut lg = crate::plot::legend_box((bx, by, bw, bh));
         for (k, (name, sym)) in entries.into_iter().enumerate() {
             let (col, row) = (k / rows, k % rows);
             let bx = bx + col as f64 * col_w;
