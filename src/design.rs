@@ -321,6 +321,8 @@ pub struct ActuatorFile {
     pub spring: Option<Num>,
     /// m/s, take-off speed V⁺ the spring is sized for.
     pub target_takeoff_speed: Option<Num>,
+    /// N·m/rad, the rotational stiffness of the hip's extended stop (its bumper).
+    pub stop_stiffness: Option<Num>,
 }
 
 /// `[linkage]`.
@@ -361,8 +363,19 @@ pub struct FabricationFile {
     pub pin_fit: Option<Num>,
     pub kerf: Option<Num>,
     pub sheet: Option<Spanned<SheetFile>>,
-    /// The plate's material by name (one of [`MATERIALS`], or any name with `density`).
+    /// The plate's material by name (one of [`crate::materials::PLATE_MATERIALS`], or any
+    /// name with `density`).
     pub material: Option<Spanned<String>>,
+    /// The pins' material (one of [`crate::materials::PIN_MATERIALS`]).
+    pub pin_material: Option<Spanned<String>>,
+    /// The least factor of capacity over load every part must have.
+    pub safety_factor: Option<Num>,
+    /// GPa, the plate's Young's modulus (beside or instead of the table's).
+    pub modulus_gpa: Option<Num>,
+    /// MPa, the plate's tensile strength.
+    pub strength_mpa: Option<Num>,
+    /// MPa, the plate's bearing strength at a pin hole.
+    pub bearing_mpa: Option<Num>,
 }
 
 /// `[fabrication] sheet`: a paper size by name, or `[width, height]` in mm.
@@ -767,6 +780,10 @@ pub struct Actuator {
     pub spring_nm_per_rad: Option<f64>,
     /// Take-off speed V⁺ the spring is to be sized for, m/s.
     pub target_takeoff_speed_mps: Option<f64>,
+    /// Rotational stiffness of the hip's extended stop, N·m/rad (`stop_stiffness`; default
+    /// [`DEFAULT_STOP_STIFFNESS_NM_PER_RAD`]): it turns the stop's impulse
+    /// into a peak force (docs/loads.md).
+    pub stop_stiffness_nm_per_rad: f64,
 }
 
 /// Synthesis settings (`[linkage]`).
@@ -848,32 +865,32 @@ pub struct Fabrication {
     pub sheet: Sheet,
     /// The plate's material, as every sheet names it.
     pub material: Material,
+    /// The pins' material (`pin_material`, default `steel`).
+    pub pin_material: crate::materials::PinMaterial,
+    /// The least factor of capacity over load every part must have (`safety_factor`,
+    /// default [`DEFAULT_SAFETY_FACTOR`]).
+    pub safety_factor: f64,
 }
+
+/// The default `[fabrication] safety_factor`.
+pub const DEFAULT_SAFETY_FACTOR: f64 = 2.0;
+
+/// Default rotational stiffness of the hip's extended stop, N·m/rad (`[actuator]
+/// stop_stiffness`): about a Ø8 × 2 mm Shore-A-70 rubber pad 20 mm from the hip
+/// (docs/loads.md).
+pub const DEFAULT_STOP_STIFFNESS_NM_PER_RAD: f64 = 50.0;
 
 /// The plate's material.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     /// Its name as the sheets print it (`PMMA`; `plate` when the design names none).
     pub name: String,
-    /// Its density from [`MATERIALS`], kg/m³, when it is one of them.
+    /// Its density from [`crate::materials::PLATE_MATERIALS`], kg/m³, when it is one of them.
     pub table_density_kg_m3: Option<f64>,
+    /// Its strength values (the table's, or the design's `modulus_gpa`, `strength_mpa`
+    /// and `bearing_mpa`, which override the table's); `None`: not known, not checked.
+    pub props: Option<crate::materials::Props>,
 }
-
-/// Plate materials by name, with their density, kg/m³ (`[fabrication] material`).
-pub const MATERIALS: &[(&str, f64)] = &[
-    // Cast acrylic: 1.19 g/cm³ (Evonik PLEXIGLAS GS technical data).
-    ("PMMA", 1190.0),
-    // Woven carbon-fibre/epoxy laminate plate: about 1.55 g/cm³ (typical of 0/90 woven
-    // prepreg plate at 55–60 % fibre volume).
-    ("carbon-fibre plate", 1550.0),
-    // 2.70 g/cm³ (ASM Aerospace Specification Metals, aluminium 6061-T6 data sheet).
-    ("aluminium 6061-T6", 2700.0),
-    // Acetal homopolymer: 1.42 g/cm³ (DuPont Delrin 100 product data).
-    ("POM", 1420.0),
-    // Polylactide, solid: 1.24 g/cm³ (NatureWorks Ingeo 4043D data sheet); a print with
-    // less than full infill is lighter: give its `density`.
-    ("PLA print", 1240.0),
-];
 
 /// A stock sheet.
 #[derive(Debug, Clone, PartialEq)]
@@ -1018,24 +1035,28 @@ fn check_layer(src: &Source, layer: &Spanned<i64>, key: &str) -> Result<i64, Des
     Ok(l)
 }
 
-/// The plate's material (`[fabrication] material`): one of [`MATERIALS`], or any short name
-/// beside an explicit `density`.
+/// The plate's material (`[fabrication] material`): one of
+/// [`crate::materials::PLATE_MATERIALS`], or any short name beside an explicit `density`;
+/// its strength values from the table, each overridden by `modulus_gpa`, `strength_mpa`
+/// or `bearing_mpa` where the design gives it.
 fn material_of(src: &Source, f: Option<&FabricationFile>) -> Result<Material, DesignError> {
-    Ok(match f.and_then(|f| f.material.as_ref()) {
-        None => Material { name: "plate".into(), table_density_kg_m3: None },
+    use crate::materials::{PLATE_MATERIALS, Props};
+    let (name, table) = match f.and_then(|f| f.material.as_ref()) {
+        None => ("plate".to_string(), None),
         Some(m) => {
             let given = m.get_ref().trim();
-            match MATERIALS.iter().find(|(n, _)| n.eq_ignore_ascii_case(given)) {
-                Some((n, rho)) => Material { name: (*n).to_string(), table_density_kg_m3: Some(*rho) },
+            match PLATE_MATERIALS.iter().find(|p| p.name.eq_ignore_ascii_case(given)) {
+                Some(p) => (p.name.to_string(), Some(p)),
                 None if f.and_then(|f| f.density.as_ref()).is_some()
                     && !given.is_empty()
                     && given.len() <= 60
                     && !given.contains(|c: char| c.is_control()) =>
                 {
-                    Material { name: given.to_string(), table_density_kg_m3: None }
+                    (given.to_string(), None)
                 }
                 None => {
-                    let names: Vec<String> = MATERIALS.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+                    let names: Vec<String> =
+                        PLATE_MATERIALS.iter().map(|p| format!("\"{}\"", p.name)).collect();
                     return Err(src.error_for(
                         m,
                         "fabrication.material",
@@ -1047,6 +1068,41 @@ fn material_of(src: &Source, f: Option<&FabricationFile>) -> Result<Material, De
                 }
             }
         }
+    };
+    let value = |v: Option<&Num>, key: &str, unit: f64| -> Result<Option<f64>, DesignError> {
+        v.map(|v| src.positive(v, key).map(|x| x * unit)).transpose()
+    };
+    let modulus = value(f.and_then(|f| f.modulus_gpa.as_ref()), "fabrication.modulus_gpa", 1e9)?;
+    let strength = value(f.and_then(|f| f.strength_mpa.as_ref()), "fabrication.strength_mpa", 1e6)?;
+    let bearing = value(f.and_then(|f| f.bearing_mpa.as_ref()), "fabrication.bearing_mpa", 1e6)?;
+    let props = match (
+        modulus.or(table.map(|t| t.modulus_pa)),
+        strength.or(table.map(|t| t.strength_pa)),
+        bearing.or(table.map(|t| t.bearing_pa)),
+    ) {
+        (Some(modulus_pa), Some(strength_pa), Some(bearing_pa)) => {
+            Some(Props { modulus_pa, strength_pa, bearing_pa })
+        }
+        _ => None,
+    };
+    Ok(Material { name, table_density_kg_m3: table.map(|t| t.density_kg_m3), props })
+}
+
+/// The pins' material (`[fabrication] pin_material`), default `steel`.
+fn pin_material_of(
+    src: &Source,
+    f: Option<&FabricationFile>,
+) -> Result<crate::materials::PinMaterial, DesignError> {
+    use crate::materials::PIN_MATERIALS;
+    let Some(m) = f.and_then(|f| f.pin_material.as_ref()) else { return Ok(PIN_MATERIALS[0]) };
+    let given = m.get_ref().trim();
+    PIN_MATERIALS.iter().find(|p| p.name.eq_ignore_ascii_case(given)).copied().ok_or_else(|| {
+        let names: Vec<String> = PIN_MATERIALS.iter().map(|p| format!("\"{}\"", p.name)).collect();
+        src.error_for(
+            m,
+            "fabrication.pin_material",
+            format!("`{given}` is not a pin material synth knows: use one of {}", names.join(", ")),
+        )
     })
 }
 
@@ -1424,8 +1480,18 @@ impl Design {
                     .as_ref()
                     .map(|v| src.positive(v, "actuator.target_takeoff_speed"))
                     .transpose()?,
+                stop_stiffness_nm_per_rad: a
+                    .stop_stiffness
+                    .as_ref()
+                    .map(|v| src.positive(v, "actuator.stop_stiffness"))
+                    .transpose()?
+                    .unwrap_or(DEFAULT_STOP_STIFFNESS_NM_PER_RAD),
             },
-            None => Actuator { spring_nm_per_rad: None, target_takeoff_speed_mps: None },
+            None => Actuator {
+                spring_nm_per_rad: None,
+                target_takeoff_speed_mps: None,
+                stop_stiffness_nm_per_rad: DEFAULT_STOP_STIFFNESS_NM_PER_RAD,
+            },
         };
 
         let l = raw.linkage.as_ref();
@@ -1519,6 +1585,13 @@ impl Design {
                 (None, None) => 1600.0,
             },
             material: material.clone(),
+            pin_material: pin_material_of(src, f)?,
+            safety_factor: get(
+                f.and_then(|f| f.safety_factor.as_ref()),
+                "fabrication.safety_factor",
+                DEFAULT_SAFETY_FACTOR,
+                true,
+            )?,
             layer_gap_m: get(f.and_then(|f| f.layer_gap.as_ref()), "fabrication.layer_gap", 0.5, false)? * MM,
             pin_fit_m: match f.and_then(|f| f.pin_fit.as_ref()) {
                 Some(v) => src.finite(v, "fabrication.pin_fit")?,

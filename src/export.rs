@@ -112,27 +112,38 @@ pub enum ExportError {
 pub fn jump_csv(an: &Analysis) -> Result<String, ExportError> {
     let fail = |e: csv::Error| ExportError::Csv { file: "jump.csv", message: e.to_string() };
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "t_s",
-        "phase",
-        "hip_deg",
-        "toe_tilt_deg",
-        "cg_x_m",
-        "cg_z_m",
-        "cg_vx_mps",
-        "cg_vz_mps",
-        "omega_body_radps",
-        "heel_normal_n",
-        "heel_tangential_n",
-        "toe_normal_n",
-        "toe_tangential_n",
-        "kinetic_j",
-        "potential_j",
-    ])
+    w.write_record(
+        [
+            "t_s",
+            "phase",
+            "hip_deg",
+            "toe_tilt_deg",
+            "cg_x_m",
+            "cg_z_m",
+            "cg_vx_mps",
+            "cg_vz_mps",
+            "omega_body_radps",
+            "heel_normal_n",
+            "heel_tangential_n",
+            "toe_normal_n",
+            "toe_tangential_n",
+            "kinetic_j",
+            "potential_j",
+        ]
+        .into_iter()
+        .map(String::from)
+        .chain(crate::loads::PINS.iter().map(|p| format!("pin_{}_n", p.name().replace(' ', "_")))),
+    )
     .map_err(fail)?;
     if let Ok(run) = &an.jump.linkage_massed {
         let j = &run.jump;
-        for s in &j.samples {
+        let pins = |k: usize| -> Vec<String> {
+            let w = an.loads.as_ref().and_then(|l| l.takeoff.get(k)).and_then(|(_, w)| w.as_ref());
+            (0..crate::loads::PINS.len())
+                .map(|i| w.map_or(String::new(), |w| format!("{}", w.pins[i].norm())))
+                .collect()
+        };
+        for (k, s) in j.samples.iter().enumerate() {
             let phase = j.phases.get(s.phase).map_or("", |p| p.0.as_str());
             let row = [
                 format!("{}", s.t_s),
@@ -151,7 +162,7 @@ pub fn jump_csv(an: &Analysis) -> Result<String, ExportError> {
                 format!("{}", s.kinetic_j),
                 format!("{}", s.potential_j),
             ];
-            w.write_record(&row).map_err(fail)?;
+            w.write_record(row.into_iter().chain(pins(k))).map_err(fail)?;
         }
     }
     csv_text(w).map_err(fail)

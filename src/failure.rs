@@ -114,6 +114,27 @@ pub enum Failure {
         /// Why, as the simulation says it.
         reason: String,
     },
+    /// A part or pin is weaker than the safety factor asks ([`crate::strength`]).
+    Weak {
+        /// The part (`ankle_coupler`) or pin (`knee B pin`).
+        part: String,
+        /// Its material.
+        material: String,
+        /// What it does at its capacity (`buckles`).
+        verb: &'static str,
+        /// Its capacity, N.
+        capacity_n: f64,
+        /// The load, N.
+        load_n: f64,
+        /// The load case.
+        case: &'static str,
+        /// capacity / load.
+        factor: f64,
+        /// `safety_factor`.
+        bound: f64,
+        /// What would hold it.
+        fix: String,
+    },
 }
 
 impl Failure {
@@ -131,6 +152,7 @@ impl Failure {
             Failure::LinkTooLong { fourbar, link, .. } => format!("long {fourbar} {}", link.label()),
             Failure::Interference { parts, .. } => format!("interference {} {}", parts[0], parts[1]),
             Failure::Simulation { .. } => "simulation".into(),
+            Failure::Weak { part, .. } => format!("strength {part}"),
         }
     }
 }
@@ -194,6 +216,10 @@ impl fmt::Display for Failure {
             Failure::Simulation { reason } => {
                 write!(f, "the take-off simulation (linkage, every part's mass) failed: {reason}")
             }
+            Failure::Weak { part, material, verb, capacity_n, load_n, case, factor, bound, fix } => write!(
+                f,
+                "{part} ({material}) {verb} at {capacity_n:.0} N; the {case} gives {load_n:.0} N, a factor of {factor:.2} below safety_factor {bound}: {fix}"
+            ),
         }
     }
 }

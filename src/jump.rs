@@ -335,14 +335,16 @@ struct Inertia {
     c_d: f64,
 }
 
+/// `v` turned by `beta` (CCW).
 #[inline]
-fn rot(beta: f64, v: Vector2<f64>) -> Vector2<f64> {
+pub(crate) fn rot(beta: f64, v: Vector2<f64>) -> Vector2<f64> {
     let (s, c) = beta.sin_cos();
     Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
+/// `v` turned a quarter turn CCW (J v).
 #[inline]
-fn perp(v: Vector2<f64>) -> Vector2<f64> {
+pub(crate) fn perp(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v.y, v.x)
 }
 
@@ -794,6 +796,28 @@ pub struct Sample {
     pub kinetic_j: f64,
     /// Potential energy (gravity, from the toe frame's origin at z = 0, and the hip spring), J.
     pub potential_j: f64,
+    /// The generalised coordinates q = (θ_hip rad, x m, z m, β rad) (the module doc).
+    pub q: [f64; 4],
+    /// Their rates q̇ (rad/s, m/s, m/s, rad/s).
+    pub qd: [f64; 4],
+    /// Their accelerations q̈ in the sample's mode (rad/s², m/s², m/s², rad/s²).
+    pub qdd: [f64; 4],
+}
+
+/// The hip reaching its extended stop: a plastic impact (thesis eq. 3.8), on the ground
+/// (the take-off transition) or in flight after lift-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopImpact {
+    /// Time from the release, s.
+    pub t_s: f64,
+    /// Whether it came after lift-off.
+    pub in_flight: bool,
+    /// q at the impact (the module doc's coordinates).
+    pub q: [f64; 4],
+    /// q̇ just before it.
+    pub qd_before: [f64; 4],
+    /// q̇ just after it.
+    pub qd_after: [f64; 4],
 }
 
 /// How a simulation ended.
@@ -844,6 +868,9 @@ pub struct Jump {
     pub v_body_at_stop_mps: Option<Vector2<f64>>,
     /// Why the simulation stopped short, when it did (ending `Failed`).
     pub failure: Option<String>,
+    /// The hip's impact at its extended stop: at the take-off transition, or, when the
+    /// leg leaves the ground first, in the flight that follows (a massed run only).
+    pub stop_impact: Option<StopImpact>,
 }
 
 impl Jump {
@@ -934,6 +961,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         reached_stop: false,
         v_body_at_stop_mps: None,
         failure: None,
+        stop_impact: None,
     };
     if delay > 0.0 {
         jump.phases.push(("tilt".into(), -delay));
@@ -988,24 +1016,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             .find(|(v, e)| e.always_armed() && *v <= 0.0)
             .map(|(_, e)| *e);
         let seg = Segment { dyn_: &dy, mode, clamp: settings.clamp_toe, log: &log };
-        let mut stepper = Dopri5::from_param(
-            seg,
-            tau,
-            t_end,
-            1e-3,
-            y,
-            RTOL,
-            ATOL,
-            0.9,
-            0.04,
-            0.2,
-            10.0,
-            MAX_STEP_S,
-            0.0,
-            200_000,
-            1000,
-            OutputType::Continuous,
-        );
+        let mut stepper = stepper(seg, tau, t_end, y);
         let mut cont = ContinuousOutputModel::default();
         if due.is_none()
             && let Err(e) = stepper.integrate_with_continuous_output_model(&mut cont)
@@ -1025,35 +1036,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         let seg_end = match (due, hit) {
             (Some(e), _) => (tau, Some(e)),
             (None, None) => (t_end, None),
-            (None, Some((a, b))) => {
-                // Bisection for the earliest event on the dense output.
-                let armed: Vec<bool> = {
-                    let st0 = dense(&cont, a).unwrap_or(y);
-                    dy.events(&st0, &mode, settings.clamp_toe).iter().map(|(v, _)| *v > ARM).collect()
-                };
-                let crossed = |t: f64| -> Option<Event> {
-                    let st = dense(&cont, t)?;
-                    dy.events(&st, &mode, settings.clamp_toe)
-                        .iter()
-                        .zip(&armed)
-                        .find(|((v, _), arm)| **arm && *v <= 0.0)
-                        .map(|((_, e), _)| *e)
-                };
-                let (mut lo, mut hi) = (a, b);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if crossed(mid).is_some() {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                    if hi - lo < 1e-12 {
-                        break;
-                    }
-                }
-                let ev = crossed(hi);
-                (hi, ev)
-            }
+            (None, Some((a, b))) => locate(&dy, &cont, &mode, settings.clamp_toe, &y, a, b),
         };
         // Record samples over this segment.
         let (t_stop, event) = seg_end;
@@ -1109,7 +1092,11 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                     jump.dynamically_stable = (left[0] - left[1]).abs() <= TOGETHER_S;
                     break;
                 }
+                let before = y;
                 y = impact(&dy, &y, hip, settings.clamp_toe);
+                let (q, qd_before) = split(&before);
+                jump.stop_impact =
+                    Some(StopImpact { t_s: t_now, in_flight: false, q, qd_before, qd_after: split(&y).1 });
             }
             Some(Event::Touchdown(_)) => {
                 y = impact(&dy, &y, hip, settings.clamp_toe);
@@ -1149,6 +1136,9 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 jump.liftoff_s = t_now;
                 jump.hip_at_liftoff_rad = y[0];
                 jump.ending = Ending::LiftOff;
+                if !jump.reached_stop && !settings.clamp_toe {
+                    jump.stop_impact = flight_to_stop(&dy, &y, tau, delay);
+                }
             } else {
                 finish_massless(table, &mut jump, &y, t_now);
             }
@@ -1157,6 +1147,95 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         }
     }
     Ok(jump)
+}
+
+/// The integrator of one mode's segment from `t0` to `t1` (the module doc's settings).
+fn stepper<'a, 'b>(seg: Segment<'a, 'b>, t0: f64, t1: f64, y: State) -> Dopri5<f64, State, Segment<'a, 'b>> {
+    Dopri5::from_param(
+        seg,
+        t0,
+        t1,
+        1e-3,
+        y,
+        RTOL,
+        ATOL,
+        0.9,
+        0.04,
+        0.2,
+        10.0,
+        MAX_STEP_S,
+        0.0,
+        200_000,
+        1000,
+        OutputType::Continuous,
+    )
+}
+
+/// The earliest event of a mode in (a, b], by bisection on the dense output to 1e-12 s:
+/// (its time, the event).
+fn locate(
+    dy: &Dynamics,
+    cont: &ContinuousOutputModel<f64, State>,
+    mode: &Mode,
+    clamp: bool,
+    y: &State,
+    a: f64,
+    b: f64,
+) -> (f64, Option<Event>) {
+    let armed: Vec<bool> = {
+        let st0 = dense(cont, a).unwrap_or(*y);
+        dy.events(&st0, mode, clamp).iter().map(|(v, _)| *v > ARM).collect()
+    };
+    let crossed = |t: f64| -> Option<Event> {
+        let st = dense(cont, t)?;
+        dy.events(&st, mode, clamp)
+            .iter()
+            .zip(&armed)
+            .find(|((v, _), arm)| **arm && *v <= 0.0)
+            .map(|((_, e), _)| *e)
+    };
+    let (mut lo, mut hi) = (a, b);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if crossed(mid).is_some() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    (hi, crossed(hi))
+}
+
+/// Longest flight followed after lift-off for the hip to reach its stop, s.
+const FLIGHT_TO_STOP_S: f64 = 0.25;
+
+/// After lift-off (state `y` at internal time `tau`): the flight, hip free, until the hip
+/// reaches its extended stop, and the plastic impact there. `None` where a point touches
+/// down first, the stop is not reached within [`FLIGHT_TO_STOP_S`], or the integrator fails.
+fn flight_to_stop(dy: &Dynamics, y: &State, tau: f64, delay: f64) -> Option<StopImpact> {
+    let mode = Mode { hip: Hip::Free, contacts: [Contact::Off; 2] };
+    let log = RefCell::new(EventLog::default());
+    {
+        let mut l = log.borrow_mut();
+        l.last = dy.events(y, &mode, false).iter().map(|(v, e)| (*v, *v > ARM || e.always_armed())).collect();
+        l.last_t = tau;
+    }
+    let seg = Segment { dyn_: dy, mode, clamp: false, log: &log };
+    let mut stepper = stepper(seg, tau, tau + FLIGHT_TO_STOP_S, *y);
+    let mut cont = ContinuousOutputModel::default();
+    stepper.integrate_with_continuous_output_model(&mut cont).ok()?;
+    let (a, b) = log.borrow().hit?;
+    let (t, event) = locate(dy, &cont, &mode, false, y, a, b);
+    if event != Some(Event::Stop) {
+        return None;
+    }
+    let before = dense(&cont, t)?;
+    let after = impact(dy, &before, Hip::Stopped, false);
+    let (q, v) = split(&before);
+    Some(StopImpact { t_s: t - delay, in_flight: true, q, qd_before: v, qd_after: split(&after).1 })
 }
 
 /// The body's Cg position and velocity (world).
@@ -1207,12 +1286,14 @@ impl Dynamics<'_> {
 fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, clamp: bool) {
     let (pos, vel) = system_cg(dy.table, y);
     let (kinetic_j, potential_j) = dy.energy(y);
+    let (q, v) = split(y);
+    let solved = dy.solve(&q, &v, mode);
     let forces = if mode.on_ground() || clamp {
-        let (q, v) = split(y);
-        dy.solve(&q, &v, mode).map(|(s, _)| dy.forces(mode, &s)).unwrap_or_default()
+        solved.as_ref().map(|(s, _)| dy.forces(mode, s)).unwrap_or_default()
     } else {
         Forces::default()
     };
+    let qdd = solved.map_or([f64::NAN; 4], |(s, _)| s.acc);
     if let Some(r) = friction_ratio(&forces).filter(|_| !clamp) {
         jump.max_friction_ratio = jump.max_friction_ratio.max(r);
     }
@@ -1228,6 +1309,9 @@ fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, c
         forces,
         kinetic_j,
         potential_j,
+        q,
+        qd: v,
+        qdd,
     });
 }
 

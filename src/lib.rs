@@ -18,6 +18,10 @@
 //! - [`parts`]: the one part model (interference shapes, masses, links and drawings).
 //! - [`takeoff`]: take-off estimates, the one spring policy, stability.
 //! - [`jump`]: the take-off simulated: planar rigid bodies with ground contact (docs/jump.md).
+//! - [`loads`]: the pins' forces by Newton–Euler along the jump and at the hip's stop
+//!   (docs/loads.md).
+//! - [`materials`]: the plate and pin materials with their strength values.
+//! - [`strength`]: every part and pin checked against its loads.
 //! - [`frames`]: the link frames of the robot descriptions and composite inertias.
 //! - [`failure`]: broken checks as values.
 //! - [`objective`]: the leg-level objectives (`[linkage] objective`) and the trade-off front.
@@ -54,6 +58,8 @@ pub mod interference;
 pub mod jump;
 pub mod leg;
 pub mod linkage;
+pub mod loads;
+pub mod materials;
 pub mod numeric;
 pub mod objective;
 pub mod output;
@@ -63,6 +69,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod report;
 pub mod stack;
+pub mod strength;
 pub mod study;
 pub mod sweep;
 pub mod synthesis;

@@ -102,6 +102,12 @@ pub struct Analysis {
     pub jump: JumpAnalysis,
     /// The leg-level search, for an objective other than `joints`.
     pub refined: Option<Refined>,
+    /// The pins' loads in every load case ([`crate::loads`]), from the massed linkage's
+    /// jump; `None` where it could not be simulated or the linkage is at a dead point.
+    pub loads: Option<crate::loads::PinLoads>,
+    /// The strength check of every part and pin under those loads ([`crate::strength`]);
+    /// `None` where there are no loads or the material's strength is not known.
+    pub strength: Option<crate::strength::Strength>,
 }
 
 /// The simulated take-off of gear model and linkage, massless and massed (the same four
@@ -332,6 +338,9 @@ impl Analysis {
     pub fn failures(&self) -> Vec<Failure> {
         let mut f = failures(&self.outcomes, &self.verification, &self.interference);
         f.extend(simulation_failure(&self.jump.linkage_massed));
+        if let Some(s) = &self.strength {
+            f.extend(s.failures(&self.design));
+        }
         f
     }
 
@@ -934,7 +943,13 @@ impl Candidate {
             || jump_analysis(design, &linkage),
         );
         let bom = crate::bom::Bom::of(design, &self.stack, takeoff.spring_nm_per_rad);
+        let loads = jump.linkage_massed.as_ref().ok().and_then(|run| {
+            crate::loads::pin_loads(design, &linkage, &run.jump, design.actuator.stop_stiffness_nm_per_rad)
+        });
+        let strength = loads.as_ref().and_then(|l| crate::strength::check(design, &linkage, l));
         Analysis {
+            strength,
+            loads,
             bom,
             design: self.design,
             search: self.search,

@@ -267,6 +267,186 @@ pub struct JumpReport {
     pub failure: Option<String>,
 }
 
+/// One pin's worst force (report.json `loads.pins[]`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PinLoadReport {
+    /// The pin, as the parts sheet names its hole.
+    pub pin: String,
+    /// Its largest force over every load case, N.
+    pub peak_n: f64,
+    /// The load case.
+    pub case: &'static str,
+    /// The instant, s from the release (`null`: the crouch hold, at rest).
+    pub t_s: Option<f64>,
+    /// Its force held in the crouch, N.
+    pub crouch_hold_n: f64,
+    /// Its largest force along the take-off, N.
+    pub takeoff_n: f64,
+    /// Its impulse at the stop, N·s (`null`: the stop is not reached).
+    pub stop_impulse_ns: Option<f64>,
+    /// Its peak force at the stop, N.
+    pub stop_peak_n: Option<f64>,
+}
+
+/// The stop's impact (report.json `loads.stop`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StopReport {
+    /// When, s from the release.
+    pub t_s: f64,
+    /// Whether it came after lift-off.
+    pub in_flight: bool,
+    /// The hip's rate taken up, rad/s.
+    pub hip_rate_radps: f64,
+    /// The stop's impulse, N·m·s.
+    pub impulse_nms: f64,
+    /// The hip's effective inertia, kg·m².
+    pub inertia_kgm2: f64,
+    /// The stop's stiffness used, N·m/rad (`[actuator] stop_stiffness`).
+    pub stiffness_nm_per_rad: f64,
+    /// Its peak torque, N·m.
+    pub peak_torque_nm: f64,
+    /// How long it takes, s.
+    pub duration_s: f64,
+}
+
+/// The pins' loads (report.json `loads`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LoadsReport {
+    /// Every pin's worst case.
+    pub pins: Vec<PinLoadReport>,
+    /// The stop's impact.
+    pub stop: Option<StopReport>,
+    /// How they are found.
+    pub note: &'static str,
+}
+
+/// One part's worst strength check (report.json `strength.parts[]`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PartStrengthReport {
+    /// The part or pin.
+    pub part: String,
+    /// How it fails first.
+    pub mode: &'static str,
+    /// At which hole or joint, when it matters.
+    pub at: Option<String>,
+    /// The load, N.
+    pub load_n: f64,
+    /// The capacity, N.
+    pub capacity_n: f64,
+    /// capacity / load.
+    pub factor: f64,
+    /// The load case.
+    pub case: &'static str,
+    /// The instant, s from the release (`null`: the crouch hold).
+    pub t_s: Option<f64>,
+}
+
+/// The strength check (report.json `strength`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StrengthReport {
+    /// The plate's material.
+    pub material: String,
+    /// The pins' material.
+    pub pin_material: String,
+    /// The factor every part must reach.
+    pub safety_factor: f64,
+    /// Whether every part reaches it.
+    pub passed: bool,
+    /// The weakest part.
+    pub weakest: Option<String>,
+    /// Every part and pin, its worst case.
+    pub parts: Vec<PartStrengthReport>,
+    /// Why there is no check, when there is none.
+    pub not_checked: Option<String>,
+}
+
+fn loads_report(an: &Analysis) -> Option<LoadsReport> {
+    let l = an.loads.as_ref()?;
+    let pins = crate::loads::PINS
+        .iter()
+        .enumerate()
+        .filter_map(|(i, pin)| {
+            let w = l.worst(i)?;
+            let takeoff_n = l
+                .takeoff
+                .iter()
+                .filter_map(|(_, w)| w.as_ref())
+                .map(|w| w.pins[i].norm())
+                .fold(0.0, f64::max);
+            Some(PinLoadReport {
+                pin: pin.name(),
+                peak_n: w.force_n.norm(),
+                case: w.case.name(),
+                t_s: w.t_s.is_finite().then_some(w.t_s),
+                crouch_hold_n: l.crouch_hold.pins[i].norm(),
+                takeoff_n,
+                stop_impulse_ns: l.stop.as_ref().map(|s| s.pin_impulses_ns[i].norm()),
+                stop_peak_n: l.stop.as_ref().map(|s| s.pin_peaks_n[i].norm()),
+            })
+        })
+        .collect();
+    Some(LoadsReport {
+        pins,
+        stop: l.stop.as_ref().map(|s| StopReport {
+            t_s: s.t_s,
+            in_flight: s.in_flight,
+            hip_rate_radps: s.hip_rate_radps,
+            impulse_nms: s.impulse_nms,
+            inertia_kgm2: s.inertia_kgm2,
+            stiffness_nm_per_rad: s.stiffness_nm_per_rad,
+            peak_torque_nm: s.peak_torque_nm,
+            duration_s: s.duration_s,
+        }),
+        note: "Newton–Euler for every rigid body along the massed linkage's jump (docs/loads.md); forces in N, the pin's force on the part nearer the body",
+    })
+}
+
+fn strength_report(an: &Analysis) -> StrengthReport {
+    let f = &an.design.fabrication;
+    match &an.strength {
+        Some(s) => StrengthReport {
+            material: s.material.clone(),
+            pin_material: s.pin_material.clone(),
+            safety_factor: s.safety_factor,
+            passed: s.failing().next().is_none(),
+            weakest: s.weakest().map(|p| p.part.clone()),
+            parts: s
+                .parts
+                .iter()
+                .map(|p| PartStrengthReport {
+                    part: p.part.clone(),
+                    mode: p.mode.name(),
+                    at: p.at.clone(),
+                    load_n: p.load_n,
+                    capacity_n: p.capacity_n,
+                    factor: p.factor,
+                    case: p.case.name(),
+                    t_s: p.t_s,
+                })
+                .collect(),
+            not_checked: None,
+        },
+        None => StrengthReport {
+            material: f.material.name.clone(),
+            pin_material: f.pin_material.name.to_string(),
+            safety_factor: f.safety_factor,
+            passed: true,
+            weakest: None,
+            parts: Vec::new(),
+            not_checked: Some(if an.loads.is_none() {
+                "no loads: the massed linkage's jump could not be simulated".into()
+            } else if f.material.props.is_none() && f.material.name == "plate" {
+                "no material: name [fabrication] material (PMMA, carbon-fibre plate, aluminium 6061-T6, POM, PLA print) to check every part".into()
+            } else {
+                format!(
+                    "{} has no strength values: give [fabrication] modulus_gpa, strength_mpa and bearing_mpa",
+                    f.material.name
+                )
+            }),
+        },
+    }
+}
+
 /// The four simulated take-offs.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(missing_docs)]
@@ -483,6 +663,10 @@ pub struct Report {
     pub stability: std::collections::BTreeMap<&'static str, StabilityReport>,
     /// The simulated take-off (docs/jump.md).
     pub jump: JumpSection,
+    /// The pins' loads (docs/loads.md); `null` where the jump could not be simulated.
+    pub loads: Option<LoadsReport>,
+    /// The strength check of every part and pin (docs/loads.md).
+    pub strength: StrengthReport,
     /// The linkage's joint angles along the stroke (crouch to extended, 201 samples).
     pub path: PathReport,
     /// What the synthesis minimised and what it found.
@@ -720,6 +904,8 @@ impl Report {
                     .filter_map(|(run, r)| r.as_ref().err().map(|e| NotSimulated { run, reason: e.to_string() }))
                     .collect(),
             },
+            loads: loads_report(an),
+            strength: strength_report(an),
             path: path_report(an),
             objective: objective_report(an),
             passed: an.passed(),
@@ -915,6 +1101,7 @@ impl Report {
         self.stack_markdown(&mut o);
         self.takeoff_markdown(&mut o);
         self.jump_markdown(&mut o);
+        self.strength_markdown(&mut o);
         if self.passed {
             let _ = writeln!(o, "Result: PASS");
         } else {
@@ -934,6 +1121,92 @@ impl Report {
 }
 
 impl Report {
+    /// The pins' loads and the strength table.
+    fn strength_markdown(&self, o: &mut String) {
+        let when = |case: &str, t: Option<f64>| match t {
+            Some(t) => format!("{case}, t = {:.1} ms", t * 1e3),
+            None => case.to_string(),
+        };
+        if let Some(l) = &self.loads {
+            let _ = writeln!(
+                o,
+                "## Pin loads (Newton–Euler along the massed linkage's jump)
+"
+            );
+            if let Some(s) = &l.stop {
+                let _ = writeln!(
+                    o,
+                    "The hip reaches its extended stop {} at t = {:.1} ms, at {:.1} rad/s: an impulse of {:.2} mN·m·s; against a stop of {:.0} N·m/rad (`[actuator] stop_stiffness`) it peaks at {:.2} N·m over {:.1} ms.\n",
+                    if s.in_flight { "in flight" } else { "on the ground" },
+                    s.t_s * 1e3,
+                    s.hip_rate_radps.abs(),
+                    s.impulse_nms.abs() * 1e3,
+                    s.stiffness_nm_per_rad,
+                    s.peak_torque_nm,
+                    s.duration_s * 1e3
+                );
+            }
+            let _ =
+                writeln!(o, "| pin | crouch hold N | take-off N | stop N·s | stop peak N | worst N | when |");
+            let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---|");
+            let opt = |v: Option<f64>, scale: f64, p: usize| {
+                v.map_or("–".to_string(), |v| format!("{:.*}", p, v * scale))
+            };
+            for p in &l.pins {
+                let _ = writeln!(
+                    o,
+                    "| {} | {:.1} | {:.1} | {} | {} | {:.1} | {} |",
+                    p.pin,
+                    p.crouch_hold_n,
+                    p.takeoff_n,
+                    opt(p.stop_impulse_ns, 1.0, 4),
+                    opt(p.stop_peak_n, 1.0, 1),
+                    p.peak_n,
+                    when(p.case, p.t_s)
+                );
+            }
+            o.push('\n');
+        }
+        let s = &self.strength;
+        let _ = writeln!(
+            o,
+            "## Strength ({}, {} pins, safety factor {})\n",
+            s.material, s.pin_material, s.safety_factor
+        );
+        if let Some(why) = &s.not_checked {
+            let _ = writeln!(o, "Not checked: {why}.\n");
+            return;
+        }
+        if let Some(w) = s.parts.iter().min_by(|a, b| a.factor.total_cmp(&b.factor)) {
+            let _ = writeln!(
+                o,
+                "Weakest: {} in {}{}, factor {:.2} ({}).\n",
+                w.part,
+                w.mode,
+                w.at.as_ref().map_or(String::new(), |a| format!(" at the {a}")),
+                w.factor,
+                when(w.case, w.t_s)
+            );
+        }
+        let _ = writeln!(o, "| part | mode | at | load N | capacity N | factor | case |");
+        let _ = writeln!(o, "|---|---|---|---:|---:|---:|---|");
+        for p in &s.parts {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {:.1} | {:.1} | {:.2}{} | {} |",
+                p.part,
+                p.mode,
+                p.at.as_deref().unwrap_or(""),
+                p.load_n,
+                p.capacity_n,
+                p.factor,
+                if p.factor < s.safety_factor { " ✗" } else { "" },
+                when(p.case, p.t_s)
+            );
+        }
+        o.push('\n');
+    }
+
     /// The plate stack: the layers with their plates, the pins with what they pass
     /// through.
     fn stack_markdown(&self, o: &mut String) {

@@ -411,7 +411,7 @@ pub fn mjcf(
         x.empty(
             "connect",
             &[
-                ("name", format!("{}_loop", spec.label)),
+                ("name", format!("{}_B", spec.label)),
                 ("body1", Rigid::Coupler(spec.name).name()),
                 ("body2", output_rigid(spec.name).name()),
                 ("anchor", format!("{} 0 0", g(cl))),
