@@ -49,7 +49,14 @@ fn main() {
             drop(urdf::mechanism_urdf(&d, l, &an.takeoff.layout))
         });
         time("  <name>.xml", &mut || {
-            drop(mjcf::mjcf(&d, l, &an.takeoff.layout, an.takeoff.spring_nm_per_rad, an.jump.hold_s(&d)))
+            drop(mjcf::mjcf(
+                &d,
+                l,
+                &an.takeoff.layout,
+                an.takeoff.spring_nm_per_rad,
+                an.jump.hold_s(&d),
+                None,
+            ))
         });
         time("  view.html", &mut || drop(view::view_html(&an)));
         time("  error.svg", &mut || drop(svg::error_plot(&an)));

@@ -64,6 +64,9 @@ pub fn numeric_keys() -> &'static [&'static str] {
             "jump.delay_s",
             "jump.target_angle_deg",
             "jump.friction",
+            "landing.drop_height_m",
+            "landing.pitch_deg",
+            "landing.forward_speed_mps",
         ]);
         k
     })
@@ -77,6 +80,9 @@ pub fn key_label(key: &str) -> String {
         "jump.delay_s" => "s",
         "jump.target_angle_deg" => "°",
         "jump.friction" => "–",
+        "landing.drop_height_m" => "m",
+        "landing.pitch_deg" => "°",
+        "landing.forward_speed_mps" => "m/s",
         _ => limits_of(key).map_or("–", |(_, _, u)| if u.is_empty() { "–" } else { u }),
     };
     let parts: Vec<&str> = key.split('.').collect();
@@ -91,6 +97,9 @@ pub fn key_label(key: &str) -> String {
         ["mass", "parts", seg] => format!("{} mass", words(seg)),
         ["jump", "delay_s"] => "hold at the crouch".to_string(),
         ["jump", "target_angle_deg"] => "target take-off angle".to_string(),
+        ["landing", "drop_height_m"] => "landing drop".to_string(),
+        ["landing", "pitch_deg"] => "landing pitch".to_string(),
+        ["landing", "forward_speed_mps"] => "landing forward speed".to_string(),
         [.., last] => words(last),
         [] => String::new(),
     };
@@ -210,8 +219,23 @@ pub struct DesignFile {
     pub body: Option<BodyFile>,
     /// `[jump]`: the take-off simulation.
     pub jump: Option<JumpFile>,
+    /// `[landing]`: the landing simulation.
+    pub landing: Option<LandingFile>,
     /// `[export]`: what the robot descriptions carry.
     pub export: Option<ExportFile>,
+}
+
+/// `[landing]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct LandingFile {
+    /// m the lowest contact point falls before it meets the ground.
+    pub drop_height_m: Option<Num>,
+    /// degrees, the toe's pitch as it meets the ground (CCW +: toe tip up).
+    pub pitch_deg: Option<Num>,
+    /// m/s forward as it meets the ground.
+    pub forward_speed_mps: Option<Num>,
 }
 
 /// `[export]`.
@@ -966,6 +990,22 @@ pub struct JumpSettings {
     pub friction: f64,
 }
 
+/// The landing simulation's settings (`[landing]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandingSettings {
+    /// Height the robot falls from, m: the lowest contact point's, above the ground.
+    pub drop_height_m: f64,
+    /// The toe's pitch as it meets the ground, rad (CCW +).
+    pub pitch_rad: f64,
+    /// Forward speed as it meets the ground, m/s.
+    pub forward_speed_mps: f64,
+}
+
+/// The default `[landing] drop_height_m`, m.
+pub const DEFAULT_DROP_HEIGHT_M: f64 = 0.1;
+/// The highest drop synth simulates, m.
+pub const MAX_DROP_HEIGHT_M: f64 = 10.0;
+
 /// A validated design in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
@@ -989,6 +1029,8 @@ pub struct Design {
     pub body: Body,
     /// The take-off simulation's settings.
     pub jump: JumpSettings,
+    /// The landing simulation's settings.
+    pub landing: LandingSettings,
     /// Export settings.
     pub export: ExportSettings,
     /// Each four-bar's problem (knee, ankle, tmt), resolved once here from the segments,
@@ -1742,6 +1784,22 @@ impl Design {
             },
         };
 
+        let lf = raw.landing.as_ref();
+        let landing = LandingSettings {
+            drop_height_m: match lf.and_then(|l| l.drop_height_m.as_ref()) {
+                Some(v) => in_range(v, "landing.drop_height_m", 0.0, MAX_DROP_HEIGHT_M, false)?,
+                None => DEFAULT_DROP_HEIGHT_M,
+            },
+            pitch_rad: match lf.and_then(|l| l.pitch_deg.as_ref()) {
+                Some(v) => in_range(v, "landing.pitch_deg", -45.0, 45.0, false)?.to_radians(),
+                None => 0.0,
+            },
+            forward_speed_mps: match lf.and_then(|l| l.forward_speed_mps.as_ref()) {
+                Some(v) => in_range(v, "landing.forward_speed_mps", -10.0, 10.0, false)?,
+                None => 0.0,
+            },
+        };
+
         let collisions = match raw.export.as_ref().and_then(|e| e.collisions.as_ref()) {
             None => Collisions::Layers,
             Some(c) => {
@@ -1774,6 +1832,7 @@ impl Design {
             fabrication,
             body,
             jump,
+            landing,
             export,
             warnings,
         })
@@ -1909,6 +1968,9 @@ mod tests {
             "jump.delay_s",
             "jump.target_angle_deg",
             "jump.friction",
+            "landing.drop_height_m",
+            "landing.pitch_deg",
+            "landing.forward_speed_mps",
         ];
         assert_eq!(numeric_keys(), today);
     }

@@ -110,7 +110,25 @@ pub enum ExportError {
 /// `jump.csv`: the simulated take-off of the linkage with every part's mass, one row per
 /// sample (every 0.5 ms and at lift-off), written with the csv crate.
 pub fn jump_csv(an: &Analysis) -> Result<String, ExportError> {
-    let fail = |e: csv::Error| ExportError::Csv { file: "jump.csv", message: e.to_string() };
+    let run = an.jump.linkage_massed.as_ref().ok().map(|r| &r.jump);
+    let pins = an.loads.as_ref().map(|l| l.takeoff.as_slice());
+    run_csv("jump.csv", run, pins)
+}
+
+/// `landing.csv`: the simulated landing, as jump.csv (every 0.2 ms, times from touch-down).
+pub fn landing_csv(an: &Analysis) -> Result<String, ExportError> {
+    let run = an.jump.landing.as_ref().ok().map(|l| &l.run);
+    let pins = an.loads.as_ref().map(|l| l.landing.as_slice());
+    run_csv("landing.csv", run, pins)
+}
+
+/// One simulated run as csv, with each pin's force at each sample.
+fn run_csv(
+    file: &'static str,
+    run: Option<&crate::jump::Jump>,
+    pin_loads: Option<&[(f64, Option<crate::loads::Wrenches>)]>,
+) -> Result<String, ExportError> {
+    let fail = |e: csv::Error| ExportError::Csv { file, message: e.to_string() };
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(
         [
@@ -135,10 +153,9 @@ pub fn jump_csv(an: &Analysis) -> Result<String, ExportError> {
         .chain(crate::loads::PINS.iter().map(|p| format!("pin_{}_n", p.name().replace(' ', "_")))),
     )
     .map_err(fail)?;
-    if let Ok(run) = &an.jump.linkage_massed {
-        let j = &run.jump;
+    if let Some(j) = run {
         let pins = |k: usize| -> Vec<String> {
-            let w = an.loads.as_ref().and_then(|l| l.takeoff.get(k)).and_then(|(_, w)| w.as_ref());
+            let w = pin_loads.and_then(|l| l.get(k)).and_then(|(_, w)| w.as_ref());
             (0..crate::loads::PINS.len())
                 .map(|i| w.map_or(String::new(), |w| format!("{}", w.pins[i].norm())))
                 .collect()
@@ -252,7 +269,14 @@ pub fn files(an: &Analysis) -> Made {
         file(format!("{n}_gear.urdf"), || urdf::gear_urdf(d, gear_layout)),
         file(format!("{n}_loops.json"), || urdf::loops_json(d, &an.linkage, &an.takeoff.layout)),
         file(format!("{n}.xml"), || {
-            mjcf::mjcf(d, &an.linkage, &an.takeoff.layout, an.takeoff.spring_nm_per_rad, an.jump.hold_s(d))
+            mjcf::mjcf(
+                d,
+                &an.linkage,
+                &an.takeoff.layout,
+                an.takeoff.spring_nm_per_rad,
+                an.jump.hold_s(d),
+                an.jump.landing.as_ref().ok().map(|l| (l.start_q, l.start_qd)).as_ref(),
+            )
         }),
         text("assembly.svg".into(), || svg::assembly(an)),
         text("stack.svg".into(), || stack::stack_svg(an)),
@@ -262,7 +286,9 @@ pub fn files(an: &Analysis) -> Made {
         text("construction.svg".into(), || svg::construction(an)),
         text("error.svg".into(), || svg::error_plot(an)),
         text("jump.svg".into(), || svg::jump(an)),
+        text("landing.svg".into(), || chrono::landing(an)),
         file("jump.csv".into(), || jump_csv(an)),
+        file("landing.csv".into(), || landing_csv(an)),
         text("view.html".into(), || view::view_html(an)),
     ];
     if let Some(cut) = &cut {

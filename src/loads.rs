@@ -271,6 +271,10 @@ pub enum LoadCase {
     TakeOff,
     /// The hip reaching its extended stop (an impact, with the stop's stiffness).
     StopImpact,
+    /// Along the landing simulation, from touch-down (`[landing]`).
+    Landing,
+    /// A landing's hip reaching its crouch stop (an impact, with the stop's stiffness).
+    CrouchStop,
 }
 
 impl LoadCase {
@@ -280,6 +284,8 @@ impl LoadCase {
             LoadCase::CrouchHold => "crouch hold",
             LoadCase::TakeOff => "take-off",
             LoadCase::StopImpact => "stop impact",
+            LoadCase::Landing => "landing",
+            LoadCase::CrouchStop => "landing crouch stop",
         }
     }
 }
@@ -329,11 +335,47 @@ pub struct PinLoads {
     pub crouch_hold: Wrenches,
     /// Every recorded instant of the take-off, one per sample of the jump: (t s, the
     /// forces; `None` at a dead point).
-    pub takeoff: Vec<(f64, Option<Wrenches>)>,
+    pub takeoff: Series,
     /// q of each take-off sample (the module doc's coordinates).
     pub takeoff_q: Vec<[f64; 4]>,
     /// The stop's impact, when the jump reaches the stop.
     pub stop: Option<StopLoads>,
+    /// Every recorded instant of the landing, one per sample: (t s from touch-down, the
+    /// forces); empty where the landing could not be simulated.
+    pub landing: Series,
+    /// q of each landing sample.
+    pub landing_q: Vec<[f64; 4]>,
+    /// The landing's crouch-stop impact, when the hip reaches it.
+    pub crouch_stop: Option<StopLoads>,
+}
+
+/// The forces at every instant of a simulated motion: (t s, the forces; `None` at a dead
+/// point).
+pub type Series = Vec<(f64, Option<Wrenches>)>;
+
+/// The forces at every sample of a simulated motion, and each sample's q.
+fn series(linkage: &LegLinkage, parts: &Parts, samples: &[Sample]) -> (Series, Vec<[f64; 4]>) {
+    let w = samples
+        .iter()
+        .map(|s| {
+            let w = s
+                .qdd
+                .iter()
+                .all(|v| v.is_finite())
+                .then(|| Kinematics::at(linkage, parts, s.q[0])?.solve(&s.q, &s.qd, &s.qdd))
+                .flatten();
+            (s.t_s, w)
+        })
+        .collect();
+    (w, samples.iter().map(|s| s.q).collect())
+}
+
+/// The worst instant of one pin along a series.
+fn series_peak(series: &[(f64, Option<Wrenches>)], i: usize) -> Option<(f64, Vector2<f64>)> {
+    series
+        .iter()
+        .filter_map(|(t, w)| Some((*t, w.as_ref()?.pins[i])))
+        .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
 }
 
 impl PinLoads {
@@ -346,16 +388,17 @@ impl PinLoads {
                 i,
                 CasePeak { case: LoadCase::CrouchHold, t_s: f64::NAN, force_n: self.crouch_hold.pins[i] },
             ));
-            if let Some((t, w)) = self
-                .takeoff
-                .iter()
-                .filter_map(|(t, w)| Some((*t, w.as_ref()?)))
-                .max_by(|a, b| a.1.pins[i].norm().total_cmp(&b.1.pins[i].norm()))
-            {
-                out.push((i, CasePeak { case: LoadCase::TakeOff, t_s: t, force_n: w.pins[i] }));
+            for (case, ser) in [(LoadCase::TakeOff, &self.takeoff), (LoadCase::Landing, &self.landing)] {
+                if let Some((t, f)) = series_peak(ser, i) {
+                    out.push((i, CasePeak { case, t_s: t, force_n: f }));
+                }
             }
-            if let Some(s) = &self.stop {
-                out.push((i, CasePeak { case: LoadCase::StopImpact, t_s: s.t_s, force_n: s.pin_peaks_n[i] }));
+            for (case, stop) in
+                [(LoadCase::StopImpact, &self.stop), (LoadCase::CrouchStop, &self.crouch_stop)]
+            {
+                if let Some(s) = stop {
+                    out.push((i, CasePeak { case, t_s: s.t_s, force_n: s.pin_peaks_n[i] }));
+                }
             }
         }
         out
@@ -371,12 +414,14 @@ impl PinLoads {
     }
 }
 
-/// The pins' loads of a linkage's massed jump (the design's hold; `stop_stiffness` for the
-/// stop's peak). `None` where the linkage is at a dead point in the crouch.
+/// The pins' loads of a linkage's massed jump (the design's hold) and landing
+/// (`stop_stiffness` for the stops' peaks). `None` where the linkage is at a dead point
+/// in the crouch.
 pub fn pin_loads(
     design: &Design,
     linkage: &LegLinkage,
     jump: &Jump,
+    landing: Option<&crate::jump::landing::Landing>,
     stop_stiffness_nm_per_rad: f64,
 ) -> Option<PinLoads> {
     let parts = Parts::for_linkage(design, linkage.link_lengths());
@@ -384,23 +429,15 @@ pub fn pin_loads(
     let rest = Kinematics::at(linkage, &parts, hc)?;
     let q0 = [hc, 0.0, design.fabrication.link_width_m / 2.0, 0.0];
     let crouch_hold = rest.solve(&q0, &[0.0; 4], &[0.0; 4])?;
-    let takeoff = jump
-        .samples
-        .iter()
-        .map(|s: &Sample| {
-            let w = s
-                .qdd
-                .iter()
-                .all(|v| v.is_finite())
-                .then(|| Kinematics::at(linkage, &parts, s.q[0])?.solve(&s.q, &s.qd, &s.qdd))
-                .flatten();
-            (s.t_s, w)
-        })
-        .collect();
+    let (takeoff, takeoff_q) = series(linkage, &parts, &jump.samples);
     let stop =
         jump.stop_impact.as_ref().and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));
-    let takeoff_q = jump.samples.iter().map(|s| s.q).collect();
-    Some(PinLoads { crouch_hold, takeoff, takeoff_q, stop })
+    let (landing_series, landing_q) =
+        landing.map_or((vec![], vec![]), |l| series(linkage, &parts, &l.run.samples));
+    let crouch_stop = landing
+        .and_then(|l| l.crouch_impact.as_ref())
+        .and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));
+    Some(PinLoads { crouch_hold, takeoff, takeoff_q, stop, landing: landing_series, landing_q, crouch_stop })
 }
 
 fn stop_loads(linkage: &LegLinkage, parts: &Parts, imp: &StopImpact, k: f64) -> Option<StopLoads> {

@@ -123,6 +123,8 @@ pub struct JumpAnalysis {
     pub linkage: Result<JumpRun, JumpError>,
     /// Linkage, every part massive.
     pub linkage_massed: Result<JumpRun, JumpError>,
+    /// The landing of the linkage with every part's mass (`[landing]`, docs/landing.md).
+    pub landing: Result<crate::jump::landing::Landing, JumpError>,
 }
 
 /// One simulated take-off and, with `[jump] target_angle_deg`, how its hold was found.
@@ -166,33 +168,44 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
     use crate::jump::Model;
     let run = |model: Model, massed: bool| jump_run(design, model, massed);
     let lk = Model::Linkage(linkage);
-    // Four independent simulations, side by side.
-    let ((gear, gear_massed), (linkage, linkage_massed)) = rayon::join(
+    // The massed linkage's take-off and landing share its table.
+    let massed = || match crate::jump::Table::new(design, lk, true) {
+        Some(t) => rayon::join(
+            || jump_run_on(design, &t),
+            || crate::jump::landing::land(design, &t, &design.landing),
+        ),
+        None => (Err(JumpError::NoTable), Err(JumpError::NoTable)),
+    };
+    // Five independent simulations, side by side.
+    let ((gear, gear_massed), (linkage, (linkage_massed, landing))) = rayon::join(
         || rayon::join(|| run(Model::Gear, false), || run(Model::Gear, true)),
-        || rayon::join(|| run(lk, false), || run(lk, true)),
+        || rayon::join(|| run(lk, false), massed),
     );
-    JumpAnalysis { gear, gear_massed, linkage, linkage_massed }
+    JumpAnalysis { gear, gear_massed, linkage, linkage_massed, landing }
 }
 
 /// One simulated take-off of a model, massless or massed, at the design's hold or the
 /// one solved for its target angle; the error says why it cannot be simulated.
 fn jump_run(design: &Design, model: crate::jump::Model, massed: bool) -> Result<JumpRun, JumpError> {
-    use crate::jump::{DelaySolve, Settings, Table, simulate, solve_delay};
-    let table = Table::new(design, model, massed).ok_or(JumpError::NoTable)?;
+    let table = crate::jump::Table::new(design, model, massed).ok_or(JumpError::NoTable)?;
+    jump_run_on(design, &table)
+}
+
+/// [`jump_run`] on a table already made.
+fn jump_run_on(design: &Design, table: &crate::jump::Table) -> Result<JumpRun, JumpError> {
+    use crate::jump::{DelaySolve, Settings, simulate, solve_delay};
     let settings = Settings::of(design);
     match design.jump.target_angle_rad {
-        Some(target) => match solve_delay(design, &table, target)? {
+        Some(target) => match solve_delay(design, table, target)? {
             DelaySolve::Found(d, j) => Ok(JumpRun { jump: *j, solved_delay_s: Some(d), unreachable: None }),
             DelaySolve::Unreachable(why) => {
-                let jump = simulate(design, &table, &settings)?;
+                let jump = simulate(design, table, &settings)?;
                 Ok(JumpRun { jump, solved_delay_s: None, unreachable: Some(why) })
             }
         },
-        None => Ok(JumpRun {
-            jump: simulate(design, &table, &settings)?,
-            solved_delay_s: None,
-            unreachable: None,
-        }),
+        None => {
+            Ok(JumpRun { jump: simulate(design, table, &settings)?, solved_delay_s: None, unreachable: None })
+        }
     }
 }
 
@@ -928,6 +941,14 @@ impl Candidate {
         jump_run(&self.design, crate::jump::Model::Linkage(&self.linkage), true)
     }
 
+    /// The landing of the linkage with every part's mass: what [`Analysis::jump`]`.landing`
+    /// holds.
+    pub fn landing_massed(&self) -> Result<crate::jump::landing::Landing, JumpError> {
+        let table = crate::jump::Table::new(&self.design, crate::jump::Model::Linkage(&self.linkage), true)
+            .ok_or(JumpError::NoTable)?;
+        crate::jump::landing::land(&self.design, &table, &self.design.landing)
+    }
+
     /// The whole analysis of the leg: the take-off estimates, the stroke path and the
     /// simulated jumps added.
     pub fn analysis(self, refined: Option<Refined>) -> Analysis {
@@ -944,7 +965,13 @@ impl Candidate {
         );
         let bom = crate::bom::Bom::of(design, &self.stack, takeoff.spring_nm_per_rad);
         let loads = jump.linkage_massed.as_ref().ok().and_then(|run| {
-            crate::loads::pin_loads(design, &linkage, &run.jump, design.actuator.stop_stiffness_nm_per_rad)
+            crate::loads::pin_loads(
+                design,
+                &linkage,
+                &run.jump,
+                jump.landing.as_ref().ok(),
+                design.actuator.stop_stiffness_nm_per_rad,
+            )
         });
         let strength = loads.as_ref().and_then(|l| crate::strength::check(design, &linkage, l));
         Analysis {

@@ -342,21 +342,26 @@ pub fn panels(
                 continue;
             }
             let shade = ["#f2f2f2", "#e3e3e3"][k % 2];
-            pg = pg
-                .add(
-                    Rectangle::new()
-                        .set("x", r(xa))
-                        .set("y", r(y0))
-                        .set("width", r(xb - xa))
-                        .set("height", r(panel_h))
-                        .set("fill", shade),
-                )
-                .add(
-                    text(0.5 * (xa + xb), y0 - 0.7, 2.0, name.clone())
+            pg = pg.add(
+                Rectangle::new()
+                    .set("x", r(xa))
+                    .set("y", r(y0))
+                    .set("width", r(xb - xa))
+                    .set("height", r(panel_h))
+                    .set("fill", shade),
+            );
+            // Its label above the frame, where it fits its band and clears the title.
+            let half_w = 0.5 * 0.6 * 2.0 * name.chars().count() as f64;
+            let mid = 0.5 * (xa + xb);
+            let title_end = px0 + 0.6 * 3.2 * panel.title.chars().count() as f64;
+            if 2.0 * half_w <= xb - xa + 1.0 && mid - half_w > title_end {
+                pg = pg.add(
+                    text(mid, y0 - 0.7, 2.0, name.clone())
                         .set("text-anchor", "middle")
                         .set("class", "band-label")
                         .set("fill", "#555"),
                 );
+            }
         }
         let mut pg = frame.axes(pg, &panel.title, x_label);
         let clip = format!("clip-panel-{pi}");

@@ -286,6 +286,10 @@ pub struct PinLoadReport {
     pub stop_impulse_ns: Option<f64>,
     /// Its peak force at the stop, N.
     pub stop_peak_n: Option<f64>,
+    /// Its largest force along the landing, N.
+    pub landing_n: Option<f64>,
+    /// Its peak force at the landing's crouch stop, N.
+    pub crouch_stop_peak_n: Option<f64>,
 }
 
 /// The stop's impact (report.json `loads.stop`).
@@ -382,6 +386,14 @@ fn loads_report(an: &Analysis) -> Option<LoadsReport> {
                 takeoff_n,
                 stop_impulse_ns: l.stop.as_ref().map(|s| s.pin_impulses_ns[i].norm()),
                 stop_peak_n: l.stop.as_ref().map(|s| s.pin_peaks_n[i].norm()),
+                landing_n: (!l.landing.is_empty()).then(|| {
+                    l.landing
+                        .iter()
+                        .filter_map(|(_, w)| w.as_ref())
+                        .map(|w| w.pins[i].norm())
+                        .fold(0.0, f64::max)
+                }),
+                crouch_stop_peak_n: l.crouch_stop.as_ref().map(|s| s.pin_peaks_n[i].norm()),
             })
         })
         .collect();
@@ -445,6 +457,85 @@ fn strength_report(an: &Analysis) -> StrengthReport {
             }),
         },
     }
+}
+
+/// The simulated landing (report.json `landing`, docs/landing.md).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LandingReport {
+    /// The drop, m.
+    pub drop_height_m: f64,
+    /// The toe's pitch at touch-down, degrees.
+    pub pitch_deg: f64,
+    /// Forward speed at touch-down, m/s.
+    pub forward_speed_mps: f64,
+    /// How it ends: `rebound`, `settles`, `falls` or `failed`.
+    pub ending: &'static str,
+    /// The ground's impulse at touch-down, N·s.
+    pub touchdown_impulse_ns: f64,
+    /// Peak ground force between impacts, N.
+    pub peak_ground_force_n: f64,
+    /// The same, in the robot's weights.
+    pub peak_ground_force_weights: f64,
+    /// When, s from touch-down.
+    pub peak_at_s: f64,
+    /// The hip's deepest angle (toward the crouch), degrees.
+    pub min_hip_deg: f64,
+    /// Whether the hip reaches its crouch stop.
+    pub hits_crouch_stop: bool,
+    /// When, s from touch-down.
+    pub crouch_stop_at_s: Option<f64>,
+    /// The crouch stop's impulse on the hip, N·m·s.
+    pub crouch_stop_impulse_nms: Option<f64>,
+    /// `no`, `forward` or `back`.
+    pub tips: &'static str,
+    /// The Cg's upward speed at the rebound's lift-off, m/s (0: no rebound).
+    pub rebound_mps: f64,
+    /// How high the Cg rises after it, m.
+    pub rebound_height_m: f64,
+    /// The most energy the spring holds, J.
+    pub energy_spring_j: f64,
+    /// The energy the landing takes (impacts and slipping), J.
+    pub energy_lost_j: f64,
+    /// Of that, what the impacts take, J.
+    pub energy_impacts_j: f64,
+    /// Why it stopped short, when it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+    /// What the figures are.
+    pub note: &'static str,
+}
+
+fn landing_report(an: &Analysis) -> Option<LandingReport> {
+    let l = an.jump.landing.as_ref().ok()?;
+    use crate::jump::Ending;
+    let crouch = an.loads.as_ref().and_then(|x| x.crouch_stop.as_ref());
+    Some(LandingReport {
+        drop_height_m: l.drop_height_m,
+        pitch_deg: l.pitch_rad.to_degrees(),
+        forward_speed_mps: l.forward_speed_mps,
+        ending: match l.run.ending {
+            Ending::LiftOff => "rebound",
+            Ending::Timeout => "settles",
+            Ending::Fell => "falls",
+            Ending::Failed => "failed",
+        },
+        touchdown_impulse_ns: l.touchdown_impulse_ns,
+        peak_ground_force_n: l.peak_ground_force_n,
+        peak_ground_force_weights: l.peak_ground_force_n / l.weight_n,
+        peak_at_s: l.peak_at_s,
+        min_hip_deg: l.deepest_hip_rad.to_degrees(),
+        hits_crouch_stop: l.crouch_impact.is_some(),
+        crouch_stop_at_s: l.crouch_impact.map(|c| c.t_s),
+        crouch_stop_impulse_nms: crouch.map(|c| c.impulse_nms.abs()),
+        tips: l.tips.name(),
+        rebound_mps: l.rebound_mps,
+        rebound_height_m: l.rebound_height_m,
+        energy_spring_j: l.energy_spring_j,
+        energy_lost_j: l.energy_lost_j,
+        energy_impacts_j: l.energy_impacts_j,
+        failure: l.run.failure.clone(),
+        note: "the massed linkage falls with its hip at the extended stop and meets the ground at rest otherwise (docs/landing.md); times from touch-down; impacts are impulses, the peak force is the largest between them; min_hip_deg is the hip's angle at its deepest flexion, toward the crouch",
+    })
 }
 
 /// The four simulated take-offs.
@@ -663,6 +754,8 @@ pub struct Report {
     pub stability: std::collections::BTreeMap<&'static str, StabilityReport>,
     /// The simulated take-off (docs/jump.md).
     pub jump: JumpSection,
+    /// The simulated landing (docs/landing.md); `null` where it could not be simulated.
+    pub landing: Option<LandingReport>,
     /// The pins' loads (docs/loads.md); `null` where the jump could not be simulated.
     pub loads: Option<LoadsReport>,
     /// The strength check of every part and pin (docs/loads.md).
@@ -904,6 +997,7 @@ impl Report {
                     .filter_map(|(run, r)| r.as_ref().err().map(|e| NotSimulated { run, reason: e.to_string() }))
                     .collect(),
             },
+            landing: landing_report(an),
             loads: loads_report(an),
             strength: strength_report(an),
             path: path_report(an),
@@ -1101,6 +1195,7 @@ impl Report {
         self.stack_markdown(&mut o);
         self.takeoff_markdown(&mut o);
         self.jump_markdown(&mut o);
+        self.landing_markdown(&mut o);
         self.strength_markdown(&mut o);
         if self.passed {
             let _ = writeln!(o, "Result: PASS");
@@ -1121,6 +1216,50 @@ impl Report {
 }
 
 impl Report {
+    /// The landing.
+    fn landing_markdown(&self, o: &mut String) {
+        let Some(l) = &self.landing else { return };
+        let _ = writeln!(
+            o,
+            "## Landing, simulated (from {:.2} m, pitch {:.1}°, {:.2} m/s forward)\n",
+            l.drop_height_m, l.pitch_deg, l.forward_speed_mps
+        );
+        let ending = match l.ending {
+            "rebound" => format!(
+                "It rebounds at {:.2} m/s: its Cg rises {:.1} mm.",
+                l.rebound_mps,
+                l.rebound_height_m * 1e3
+            ),
+            "settles" => "It settles on its leg.".to_string(),
+            "falls" => format!("It falls {}.", if l.tips == "back" { "back" } else { "forward" }),
+            _ => format!("The simulation stopped short: {}.", l.failure.as_deref().unwrap_or("")),
+        };
+        let _ = writeln!(
+            o,
+            "| peak ground force | deepest hip | crouch stop | tips | touch-down impulse | spring holds | lost (impacts) |"
+        );
+        let _ = writeln!(o, "|---:|---:|---|---|---:|---:|---:|");
+        let _ = writeln!(
+            o,
+            "| {:.1} N ({:.2} × weight) at {:.1} ms | {:.1}° | {} | {} | {:.3} N·s | {:.2} J | {:.2} J ({:.2} J) |\n",
+            l.peak_ground_force_n,
+            l.peak_ground_force_weights,
+            l.peak_at_s * 1e3,
+            l.min_hip_deg,
+            match (l.crouch_stop_at_s, l.crouch_stop_impulse_nms) {
+                (Some(t), Some(j)) => format!("reached at {:.1} ms, {:.2} mN·m·s", t * 1e3, j * 1e3),
+                (Some(t), None) => format!("reached at {:.1} ms", t * 1e3),
+                _ => "not reached".into(),
+            },
+            l.tips,
+            l.touchdown_impulse_ns,
+            l.energy_spring_j,
+            l.energy_lost_j,
+            l.energy_impacts_j
+        );
+        let _ = writeln!(o, "{ending}\n");
+    }
+
     /// The pins' loads and the strength table.
     fn strength_markdown(&self, o: &mut String) {
         let when = |case: &str, t: Option<f64>| match t {
@@ -1130,7 +1269,7 @@ impl Report {
         if let Some(l) = &self.loads {
             let _ = writeln!(
                 o,
-                "## Pin loads (Newton–Euler along the massed linkage's jump)
+                "## Pin loads (Newton–Euler along the massed linkage's jump and landing)
 "
             );
             if let Some(s) = &l.stop {
@@ -1146,21 +1285,25 @@ impl Report {
                     s.duration_s * 1e3
                 );
             }
-            let _ =
-                writeln!(o, "| pin | crouch hold N | take-off N | stop N·s | stop peak N | worst N | when |");
-            let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---|");
+            let _ = writeln!(
+                o,
+                "| pin | crouch hold N | take-off N | stop N·s | stop peak N | landing N | crouch stop N | worst N | when |"
+            );
+            let _ = writeln!(o, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
             let opt = |v: Option<f64>, scale: f64, p: usize| {
                 v.map_or("–".to_string(), |v| format!("{:.*}", p, v * scale))
             };
             for p in &l.pins {
                 let _ = writeln!(
                     o,
-                    "| {} | {:.1} | {:.1} | {} | {} | {:.1} | {} |",
+                    "| {} | {:.1} | {:.1} | {} | {} | {} | {} | {:.1} | {} |",
                     p.pin,
                     p.crouch_hold_n,
                     p.takeoff_n,
                     opt(p.stop_impulse_ns, 1.0, 4),
                     opt(p.stop_peak_n, 1.0, 1),
+                    opt(p.landing_n, 1.0, 1),
+                    opt(p.crouch_stop_peak_n, 1.0, 1),
                     p.peak_n,
                     when(p.case, p.t_s)
                 );

@@ -194,19 +194,29 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
     let hc = design.gear.crouch.hip_rad;
     let q0 = [hc, 0.0, 0.0, 0.0];
     instants.push(Instant { case: LoadCase::CrouchHold, t_s: None, q: q0, w: &loads.crouch_hold });
-    for (k, (ts, w)) in loads.takeoff.iter().enumerate() {
-        let Some(w) = w else { continue };
-        let q = loads.takeoff_q.get(k).copied().unwrap_or(q0);
-        instants.push(Instant { case: LoadCase::TakeOff, t_s: Some(*ts), q, w });
+    for (case, ser, qs) in [
+        (LoadCase::TakeOff, &loads.takeoff, &loads.takeoff_q),
+        (LoadCase::Landing, &loads.landing, &loads.landing_q),
+    ] {
+        for (k, (ts, w)) in ser.iter().enumerate() {
+            let Some(w) = w else { continue };
+            let q = qs.get(k).copied().unwrap_or(q0);
+            instants.push(Instant { case, t_s: Some(*ts), q, w });
+        }
     }
-    let stop_w = loads.stop.as_ref().map(|s| Wrenches {
+    let peak_w = |s: &crate::loads::StopLoads| Wrenches {
         pins: s.pin_peaks_n,
         ground_n: Vector2::zeros(),
         ground_moment_nm: 0.0,
         hip_nm: s.peak_torque_nm,
-    });
-    if let (Some(s), Some(w)) = (&loads.stop, &stop_w) {
-        instants.push(Instant { case: LoadCase::StopImpact, t_s: Some(s.t_s), q: s.q, w });
+    };
+    let stops: Vec<(LoadCase, &crate::loads::StopLoads, Wrenches)> =
+        [(LoadCase::StopImpact, &loads.stop), (LoadCase::CrouchStop, &loads.crouch_stop)]
+            .into_iter()
+            .filter_map(|(c, s)| s.as_ref().map(|s| (c, s, peak_w(s))))
+            .collect();
+    for (case, s, w) in &stops {
+        instants.push(Instant { case: *case, t_s: Some(s.t_s), q: s.q, w });
     }
     let mut worst: Vec<Option<PartStrength>> = Vec::new();
     let mut names: Vec<String> = Vec::new();

@@ -155,6 +155,10 @@ pub struct PointResult {
     pub jump_angle_deg: Option<f64>,
     /// The body's pitch rate at lift-off, rad/s.
     pub jump_omega_radps: Option<f64>,
+    /// Simulated landing (`[landing]`): peak ground force between impacts, N.
+    pub landing_peak_force_n: Option<f64>,
+    /// Its deepest hip angle, degrees.
+    pub landing_min_hip_deg: Option<f64>,
     /// Every check passed.
     pub passed: bool,
     /// The first failing check.

@@ -95,7 +95,8 @@ fn evaluate(
 /// row shows are made (the same figures [`crate::pipeline::analyse`] gives).
 fn summarise(design: Design, leg: &Candidate) -> (PointResult, Held) {
     let mut failures = leg.failures();
-    let (lk, jump) = rayon::join(|| leg.takeoff_estimate(), || leg.jump_massed());
+    let ((lk, jump), landing) =
+        rayon::join(|| rayon::join(|| leg.takeoff_estimate(), || leg.jump_massed()), || leg.landing_massed());
     // As a single run's verdict: a simulation that stopped part-way fails the point.
     failures.extend(crate::pipeline::simulation_failure(&jump));
     let jump = jump.ok().map(|r| r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
@@ -108,6 +109,8 @@ fn summarise(design: Design, leg: &Candidate) -> (PointResult, Held) {
         jump_v_mps: jump.as_ref().map(|j| j.speed_mps()),
         jump_angle_deg: jump.as_ref().map(|j| j.angle_deg()),
         jump_omega_radps: jump.as_ref().map(|j| j.omega_radps),
+        landing_peak_force_n: landing.as_ref().ok().map(|l| l.peak_ground_force_n),
+        landing_min_hip_deg: landing.as_ref().ok().map(|l| l.deepest_hip_rad.to_degrees()),
         passed: failures.is_empty(),
         reason: failures.first().map(ToString::to_string),
     };

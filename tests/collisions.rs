@@ -68,7 +68,7 @@ fn centre_line(c: &synth::export::collision::Piece) -> (Vector2<f64>, Vector2<f6
             let u = Vector2::new(c.angle_rad.cos(), c.angle_rad.sin()) * (len / 2.0);
             (c.at_m - u, c.at_m + u)
         }
-        Solid::Cylinder { .. } => (c.at_m, c.at_m),
+        Solid::Cylinder { .. } | Solid::Sphere { .. } => (c.at_m, c.at_m),
     }
 }
 

@@ -248,7 +248,7 @@ fn every_cut_contour_is_its_plates_collision_outline() {
                                 piece.name
                             );
                         }
-                        Solid::Cylinder { radius_m, .. } => {
+                        Solid::Cylinder { radius_m, .. } | Solid::Sphere { radius_m } => {
                             assert!((radius_m * 1e3 - r_mm).abs() < 1e-9);
                             assert!(to_segment(at, *a, *b) < 1e-6, "{}", piece.name);
                         }

@@ -54,7 +54,10 @@ fn each_point_is_what_a_single_run_gives() {
         }
         assert_eq!(row[8].parse::<f64>().unwrap(), r["takeoff"]["linkage"]["v_plus_mps"].as_f64().unwrap());
         assert_eq!(row[10], r["jump"]["linkage_massed"]["v_mps"].as_f64().unwrap().to_string());
-        assert_eq!(row[13], r["passed"].to_string());
+        // The landing's columns: the single run's report.json `landing`.
+        assert_eq!(row[13], r["landing"]["peak_ground_force_n"].as_f64().unwrap().to_string());
+        assert_eq!(row[14], r["landing"]["min_hip_deg"].as_f64().unwrap().to_string());
+        assert_eq!(row[15], r["passed"].to_string());
     }
 }
 
@@ -90,11 +93,11 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
     synth().args(args).arg("--out").arg(&out).assert().success();
     let rows = read_csv(&out.join("sweep.csv"));
     assert_eq!(rows.len(), 4);
-    assert_eq!(rows[1][13], "false");
+    assert_eq!(rows[1][15], "false");
     assert!(rows[1].last().unwrap().contains("segments.thigh = 0"), "{:?}", rows[1]);
-    assert_eq!(rows[2][13], "false");
+    assert_eq!(rows[2][15], "false");
     assert!(!rows[2].last().unwrap().is_empty());
-    assert_eq!(rows[3][13], "false");
+    assert_eq!(rows[3][15], "false");
     // 53 mm, the design itself, passes.
     let ok = dir.path().join("ok");
     synth()
@@ -102,7 +105,7 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
         .arg(&ok)
         .assert()
         .success();
-    assert_eq!(read_csv(&ok.join("sweep.csv"))[1][13], "true");
+    assert_eq!(read_csv(&ok.join("sweep.csv"))[1][15], "true");
     synth().args(args).arg("--out").arg(&out).arg("--fail-on-any").assert().code(1);
 }
 

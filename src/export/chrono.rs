@@ -27,6 +27,8 @@ const STRIP_MM: f64 = 250.0;
 const RAMP_TOP: f64 = 0.85;
 /// Velocity arrows: mm on the page per m/s.
 const ARROW_MM_PER_MPS: f64 = 9.0;
+/// The page margin, mm.
+const MARGIN_MM: f64 = 12.0;
 
 /// One strip of poses: the model, its parts, its run, and how it is drawn.
 struct Strip<'a> {
@@ -35,6 +37,8 @@ struct Strip<'a> {
     parts: &'a Parts,
     jump: &'a Jump,
     ghost: bool,
+    /// The toe-flat estimate drawn beside the lift-off velocity (a take-off's).
+    estimate: Option<&'a crate::takeoff::Takeoff>,
 }
 
 /// The sample nearest `t`.
@@ -89,48 +93,15 @@ fn bands(j: &Jump) -> Vec<(f64, f64, String)> {
     out
 }
 
-/// `jump.svg`.
-pub fn jump(an: &Analysis) -> String {
-    let d = &an.design;
-    let run = match &an.jump.linkage_massed {
-        Ok(run) => run,
-        Err(e) => {
-            return finish(document(160.0, 20.0).add(text(
-                5.0,
-                12.0,
-                4.0,
-                format!("no simulated take-off: {e}"),
-            )));
-        }
-    };
-    let j = &run.jump;
-    if j.samples.is_empty() {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples")));
-    }
-    let mut strips = vec![Strip {
-        title: "linkage, every part's mass".into(),
-        model: Model::Linkage(&an.linkage),
-        parts: &an.takeoff.layout,
-        jump: j,
-        ghost: false,
-    }];
-    if let Ok(g) = &an.jump.gear_massed
-        && !g.jump.samples.is_empty()
-    {
-        strips.push(Strip {
-            title: "gear model, every segment's mass (ghosted)".into(),
-            model: Model::Gear,
-            parts: &an.takeoff.gear_layout,
-            jump: &g.jump,
-            ghost: true,
-        });
-    }
+/// The strips of poses and the time bar under them: (the drawing, the page y below the
+/// bar, the page width, the scale's denominator); `None` where no pose can be drawn.
+fn chronophotograph(d: &crate::design::Design, strips: &[Strip]) -> Option<(Group, f64, f64, f64)> {
     // The extent of one pose in its own frame (every snapshot of every strip), m.
     let (mut lo, mut hi) =
         (Vector2::new(f64::INFINITY, 0.0), Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
     // Each strip's height: the highest point of its own poses, m.
     let mut tops = Vec::new();
-    for s in &strips {
+    for s in strips {
         let mut top = 0.0_f64;
         for t in times(s.jump) {
             if let Some(bars) = world_bars(d, s.model, s.parts, at(&s.jump.samples, t)) {
@@ -146,7 +117,7 @@ pub fn jump(an: &Analysis) -> String {
         tops.push((top, v));
     }
     if !lo.x.is_finite() {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no pose to draw")));
+        return None;
     }
     let pose_w_m = hi.x - lo.x;
     let n_frames = strips.iter().map(|s| times(s.jump).len()).max().unwrap_or(1);
@@ -157,7 +128,7 @@ pub fn jump(an: &Analysis) -> String {
     let denom =
         [1.0, 2.0, 3.0, 4.0, 5.0, 10.0].into_iter().find(|n| total_m * 1e3 / n <= STRIP_MM).unwrap_or(20.0);
     let k = 1e3 / denom;
-    let m = 12.0;
+    let m = MARGIN_MM;
     let w_mm = (2.0 * m + total_m * k).max(190.0);
     let mut y_top = 22.0;
     let mut body = Group::new().set("id", "chronophotograph");
@@ -176,7 +147,7 @@ pub fn jump(an: &Analysis) -> String {
         let mut g = Group::new()
             .set("id", format!("strip-{si}"))
             .set("class", if s.ghost { "gear" } else { "linkage" });
-        g = g.add(text(m, y_top + 2.0, 2.8, format!("{}: take-off from the release to lift-off", s.title)));
+        g = g.add(text(m, y_top + 2.0, 2.8, s.title.clone()));
         // The ground.
         g = g.add(line((m, base_y), (w_mm - m, base_y), "#555", 0.4));
         for (fi, t) in ts.iter().enumerate() {
@@ -257,9 +228,7 @@ pub fn jump(an: &Analysis) -> String {
                 .add(arrow(c, tip, colour, 0.45, 2.4).set("class", "arrow velocity"))
                 .add(t.set("fill", colour));
             // The toe-flat estimate's direction (massed, the same model), dashed.
-            let est =
-                if s.ghost { an.takeoff.gear_massed.as_ref() } else { an.takeoff.linkage_massed.as_ref() };
-            if let Some(e) = est {
+            if let Some(e) = s.estimate {
                 let a = e.angle_deg.to_radians();
                 let len = e.v_plus_mps * ARROW_MM_PER_MPS;
                 let tip2 = (c.0 + a.cos() * len, c.1 - a.sin() * len);
@@ -314,6 +283,51 @@ pub fn jump(an: &Analysis) -> String {
         ));
     }
     body = body.add(bar);
+    Some((body, by, w_mm, denom))
+}
+
+/// `jump.svg`.
+pub fn jump(an: &Analysis) -> String {
+    let d = &an.design;
+    let run = match &an.jump.linkage_massed {
+        Ok(run) => run,
+        Err(e) => {
+            return finish(document(160.0, 20.0).add(text(
+                5.0,
+                12.0,
+                4.0,
+                format!("no simulated take-off: {e}"),
+            )));
+        }
+    };
+    let j = &run.jump;
+    if j.samples.is_empty() {
+        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples")));
+    }
+    let mut strips = vec![Strip {
+        title: "linkage, every part's mass: take-off from the release to lift-off".into(),
+        model: Model::Linkage(&an.linkage),
+        parts: &an.takeoff.layout,
+        jump: j,
+        ghost: false,
+        estimate: an.takeoff.linkage_massed.as_ref(),
+    }];
+    if let Ok(g) = &an.jump.gear_massed
+        && !g.jump.samples.is_empty()
+    {
+        strips.push(Strip {
+            title: "gear model, every segment's mass (ghosted): take-off from the release to lift-off".into(),
+            model: Model::Gear,
+            parts: &an.takeoff.gear_layout,
+            jump: &g.jump,
+            ghost: true,
+            estimate: an.takeoff.gear_massed.as_ref(),
+        });
+    }
+    let Some((mut body, by, w_mm, denom)) = chronophotograph(d, &strips) else {
+        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no pose to draw")));
+    };
+    let m = MARGIN_MM;
     let mut y = by + 14.0;
     // The key to the marks.
     for (kk, line_text) in [
@@ -386,6 +400,100 @@ pub fn jump(an: &Analysis) -> String {
         run.solved_delay_s.unwrap_or(j.delay_s),
         d.jump.friction,
         j.samples.last().map_or(0.0, |s| s.t_s.max(0.0)) * 1e3 / (FRAMES - 1) as f64,
+    );
+    finish(document(w_mm, h_mm).add(text(m, 10.0, 3.2, title)).add(body).add(pg))
+}
+
+/// `landing.svg`: the simulated landing as a chronophotograph, from touch-down to its end
+/// (a rebound's lift-off, the body on the ground, or settled), then the ground's force and
+/// the hip angle against time with the contact phases shaded (docs/landing.md).
+pub fn landing(an: &Analysis) -> String {
+    let d = &an.design;
+    let l = match &an.jump.landing {
+        Ok(l) if !l.run.samples.is_empty() => l,
+        Ok(_) => return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples"))),
+        Err(e) => {
+            return finish(document(160.0, 20.0).add(text(
+                5.0,
+                12.0,
+                4.0,
+                format!("no simulated landing: {e}"),
+            )));
+        }
+    };
+    let j = &l.run;
+    let ending = match j.ending {
+        Ending::LiftOff => "to the rebound's lift-off",
+        Ending::Fell => "until the body meets the ground",
+        Ending::Timeout => "over 0.5 s: it settles",
+        Ending::Failed => "until the simulation stopped",
+    };
+    let strips = [Strip {
+        title: format!("linkage, every part's mass: landing from touch-down {ending}"),
+        model: Model::Linkage(&an.linkage),
+        parts: &an.takeoff.layout,
+        jump: j,
+        ghost: false,
+        estimate: None,
+    }];
+    let Some((mut body, by, w_mm, denom)) = chronophotograph(d, &strips) else {
+        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no pose to draw")));
+    };
+    let m = MARGIN_MM;
+    let mut y = by + 14.0;
+    let lines = [
+        "open dots: heel and toe tip; filled: on the ground; open circle: the system Cg, dashed its path"
+            .to_string(),
+        "arrow: the rebound's velocity".to_string(),
+        format!(
+            "peak ground force {:.1} N = {:.2} × weight; touch-down takes an impulse of {:.3} N·s; the spring holds {:.2} J at most; the landing takes {:.2} J",
+            l.peak_ground_force_n,
+            l.peak_ground_force_n / l.weight_n,
+            l.touchdown_impulse_ns,
+            l.energy_spring_j,
+            l.energy_lost_j
+        ),
+    ];
+    for (kk, line_text) in lines.iter().enumerate() {
+        body = body.add(text(m, y + 4.0 * kk as f64, 2.4, line_text.clone()).set("class", "key"));
+    }
+    y += 16.0;
+    let samples = &j.samples;
+    let ts: Vec<f64> = samples.iter().map(|s| s.t_s * 1e3).collect();
+    let series = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
+    let phases = bands(j);
+    let (hc, he) = (d.gear.crouch.hip_rad.to_degrees(), d.gear.extended.hip_rad.to_degrees());
+    let panels = [
+        crate::plot::Panel {
+            title: "ground force, linkage (N)".into(),
+            series: vec![
+                ("normal, heel + toe tip".into(), series(&|s| s.forces.heel_n + s.forces.tip_n)),
+                ("tangential, heel + toe tip".into(), series(&|s| s.forces.heel_t + s.forces.tip_t)),
+            ],
+            bounds: Some((vec![l.weight_n], "the robot's weight".into())),
+            bands: phases.clone(),
+            ..Default::default()
+        },
+        crate::plot::Panel {
+            title: "hip angle (°)".into(),
+            series: vec![("hip".into(), series(&|s| s.hip_rad.to_degrees()))],
+            bounds: Some((vec![hc, he], "the stops: crouch and extended".into())),
+            bands: phases,
+            ..Default::default()
+        },
+    ];
+    let t_lo = ts.first().copied().unwrap_or(0.0);
+    let t_hi = ts.last().copied().unwrap_or(1.0);
+    let pw = w_mm.clamp(180.0, 230.0);
+    let (pg, ph) =
+        crate::plot::panels(&ts, (t_lo, t_hi), "time from touch-down (ms)", &panels, pw, y + 6.0, 45.0);
+    let h_mm = y + 6.0 + ph + 6.0;
+    let title = format!(
+        "{}: simulated landing from {:.2} m (pitch {:.1}°, {:.2} m/s forward), chronophotograph at 1:{denom:.0}",
+        d.name,
+        l.drop_height_m,
+        l.pitch_rad.to_degrees(),
+        l.forward_speed_mps,
     );
     finish(document(w_mm, h_mm).add(text(m, 10.0, 3.2, title)).add(body).add(pg))
 }

@@ -20,8 +20,10 @@
 //!   [`CollisionModel::pinned`] for the filters of the formats that have them (Drake's
 //!   collision filter groups, MJCF `<exclude>`, PyBullet's `setCollisionFilterPair` from
 //!   the loop sidecar), as a designer would filter a real pin joint.
-//! - **Ground.** The heel and the toe tip carry the ground contacts: cylinders of the
-//!   link width at the toe's two ends, their undersides on the toe's underside. Parts
+//! - **Ground.** The heel and the toe tip carry the ground contacts: spheres of the link
+//!   width at the toe's two ends, their bottoms on the toe's underside, as the MJCF's and
+//!   synth's own contact circles (a cylinder would touch the ground along a line, and
+//!   roll on a different radius when the toe tilts across). Parts
 //!   pinned to the toe at the Tmt (the foot) touch the ground there by construction; as
 //!   in the interference check they are exempt within one link width of the pin, so
 //!   their collision outline starts one link width from it.
@@ -47,6 +49,11 @@ pub enum Solid {
         radius_m: f64,
         /// Length along y, m.
         length_m: f64,
+    },
+    /// A sphere (the ground contacts, as the MJCF's).
+    Sphere {
+        /// Radius, m.
+        radius_m: f64,
     },
 }
 
@@ -154,7 +161,7 @@ fn capsule(p: &Part, a: Vector2<f64>, b: Vector2<f64>, design: &Design, out: &mu
 pub fn collision_model(design: &Design, layout: &Parts, w: &WorldPose) -> CollisionModel {
     let mode = design.export.collisions;
     let fab = &design.fabrication;
-    let (lw, t) = (fab.link_width_m, fab.thickness_m);
+    let lw = fab.link_width_m;
     let mut pieces = Vec::new();
     if mode == Collisions::None {
         return CollisionModel { pieces, pinned: vec![] };
@@ -169,7 +176,7 @@ pub fn collision_model(design: &Design, layout: &Parts, w: &WorldPose) -> Collis
             at_m: toe.local(Point2::new(x, 0.0)),
             y_m: 0.0,
             angle_rad: 0.0,
-            solid: Solid::Cylinder { radius_m: lw / 2.0, length_m: t },
+            solid: Solid::Sphere { radius_m: lw / 2.0 },
             role: Role::Ground,
         });
     }

@@ -17,6 +17,8 @@
 //!   (`[jump] delay_s`, or the one solved for `target_angle_deg`), written as the custom
 //!   numeric `hip_hold_s`: it is active when that hold is positive; switch it off with
 //!   `data.eq_active[i] = 0` at `hip_hold_s`.
+//! - The keyframe `landing` is the state of synth's landing at first contact
+//!   (docs/landing.md): run it with `mj_resetDataKeyframe` and `hip_hold` off.
 //! - Visual boxes are the parts of the interference check at their layers' depths; they
 //!   do not collide. The collision geometry is [`super::collision`]'s (classes `part` and
 //!   `toe_part`, MuJoCo group 3), the pin-joined pairs excluded: the parts meet each
@@ -51,6 +53,46 @@ fn g(x: f64) -> String {
     // Shortest text that reads back to the same f64.
     let s = format!("{x:?}");
     if s == "-0.0" { "0".into() } else { s }
+}
+
+/// The state a landing starts from, in the jump's coordinates q = (θ_hip, x, z, β) and
+/// their rates ([`crate::jump::landing::Landing::start_q`]).
+pub type LandingStart = ([f64; 4], [f64; 4]);
+
+/// The keyframe `landing`: (qpos, qvel) of the MJCF at a landing's start. Joints come in
+/// the order the model writes them: the body's free joint, then down the chain each
+/// joint followed by the couplers whose input segment it carries. `None` where the
+/// linkage does not assemble there. A landing starts with the leg at rest on its stop
+/// (θ̇ = 0): the hinges' rates are nil, and the body moves as the toe frame does.
+fn landing_key(l: &LegLinkage, crouch: &WorldPose, start: &LandingStart) -> Option<(String, String)> {
+    let (q, qd) = start;
+    let st = l.solve(q[0])?;
+    let w = l.pose_world(&st);
+    let to_world = |p: nalgebra::Point2<f64>| {
+        let (s, c) = q[3].sin_cos();
+        nalgebra::Vector2::new(q[1] + c * p.x - s * p.y, q[2] + s * p.x + c * p.y)
+    };
+    let fb = frame(Rigid::Body, &w);
+    let o = to_world(fb.origin);
+    let mut qpos = vec![g(o.x), "0".into(), g(o.y), quat(q[3] + fb.angle_rad)];
+    // Rigid motion only: the body's velocity is the toe frame's, turning at β̇.
+    let r = fb.origin.coords;
+    let (s, c) = q[3].sin_cos();
+    let rw = nalgebra::Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
+    let v = nalgebra::Vector2::new(qd[1] - qd[3] * rw.y, qd[2] + qd[3] * rw.x);
+    let mut qvel = vec![g(v.x), "0".into(), g(v.y), "0".into(), g(-qd[3]), "0".into()];
+    for (i, rig) in CHAIN.into_iter().enumerate() {
+        if i > 0 {
+            qpos.push(g(st.posture.get(CHAIN_JOINTS[i - 1])));
+            qvel.push("0".into());
+        }
+        for f in FOURBARS.iter().map(|s| s.name).filter(|f| input_rigid(*f) == rig) {
+            let c0 = coupler_angle(f, crouch);
+            qpos.push(g(c0 + crate::leg::wrap_pi(coupler_angle(f, &w) - c0)));
+            qvel.push("0".into());
+        }
+    }
+    Some((qpos.join(" "), qvel.join(" ")))
 }
 
 /// Quaternion (w x y z) of a CCW turn by `a` in the sagittal view (about −y).
@@ -199,6 +241,9 @@ impl Xml<'_> {
                         ),
                     ),
                 ],
+                Solid::Sphere { radius_m } => {
+                    [("type", "sphere".to_string()), ("size", g(radius_m)), ("quat", "1 0 0 0".to_string())]
+                }
             };
             let mut all = vec![("name", c.name.clone()), ("pos", pos), ("class", class.to_string())];
             all.extend(attrs);
@@ -254,6 +299,7 @@ pub fn mjcf(
     layout: &Parts,
     spring_nm_per_rad: Option<f64>,
     hold_s: f64,
+    landing: Option<&LandingStart>,
 ) -> Result<String, ExportError> {
     let w = crouch_pose(l).ok_or(ExportError::NotAssembled)?;
     let (c, e) = (&design.gear.crouch, &design.gear.extended);
@@ -430,6 +476,13 @@ pub fn mjcf(
         ],
     )?;
     x.end()?;
+    if let Some(start) = landing
+        && let Some((qpos, qvel)) = landing_key(l, &w, start)
+    {
+        x.start("keyframe", &[])?;
+        x.empty("key", &[("name", "landing".into()), ("qpos", qpos), ("qvel", qvel)])?;
+        x.end()?;
+    }
     x.end()?;
     if !x.open.is_empty() {
         return Err(ExportError::Writer("unbalanced elements".into()));

@@ -49,10 +49,12 @@ pub fn read_points(text: &str, n_keys: usize) -> Result<Vec<Point>, String> {
                 jump_v_mps: opt(c + 9)?,
                 jump_angle_deg: opt(c + 10)?,
                 jump_omega_radps: opt(c + 11)?,
-                passed: match &row[c + 12] {
+                landing_peak_force_n: opt(c + 12)?,
+                landing_min_hip_deg: opt(c + 13)?,
+                passed: match &row[c + 14] {
                     "true" => true,
                     "false" => false,
-                    t => return Err(format!("`{t}` in column {} is not true or false", c + 13)),
+                    t => return Err(format!("`{t}` in column {} is not true or false", c + 15)),
                 },
                 reason: Some(reason).filter(|r| !r.is_empty()),
             })
@@ -82,6 +84,8 @@ pub fn csv_columns() -> &'static [&'static str] {
             "jump_v_mps",
             "jump_angle_deg",
             "jump_omega_radps",
+            "landing_peak_force_n",
+            "landing_min_hip_deg",
             "passed",
             "reason",
         ]);
@@ -104,7 +108,13 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> Result<String, ::csv::Error> {
                 row.push(r.interference.to_string());
                 row.push(r.v_plus_mps.map_or(String::new(), num));
                 row.push(r.angle_deg.map_or(String::new(), num));
-                for x in [r.jump_v_mps, r.jump_angle_deg, r.jump_omega_radps] {
+                for x in [
+                    r.jump_v_mps,
+                    r.jump_angle_deg,
+                    r.jump_omega_radps,
+                    r.landing_peak_force_n,
+                    r.landing_min_hip_deg,
+                ] {
                     row.push(x.map_or(String::new(), num));
                 }
                 row.push(r.passed.to_string());
@@ -259,7 +269,7 @@ fn line_svg(v: &Vary, points: &[Point], bounds: Bounds) -> String {
         .min_transmission_deg
         .filter(|_| v.key != "linkage.min_transmission")
         .map(|mu| (vec![mu], format!("min_transmission {mu:.0}°")));
-    let panels = vec![
+    let mut panels = vec![
         panel(
             "worst joint error against the gear model (°)",
             Joint::DRIVEN
@@ -300,6 +310,19 @@ fn line_svg(v: &Vary, points: &[Point], bounds: Bounds) -> String {
             None,
         ),
     ];
+    // A landing key: the landing's figures too.
+    if v.key.starts_with("landing.") {
+        panels.push(panel(
+            "simulated landing: peak ground force (N)",
+            vec![("peak between impacts".into(), get(&|r| r.landing_peak_force_n.unwrap_or(f64::NAN)))],
+            None,
+        ));
+        panels.push(panel(
+            "simulated landing: deepest hip angle (°)",
+            vec![("hip".into(), get(&|r| r.landing_min_hip_deg.unwrap_or(f64::NAN)))],
+            None,
+        ));
+    }
     let w = 190.0;
     let (lo, hi) = (v.from.min(v.to), v.from.max(v.to));
     let pad = 0.02 * (hi - lo).max(1e-9);
@@ -579,6 +602,8 @@ mod tests {
             "jump_v_mps",
             "jump_angle_deg",
             "jump_omega_radps",
+            "landing_peak_force_n",
+            "landing_min_hip_deg",
             "passed",
             "reason",
         ];

@@ -115,6 +115,10 @@ fn geometry(
                     u::Pose { xyz: v3(c.at_m.x, c.y_m, c.at_m.y), rpy: v3(PI / 2.0, 0.0, 0.0) },
                     u::Geometry::Cylinder { radius: radius_m, length: length_m },
                 ),
+                Solid::Sphere { radius_m } => (
+                    u::Pose { xyz: v3(c.at_m.x, c.y_m, c.at_m.y), rpy: v3(0.0, 0.0, 0.0) },
+                    u::Geometry::Sphere { radius: radius_m },
+                ),
             };
             u::Collision { name: Some(c.name.clone()), origin, geometry }
         })

@@ -42,7 +42,9 @@
 //! The massless variant (only the body has mass; the leg's m_L joins it at the
 //! transition, by momentum) reproduces the thesis's analytic model.
 //!
-//! Entry points: [`Table::new`], [`simulate`], [`solve_delay`].
+//! The landing runs on the same model: [`landing`].
+//!
+//! Entry points: [`Table::new`], [`simulate`], [`solve_delay`], [`landing::land`].
 
 use crate::design::Design;
 use crate::linkage::LegLinkage;
@@ -53,6 +55,8 @@ use nalgebra::{DMatrix, DVector, Point2, Vector2};
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::{Dopri5, OutputType, System};
 use std::cell::RefCell;
+
+pub mod landing;
 
 /// Relative tolerance of the integrator.
 pub const RTOL: f64 = 1e-9;
@@ -372,6 +376,8 @@ pub enum Hip {
     Free,
     /// Against its stop at the extended posture (after the take-off transition).
     Stopped,
+    /// Against its stop at the crouch (a landing that flexes the hip that far).
+    Crouched,
 }
 
 /// A contact mode: the hip and the two contact points (heel, toe tip).
@@ -441,6 +447,9 @@ struct Dynamics<'a> {
     r: f64,
     mu: f64,
     body_half_height: f64,
+    /// A landing's crouch stop, rad: the hip may reach it, and either stop lets go where
+    /// its force would pull ([`landing`]). `None` in a take-off.
+    crouch_stop: Option<f64>,
 }
 
 /// One constraint row: its Jacobian, the velocity-product term (ȧ·v), and the direction
@@ -648,6 +657,17 @@ impl Dynamics<'_> {
         let mut ev = Vec::with_capacity(6);
         if mode.hip == Hip::Free {
             ev.push((self.stop_sign * (q[0] - self.hip_stop), Event::Stop));
+            if let Some(hc) = self.crouch_stop {
+                ev.push((self.stop_sign * (hc - q[0]), Event::CrouchStop));
+            }
+        }
+        // A landing's stop lets go where its force would pull the hip onto it.
+        if self.crouch_stop.is_some()
+            && matches!(mode.hip, Hip::Stopped | Hip::Crouched)
+            && let Some((s, _)) = self.solve(&q, &v, mode)
+        {
+            let push = if mode.hip == Hip::Stopped { self.stop_sign } else { -self.stop_sign };
+            ev.push((push * s.lambda[0], Event::Unstop));
         }
         // The body falls onto the ground: its Cg within half the body's height of it.
         let (cg, _, _) = self.table.body(q[0]);
@@ -684,6 +704,8 @@ impl Dynamics<'_> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Event {
     Stop,
+    CrouchStop,
+    Unstop,
     Fell,
     Touchdown(usize),
     Release(usize),
@@ -696,7 +718,7 @@ impl Event {
     /// stop, the body reaching the ground) count even when they start at zero; the
     /// others must first move clear of it (a point just released starts at the ground).
     fn always_armed(self) -> bool {
-        matches!(self, Event::Stop | Event::Fell)
+        matches!(self, Event::Stop | Event::CrouchStop | Event::Fell)
     }
 }
 
@@ -935,6 +957,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         r: settings.contact_radius_m,
         mu: settings.friction,
         body_half_height: design.body.height_m / 2.0,
+        crouch_stop: None,
     };
     let delay = settings.delay_s.max(0.0);
     // Internal time τ = t + delay (τ ≥ 0 for the integrator's dense output).
