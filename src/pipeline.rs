@@ -110,6 +110,17 @@ pub struct Analysis {
     pub strength: Option<crate::strength::Strength>,
 }
 
+/// A candidate's massed take-off and landing and its strength check ([`Candidate::massed`]).
+#[derive(Debug, Clone)]
+pub struct MassedRuns {
+    /// The take-off.
+    pub jump: Result<JumpRun, JumpError>,
+    /// The landing.
+    pub landing: Result<crate::jump::landing::Landing, JumpError>,
+    /// The strength check, where there are loads and a material.
+    pub strength: Option<crate::strength::Strength>,
+}
+
 /// The simulated take-off of gear model and linkage, massless and massed (the same four
 /// as [`TakeoffAnalysis`]), at the design's hold or the one solved for its target angle.
 /// Each is the run, or why it could not be made.
@@ -169,19 +180,48 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
     let run = |model: Model, massed: bool| jump_run(design, model, massed);
     let lk = Model::Linkage(linkage);
     // The massed linkage's take-off and landing share its table.
-    let massed = || match crate::jump::Table::new(design, lk, true) {
-        Some(t) => rayon::join(
-            || jump_run_on(design, &t),
-            || crate::jump::landing::land(design, &t, &design.landing),
-        ),
-        None => (Err(JumpError::NoTable), Err(JumpError::NoTable)),
-    };
+    let massed = || massed_runs(design, linkage);
     // Five independent simulations, side by side.
     let ((gear, gear_massed), (linkage, (linkage_massed, landing))) = rayon::join(
         || rayon::join(|| run(Model::Gear, false), || run(Model::Gear, true)),
         || rayon::join(|| run(lk, false), massed),
     );
     JumpAnalysis { gear, gear_massed, linkage, linkage_massed, landing }
+}
+
+/// The massed linkage's take-off and landing, side by side on one table.
+pub fn massed_runs(
+    design: &Design,
+    linkage: &LegLinkage,
+) -> (Result<JumpRun, JumpError>, Result<crate::jump::landing::Landing, JumpError>) {
+    match crate::jump::Table::new(design, crate::jump::Model::Linkage(linkage), true) {
+        Some(t) => rayon::join(
+            || jump_run_on(design, &t),
+            || crate::jump::landing::land(design, &t, &design.landing),
+        ),
+        None => (Err(JumpError::NoTable), Err(JumpError::NoTable)),
+    }
+}
+
+/// The pins' loads and the strength check of a linkage from its massed take-off and
+/// landing ([`crate::loads`], [`crate::strength`]).
+pub fn loads_and_strength(
+    design: &Design,
+    linkage: &LegLinkage,
+    jump: &Result<JumpRun, JumpError>,
+    landing: &Result<crate::jump::landing::Landing, JumpError>,
+) -> (Option<crate::loads::PinLoads>, Option<crate::strength::Strength>) {
+    let loads = jump.as_ref().ok().and_then(|run| {
+        crate::loads::pin_loads(
+            design,
+            linkage,
+            &run.jump,
+            landing.as_ref().ok(),
+            design.actuator.stop_stiffness_nm_per_rad,
+        )
+    });
+    let strength = loads.as_ref().and_then(|l| crate::strength::check(design, linkage, l));
+    (loads, strength)
 }
 
 /// One simulated take-off of a model, massless or massed, at the design's hold or the
@@ -935,18 +975,13 @@ impl Candidate {
         estimate(&self.design, Kinematics::Linkage(&self.linkage), &layout, false)
     }
 
-    /// The simulated take-off of the linkage with every part's mass: what
-    /// [`Analysis::jump`]`.linkage_massed` holds, without the other three.
-    pub fn jump_massed(&self) -> Result<JumpRun, JumpError> {
-        jump_run(&self.design, crate::jump::Model::Linkage(&self.linkage), true)
-    }
-
-    /// The landing of the linkage with every part's mass: what [`Analysis::jump`]`.landing`
-    /// holds.
-    pub fn landing_massed(&self) -> Result<crate::jump::landing::Landing, JumpError> {
-        let table = crate::jump::Table::new(&self.design, crate::jump::Model::Linkage(&self.linkage), true)
-            .ok_or(JumpError::NoTable)?;
-        crate::jump::landing::land(&self.design, &table, &self.design.landing)
+    /// The take-off and the landing of the linkage with every part's mass, and the
+    /// strength check on their loads: what [`Analysis::jump`]`.linkage_massed`,
+    /// `.landing` and [`Analysis::strength`] hold.
+    pub fn massed(&self) -> MassedRuns {
+        let (jump, landing) = massed_runs(&self.design, &self.linkage);
+        let (_, strength) = loads_and_strength(&self.design, &self.linkage, &jump, &landing);
+        MassedRuns { jump, landing, strength }
     }
 
     /// The whole analysis of the leg: the take-off estimates, the stroke path and the
@@ -964,16 +999,7 @@ impl Candidate {
             || jump_analysis(design, &linkage),
         );
         let bom = crate::bom::Bom::of(design, &self.stack, takeoff.spring_nm_per_rad);
-        let loads = jump.linkage_massed.as_ref().ok().and_then(|run| {
-            crate::loads::pin_loads(
-                design,
-                &linkage,
-                &run.jump,
-                jump.landing.as_ref().ok(),
-                design.actuator.stop_stiffness_nm_per_rad,
-            )
-        });
-        let strength = loads.as_ref().and_then(|l| crate::strength::check(design, &linkage, l));
+        let (loads, strength) = loads_and_strength(design, &linkage, &jump.linkage_massed, &jump.landing);
         Analysis {
             strength,
             loads,

@@ -91,14 +91,19 @@ fn evaluate(
     Ok(summarise(d, &leg))
 }
 
-/// A point's row and its leg: of the rest of the analysis, only the two take-offs the
-/// row shows are made (the same figures [`crate::pipeline::analyse`] gives).
+/// A point's row and its leg: of the rest of the analysis, only the take-offs and the
+/// landing the row shows and the strength check are made (the same figures and verdict
+/// [`crate::pipeline::analyse`] gives).
 fn summarise(design: Design, leg: &Candidate) -> (PointResult, Held) {
     let mut failures = leg.failures();
-    let ((lk, jump), landing) =
-        rayon::join(|| rayon::join(|| leg.takeoff_estimate(), || leg.jump_massed()), || leg.landing_massed());
-    // As a single run's verdict: a simulation that stopped part-way fails the point.
+    let (lk, massed) = rayon::join(|| leg.takeoff_estimate(), || leg.massed());
+    let crate::pipeline::MassedRuns { jump, landing, strength } = massed;
+    // As a single run's verdict: a simulation that stopped part-way fails the point, and
+    // so does a part below the safety factor.
     failures.extend(crate::pipeline::simulation_failure(&jump));
+    if let Some(s) = &strength {
+        failures.extend(s.failures(&design));
+    }
     let jump = jump.ok().map(|r| r.jump).filter(|j| j.ending == crate::jump::Ending::LiftOff);
     let row = PointResult {
         worst_error_deg: leg.joint_errors_rad().map(f64::to_degrees),

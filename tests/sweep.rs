@@ -350,3 +350,29 @@ fn a_study_reuses_its_unconstrained_searches_to_the_bit() {
     // The knee's and the ankle's once, the tmt's for each foot.
     assert_eq!(memo.len(), 4);
 }
+
+#[test]
+fn a_point_below_the_safety_factor_fails_as_a_single_run_does() {
+    // In PMMA the rook's horns bend (docs/loads.md): a single run fails the strength
+    // check, and so does every point of a sweep of it, with the same reason.
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("pmma.toml");
+    let text = ROOK.replace("material = \"carbon-fibre plate\"", "material = \"PMMA\"");
+    assert!(text.contains("\"PMMA\""));
+    std::fs::write(&design, text).unwrap();
+    let out = dir.path().join("s");
+    synth()
+        .arg("sweep")
+        .arg(&design)
+        .args(["--vary", "segments.foot=69:69:1", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let rows = read_csv(&out.join("sweep.csv"));
+    let o = synth().arg(&design).arg("--json").arg("--out").arg(dir.path().join("one")).output().unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["passed"], false);
+    assert_eq!(rows[1][15], "false");
+    assert_eq!(rows[1][16], r["failures"][0].as_str().unwrap());
+    assert!(rows[1][16].starts_with("knee_in_horn (PMMA) yields in bending"), "{}", rows[1][16]);
+}
