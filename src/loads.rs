@@ -128,6 +128,8 @@ pub struct Wrenches {
     pub ground_moment_nm: f64,
     /// The hip torque on θ (generalised force: the spring, a hold or the stop), N·m.
     pub hip_nm: f64,
+    /// Each pin's place, world frame, from the toe frame's origin, m (where the forces act).
+    pub pin_at_m: [Vector2<f64>; 10],
 }
 
 #[inline]
@@ -174,11 +176,6 @@ impl Kinematics {
         };
         let hip_rate = crate::leg::wrap_pi(thigh_body(&wp) - thigh_body(&wm)) / (2.0 * h);
         Some(Kinematics { parts: out, pins, hip_rate })
-    }
-
-    /// A pin's position in the toe frame, m (index into [`PINS`]).
-    pub fn pin_m(&self, i: usize) -> Vector2<f64> {
-        self.pins[i]
     }
 
     /// The forces at an instant of a motion: q, q̇, q̈ as [`crate::jump::Sample`] gives
@@ -258,6 +255,7 @@ impl Kinematics {
             ground_n: Vector2::new(x[20], x[21]),
             ground_moment_nm: x[22],
             hip_nm: x[23],
+            pin_at_m: std::array::from_fn(|i| rot(beta, self.pins[i])),
         })
     }
 }
@@ -308,8 +306,8 @@ pub struct StopLoads {
     pub t_s: f64,
     /// Whether it came in flight (after lift-off).
     pub in_flight: bool,
-    /// q at the impact.
-    pub q: [f64; 4],
+    /// Each pin's place at the impact, world frame, from the toe frame's origin, m.
+    pub pin_at_m: [Vector2<f64>; 10],
     /// The stop's rotational stiffness used for the peaks, N·m/rad.
     pub stiffness_nm_per_rad: f64,
     /// The hip's rate taken up, rad/s.
@@ -336,15 +334,11 @@ pub struct PinLoads {
     /// Every recorded instant of the take-off, one per sample of the jump: (t s, the
     /// forces; `None` at a dead point).
     pub takeoff: Series,
-    /// q of each take-off sample (the module doc's coordinates).
-    pub takeoff_q: Vec<[f64; 4]>,
     /// The stop's impact, when the jump reaches the stop.
     pub stop: Option<StopLoads>,
     /// Every recorded instant of the landing, one per sample: (t s from touch-down, the
     /// forces); empty where the landing could not be simulated.
     pub landing: Series,
-    /// q of each landing sample.
-    pub landing_q: Vec<[f64; 4]>,
     /// The landing's crouch-stop impact, when the hip reaches it.
     pub crouch_stop: Option<StopLoads>,
 }
@@ -353,9 +347,9 @@ pub struct PinLoads {
 /// point).
 pub type Series = Vec<(f64, Option<Wrenches>)>;
 
-/// The forces at every sample of a simulated motion, and each sample's q.
-fn series(linkage: &LegLinkage, parts: &Parts, samples: &[Sample]) -> (Series, Vec<[f64; 4]>) {
-    let w = samples
+/// The forces at every sample of a simulated motion.
+fn series(linkage: &LegLinkage, parts: &Parts, samples: &[Sample]) -> Series {
+    samples
         .iter()
         .map(|s| {
             let w = s
@@ -366,8 +360,7 @@ fn series(linkage: &LegLinkage, parts: &Parts, samples: &[Sample]) -> (Series, V
                 .flatten();
             (s.t_s, w)
         })
-        .collect();
-    (w, samples.iter().map(|s| s.q).collect())
+        .collect()
 }
 
 /// The worst instant of one pin along a series.
@@ -429,15 +422,14 @@ pub fn pin_loads(
     let rest = Kinematics::at(linkage, &parts, hc)?;
     let q0 = [hc, 0.0, design.fabrication.link_width_m / 2.0, 0.0];
     let crouch_hold = rest.solve(&q0, &[0.0; 4], &[0.0; 4])?;
-    let (takeoff, takeoff_q) = series(linkage, &parts, &jump.samples);
+    let takeoff = series(linkage, &parts, &jump.samples);
     let stop =
         jump.stop_impact.as_ref().and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));
-    let (landing_series, landing_q) =
-        landing.map_or((vec![], vec![]), |l| series(linkage, &parts, &l.run.samples));
+    let landing_series = landing.map_or(vec![], |l| series(linkage, &parts, &l.run.samples));
     let crouch_stop = landing
         .and_then(|l| l.crouch_impact.as_ref())
         .and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));
-    Some(PinLoads { crouch_hold, takeoff, takeoff_q, stop, landing: landing_series, landing_q, crouch_stop })
+    Some(PinLoads { crouch_hold, takeoff, stop, landing: landing_series, crouch_stop })
 }
 
 fn stop_loads(linkage: &LegLinkage, parts: &Parts, imp: &StopImpact, k: f64) -> Option<StopLoads> {
@@ -455,7 +447,7 @@ fn stop_loads(linkage: &LegLinkage, parts: &Parts, imp: &StopImpact, k: f64) -> 
     Some(StopLoads {
         t_s: imp.t_s,
         in_flight: imp.in_flight,
-        q: imp.q,
+        pin_at_m: w.pin_at_m,
         stiffness_nm_per_rad: k,
         hip_rate_radps: dth,
         impulse_nms: lambda,

@@ -23,9 +23,8 @@
 //! Entry points: [`check`], [`Strength`]; the materials are [`crate::materials`].
 
 use crate::design::Design;
-use crate::jump::rot;
 use crate::linkage::LegLinkage;
-use crate::loads::{Kinematics, LoadCase, PINS, PinLoads, Wrenches};
+use crate::loads::{LoadCase, PINS, PinLoads, Wrenches};
 use crate::materials::{PIN_MATERIALS, PLATE_MATERIALS};
 use crate::parts::{PartKind, Parts};
 use crate::topology::{Anchor, FOURBARS, Rigid};
@@ -148,7 +147,6 @@ pub fn net_tension_n(strength_pa: f64, width_m: f64, hole_m: f64, thickness_m: f
 struct Instant<'a> {
     case: LoadCase,
     t_s: Option<f64>,
-    q: [f64; 4],
     w: &'a Wrenches,
 }
 
@@ -191,17 +189,11 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
     let hole = d + f.pin_fit_m;
     let parts = Parts::for_linkage(design, linkage.link_lengths());
     let mut instants: Vec<Instant> = Vec::new();
-    let hc = design.gear.crouch.hip_rad;
-    let q0 = [hc, 0.0, 0.0, 0.0];
-    instants.push(Instant { case: LoadCase::CrouchHold, t_s: None, q: q0, w: &loads.crouch_hold });
-    for (case, ser, qs) in [
-        (LoadCase::TakeOff, &loads.takeoff, &loads.takeoff_q),
-        (LoadCase::Landing, &loads.landing, &loads.landing_q),
-    ] {
-        for (k, (ts, w)) in ser.iter().enumerate() {
+    instants.push(Instant { case: LoadCase::CrouchHold, t_s: None, w: &loads.crouch_hold });
+    for (case, ser) in [(LoadCase::TakeOff, &loads.takeoff), (LoadCase::Landing, &loads.landing)] {
+        for (ts, w) in ser {
             let Some(w) = w else { continue };
-            let q = qs.get(k).copied().unwrap_or(q0);
-            instants.push(Instant { case, t_s: Some(*ts), q, w });
+            instants.push(Instant { case, t_s: Some(*ts), w });
         }
     }
     let peak_w = |s: &crate::loads::StopLoads| Wrenches {
@@ -209,6 +201,7 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
         ground_n: Vector2::zeros(),
         ground_moment_nm: 0.0,
         hip_nm: s.peak_torque_nm,
+        pin_at_m: s.pin_at_m,
     };
     let stops: Vec<(LoadCase, &crate::loads::StopLoads, Wrenches)> =
         [(LoadCase::StopImpact, &loads.stop), (LoadCase::CrouchStop, &loads.crouch_stop)]
@@ -216,7 +209,7 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
             .filter_map(|(c, s)| s.as_ref().map(|s| (c, s, peak_w(s))))
             .collect();
     for (case, s, w) in &stops {
-        instants.push(Instant { case: *case, t_s: Some(s.t_s), q: s.q, w });
+        instants.push(Instant { case: *case, t_s: Some(s.t_s), w });
     }
     let mut worst: Vec<Option<PartStrength>> = Vec::new();
     let mut names: Vec<String> = Vec::new();
@@ -230,8 +223,7 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
     let pin_shear = pin_shear_n(f.pin_material.shear_pa, d);
     let (bear, net) = (bearing_n(props.bearing_pa, d, t), net_tension_n(props.strength_pa, w_m, hole, t));
     for ins in &instants {
-        let Some(kin) = Kinematics::at(linkage, &parts, ins.q[0]) else { continue };
-        let at = |a: Anchor| -> Option<Vector2<f64>> { pin_index(a).map(|i| rot(ins.q[3], kin.pin_m(i))) };
+        let at = |a: Anchor| -> Option<Vector2<f64>> { pin_index(a).map(|i| ins.w.pin_at_m[i]) };
         let mut offer = |name: &str, mode: Mode, where_: Option<String>, load: f64, cap: f64| {
             if !(load > 1e-9) || !cap.is_finite() {
                 return;

@@ -286,23 +286,23 @@ fn chronophotograph(d: &crate::design::Design, strips: &[Strip]) -> Option<(Grou
     Some((body, by, w_mm, denom))
 }
 
+/// A page that says only why there is no drawing.
+fn note_page(width_mm: f64, message: impl Into<String>) -> String {
+    finish(document(width_mm, 20.0).add(text(5.0, 12.0, 4.0, message.into())))
+}
+
 /// `jump.svg`.
 pub fn jump(an: &Analysis) -> String {
     let d = &an.design;
     let run = match &an.jump.linkage_massed {
         Ok(run) => run,
         Err(e) => {
-            return finish(document(160.0, 20.0).add(text(
-                5.0,
-                12.0,
-                4.0,
-                format!("no simulated take-off: {e}"),
-            )));
+            return note_page(160.0, format!("no simulated take-off: {e}"));
         }
     };
     let j = &run.jump;
     if j.samples.is_empty() {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples")));
+        return note_page(120.0, "no samples");
     }
     let mut strips = vec![Strip {
         title: "linkage, every part's mass: take-off from the release to lift-off".into(),
@@ -325,7 +325,7 @@ pub fn jump(an: &Analysis) -> String {
         });
     }
     let Some((mut body, by, w_mm, denom)) = chronophotograph(d, &strips) else {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no pose to draw")));
+        return note_page(120.0, "no pose to draw");
     };
     let m = MARGIN_MM;
     let mut y = by + 14.0;
@@ -411,14 +411,9 @@ pub fn landing(an: &Analysis) -> String {
     let d = &an.design;
     let l = match &an.jump.landing {
         Ok(l) if !l.run.samples.is_empty() => l,
-        Ok(_) => return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no samples"))),
+        Ok(_) => return note_page(120.0, "no samples"),
         Err(e) => {
-            return finish(document(160.0, 20.0).add(text(
-                5.0,
-                12.0,
-                4.0,
-                format!("no simulated landing: {e}"),
-            )));
+            return note_page(160.0, format!("no simulated landing: {e}"));
         }
     };
     let j = &l.run;
@@ -437,7 +432,7 @@ pub fn landing(an: &Analysis) -> String {
         estimate: None,
     }];
     let Some((mut body, by, w_mm, denom)) = chronophotograph(d, &strips) else {
-        return finish(document(120.0, 20.0).add(text(5.0, 12.0, 4.0, "no pose to draw")));
+        return note_page(120.0, "no pose to draw");
     };
     let m = MARGIN_MM;
     let mut y = by + 14.0;
