@@ -9,9 +9,10 @@
 //! - The body carries a free joint. The toe stands on a ground plane with contact spheres
 //!   at the toe tip and the heel (the Tmt joint when there is no heel), their bottoms on
 //!   the toe's underside, with the design's friction.
-//! - Stiff enough to be the rigid model of the take-off simulation: [`SOLREF`] on the
-//!   floor, the contact spheres, the loops and the joint limits (MuJoCo mixes a contact's
-//!   solref from both geoms, so the floor is stiffened too), with a [`TIMESTEP_S`] step.
+//! - Stiff enough to be the rigid model of the take-off simulation: [`SOLREF`] and
+//!   [`SOLIMP`] on the floor, the contact spheres, the loops, the hold and the joint
+//!   limits (MuJoCo mixes a contact's solref and solimp from both geoms, so the floor is
+//!   stiffened too), with a [`TIMESTEP_S`] step.
 //! - `hip_hold`, a joint equality on the hip with polycoef 0 (MuJoCo's joint equality is
 //!   relative to qpos0, the crouch), holds the hip for the hold of synth's take-off
 //!   (`[jump] delay_s`, or the one solved for `target_angle_deg`), written as the custom
@@ -46,6 +47,13 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 /// Solver reference (time constant, damping ratio) of the contacts, loops and joint
 /// limits: near MuJoCo's rigid limit.
 pub const SOLREF: &str = "0.0001 1";
+/// Solver impedance (d0, d_width, width) of the same constraints: MuJoCo's stiffest,
+/// where its default 0.9 lets a tenth of a constraint's unconstrained acceleration
+/// through. At 0.9 the loops and the toe's contact yield for a moment when they are
+/// loaded at release, and that kick grows as the leg tips through a long hold: the
+/// rook with a 40 mm toe and a 0.3 s hold left MuJoCo 4 % slow and 0.9 deg low (0.2 %
+/// and 0.3 deg at this impedance; tests/clients/test_jump.py).
+pub const SOLIMP: &str = "0.9999 0.9999 0.001";
 /// Simulation step, s (a tenth of the solref time constant).
 pub const TIMESTEP_S: f64 = 1e-5;
 
@@ -319,7 +327,7 @@ pub fn mjcf(
     x.start("mujoco", &[("model", design.name.clone())])?;
     x.comment(
         " Written by synth. Joint positions equal the design's joint angles (rad); the bodies are defined in the crouch. \
-         Contacts, loops and joint limits are stiff (solref 1e-4 s) with a 1e-5 s step: released from the crouch, \
+         Contacts, loops and joint limits are stiff (solref 1e-4 s, solimp 0.9999) with a 1e-5 s step: released from the crouch, \
          it jumps as synth's take-off simulation says. hip_hold holds the hip at the crouch for the hold in the \
          custom numeric hip_hold_s ([jump] delay_s, or the hold solved for target_angle_deg): \
          set data.eq_active of hip_hold to 0 at that time. ",
@@ -376,11 +384,12 @@ pub fn mjcf(
             ("density", "0".into()),
             ("friction", format!("{} 0.005 0.0001", g(mu))),
             ("solref", SOLREF.into()),
+            ("solimp", SOLIMP.into()),
             ("rgba", "0.8 0.2 0.2 1".into()),
         ],
     )?;
     x.end()?;
-    x.empty("joint", &[("solreflimit", SOLREF.into())])?;
+    x.empty("joint", &[("solreflimit", SOLREF.into()), ("solimplimit", SOLIMP.into())])?;
     x.end()?;
     x.start("worldbody", &[])?;
     x.empty(
@@ -393,6 +402,7 @@ pub fn mjcf(
             ("conaffinity", "1".into()),
             ("friction", format!("{} 0.005 0.0001", g(mu))),
             ("solref", SOLREF.into()),
+            ("solimp", SOLIMP.into()),
             ("rgba", "0.9 0.9 0.9 1".into()),
         ],
     )?;
@@ -462,6 +472,7 @@ pub fn mjcf(
                 ("body2", output_rigid(spec.name).name()),
                 ("anchor", format!("{} 0 0", g(cl))),
                 ("solref", SOLREF.into()),
+                ("solimp", SOLIMP.into()),
             ],
         )?;
     }
@@ -472,6 +483,7 @@ pub fn mjcf(
             ("joint1", Joint::Hip.name().into()),
             ("polycoef", "0 0 0 0 0".into()),
             ("solref", SOLREF.into()),
+            ("solimp", SOLIMP.into()),
             ("active", (hold_s > 0.0).to_string()),
         ],
     )?;

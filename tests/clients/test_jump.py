@@ -1,9 +1,10 @@
 """synth's take-off simulation against MuJoCo on synth's own MJCF (docs/jump.md).
 
-The MJCF as written is stiff (solref 1e-4 s on the floor, the contact spheres, the loops
-and the joint limits, a 1e-5 s step). Released from the crouch (after a hold, where the
+The MJCF as written is stiff (solref 1e-4 s and solimp 0.9999 on the floor, the contact
+spheres, the loops, the hold and the joint limits, a 1e-5 s step). Released from the crouch (after a hold, where the
 design asks for one: the hip_hold equality, switched off with eq_active at the delay),
-MuJoCo's system Cg velocity at lift-off must match synth's `jump.linkage_massed`.
+MuJoCo's system Cg velocity at lift-off must match synth's `jump.linkage_massed`, as
+written, to 1 % and 1 deg on every hold (docs/jump.md).
 
 Lift-off in MuJoCo is the start of the first contact-free interval of at least 1 ms:
 MuJoCo's stiff contacts chatter, dropping the contact for a single 10 us step while the
@@ -21,7 +22,7 @@ import pytest
 
 from conftest import ROOT, TEMPLATES, record, synth_binary
 
-SHORT_TOE_HOLDS = [0.0, 0.1, 0.2]
+SHORT_TOE_HOLDS = [0.0, 0.1, 0.2, 0.3]
 
 
 def mujoco_jump(xml, delay=0.0, refine=1.0, tmax=1.0, free_s=1e-3):
@@ -76,9 +77,9 @@ def synth_run(text, name, tmp_path):
     return out, json.loads((out / "report.json").read_text())
 
 
-def short_toe(delay):
+def short_toe(delay, toe_mm=40):
     text = (ROOT / "templates" / "rook.toml").read_text()
-    text = text.replace("toe = 54", "toe = 40", 1).replace('name = "rook"', 'name = "short"', 1)
+    text = text.replace("toe = 54", f"toe = {toe_mm}", 1).replace('name = "rook"', 'name = "short"', 1)
     return text + f"\n[jump]\ndelay_s = {delay}\n"
 
 
@@ -87,8 +88,8 @@ def compare(label, sim, mj):
     record(f"{label}.mujoco", mj)
     assert mj is not None, "MuJoCo's leg never left the ground"
     assert sim["ending"] == "lift-off"
-    assert abs(sim["v_mps"] - mj["speed_mps"]) / mj["speed_mps"] < 0.03, (sim["v_mps"], mj)
-    assert abs(sim["angle_deg"] - mj["angle_deg"]) < 3.0, (sim["angle_deg"], mj)
+    assert abs(sim["v_mps"] - mj["speed_mps"]) / mj["speed_mps"] < 0.01, (sim["v_mps"], mj)
+    assert abs(sim["angle_deg"] - mj["angle_deg"]) < 1.0, (sim["angle_deg"], mj)
     assert abs(sim["hip_at_liftoff_deg"] - mj["hip_deg"]) < 3.0, (sim["hip_at_liftoff_deg"], mj)
     assert abs(sim["tilt_at_release_deg"] - mj["tilt_deg"]) < 1.0, (sim["tilt_at_release_deg"], mj)
 
@@ -109,7 +110,17 @@ def test_short_toe_rook_tilts_and_jumps_as_mujoco_says(delay, tmp_path):
     compare(f"short_toe.hold_{delay}", report["jump"]["linkage_massed"], mj)
 
 
-@pytest.mark.parametrize("case", ["rook", "short-0.2"])
+def test_a_44_mm_toe_after_a_long_hold_jumps_as_mujoco_says(tmp_path):
+    # The 44 mm toe tips more slowly; after 0.34 s it has tipped 17 deg. At MuJoCo's
+    # default impedance (solimp 0.9) the file as written gave 0.36 % slow and 2.1 deg
+    # low here, and the 40 mm toe after 0.3 s 4.0 % slow and 0.9 deg low: the loops and
+    # the contact yield when they are loaded at release, and the tipping grows the kick.
+    out, report = synth_run(short_toe(0.34, toe_mm=44), "short", tmp_path)
+    mj = mujoco_jump((out / "short.xml").read_text(), 0.34)
+    compare("toe_44.hold_0.34", report["jump"]["linkage_massed"], mj)
+
+
+@pytest.mark.parametrize("case", ["rook", "short-0.3"])
 def test_the_mjcf_as_written_is_converged(case, tmp_path):
     # Twice the stiffness and half the step change the take-off by under 1 % and 1 deg:
     # a user who runs the file as it is gets the rigid model's jump.
@@ -117,8 +128,8 @@ def test_the_mjcf_as_written_is_converged(case, tmp_path):
         out, _ = synth_run((ROOT / "templates" / "rook.toml").read_text(), "rook", tmp_path)
         xml, delay = (out / "rook.xml").read_text(), 0.0
     else:
-        out, _ = synth_run(short_toe(0.2), "short", tmp_path)
-        xml, delay = (out / "short.xml").read_text(), 0.2
+        out, _ = synth_run(short_toe(0.3), "short", tmp_path)
+        xml, delay = (out / "short.xml").read_text(), 0.3
     a = mujoco_jump(xml, delay)
     b = mujoco_jump(xml, delay, refine=2.0)
     record(f"{case}.mujoco_as_written", a)

@@ -152,7 +152,10 @@ def test_mjcf_released_on_the_floor_jumps(outputs):
     cg_local = np.array([design["segments"]["hip_cg"] / 1000.0, 0, 0])
     dt = model.opt.timestep
     floor = model.geom("floor").id
-    liftoff = None
+    # Lift-off is the start of the first contact-free interval of 1 ms (as in
+    # test_jump.py): the stiff contacts chatter, dropping for single steps while the toe
+    # still carries load, so the first step without a contact is not yet the take-off.
+    liftoff, candidate = None, None
     prev = (data.xpos[body] + data.xmat[body].reshape(3, 3) @ cg_local).copy()
     had_contact = False
     for k in range(int(0.6 / dt)):
@@ -162,8 +165,12 @@ def test_mjcf_released_on_the_floor_jumps(outputs):
         prev = now
         touching = any(floor in (data.contact[i].geom1, data.contact[i].geom2) for i in range(data.ncon))
         had_contact |= touching
-        if had_contact and not touching and liftoff is None and k * dt > 0.005:
-            liftoff = (k * dt, v.copy(), math.degrees(qpos(model, data, "hip")))
+        if touching or not had_contact:
+            candidate = None
+        elif candidate is None:
+            candidate = (k * dt, v.copy(), math.degrees(qpos(model, data, "hip")))
+        elif k * dt - candidate[0] >= 1e-3:
+            liftoff = candidate
             break
     assert liftoff is not None, "the leg never left the ground"
     t, v, hip = liftoff
