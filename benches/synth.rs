@@ -6,7 +6,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use synth::design::Design;
 use synth::fourbar::{Branch, FourBar};
-use synth::linkage::FourBarName;
+use synth::kinematics::FourBarName;
 use synth::pipeline::{Options, analyse};
 use synth::synthesis::{Effort, SearchSettings, structural_error, synthesise};
 use synth::verify::limits;

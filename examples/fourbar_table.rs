@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 use synth::design::Design;
-use synth::linkage::FourBarName;
+use synth::kinematics::FourBarName;
 use synth::synthesis::{SearchSettings, structural_error, synthesise};
 use synth::verify::limits;
 

@@ -60,7 +60,7 @@ fn main() {
         });
         time("  view.html", &mut || drop(view::view_html(&an)));
         time("  error.svg", &mut || drop(svg::error_plot(&an)));
-        time("  jump.svg", &mut || drop(svg::jump(&an)));
+        time("  jump.svg", &mut || drop(synth::export::chrono::jump(&an)));
         time("  assembly.svg", &mut || drop(svg::assembly(&an)));
         time("  parts sheets (dxf)", &mut || drop(dxf::sheets_dxf(&c)));
         time("every output file (side by side)", &mut || drop(synth::output_files(&an).unwrap()));

@@ -256,6 +256,6 @@ impl Bom {
                 r.note.clone(),
             ])?;
         }
-        crate::export::csv_text(w)
+        crate::output::csv_text(w)
     }
 }

@@ -9,7 +9,7 @@
 //! that came from a named source). Every problem is a [`DesignError`] that names the
 //! file, the line and column, and the key.
 
-use crate::leg::{GearModel, Posture, Segments};
+use crate::kinematics::{GearModel, Posture, Segments};
 use serde::Deserialize;
 use std::fmt;
 use std::path::Path;
@@ -23,13 +23,13 @@ pub const FORMS_AGREE_TOLERANCE_DEG: f64 = 0.01;
 
 /// Every numeric (floating-point) key of design.toml, dotted: the keys a sweep may vary.
 /// The per-segment, per-joint and per-posture keys are made from the leg's tables
-/// ([`crate::topology::SEGMENTS`], [`crate::topology::CHAIN_JOINTS`], [`crate::leg::Joint::DRIVEN`]),
+/// ([`crate::kinematics::SEGMENTS`], [`crate::kinematics::CHAIN_JOINTS`], [`crate::kinematics::Joint::DRIVEN`]),
 /// so a leg of another arity gets its keys from its tables.
 pub fn numeric_keys() -> &'static [&'static str] {
     static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
     KEYS.get_or_init(|| {
-        use crate::leg::Joint;
-        use crate::topology::{CHAIN_JOINTS, Rigid, SEGMENTS};
+        use crate::kinematics::Joint;
+        use crate::kinematics::{CHAIN_JOINTS, Rigid, SEGMENTS};
         let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
         // A segment's key: its name, but the body's strut is `hip_cg`.
         let seg_key =
@@ -1053,7 +1053,7 @@ pub struct FourBarProblem {
 
 impl Design {
     /// The problem of four-bar `spec` (resolved at validation).
-    pub fn fourbar(&self, spec: &crate::topology::FourBarSpec) -> &FourBarProblem {
+    pub fn fourbar(&self, spec: &crate::kinematics::FourBarSpec) -> &FourBarProblem {
         &self.fourbars[spec.name.index()]
     }
 }
@@ -1161,7 +1161,7 @@ fn check_link_limits(
     metres_hint: Option<&str>,
 ) -> Result<(), DesignError> {
     let min_link_m = 3.0 * fabrication.pin_diameter_m;
-    for spec in &crate::topology::FOURBARS {
+    for spec in &crate::kinematics::FOURBARS {
         let d_m = spec.ground_length_m(segments);
         let max_link_m = linkage.max_link_ratio * d_m;
         if min_link_m > max_link_m {
@@ -1201,7 +1201,7 @@ fn fourbar_problems(
     linkage: &LinkageSettings,
     fabrication: &Fabrication,
 ) -> [FourBarProblem; 3] {
-    crate::topology::FOURBARS.map(|spec| FourBarProblem {
+    crate::kinematics::FOURBARS.map(|spec| FourBarProblem {
         task: spec.task(segments, gear),
         limits: crate::synthesis::Limits {
             min_link_m: 3.0 * fabrication.pin_diameter_m,
@@ -1555,7 +1555,7 @@ impl Design {
             Some(v) => src.positive(v, "linkage.max_error")?,
             None => 4.0,
         };
-        let mut layers = crate::topology::FOURBARS.map(|f| f.default_layer);
+        let mut layers = crate::kinematics::FOURBARS.map(|f| f.default_layer);
         let mut layers_given = [None; 3];
         if let Some(l) = l {
             for (i, (f, k)) in

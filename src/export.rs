@@ -17,9 +17,9 @@ pub mod sweep;
 pub mod urdf;
 pub mod view;
 
+use crate::kinematics::FourBarName;
 use crate::output::OutputFile;
 use crate::pipeline::Analysis;
-use crate::topology::FourBarName;
 
 /// A file that failed its own check and so is not written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -182,14 +182,7 @@ fn run_csv(
             w.write_record(row.into_iter().chain(pins(k))).map_err(fail)?;
         }
     }
-    csv_text(w).map_err(fail)
-}
-
-/// The text of a csv writer that wrote to memory.
-pub fn csv_text(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
-    let bytes = w.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
-    // Every field written was a Rust string, so the bytes are UTF-8.
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
+    crate::output::csv_text(w).map_err(fail)
 }
 
 /// One file to make: its name, and how.
@@ -285,7 +278,7 @@ pub fn files(an: &Analysis) -> Made {
         }),
         text("construction.svg".into(), || svg::construction(an)),
         text("error.svg".into(), || svg::error_plot(an)),
-        text("jump.svg".into(), || svg::jump(an)),
+        text("jump.svg".into(), || chrono::jump(an)),
         text("landing.svg".into(), || chrono::landing(an)),
         file("jump.csv".into(), || jump_csv(an)),
         file("landing.csv".into(), || landing_csv(an)),

@@ -4,8 +4,8 @@
 //!
 //! Entry point: [`Failure`].
 
-use crate::leg::Joint;
-use crate::topology::FourBarName;
+use crate::kinematics::FourBarName;
+use crate::kinematics::Joint;
 use std::fmt;
 
 /// Which link of a four-bar.

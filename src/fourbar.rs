@@ -128,7 +128,7 @@ impl FourBar {
     }
 
     /// Output angle ψ at input φ on a branch, or `None` where the linkage does not assemble.
-    /// The result lies in (−π, π] + 2πk: compare angles with [`crate::leg::wrap_pi`].
+    /// The result lies in (−π, π] + 2πk: compare angles with [`crate::numeric::wrap_pi`].
     #[inline]
     pub fn output_angle(&self, phi_rad: f64, branch: Branch) -> Option<f64> {
         let (s, c) = phi_rad.sin_cos();
@@ -277,7 +277,7 @@ mod tests {
         let h = 1e-6;
         for br in [Branch::Plus, Branch::Minus] {
             let phi = 1.2;
-            let fd = crate::leg::wrap_pi(
+            let fd = crate::numeric::wrap_pi(
                 f.output_angle(phi + h, br).unwrap() - f.output_angle(phi - h, br).unwrap(),
             ) / (2.0 * h);
             assert!((fd - f.ratio(phi, br).unwrap()).abs() < 1e-7);
@@ -295,7 +295,7 @@ mod tests {
         for k in 0..20 {
             let phi = 0.3 + 0.1 * k as f64;
             let psi = f.output_angle(phi, br).unwrap();
-            let d = crate::leg::wrap_pi(psi - phi);
+            let d = crate::numeric::wrap_pi(psi - phi);
             assert!(d.abs() < 1e-9 || (d.abs() - PI).abs() < 1e-9);
         }
     }

@@ -14,9 +14,9 @@
 //! | `toe` | Tmt | forward along the ground |
 //! | `<fb>_coupler` | input horn pin A | A → B |
 
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{FOURBARS, FourBarName, Rigid, WorldPose};
 use crate::parts::Parts;
-use crate::topology::{FOURBARS, FourBarName, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 use std::f64::consts::PI;
 
@@ -74,7 +74,7 @@ pub fn output_rigid(f: FourBarName) -> Rigid {
 /// The coupler joint's position: the coupler's angle relative to its input segment.
 /// In (−π, π]; along the stroke, continue from the crouch value.
 pub fn coupler_angle(f: FourBarName, w: &WorldPose) -> f64 {
-    crate::leg::wrap_pi(frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad)
+    crate::numeric::wrap_pi(frame(Rigid::Coupler(f), w).angle_rad - frame(input_rigid(f), w).angle_rad)
 }
 
 /// Mass, centre of mass (u, v) and the 3-D inertia tensor about it in a link frame.

@@ -36,11 +36,11 @@
 //! Entry points: [`Layout::new`], [`check_stroke`], [`SearchScene`] (the sampled check the search uses).
 
 use crate::design::{BodyShape, Design};
-use crate::leg::LegPose;
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::LegPose;
+use crate::kinematics::{Anchor, FOURBARS, FourBarName, FourBarPins, Rigid};
 use crate::parts::{Part, PartKind, Parts};
 use crate::stack::Stack;
-use crate::topology::{Anchor, FOURBARS, FourBarName, FourBarPins, Rigid};
 use nalgebra::Point2;
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query;
@@ -912,7 +912,7 @@ pub fn search_geometry(
     hip_rad: f64,
 ) -> Option<LegGeometry> {
     let posture = design.gear.posture_at(hip_rad);
-    let leg = crate::leg::pose(&design.segments, &posture);
+    let leg = crate::kinematics::pose(&design.segments, &posture);
     let c = &design.gear.crouch;
     let mut pins = [None; 3];
     for spec in &FOURBARS {

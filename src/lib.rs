@@ -8,11 +8,11 @@
 //! # Brief overview
 //! - [`design`]: `design.toml` as written ([`design::DesignFile`]) and validated, in SI
 //!   units ([`design::Design`]).
-//! - [`topology`]: the leg's topology as data (four-bars, segments, rigid bodies, anchors).
-//! - [`leg`]: the gear model and the leg's kinematics and Jacobians (docs/conventions.md).
+//! - [`kinematics`]: the leg as a kinematic chain: joints, segments, postures, the gear
+//!   model and its Jacobians, the topology as data (four-bars, segments, rigid bodies,
+//!   anchors) and the three four-bars solved in series (docs/conventions.md).
 //! - [`fourbar`]: four-bar position and velocity analysis, transmission angle, Grashof.
 //! - [`synthesis`]: the two-position construction and the search over its choices.
-//! - [`linkage`]: the three four-bars in series on the leg.
 //! - [`verify`]: the leg against the gear model.
 //! - [`interference`]: the parts as parry2d shapes, checked over the whole stroke.
 //! - [`parts`]: the one part model (interference shapes, masses, links and drawings).
@@ -33,7 +33,7 @@
 //!   over any number, shards and their merge, warm starts.
 //! - [`templates`]: the shipped designs (thesis Tables 5.2 and 5.3).
 //! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
-//! - [`numeric`]: small shared kernels (golden section, Nelder–Mead).
+//! - [`numeric`]: small shared kernels (golden section, Nelder–Mead, the angle wrap).
 //! - [`palette`]: the one colour language of every drawing and view.html.
 //! - [`plot`]: the one plotting engine of the drawings.
 //!
@@ -56,8 +56,7 @@ pub mod fourbar;
 pub mod frames;
 pub mod interference;
 pub mod jump;
-pub mod leg;
-pub mod linkage;
+pub mod kinematics;
 pub mod loads;
 pub mod materials;
 pub mod numeric;
@@ -75,7 +74,6 @@ pub mod sweep;
 pub mod synthesis;
 pub mod takeoff;
 pub mod templates;
-pub mod topology;
 pub mod verify;
 
 /// Every output file of an analysis: report.json and report.md, then the robot

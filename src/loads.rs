@@ -31,10 +31,10 @@
 
 use crate::design::Design;
 use crate::jump::{Jump, Sample, StopImpact, perp, rot};
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{Anchor, CHAIN, CHAIN_JOINTS, FOURBARS, FourBarName, Rigid, WorldPose};
 use crate::parts::Parts;
 use crate::takeoff::G_MPS2;
-use crate::topology::{Anchor, CHAIN, CHAIN_JOINTS, FOURBARS, FourBarName, Rigid, WorldPose};
 use nalgebra::{DMatrix, DVector, Vector2};
 
 /// The rigid bodies, in the order of the equations.
@@ -65,10 +65,10 @@ pub struct Pin {
 pub const PINS: [Pin; 10] = {
     const fn joint(i: usize) -> Pin {
         let a = match CHAIN_JOINTS[i] {
-            crate::leg::Joint::Hip => Anchor::Hip,
-            crate::leg::Joint::Knee => Anchor::Knee,
-            crate::leg::Joint::Ankle => Anchor::Ankle,
-            crate::leg::Joint::Tmt => Anchor::Tmt,
+            crate::kinematics::Joint::Hip => Anchor::Hip,
+            crate::kinematics::Joint::Knee => Anchor::Knee,
+            crate::kinematics::Joint::Ankle => Anchor::Ankle,
+            crate::kinematics::Joint::Tmt => Anchor::Tmt,
         };
         Pin { anchor: a, first: CHAIN[i], second: CHAIN[i + 1] }
     }
@@ -157,7 +157,7 @@ impl Kinematics {
                 parts.place(p, &wp).com.coords,
             );
             let (am, a0, ap) = (angle(p, &wm), angle(p, &w0), angle(p, &wp));
-            let (dm, dp) = (crate::leg::wrap_pi(a0 - am), crate::leg::wrap_pi(ap - a0));
+            let (dm, dp) = (crate::numeric::wrap_pi(a0 - am), crate::numeric::wrap_pi(ap - a0));
             out.push(PartKin {
                 body: body_index(p.rigid),
                 mass_kg: p.mass_kg,
@@ -174,7 +174,7 @@ impl Kinematics {
             let d = w.leg.hip - w.leg.knee;
             d.y.atan2(d.x) - w.leg.dir.body_rad
         };
-        let hip_rate = crate::leg::wrap_pi(thigh_body(&wp) - thigh_body(&wm)) / (2.0 * h);
+        let hip_rate = crate::numeric::wrap_pi(thigh_body(&wp) - thigh_body(&wm)) / (2.0 * h);
         Some(Kinematics { parts: out, pins, hip_rate })
     }
 

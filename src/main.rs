@@ -7,7 +7,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use synth::design::{Design, DesignError};
-use synth::leg::pose;
+use synth::kinematics::pose;
 use synth::output::{OutputFile, write_files};
 use synth::pipeline::{Options, analyse};
 use synth::synthesis::Effort;
@@ -348,7 +348,7 @@ fn run(path: &Path, args: &RunArgs) -> Result<u8, Failure> {
 /// segment (the length that makes its task degenerate) and its place in the file.
 fn no_linkage(text: &str, file: &str, e: synth::pipeline::PipelineError) -> DesignError {
     let synth::pipeline::PipelineError::NoCandidate(label) = &e;
-    let seg = synth::topology::FOURBARS
+    let seg = synth::kinematics::FOURBARS
         .iter()
         .find(|f| f.label == *label)
         .map_or("segments", |f| f.ground.segment_name());

@@ -1,6 +1,6 @@
 //! Small numerical kernels shared by the modules.
 //!
-//! Entry points: [`golden_section_min`], [`nelder_mead`].
+//! Entry points: [`golden_section_min`], [`nelder_mead`], [`wrap_pi`].
 
 /// Minimises a unimodal function on [lo, hi] by golden-section search, for at most
 /// `iterations` steps or until the bracket is narrower than `tolerance`. Returns the
@@ -134,8 +134,27 @@ pub fn nelder_mead_bounded<const N: usize>(
     (pts[0].0, pts[0].1, evals)
 }
 
+/// Wraps an angle into (−π, π].
+#[inline]
+pub fn wrap_pi(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let mut x = a % t;
+    if x > std::f64::consts::PI {
+        x -= t;
+    } else if x <= -std::f64::consts::PI {
+        x += t;
+    }
+    x
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn wrap() {
+        assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_pi(-0.5) + 0.5).abs() < 1e-15);
+    }
+
     use super::*;
 
     #[test]

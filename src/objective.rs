@@ -33,13 +33,14 @@
 
 use crate::design::{Design, Objective};
 use crate::interference::{Layout, linkage_geometry};
-use crate::leg::{pose, wrap_pi};
-use crate::linkage::LegLinkage;
+use crate::kinematics::FOURBARS;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::pose;
 use crate::numeric::nelder_mead;
+use crate::numeric::wrap_pi;
 use crate::parts::Parts;
 use crate::synthesis::{Choice, Limits, Synthesised, Task, construct, grid_choices, violation};
 use crate::takeoff::{Kinematics, estimate};
-use crate::topology::FOURBARS;
 
 /// Settings of the leg-level search.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +135,7 @@ impl Figures {
 /// What a leg's figures need of the gear model, sampled once.
 struct Stroke {
     hips: Vec<f64>,
-    ideal: Vec<crate::leg::Posture>,
+    ideal: Vec<crate::kinematics::Posture>,
     gear_cg: Vec<nalgebra::Point2<f64>>,
     gear_body: Vec<f64>,
 }
@@ -160,7 +161,7 @@ impl Stroke {
         let (mut cg, mut pitch) = (0.0_f64, 0.0_f64);
         for (k, &h) in self.hips.iter().enumerate() {
             let st = leg.solve(h)?;
-            for (i, j) in crate::leg::Joint::DRIVEN.into_iter().enumerate() {
+            for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
                 worst[i] = worst[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
             }
             let p = pose(&design.segments, &st.posture);
@@ -547,11 +548,11 @@ pub fn refine(
         search(design, &reference, start, goal, design.linkage.max_error_rad, settings);
     let leg_of =
         |f: &[Synthesised; 3]| LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
-    let dense = |f: &[Synthesised; 3]| {
+    let dense_figure = |f: &[Synthesised; 3]| {
         figures(design, &leg_of(f), &reference, verify_samples, goal.simulates())
             .and_then(|x| goal.figure(&x))
     };
-    let (before, after) = (dense(start), dense(&x));
+    let (before, after) = (dense_figure(start), dense_figure(&x));
     let rejected = match (before, after) {
         (_, None) => Some("the search's leg has no figure (it does not take off)".to_string()),
         (Some(b), Some(a)) if a >= b => Some(format!("no lower figure than the joints leg's ({b:.4})")),
@@ -678,7 +679,9 @@ fn binding(problem: &Problem, x: &[f64; 9]) -> Vec<String> {
     if let Some(f) =
         figures_on(problem.design, &leg, &problem.reference, &problem.stroke, &problem.gear_parts, false)
     {
-        for ((j, e), b) in crate::leg::Joint::DRIVEN.iter().zip(f.joints_rad).zip(problem.joint_bound_rad) {
+        for ((j, e), b) in
+            crate::kinematics::Joint::DRIVEN.iter().zip(f.joints_rad).zip(problem.joint_bound_rad)
+        {
             if e > b - 0.05f64.to_radians() {
                 out.push(format!(
                     "{} joint error at max_error ({:.2}°)",

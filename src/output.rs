@@ -258,6 +258,13 @@ pub fn write_new_file(path: &Path, bytes: &[u8], replace: bool) -> io::Result<()
     Ok(())
 }
 
+/// The text of a csv writer that wrote to memory.
+pub fn csv_text(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
+    let bytes = w.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
+    // Every field written was a Rust string, so the bytes are UTF-8.
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,7 +20,7 @@
 //! [`Parts::place`].
 
 use crate::design::Design;
-use crate::topology::{Anchor, FOURBARS, FourBarName, Rigid, SEGMENTS, WorldPose};
+use crate::kinematics::{Anchor, FOURBARS, FourBarName, Rigid, SEGMENTS, WorldPose};
 use nalgebra::{Point2, Vector2};
 
 /// What a part is.
@@ -55,7 +55,7 @@ pub struct Part {
     pub pins: Vec<Anchor>,
     /// Its layer: in the search's interference check, the design's (0 for the segments,
     /// each four-bar's `layer` for its parts); in a leg's analysis, its plate's
-    /// ([`Parts::in_stack`]).
+    /// ([`crate::stack::Stack::layered`]).
     pub layer: i64,
     /// Mass, kg (0 where the layout does not size it).
     pub mass_kg: f64,
@@ -192,32 +192,6 @@ impl Parts {
             inertia_kgm2: design.masses.body_inertia_kgm2,
         });
         Parts { parts, heel_m: s.heel_m }
-    }
-
-    /// The parts as the plate stack builds them: each part in its layer of `stack`, and
-    /// where a body has more than one plate, its segment bar again in each further plate
-    /// (appended after the parts, named `<bar>_<layer>` as `shin_L+1`, with no mass of its
-    /// own), so that the parts' indices stay those of `self`.
-    pub fn in_stack(&self, stack: &crate::stack::Stack) -> Parts {
-        let mut out = self.clone();
-        for (p, l) in out.parts.iter_mut().zip(&stack.part_layers) {
-            p.layer = *l;
-        }
-        for plate in &stack.plates {
-            for &m in &plate.members {
-                let p = &self.parts[m];
-                if stack.part_layers[m] != plate.layer {
-                    out.parts.push(Part {
-                        name: format!("{}_{}", p.name, crate::stack::layer_label(plate.layer)),
-                        layer: plate.layer,
-                        mass_kg: 0.0,
-                        inertia_kgm2: 0.0,
-                        ..p.clone()
-                    });
-                }
-            }
-        }
-        out
     }
 
     /// Where a part is at a pose.

@@ -12,8 +12,9 @@ use crate::interference::{
     DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, search_geometry,
 };
 use crate::jump::JumpError;
-use crate::leg::Joint;
-use crate::linkage::{LegLinkage, series_posture};
+use crate::kinematics::Joint;
+use crate::kinematics::{FOURBARS, FourBarSpec};
+use crate::kinematics::{LegLinkage, series_posture};
 use crate::objective::{RefineSettings, Refined, refine};
 use crate::parts::Parts;
 use crate::stack::Stack;
@@ -22,7 +23,6 @@ use crate::synthesis::{
     polish_seeded, synthesise_seeded,
 };
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
-use crate::topology::{FOURBARS, FourBarSpec};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
 use rayon::prelude::*;
 
@@ -269,7 +269,7 @@ pub struct StrokePath {
     /// Transmission angle of each four-bar (knee, ankle, tmt), rad.
     pub mu_rad: [Vec<f64>; 3],
     /// The linkage's pose at each hip angle (joints, Cg, pins), in the leg frame.
-    pub poses: Vec<crate::linkage::WorldPose>,
+    pub poses: Vec<crate::kinematics::WorldPose>,
     /// The closest checked pair of parts (the ground included) at each hip angle: the
     /// two names and their signed distance, m; `None` where the parts cannot be placed.
     pub closest: Vec<Option<([String; 2], f64)>>,
@@ -992,7 +992,7 @@ impl Candidate {
             || {
                 let mut takeoff = takeoff_analysis(design, &linkage);
                 let plates = Layout::of_stack(design, &takeoff.layout, &self.stack);
-                takeoff.layout = takeoff.layout.in_stack(&self.stack);
+                takeoff.layout = self.stack.layered(&takeoff.layout);
                 let path = stroke_path(design, &linkage, &takeoff.layout, &plates);
                 (takeoff, (path, error_curves(design, &linkage)))
             },
@@ -1101,7 +1101,7 @@ pub fn stroke_path(design: &Design, linkage: &LegLinkage, layout: &Parts, plates
             let i = spec.name.index();
             let raw = crate::frames::coupler_angle(spec.name, &w);
             let b = base.map_or(raw, |b| b[i]);
-            p.coupler_joints_rad[i].push(b + crate::leg::wrap_pi(raw - b));
+            p.coupler_joints_rad[i].push(b + crate::numeric::wrap_pi(raw - b));
         }
         let v = if k == 0 {
             Some(0.0)

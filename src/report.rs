@@ -605,7 +605,7 @@ fn plain(x: f64) -> String {
 }
 
 impl PostureReport {
-    fn of(p: &crate::leg::Posture) -> PostureReport {
+    fn of(p: &crate::kinematics::Posture) -> PostureReport {
         PostureReport {
             hip: as_written(p.hip_rad.to_degrees()),
             knee: as_written(p.knee_rad.to_degrees()),
@@ -932,7 +932,7 @@ impl Report {
                 grid_step_deg: an.interference.step_rad.to_degrees(),
                 placements: an.interference.placements,
                 in_search: an.design.linkage.interference_in_search,
-                steered: crate::topology::FOURBARS
+                steered: crate::kinematics::FOURBARS
                     .iter()
                     .filter(|f| an.interference_steered[f.name.index()])
                     .map(|f| f.label)

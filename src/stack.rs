@@ -26,8 +26,8 @@
 //! Entry points: [`solve`], [`Stack`].
 
 use crate::design::Design;
+use crate::kinematics::{Anchor, CHAIN, FOURBARS, Rigid};
 use crate::parts::{PartKind, Parts};
-use crate::topology::{Anchor, CHAIN, FOURBARS, Rigid};
 
 /// Most layers a stack may have.
 pub const MAX_LAYERS: usize = 9;
@@ -124,6 +124,33 @@ pub struct Stack {
 }
 
 impl Stack {
+    /// The parts as this plate stack builds them: each part in its layer, and
+    /// where a body has more than one plate, its segment bar again in each further plate
+    /// (appended after the parts, named `<bar>_<layer>` as `shin_L+1`, with no mass of its
+    /// own), so that the parts' indices stay those of `parts`.
+    pub fn layered(&self, parts: &Parts) -> Parts {
+        let stack = self;
+        let mut out = parts.clone();
+        for (p, l) in out.parts.iter_mut().zip(&stack.part_layers) {
+            p.layer = *l;
+        }
+        for plate in &stack.plates {
+            for &m in &plate.members {
+                let p = &parts.parts[m];
+                if stack.part_layers[m] != plate.layer {
+                    out.parts.push(crate::parts::Part {
+                        name: format!("{}_{}", p.name, layer_label(plate.layer)),
+                        layer: plate.layer,
+                        mass_kg: 0.0,
+                        inertia_kgm2: 0.0,
+                        ..p.clone()
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// The lowest and highest layer.
     pub fn range(&self) -> (i64, i64) {
         let l = self.plates.iter().map(|p| p.layer);

@@ -23,11 +23,11 @@
 //! Entry points: [`check`], [`Strength`]; the materials are [`crate::materials`].
 
 use crate::design::Design;
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{Anchor, FOURBARS, Rigid};
 use crate::loads::{LoadCase, PINS, PinLoads, Wrenches};
 use crate::materials::{PIN_MATERIALS, PLATE_MATERIALS};
 use crate::parts::{PartKind, Parts};
-use crate::topology::{Anchor, FOURBARS, Rigid};
 use nalgebra::Vector2;
 
 /// How a part fails.
@@ -248,16 +248,17 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
             offer(&format!("{} pin", pin.name()), Mode::PinShear, None, ins.w.pins[i].norm(), pin_shear);
         }
         // The coupler force each horn carries, on the horn, at its horn pin.
-        let horn_force = |fb: crate::topology::FourBarName, input: bool| -> Option<(Anchor, Vector2<f64>)> {
-            let spec = fb.spec();
-            if input {
-                let i = pin_index(Anchor::PinA(fb))?;
-                Some((Anchor::PinA(fb), on_body(i, spec.input_body, ins.w)?))
-            } else {
-                let i = pin_index(Anchor::PinB(fb))?;
-                Some((Anchor::PinB(fb), on_body(i, spec.output_body, ins.w)?))
-            }
-        };
+        let horn_force =
+            |fb: crate::kinematics::FourBarName, input: bool| -> Option<(Anchor, Vector2<f64>)> {
+                let spec = fb.spec();
+                if input {
+                    let i = pin_index(Anchor::PinA(fb))?;
+                    Some((Anchor::PinA(fb), on_body(i, spec.input_body, ins.w)?))
+                } else {
+                    let i = pin_index(Anchor::PinB(fb))?;
+                    Some((Anchor::PinB(fb), on_body(i, spec.output_body, ins.w)?))
+                }
+            };
         for p in &parts.parts {
             match p.kind {
                 PartKind::Body => {}

@@ -20,8 +20,8 @@
 //! Entry points: [`construct`], [`structural_error`], [`synthesise`].
 
 use crate::fourbar::{Branch, FourBar};
-use crate::leg::wrap_pi;
 use crate::numeric::nelder_mead_bounded;
+use crate::numeric::wrap_pi;
 use nalgebra::{Point2, Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -105,7 +105,7 @@ impl Schedule {
         for (k, &[cp, sp, cs, ss]) in self.samples(n).iter().enumerate() {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            worst.push(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
+            worst.sample(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
             if !worst.below(stop_ratio, stop_rad) {
                 return Some((worst.finish().0, false));
             }
@@ -161,7 +161,7 @@ impl WorstAngle {
 
     /// Sample `k`, its legs (sin, cos) as from [`error_sine_cosine`].
     #[inline]
-    fn push(&mut self, k: usize, (y, x): (f64, f64)) {
+    fn sample(&mut self, k: usize, (y, x): (f64, f64)) {
         if x > 0.0 {
             let r = y.abs() / x;
             if r > self.ratio {
@@ -382,7 +382,7 @@ impl Synthesised {
         let stop_ratio = stop_ratio(stop_rad);
         let mut worst = WorstAngle::new();
         let done = self.sampled_legs_while(n, |k, legs| {
-            worst.push(k, legs);
+            worst.sample(k, legs);
             worst.below(stop_ratio, stop_rad)
         })?;
         let (w, at) = worst.finish();

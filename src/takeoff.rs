@@ -22,8 +22,8 @@
 //! Entry points: [`estimate`], [`stability`].
 
 use crate::design::Design;
-use crate::leg::{Posture, jacobians, pose};
-use crate::linkage::{FourBarPins, LegLinkage, WorldPose};
+use crate::kinematics::{FourBarPins, LegLinkage, WorldPose};
+use crate::kinematics::{Posture, jacobians, pose};
 use crate::parts::Parts;
 use nalgebra::Vector2;
 
@@ -62,36 +62,29 @@ pub struct Takeoff {
     pub spring_for_target_nm_per_rad: Option<f64>,
 }
 
-/// A pose along the kinematics at a hip angle.
-fn world_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<WorldPose> {
+/// A kinematics' state at a hip angle: its pose, its posture and its instantaneous
+/// ratios, from one solve of the linkage.
+fn state_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<(WorldPose, Posture, [f64; 3])> {
     match k {
         Kinematics::Gear => {
-            let leg = pose(&design.segments, &design.gear.posture_at(hip_rad));
+            let posture = design.gear.posture_at(hip_rad);
+            let leg = pose(&design.segments, &posture);
             let o = leg.tmt;
-            Some(WorldPose { leg, pins: [FourBarPins { o_in: o, o_out: o, a: o, b: o }; 3] })
+            let w = WorldPose { leg, pins: [FourBarPins { o_in: o, o_out: o, a: o, b: o }; 3] };
+            Some((w, posture, design.gear.ratios()))
         }
-        Kinematics::Linkage(l) => l.solve(hip_rad).map(|st| l.pose_world(&st)),
+        Kinematics::Linkage(l) => l.solve(hip_rad).map(|st| (l.pose_world(&st), st.posture, st.rates)),
     }
+}
+
+/// A pose along the kinematics at a hip angle.
+fn world_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<WorldPose> {
+    state_at(k, design, hip_rad).map(|(w, _, _)| w)
 }
 
 /// The gear model's pose at a hip angle (the four-bar pins, which it has none of, at the Tmt joint).
 pub fn gear_pose(design: &Design, hip_rad: f64) -> WorldPose {
     world_at(Kinematics::Gear, design, hip_rad).expect("the gear model is defined everywhere")
-}
-
-/// Instantaneous ratios at a hip angle.
-fn rates_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<[f64; 3]> {
-    match k {
-        Kinematics::Gear => Some(design.gear.ratios()),
-        Kinematics::Linkage(l) => l.solve(hip_rad).map(|s| s.rates),
-    }
-}
-
-fn posture_at(k: Kinematics, design: &Design, hip_rad: f64) -> Option<Posture> {
-    match k {
-        Kinematics::Gear => Some(design.gear.posture_at(hip_rad)),
-        Kinematics::Linkage(l) => l.solve(hip_rad).map(|s| s.posture),
-    }
 }
 
 fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
@@ -134,23 +127,26 @@ pub fn estimate_at(
     let stroke_sq = (hc - rest).powi(2) - (he - rest).powi(2);
     let mb = design.masses.body_kg;
     let ib = design.masses.body_inertia_kgm2;
-    let w_ext = world_at(k, design, he)?;
+    let (w_ext, p_ext, rates_ext) = state_at(k, design, he)?;
+    let j = jacobians(&design.segments, &p_ext, rates_ext);
     let w_cr = world_at(k, design, hc)?;
-    let p_ext = posture_at(k, design, he)?;
-    let j = jacobians(&design.segments, &p_ext, rates_at(k, design, he)?);
 
-    // Per part: (mass, inertia, J_com, J_angle, Δz), the body first.
+    // Per part: (mass, inertia, J_com, J_angle, Δz), the body first; and each moving
+    // leg part's Cg at the extended posture (the angular momentum below reads it).
     let mut terms: Vec<(f64, f64, Vector2<f64>, f64, f64)> =
         vec![(mb, ib, j.cg_m_per_rad, j.body_per_hip, w_ext.leg.cg.y - w_cr.leg.cg.y)];
+    let mut part_com_ext = Vec::new();
     if massed {
         let h = 1e-6;
         let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
         for p in layout.moving_leg_parts() {
             let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
             let jc = (a.com - b.com) / (2.0 * h);
-            let ja = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h);
-            let dz = layout.place(p, &w_ext).com.y - layout.place(p, &w_cr).com.y;
+            let ja = crate::numeric::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h);
+            let com_ext = layout.place(p, &w_ext).com;
+            let dz = com_ext.y - layout.place(p, &w_cr).com.y;
             terms.push((p.mass_kg, p.inertia_kgm2, jc, ja, dz));
+            part_com_ext.push(com_ext);
         }
     }
     let inertia: f64 = terms.iter().map(|(m, i, jc, ja, _)| m * jc.norm_squared() + i * ja * ja).sum();
@@ -192,15 +188,8 @@ pub fn estimate_at(
         i_g += p.inertia_kgm2 + p.mass_kg * (pl.com - rg).norm_squared();
     }
     let mut l_before = ib * omega_body + mb * cross(w_ext.leg.cg - rg, v);
-    if massed {
-        let h = 1e-6;
-        let (wp, wm) = (world_at(k, design, he + h)?, world_at(k, design, he - h)?);
-        for p in layout.moving_leg_parts() {
-            let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
-            let vi = (a.com - b.com) / (2.0 * h) * rate;
-            let wi = crate::leg::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h) * rate;
-            l_before += p.inertia_kgm2 * wi + p.mass_kg * cross(layout.place(p, &w_ext).com - rg, vi);
-        }
+    for ((m, i, jc, ja, _), com) in terms[1..].iter().zip(&part_com_ext) {
+        l_before += i * (ja * rate) + m * cross(com - rg, jc * rate);
     }
     Some(Takeoff {
         spring_nm_per_rad: kk,

@@ -12,10 +12,10 @@
 
 use crate::design::Design;
 use crate::failure::{Failure, Link};
-use crate::leg::{Joint, pose};
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{FOURBARS, FourBarName, FourBarSpec};
+use crate::kinematics::{Joint, pose};
 use crate::synthesis::Limits;
-use crate::topology::{FOURBARS, FourBarName, FourBarSpec};
 
 /// Default number of hip samples (docs/synthesis.md#verification asks for at least 200).
 pub const DEFAULT_SAMPLES: usize = 2000;
@@ -131,7 +131,7 @@ pub fn verify(design: &Design, leg: &LegLinkage, samples: usize) -> Verification
             cg_at = hip;
         }
         // The body's pitch: e_tmt − e_ankle + e_knee of the joint errors.
-        let b = crate::leg::wrap_pi(pl.dir.body_rad - pg.dir.body_rad).abs();
+        let b = crate::numeric::wrap_pi(pl.dir.body_rad - pg.dir.body_rad).abs();
         if b > pitch_dev {
             pitch_dev = b;
             pitch_at = hip;

@@ -8,9 +8,9 @@ use synth::design::{Collisions, Design};
 use synth::export::collision::{CollisionModel, Role, Solid, collision_model};
 use synth::frames::{crouch_pose, frame};
 use synth::interference::distance_segment_segment;
+use synth::kinematics::{Anchor, Rigid};
 use synth::pipeline::{Analysis, Options, analyse};
 use synth::templates::template;
-use synth::topology::{Anchor, Rigid};
 
 fn rook(extra: &str) -> Analysis {
     let t = format!("{}{extra}", template("rook").unwrap());

@@ -96,7 +96,7 @@ fn the_default_layers_are_the_topology_s() {
     // are the four-bar table's.
     let d = common::design("rook", &[]);
     assert_eq!(d.linkage.layers, [1, -1, 1]);
-    assert_eq!(d.linkage.layers, synth::topology::FOURBARS.map(|f| f.default_layer));
+    assert_eq!(d.linkage.layers, synth::kinematics::FOURBARS.map(|f| f.default_layer));
     let t = common::text("rook", &[("[fabrication]", "[linkage.ankle]\nlayer = -2\n\n[fabrication]")]);
     let d = synth::design::Design::from_toml_str(&t, "x").unwrap();
     assert_eq!(d.linkage.layers, [1, -2, 1]);

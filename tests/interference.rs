@@ -7,8 +7,8 @@ use parry2d_f64::shape::Capsule;
 use proptest::prelude::*;
 use synth::design::Design;
 use synth::interference::{Layout, LegGeometry, check_stroke, distance_capsule_capsule, search_geometry};
-use synth::leg::{Directions, LegPose};
-use synth::linkage::FourBarPins;
+use synth::kinematics::FourBarPins;
+use synth::kinematics::{Directions, LegPose};
 use synth::pipeline::{Options, analyse};
 use synth::templates::template;
 
@@ -174,7 +174,7 @@ fn a_toe_horn_hanging_below_the_ground_is_caught() {
     // A tmt four-bar built by hand with its output horn (rigid with the toe) pointing
     // straight down at the crouch: in the four-bar frame (x from ankle toward Tmt, at
     // δ_foot + 180° = 340° in the leg frame) that is ψ₁ = −90° − 340° ≡ −70°.
-    use synth::linkage::FourBarName;
+    use synth::kinematics::FourBarName;
     use synth::synthesis::{Choice, construct};
     let d = rook_with("", &[]);
     let task = FourBarName::Tmt.task(&d.segments, &d.gear);

@@ -1,7 +1,7 @@
 //! Gear model and leg kinematics against the thesis (Tables 5.2, 5.3; docs/conventions.md).
 
 use synth::design::Design;
-use synth::leg::{Joint, pose};
+use synth::kinematics::{Joint, pose};
 use synth::templates::template;
 
 fn load(name: &str) -> Design {

@@ -76,7 +76,7 @@ fn at_rest_the_crouch_hold_is_virtual_work_on_the_centre_of_mass() {
     assert!((w.hip_nm + q_gravity).abs() < 1e-6, "{} {q_gravity}", w.hip_nm);
     // The body (with the knee's input horn fixed to it) is held up only at the hip and at
     // the knee's A pin: their vertical forces on it sum to its weight.
-    let body = parts.of(synth::topology::Rigid::Body).map(|p| p.mass_kg).sum::<f64>() * G_MPS2;
+    let body = parts.of(synth::kinematics::Rigid::Body).map(|p| p.mass_kg).sum::<f64>() * G_MPS2;
     let up = w.pins[0].y + w.pins[4].y;
     assert!((up - body).abs() < 1e-9 * body, "{up} {body}");
 }

@@ -11,7 +11,7 @@
 use assert_cmd::Command;
 use serde_json::Value;
 use synth::design::Design;
-use synth::leg::{Posture, pose};
+use synth::kinematics::{Posture, pose};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
 const ROOK_INITIAL: &str = include_str!("../templates/rook-initial.toml");

@@ -3,7 +3,8 @@
 use proptest::prelude::*;
 use synth::design::Design;
 use synth::fourbar::{Branch, FourBar};
-use synth::leg::{Joint, wrap_pi};
+use synth::kinematics::Joint;
+use synth::numeric::wrap_pi;
 use synth::pipeline::{Options, analyse};
 use synth::synthesis::SearchSettings;
 

@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix2, Vector2};
 use synth::fourbar::FourBar;
-use synth::leg::wrap_pi;
+use synth::numeric::wrap_pi;
 use synth::synthesis::{Limits, SearchSettings, Synthesised, Task, construct, structural_error, synthesise};
 
 fn task(d_mm: f64, dphi_deg: f64, dpsi_deg: f64) -> Task {

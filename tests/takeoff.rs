@@ -1,7 +1,7 @@
 //! Take-off estimates against the thesis (§5.4.2, Fig. 5.26; eqs. 3.8, 3.20).
 
 use synth::design::Design;
-use synth::leg::pose;
+use synth::kinematics::pose;
 use synth::parts::Parts;
 use synth::pipeline::{Options, analyse};
 use synth::takeoff::{G_MPS2, Kinematics, estimate};

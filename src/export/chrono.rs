@@ -10,11 +10,11 @@
 
 use super::svg::{document, finish};
 use crate::jump::{Ending, Jump, Model, Sample, world_bars};
+use crate::kinematics::Rigid;
 use crate::palette::{CG, GEAR, time_ramp};
 use crate::parts::Parts;
 use crate::pipeline::Analysis;
 use crate::plot::{arrow, line, r, text};
-use crate::topology::Rigid;
 use nalgebra::{Rotation2, Vector2};
 use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle};

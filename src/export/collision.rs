@@ -3,7 +3,7 @@
 //! simulator either.
 //!
 //! - **Depth.** Every part is in its plate of the stack ([`crate::stack`],
-//!   [`crate::parts::Parts::in_stack`]), `thickness` thick, centred at
+//!   [`crate::stack::Stack::layered`]), `thickness` thick, centred at
 //!   y = layer × (thickness + layer_gap) ([`crate::design::Fabrication::layer_y_m`]).
 //!   Two neighbouring layers are `layer_gap` apart, so parts in different layers never
 //!   touch, and no two plates pinned together share a layer.
@@ -34,8 +34,8 @@
 
 use crate::design::{Collisions, Design};
 use crate::frames::frame;
+use crate::kinematics::{Anchor, Rigid, WorldPose};
 use crate::parts::{Part, Parts};
-use crate::topology::{Anchor, Rigid, WorldPose};
 use nalgebra::{Point2, Vector2};
 
 /// A solid of the collision geometry, in its piece's frame.

@@ -27,8 +27,8 @@
 
 use crate::design::Design;
 use crate::frames::{crouch_pose, frame};
+use crate::kinematics::{Anchor, Rigid, WorldPose};
 use crate::pipeline::Analysis;
-use crate::topology::{Anchor, Rigid, WorldPose};
 use cavalier_contours::polyline::{BooleanOp, PlineSource, PlineSourceMut, Polyline};
 use nalgebra::{Rotation2, Vector2};
 
@@ -995,7 +995,7 @@ pub fn stock_use(f: &Fabrication, k: usize) -> f64 {
 /// A part's engraved name on its sheet: the lower-left corner and the direction of its
 /// text, turned end for end where the nesting would make it read right to left.
 pub fn engraving_on_sheet(e: &Engraving, pl: &Placed) -> (Vector2<f64>, f64) {
-    let angle = crate::leg::wrap_pi(e.angle_rad + pl.angle_rad);
+    let angle = crate::numeric::wrap_pi(e.angle_rad + pl.angle_rad);
     let at = placed_point(pl, e.at_mm);
     if angle.cos() >= -1e-9 {
         return (at, angle);
@@ -1003,7 +1003,7 @@ pub fn engraving_on_sheet(e: &Engraving, pl: &Placed) -> (Vector2<f64>, f64) {
     let u = Vector2::new(angle.cos(), angle.sin());
     let n = Vector2::new(-u.y, u.x);
     let w = text_width(&e.text, e.height_mm);
-    (at + u * w + n * e.height_mm, crate::leg::wrap_pi(angle + std::f64::consts::PI))
+    (at + u * w + n * e.height_mm, crate::numeric::wrap_pi(angle + std::f64::consts::PI))
 }
 
 /// A point of a part on its sheet.

@@ -37,10 +37,10 @@ use super::collision::{CollisionModel, Role, Solid, body_outline_y, collision_mo
 use crate::design::Collisions;
 use crate::design::Design;
 use crate::frames::{Frame2, coupler_angle, crouch_pose, frame, input_rigid, link_inertia, output_rigid};
-use crate::leg::Joint;
-use crate::linkage::LegLinkage;
+use crate::kinematics::Joint;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{CHAIN, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
 use crate::parts::Parts;
-use crate::topology::{CHAIN, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 
@@ -96,7 +96,7 @@ fn landing_key(l: &LegLinkage, crouch: &WorldPose, start: &LandingStart) -> Opti
         }
         for f in FOURBARS.iter().map(|s| s.name).filter(|f| input_rigid(*f) == rig) {
             let c0 = coupler_angle(f, crouch);
-            qpos.push(g(c0 + crate::leg::wrap_pi(coupler_angle(f, &w) - c0)));
+            qpos.push(g(c0 + crate::numeric::wrap_pi(coupler_angle(f, &w) - c0)));
             qvel.push("0".into());
         }
     }
@@ -421,7 +421,7 @@ pub fn mjcf(
                 ("name", j.name().to_string()),
                 ("type", "hinge".into()),
                 // The hinge axis, so that the position is θ (docs/conventions.md).
-                ("axis", format!("0 {} 0", crate::topology::CHAIN_JOINT_AXIS_Y[i - 1])),
+                ("axis", format!("0 {} 0", crate::kinematics::CHAIN_JOINT_AXIS_Y[i - 1])),
                 ("ref", g(c.get(j))),
                 ("range", format!("{} {}", g(lo), g(hi))),
             ];

@@ -18,8 +18,8 @@
 
 use super::cut::{CutPart, bulge_arc};
 use crate::frames::frame;
+use crate::kinematics::WorldPose;
 use crate::pipeline::Analysis;
-use crate::topology::WorldPose;
 use cavalier_contours::polyline::PlineSource;
 use nalgebra::{Vector2, Vector3};
 use std::fmt::Write as _;

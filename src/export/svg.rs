@@ -13,9 +13,9 @@
 //!
 //! Nothing in a drawing depends on the date or the machine, so two runs give the same bytes.
 
-use crate::leg::Joint;
+use crate::kinematics::Joint;
+use crate::kinematics::{FOURBARS, WorldPose};
 use crate::pipeline::Analysis;
-use crate::topology::{FOURBARS, WorldPose};
 use nalgebra::{Point2, Vector2};
 use svg::Document;
 use svg::node::element::path::Data;
@@ -170,7 +170,7 @@ fn place_label(
 pub fn assembly(an: &Analysis) -> String {
     let d = &an.design;
     let l = &an.linkage;
-    let mut poses: Vec<(&str, &str, f64, crate::leg::Posture, WorldPose)> = Vec::new();
+    let mut poses: Vec<(&str, &str, f64, crate::kinematics::Posture, WorldPose)> = Vec::new();
     let mut add = |name: &'static str, color: &'static str, hip: f64, frac: f64| {
         if let Some(st) = l.solve(hip) {
             poses.push((name, color, frac, st.posture, l.pose_world(&st)));
@@ -857,7 +857,7 @@ pub fn error_plot(an: &Analysis) -> String {
     let mu_lo = d.linkage.min_transmission_rad.to_degrees();
     let emax = errs.iter().flatten().fold(bound, |a, x| a.max(x.abs())) * 1.1;
     let named = |v: &[Vec<f64>; 3], suffix: &str| -> Vec<(String, Vec<f64>)> {
-        crate::topology::FOURBARS
+        crate::kinematics::FOURBARS
             .iter()
             .zip(v)
             .map(|(s, v)| (format!("{}{suffix}", s.label), v.clone()))
@@ -903,9 +903,4 @@ pub fn error_plot(an: &Analysis) -> String {
         format!("{}: the linkage against its gear model over the stroke", d.name),
     ));
     finish(doc)
-}
-
-/// `jump.svg`: the chronophotograph of the simulated take-off ([`super::chrono::jump`]).
-pub fn jump(an: &Analysis) -> String {
-    super::chrono::jump(an)
 }

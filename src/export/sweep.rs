@@ -3,7 +3,7 @@
 //!
 //! Entry points: [`csv()`], [`svg()`], [`csv_columns`].
 
-use crate::leg::Joint;
+use crate::kinematics::Joint;
 use crate::study::{Plan, Point, PointError, PointResult, Study, Vary};
 
 /// Reads a shard's sweep.csv back into its points: every figure finite or empty, every
@@ -76,7 +76,7 @@ pub fn csv_columns() -> &'static [&'static str] {
         let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
         let mut c: Vec<&'static str> =
             Joint::DRIVEN.iter().map(|j| leak(format!("{}_worst_error_deg", j.name()))).collect();
-        c.extend(crate::topology::FOURBARS.iter().map(|f| leak(format!("{}_mu_min_deg", f.label))));
+        c.extend(crate::kinematics::FOURBARS.iter().map(|f| leak(format!("{}_mu_min_deg", f.label))));
         c.extend([
             "interferences",
             "v_plus_mps",
@@ -128,7 +128,7 @@ pub fn csv(vary: &[Vary], points: &[Point]) -> Result<String, ::csv::Error> {
         }
         w.write_record(&row)?;
     }
-    crate::export::csv_text(w)
+    crate::output::csv_text(w)
 }
 
 /// A text label on a plot, mm.
@@ -281,7 +281,7 @@ fn line_svg(v: &Vary, points: &[Point], bounds: Bounds) -> String {
         ),
         panel(
             "least transmission angle μ (°)",
-            crate::topology::FOURBARS
+            crate::kinematics::FOURBARS
                 .iter()
                 .enumerate()
                 .map(|(i, s)| (format!("{} four-bar", s.label), get(&|r| r.mu_min_deg[i])))

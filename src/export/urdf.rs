@@ -18,10 +18,10 @@ use crate::frames::{
     FRAME_INERTIA_KGM2, FRAME_MASS_KG, Frame2, LinkInertia, coupler_angle, crouch_pose, frame, input_rigid,
     link_inertia, output_rigid,
 };
-use crate::leg::Joint;
-use crate::linkage::LegLinkage;
+use crate::kinematics::Joint;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{CHAIN, CHAIN_JOINT_AXIS_Y, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
 use crate::parts::Parts;
-use crate::topology::{CHAIN, CHAIN_JOINT_AXIS_Y, CHAIN_JOINTS, FOURBARS, Rigid, WorldPose};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::PI;
@@ -223,7 +223,7 @@ fn mechanism_positions(
         let base = coupler_angle(f, crouch);
         q.insert(
             format!("{}_coupler_joint", f.name()),
-            base + crate::leg::wrap_pi(coupler_angle(f, &w) - base),
+            base + crate::numeric::wrap_pi(coupler_angle(f, &w) - base),
         );
     }
     Some((q, w))

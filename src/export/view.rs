@@ -18,9 +18,9 @@
 //! Entry point: [`view_html`].
 
 use crate::jump::{Model, world_bars};
+use crate::kinematics::{Anchor, FOURBARS, WorldPose};
 use crate::parts::{PartKind, Parts};
 use crate::pipeline::Analysis;
-use crate::topology::{Anchor, FOURBARS, WorldPose};
 use serde_json::{Value, json};
 
 fn mm(x: f64) -> f64 {
@@ -68,7 +68,7 @@ pub fn view_html(an: &Analysis) -> String {
     for (k, (&h, w)) in path.hip_rad.iter().zip(&path.poses).enumerate() {
         let ideal = d.gear.posture_at(h);
         let gw = crate::takeoff::gear_pose(d, h);
-        let err: Vec<f64> = crate::leg::Joint::DRIVEN
+        let err: Vec<f64> = crate::kinematics::Joint::DRIVEN
             .iter()
             .enumerate()
             .map(|(i, j)| ((path.joints_rad[i][k] - ideal.get(*j)).to_degrees() * 1e3).round() / 1e3)

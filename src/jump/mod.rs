@@ -47,10 +47,10 @@
 //! Entry points: [`Table::new`], [`simulate`], [`solve_delay`], [`landing::land`].
 
 use crate::design::Design;
-use crate::linkage::LegLinkage;
+use crate::kinematics::LegLinkage;
+use crate::kinematics::{Anchor, Rigid, WorldPose};
 use crate::parts::{Part, PartKind, Parts};
 use crate::takeoff::{G_MPS2, gear_pose};
-use crate::topology::{Anchor, Rigid, WorldPose};
 use nalgebra::{DMatrix, DVector, Point2, Vector2};
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::{Dopri5, OutputType, System};
@@ -229,7 +229,7 @@ impl Table {
                 let (rp, ap) = place(&full, part, &wp);
                 let (rm, am) = place(&full, part, &wm);
                 let dr = (rp - rm) / (2.0 * fd);
-                let da = crate::leg::wrap_pi(ap - am) / (2.0 * fd);
+                let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
                 let m = part.mass_kg;
                 s += m * r0.coords;
                 p += m * dr;
@@ -267,7 +267,7 @@ impl Table {
         {
             let ba = &mut cols[9];
             for i in 1..ba.len() {
-                ba[i] = ba[i - 1] + crate::leg::wrap_pi(ba[i] - ba[i - 1]);
+                ba[i] = ba[i - 1] + crate::numeric::wrap_pi(ba[i] - ba[i - 1]);
             }
         }
         // The crouch and the extended posture must both be inside the assembled range.
