@@ -226,7 +226,7 @@ pub struct Made {
 }
 
 /// Every robot description and drawing of an analysis (the report is added by
-/// [`crate::output_files`]); each file that cannot be made is named with its reason.
+/// [`crate::files::output_files`]); each file that cannot be made is named with its reason.
 pub fn files(an: &Analysis) -> Made {
     use rayon::prelude::*;
     let d = &an.design;

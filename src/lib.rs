@@ -32,7 +32,8 @@
 //! - [`sweep`]: parametric studies: grids over one or two keys, Latin-hypercube samples
 //!   over any number, shards and their merge, warm starts.
 //! - [`templates`]: the shipped designs (thesis Tables 5.2 and 5.3).
-//! - [`report`], [`output`]: report.json / report.md, and all-or-nothing writing.
+//! - [`report`], [`files`], [`output`]: report.json / report.md, every output file of an
+//!   analysis ([`output_files`]), and all-or-nothing writing.
 //! - [`numeric`]: small shared kernels (golden section, Nelder–Mead, the angle wrap).
 //! - [`palette`]: the one colour language of every drawing and view.html.
 //! - [`plot`]: the one plotting engine of the drawings.
@@ -52,6 +53,7 @@ pub mod bom;
 pub mod design;
 pub mod export;
 pub mod failure;
+pub mod files;
 pub mod fourbar;
 pub mod frames;
 pub mod interference;
@@ -76,25 +78,4 @@ pub mod takeoff;
 pub mod templates;
 pub mod verify;
 
-/// Every output file of an analysis: report.json and report.md, then the robot
-/// descriptions and drawings ([`export::files`]), all checked, none written yet.
-///
-/// A design that fails a check may have files that cannot be made (a linkage that does
-/// not assemble at a posture a file is built in): those are left out and the report
-/// names them. For a design that passes every check, a file that fails its own check is
-/// an error.
-pub fn output_files(an: &pipeline::Analysis) -> Result<Vec<output::OutputFile>, export::ExportError> {
-    // The report and the exports are independent: made side by side.
-    let (report, made) = rayon::join(|| report::Report::new(an), || export::files(an));
-    if an.passed()
-        && let Some(first) = made.not_written.first()
-    {
-        return Err(first.error.clone());
-    }
-    let report = report.with_exports(&made);
-    let (json, md) = rayon::join(|| report.to_json(), || report.to_markdown());
-    let mut files =
-        vec![output::OutputFile::text("report.json", json), output::OutputFile::text("report.md", md)];
-    files.extend(made.files);
-    Ok(files)
-}
+pub use files::output_files;
