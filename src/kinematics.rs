@@ -292,6 +292,42 @@ pub struct Jacobians {
     pub rates: DirectionRates,
 }
 
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.80665;
+
+/// The hip spring, N·m/rad, of the energy balance from the crouch to the extended
+/// posture (thesis eq. 3.20, inverted) that gives a take-off speed `target_mps`:
+/// ½k·`stroke_sq` = ½θ̇²·`inertia_kgm2` + `pe_j`, where θ̇ = `target_mps` / `unit_mps`
+/// and `unit_mps` is the take-off speed at a unit hip rate.
+pub fn spring_for_speed(target_mps: f64, unit_mps: f64, inertia_kgm2: f64, pe_j: f64, stroke_sq: f64) -> f64 {
+    let rate = target_mps / unit_mps;
+    (rate * rate * inertia_kgm2 + 2.0 * pe_j) / stroke_sq
+}
+
+/// The spring [`spring_for_speed`] sizes on the gear model with massless segments (only
+/// the body counts, as in thesis eq. 3.20; V⁺ = m_B / m_total · V⁻ by eq. 3.8), the
+/// spring unstretched at the extended hip angle. `None` where that spring cannot even
+/// lift the body to the extended posture.
+pub fn gear_spring_for_speed(
+    segments: &Segments,
+    gear: &GearModel,
+    body_kg: f64,
+    body_inertia_kgm2: f64,
+    total_kg: f64,
+    target_mps: f64,
+) -> Option<f64> {
+    let (hc, rest) = (gear.crouch.hip_rad, gear.extended.hip_rad);
+    let stroke_sq = (hc - rest).powi(2);
+    let extended = gear.posture_at(rest);
+    let j = jacobians(segments, &extended, gear.ratios());
+    let dz = pose(segments, &extended).cg.y - pose(segments, &gear.posture_at(hc)).cg.y;
+    let inertia =
+        body_kg * j.cg_m_per_rad.norm_squared() + body_inertia_kgm2 * j.body_per_hip * j.body_per_hip;
+    let pe = body_kg * G_MPS2 * dz;
+    let k = spring_for_speed(target_mps, body_kg / total_kg * j.cg_m_per_rad.norm(), inertia, pe, stroke_sq);
+    (k * stroke_sq - 2.0 * pe > 0.0).then_some(k)
+}
+
 /// dCg/dθ_hip and dδ_body/dθ_hip at a posture, for instantaneous ratios dθ_i/dθ_hip.
 /// For the gear model the ratios are [`GearModel::ratios`].
 pub fn jacobians(s: &Segments, p: &Posture, ratios: [f64; 3]) -> Jacobians {

@@ -312,7 +312,7 @@ pub fn error_curves(design: &Design, linkage: &LegLinkage) -> ErrorCurves {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TakeoffAnalysis {
     /// The hip spring every simulation and robot description uses, N·m/rad
-    /// ([`crate::takeoff::resolved_spring_nm_per_rad`]); `None`: the design gives none.
+    /// ([`crate::design::Design::hip_spring_nm_per_rad`]); `None`: the design gives none.
     pub spring_nm_per_rad: Option<f64>,
     /// Gear model, massless segments (thesis eq. 3.20).
     pub gear: Option<Takeoff>,
@@ -1124,10 +1124,8 @@ pub fn takeoff_analysis(design: &Design, linkage: &LegLinkage) -> TakeoffAnalysi
     }
     postures.push(("extended", design.gear.extended));
     let gear = estimate(design, Kinematics::Gear, &gear_layout, false);
-    // The one spring policy (takeoff::resolved_spring_nm_per_rad), from the estimate it rests on.
-    let spring_nm_per_rad = design.actuator.spring_nm_per_rad.or(gear.as_ref().map(|t| t.spring_nm_per_rad));
     TakeoffAnalysis {
-        spring_nm_per_rad,
+        spring_nm_per_rad: design.hip_spring_nm_per_rad,
         gear,
         linkage: estimate(design, lk, &layout, false),
         gear_massed: estimate(design, Kinematics::Gear, &gear_layout, true),

@@ -23,12 +23,11 @@
 
 use crate::design::Design;
 use crate::kinematics::{FourBarPins, LegLinkage, WorldPose};
-use crate::kinematics::{Posture, jacobians, pose};
+use crate::kinematics::{Posture, jacobians, pose, spring_for_speed};
 use crate::parts::Parts;
 use nalgebra::Vector2;
 
-/// Standard gravity, m/s².
-pub const G_MPS2: f64 = 9.80665;
+pub use crate::kinematics::G_MPS2;
 
 /// Which kinematics an estimate follows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,19 +88,6 @@ pub fn gear_pose(design: &Design, hip_rad: f64) -> WorldPose {
 
 fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
-}
-
-/// The hip spring that drives every simulation and robot description, N·m/rad: the
-/// design's `[actuator] spring`, or else the one the gear model's massless estimate
-/// (thesis eq. 3.20, inverted) sizes for `[actuator] target_takeoff_speed`. `None` when the
-/// design gives neither (or the estimate cannot be made). This is the one policy: the
-/// take-off simulation, the MJCF and the report all read this value. (Each estimate's
-/// own "spring for the target" is a separate figure: what that estimate would need.)
-pub fn resolved_spring_nm_per_rad(design: &Design) -> Option<f64> {
-    design.actuator.spring_nm_per_rad.or_else(|| {
-        let layout = Parts::for_gear(design);
-        estimate(design, Kinematics::Gear, &layout, false).map(|t| t.spring_nm_per_rad)
-    })
 }
 
 /// The take-off estimate for a kinematics; `massed`: every part in the energy balance.
@@ -169,12 +155,8 @@ pub fn estimate_at(
         }
     };
     let target = design.actuator.target_takeoff_speed_mps;
-    let spring_for_target = target.map(|vt| {
-        // V⁺ ∝ |θ̇|: the rate that gives the target, then the spring for that rate.
-        let unit = v_plus_for(1.0);
-        let rate = vt / unit;
-        (rate * rate * inertia + 2.0 * pe) / stroke_sq
-    });
+    // V⁺ ∝ |θ̇|: the rate that gives the target, then the spring for that rate.
+    let spring_for_target = target.map(|vt| spring_for_speed(vt, v_plus_for(1.0), inertia, pe, stroke_sq));
     let kk = design.actuator.spring_nm_per_rad.or(spring_for_target)?;
     let rate = rate_for(kk)?;
     let v = j.cg_m_per_rad * rate;

@@ -21,7 +21,7 @@ fn a_spring_sized_for_a_target_speed_is_the_one_every_output_uses() {
     assert!(d.actuator.spring_nm_per_rad.is_none());
     let an = analyse(&d, &Options::default()).unwrap();
     let k = an.takeoff.spring_nm_per_rad.expect("a spring is sized");
-    assert_eq!(Some(k), synth::takeoff::resolved_spring_nm_per_rad(&d));
+    assert_eq!(Some(k), d.hip_spring_nm_per_rad);
     // The gear model's estimate with that spring reaches the target, V⁺ = 1.5 m/s.
     let gear = an.takeoff.gear.as_ref().unwrap();
     assert!((gear.v_plus_mps - 1.5).abs() < 1e-9, "{}", gear.v_plus_mps);
@@ -32,7 +32,7 @@ fn a_spring_sized_for_a_target_speed_is_the_one_every_output_uses() {
     assert_eq!(stiffness, k, "the MJCF's hip spring is not the simulated one");
     // A design that gives its spring: that spring, unchanged.
     let rook = common::design("rook", &[]);
-    assert_eq!(synth::takeoff::resolved_spring_nm_per_rad(&rook), Some(2.2));
+    assert_eq!(rook.hip_spring_nm_per_rad, Some(2.2));
 }
 
 #[test]

@@ -295,6 +295,15 @@ pub struct Design {
     /// the gear model and the bounds: what the synthesis, the checks and the leg-level
     /// searches all read.
     pub fourbars: [FourBarProblem; 3],
+    /// The hip spring that drives every simulation and robot description, N·m/rad,
+    /// resolved once here: `[actuator] spring`, or else the one the gear model's
+    /// massless estimate (thesis eq. 3.20, inverted) sizes for `[actuator]
+    /// target_takeoff_speed` ([`crate::kinematics::gear_spring_for_speed`]). `None` when
+    /// the design gives neither, or no spring reaches the target. The take-off
+    /// simulation, the MJCF and the report all read this value. (Each take-off
+    /// estimate's own "spring for the target" is a separate figure: what that estimate
+    /// would need.)
+    pub hip_spring_nm_per_rad: Option<f64>,
     /// Things worth telling the user that do not stop the run.
     pub warnings: Vec<String>,
 }

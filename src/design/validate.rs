@@ -4,7 +4,7 @@
 use super::error::{DesignError, Source, decimals, grams, rounded_up, short};
 use super::file::*;
 use super::*;
-use crate::kinematics::{GearModel, Posture, Segments};
+use crate::kinematics::{GearModel, Posture, Segments, gear_spring_for_speed};
 use toml::Spanned;
 
 const MM: f64 = 1e-3;
@@ -227,8 +227,15 @@ pub(super) fn validate(src: &Source, raw: &DesignFile) -> Result<Design, DesignE
     let landing = landing(src, raw)?;
     let export = export(src, raw)?;
     let fourbars = fourbar_problems(&segments, &gear, &linkage, &fabrication);
+    let hip_spring_nm_per_rad = actuator.spring_nm_per_rad.or_else(|| {
+        actuator.target_takeoff_speed_mps.and_then(|v| {
+            let total_kg = masses.body_kg + masses.leg_kg;
+            gear_spring_for_speed(&segments, &gear, masses.body_kg, masses.body_inertia_kgm2, total_kg, v)
+        })
+    });
     Ok(Design {
         fourbars,
+        hip_spring_nm_per_rad,
         name,
         segments,
         gear,

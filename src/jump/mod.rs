@@ -164,7 +164,7 @@ pub struct Table {
     body_inertia_kgm2: f64,
     /// Mass of the whole layout, kg.
     full_mass_kg: f64,
-    /// The hip spring, N·m/rad ([`crate::takeoff::resolved_spring_nm_per_rad`], resolved
+    /// The hip spring, N·m/rad ([`crate::design::Design::hip_spring_nm_per_rad`], resolved
     /// once with the table, for every simulation run on it); `None`: the design has none.
     pub spring_nm_per_rad: Option<f64>,
 }
@@ -275,7 +275,7 @@ impl Table {
         world_at(design, model, he)?;
         let sp = |i: usize| Spline::new(lo, step, cols[i].clone());
         Some(Table {
-            spring_nm_per_rad: crate::takeoff::resolved_spring_nm_per_rad(design),
+            spring_nm_per_rad: design.hip_spring_nm_per_rad,
             mass_kg: parts.iter().map(|p| p.mass_kg).sum(),
             massed,
             s: [sp(0), sp(1)],
