@@ -198,6 +198,26 @@ pub fn layer_label(layer: i64) -> String {
     if layer == 0 { "L0".to_string() } else { format!("L{layer:+}") }
 }
 
+/// The layers a pin's spacers fill: those between its plates (`l`, sorted) that hold
+/// none of them.
+fn gaps(l: &[i64]) -> Vec<i64> {
+    match (l.first(), l.last()) {
+        (Some(&lo), Some(&hi)) => (lo..=hi).filter(|g| !l.contains(g)).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The indices of a mask's set bits, lowest first.
+fn bits(mut m: u128) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            i
+        })
+    })
+}
+
 /// Whether a body's plates need a rivet besides its pins: it has one pin of its own.
 fn single_pin(parts: &Parts, r: Rigid) -> bool {
     base_of(parts, r).is_some_and(|b| parts.parts[b].pins.len() < 2)
@@ -222,6 +242,15 @@ struct Solver<'a> {
     layer: Vec<Option<i64>>,
     best: Option<(usize, Vec<i64>)>,
     nodes: usize,
+    /// Bit masks over the parts (bit i: part i), so that a search node allocates nothing:
+    /// each rigid body's parts, its base bar, the parts set in each layer, the parts on
+    /// each pin, the parts each part clashes with, and the parts each pin's spacer meets.
+    parts_of: Vec<u128>,
+    base_bit: Vec<u128>,
+    in_layer: [u128; MAX_LAYERS],
+    on_pin: Vec<u128>,
+    clashes: Vec<u128>,
+    spacer_meets: Vec<u128>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -234,31 +263,20 @@ enum Check {
 }
 
 impl Solver<'_> {
-    fn layers_of(&self, r: usize) -> Vec<i64> {
-        let mut l: Vec<i64> = (0..self.parts.parts.len())
-            .filter(|&i| self.rigid_of[i] == r)
-            .filter_map(|i| self.layer[i])
-            .collect();
-        l.sort_unstable();
-        l.dedup();
-        l
+    /// The layers (bit l: layer l) the plates of rigid body `r` are in so far.
+    fn layers_of(&self, r: usize) -> u32 {
+        (0..self.span as usize)
+            .filter(|&l| self.parts_of[r] & self.in_layer[l] != 0)
+            .fold(0, |m, l| m | 1 << l)
     }
 
-    fn members(&self, r: usize, l: i64) -> Vec<usize> {
-        let mut m: Vec<usize> = self.base[r].into_iter().collect();
-        m.extend((0..self.parts.parts.len()).filter(|&i| self.rigid_of[i] == r && self.layer[i] == Some(l)));
-        m.sort_unstable();
-        m.dedup();
-        m
+    /// The parts of rigid body `r`'s plate in layer `l`: its parts set there, and its bar.
+    fn members(&self, r: usize, l: i64) -> u128 {
+        self.base_bit[r] | (self.parts_of[r] & self.in_layer[l as usize])
     }
 
     fn plate_count(&self) -> usize {
-        (0..self.rigids.len()).map(|r| self.layers_of(r).len()).sum()
-    }
-
-    fn clash(&self, i: usize, j: usize) -> bool {
-        let (p, q) = (&self.parts.parts[i], &self.parts.parts[j]);
-        p.pins.iter().any(|x| q.pins.contains(x)) || (self.conflict)(i, j)
+        (0..self.rigids.len()).map(|r| self.layers_of(r).count_ones() as usize).sum()
     }
 
     /// Whether part `i`, just set, keeps its layer clear of the other bodies there.
@@ -267,58 +285,61 @@ impl Solver<'_> {
         let r = self.rigid_of[i];
         let mine = self.members(r, l);
         (0..self.rigids.len()).filter(|&s| s != r).all(|s| {
-            if !self.layers_of(s).contains(&l) {
+            if self.layers_of(s) & 1 << l == 0 {
                 return true;
             }
             let theirs = self.members(s, l);
-            mine.iter().all(|&a| theirs.iter().all(|&b| !self.clash(a, b)))
+            bits(mine).all(|a| self.clashes[a] & theirs == 0)
         })
     }
 
-    /// The layers of the plates on pin `x` (sorted), or `None` where two share a layer.
-    fn pin_layers(&self, x: Anchor) -> Option<Vec<i64>> {
-        let mut l = Vec::new();
+    /// The layers of the plates on pin `k` (bit l: layer l), or `None` where two share a
+    /// layer.
+    fn pin_layers(&self, k: usize) -> Option<u32> {
+        let (mut mask, mut count) = (0u32, 0u32);
         for r in 0..self.rigids.len() {
-            for layer in self.layers_of(r) {
-                if self.members(r, layer).iter().any(|&m| self.parts.parts[m].pins.contains(&x)) {
-                    l.push(layer);
+            for l in bits(self.layers_of(r) as u128) {
+                if self.members(r, l as i64) & self.on_pin[k] != 0 {
+                    mask |= 1 << l;
+                    count += 1;
                 }
             }
         }
-        let n = l.len();
-        l.sort_unstable();
-        l.dedup();
-        (l.len() == n).then_some(l)
+        (mask.count_ones() == count).then_some(mask)
     }
 
     /// The layers a pin's spacers fill: those between its plates that hold none of them.
-    fn gaps(l: &[i64]) -> Vec<i64> {
-        match (l.first(), l.last()) {
-            (Some(&lo), Some(&hi)) => (lo..=hi).filter(|g| !l.contains(g)).collect(),
-            _ => Vec::new(),
+    fn gap_layers(mask: u32) -> u32 {
+        if mask == 0 {
+            return 0;
         }
+        let (lo, hi) = (mask.trailing_zeros(), 31 - mask.leading_zeros());
+        let span = if hi - lo == 31 { u32::MAX } else { ((1u32 << (hi - lo + 1)) - 1) << lo };
+        span & !mask
     }
 
     /// Whether pin `k`'s spacer in layer `g` keeps clear of the plates set there.
     fn spacer_clear(&self, k: usize, g: i64) -> bool {
-        let spacer = self.parts.parts.len() + k;
         (0..self.rigids.len())
-            .filter(|&r| self.layers_of(r).contains(&g))
-            .all(|r| self.members(r, g).iter().all(|&m| !(self.conflict)(spacer, m)))
+            .filter(|&r| self.layers_of(r) & 1 << g != 0)
+            .all(|r| self.members(r, g) & self.spacer_meets[k] == 0)
     }
 
     fn holds(&self, c: Check) -> bool {
-        let adjacent = |mut l: Vec<i64>| {
-            l.sort_unstable();
-            l.windows(2).all(|w| w[1] == w[0] + 1)
-        };
         match c {
-            Check::Contiguous(r) => adjacent(self.layers_of(r)),
-            Check::Pin(k) => match self.pin_layers(self.anchors[k]) {
+            Check::Contiguous(r) => {
+                let m = self.layers_of(r);
+                m == 0 || {
+                    let run = m >> m.trailing_zeros();
+                    run & (run + 1) == 0
+                }
+            }
+            Check::Pin(k) => match self.pin_layers(k) {
                 None => false,
                 Some(l) => {
-                    let gaps = Solver::gaps(&l);
-                    gaps.len() <= MAX_SPACERS && gaps.iter().all(|&g| self.spacer_clear(k, g))
+                    let gaps = Solver::gap_layers(l);
+                    gaps.count_ones() as usize <= MAX_SPACERS
+                        && bits(gaps as u128).all(|g| self.spacer_clear(k, g as i64))
                 }
             },
         }
@@ -329,11 +350,11 @@ impl Solver<'_> {
     fn spacers(&self) -> Option<Vec<(usize, i64)>> {
         let mut out = Vec::new();
         for k in 0..self.anchors.len() {
-            for g in Solver::gaps(&self.pin_layers(self.anchors[k])?) {
-                if !self.spacer_clear(k, g) {
+            for g in bits(Solver::gap_layers(self.pin_layers(k)?) as u128) {
+                if !self.spacer_clear(k, g as i64) {
                     return None;
                 }
-                out.push((k, g));
+                out.push((k, g as i64));
             }
         }
         let n = self.parts.parts.len();
@@ -373,9 +394,11 @@ impl Solver<'_> {
                 continue;
             }
             self.layer[i] = Some(v);
+            self.in_layer[v as usize] |= 1 << i;
             if self.clear(i) && self.ready[k].iter().all(|&c| self.holds(c)) {
                 self.search(k + 1);
             }
+            self.in_layer[v as usize] &= !(1u128 << i);
             self.layer[i] = None;
         }
     }
@@ -427,6 +450,18 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
             ready[last_of_rigid(r)].push(Check::Contiguous(r));
         }
     }
+    if n > 128 {
+        // More parts than the solver's masks hold: the parts' own layers.
+        return build(design, parts, &rigids, parts.parts.iter().map(|p| p.layer).collect(), false);
+    }
+    let bit = |i: usize| 1u128 << i;
+    let mask_of = |f: &dyn Fn(usize) -> bool| (0..n).filter(|&i| f(i)).fold(0u128, |m, i| m | bit(i));
+    let parts_of: Vec<u128> = (0..rigids.len()).map(|r| mask_of(&|i| rigid_of[i] == r)).collect();
+    let base_bit: Vec<u128> = base.iter().map(|b| b.map_or(0, bit)).collect();
+    let on_pin: Vec<u128> = anchors.iter().map(|a| mask_of(&|i| parts.parts[i].pins.contains(a))).collect();
+    let shares_pin = |i: usize, j: usize| parts.parts[i].pins.iter().any(|x| parts.parts[j].pins.contains(x));
+    let clashes: Vec<u128> = (0..n).map(|i| mask_of(&|j| shares_pin(i, j) || conflict(i, j))).collect();
+    let spacer_meets: Vec<u128> = (0..anchors.len()).map(|k| mask_of(&|m| conflict(n + k, m))).collect();
     let mut solver = Solver {
         parts,
         conflict,
@@ -441,6 +476,12 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
         layer: vec![None; n],
         best: None,
         nodes: 0,
+        parts_of,
+        base_bit,
+        in_layer: [0; MAX_LAYERS],
+        on_pin,
+        clashes,
+        spacer_meets,
     };
     for span in 1..=MAX_LAYERS as i64 {
         solver.span = span;
@@ -518,7 +559,7 @@ fn build(design: &Design, parts: &Parts, rigids: &[Rigid], part_layers: Vec<i64>
     for p in &mut pins {
         p.plates.sort_by_key(|&k| plates[k].layer);
         let l: Vec<i64> = p.plates.iter().map(|&k| plates[k].layer).collect();
-        p.spacers = Solver::gaps(&l);
+        p.spacers = gaps(&l);
     }
     Stack { part_layers, plates, pins, solved }
 }
