@@ -9,9 +9,9 @@
 //! that came from a named source). Every problem is a [`DesignError`] that names the
 //! file, the line and column, and the key.
 //!
-//! The module's files: [`keys`] (the numeric keys a sweep may vary and their ranges),
-//! [`file`] (the file as written), [`error`] (errors with their place, in a designer's
-//! words), `validate` (one function per table of the file, each with its defaults),
+//! The module's files: `keys.rs` (the numeric keys a sweep may vary and their ranges),
+//! `file.rs` (the file as written), `error.rs` (errors with their place, in a designer's
+//! words), `validate.rs` (one function per table of the file, each with its defaults),
 //! and here the validated design.
 
 mod error;
