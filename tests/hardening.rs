@@ -169,7 +169,9 @@ fn extreme_designs_run_in_bounded_memory_and_work() {
     // at 1.6 GB (one cached placement per step of a 2,000,000-step check) and took up
     // to 15 s (the first peaked at 1.58 GB and 6.9 s before, 13 MB and 1.1 s after). Now
     // the check keeps one placement, and steps through an interference by what its depth
-    // allows: each run must finish in 1 GB of address space.
+    // allows: each run must finish in 1 GB of address space. (Since the plate stack, the
+    // first also searches every layer count for a stack it does not have: 128 s with the
+    // solver's vectors, 60 s on its bit masks, most of the rest parry's EPA.)
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let designs = [

@@ -140,8 +140,13 @@ fn a_sweep_over_the_hold_draws_figure_5_21() {
 
 /// Runs `synth sweep` with `args` on the rook, into `out`.
 fn sweep_into(dir: &Path, out: &Path, args: &[&str]) {
+    sweep_text_into(dir, out, ROOK, args);
+}
+
+/// Runs `synth sweep` with `args` on a design's text (written as `dir/rook.toml`), into `out`.
+fn sweep_text_into(dir: &Path, out: &Path, text: &str, args: &[&str]) {
     let design = dir.join("rook.toml");
-    std::fs::write(&design, ROOK).unwrap();
+    std::fs::write(&design, text).unwrap();
     synth().arg("sweep").arg(&design).args(args).arg("--out").arg(out).assert().success();
 }
 
@@ -356,23 +361,19 @@ fn a_point_below_the_safety_factor_fails_as_a_single_run_does() {
     // In PMMA the rook's horns bend (docs/loads.md): a single run fails the strength
     // check, and so does every point of a sweep of it, with the same reason.
     let dir = tempfile::tempdir().unwrap();
-    let design = dir.path().join("pmma.toml");
     let text = ROOK.replace("material = \"carbon-fibre plate\"", "material = \"PMMA\"");
     assert!(text.contains("\"PMMA\""));
-    std::fs::write(&design, text).unwrap();
     let out = dir.path().join("s");
-    synth()
-        .arg("sweep")
-        .arg(&design)
-        .args(["--vary", "segments.foot=69:69:1", "--out"])
-        .arg(&out)
-        .assert()
-        .success();
+    sweep_text_into(dir.path(), &out, &text, &["--vary", "segments.foot=69:69:1"]);
     let rows = read_csv(&out.join("sweep.csv"));
+    let column =
+        |name: &str| rows[0].iter().position(|h| h == name).unwrap_or_else(|| panic!("no {name} column"));
+    let (passed, reason) = (&rows[1][column("passed")], &rows[1][column("reason")]);
+    let design = dir.path().join("rook.toml");
     let o = synth().arg(&design).arg("--json").arg("--out").arg(dir.path().join("one")).output().unwrap();
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["passed"], false);
-    assert_eq!(rows[1][15], "false");
-    assert_eq!(rows[1][16], r["failures"][0].as_str().unwrap());
-    assert!(rows[1][16].starts_with("knee_in_horn (PMMA) yields in bending"), "{}", rows[1][16]);
+    assert_eq!(passed, "false");
+    assert_eq!(reason, r["failures"][0].as_str().unwrap());
+    assert!(reason.starts_with("knee_in_horn (PMMA) yields in bending"), "{reason}");
 }

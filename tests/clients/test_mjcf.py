@@ -141,45 +141,16 @@ def test_mjcf_welded_toe_speed_follows_the_massed_estimate(outputs):
 
 
 def test_mjcf_released_on_the_floor_jumps(outputs):
-    import mujoco
+    # Released at rest from the crouch, the file as written leaves the floor: lift-off as
+    # test_jump.py takes it (the start of the first contact-free millisecond; the stiff
+    # contacts chatter), with the whole robot's Cg velocity there.
+    from test_jump import mujoco_jump
 
     name, out, design, report = outputs
-    model = mujoco.MjModel.from_xml_path(str(out / f"{name}.xml"))
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    toe = model.body("toe").id
-    body = model.body("body").id
-    cg_local = np.array([design["segments"]["hip_cg"] / 1000.0, 0, 0])
-    dt = model.opt.timestep
-    floor = model.geom("floor").id
-    # Lift-off is the start of the first contact-free interval of 1 ms (as in
-    # test_jump.py): the stiff contacts chatter, dropping for single steps while the toe
-    # still carries load, so the first step without a contact is not yet the take-off.
-    liftoff, candidate = None, None
-    prev = (data.xpos[body] + data.xmat[body].reshape(3, 3) @ cg_local).copy()
-    had_contact = False
-    for k in range(int(0.6 / dt)):
-        mujoco.mj_step(model, data)
-        now = (data.xpos[body] + data.xmat[body].reshape(3, 3) @ cg_local).copy()
-        v = (now - prev) / dt
-        prev = now
-        touching = any(floor in (data.contact[i].geom1, data.contact[i].geom2) for i in range(data.ncon))
-        had_contact |= touching
-        if touching or not had_contact:
-            candidate = None
-        elif candidate is None:
-            candidate = (k * dt, v.copy(), math.degrees(qpos(model, data, "hip")))
-        elif k * dt - candidate[0] >= 1e-3:
-            liftoff = candidate
-            break
-    assert liftoff is not None, "the leg never left the ground"
-    t, v, hip = liftoff
-    # Leg frame: x forward along the toe at rest, z up; MuJoCo world is the same.
+    mj = mujoco_jump((out / f"{name}.xml").read_text())
+    assert mj is not None, "the leg never left the ground"
     result = {
-        "time_s": t,
-        "speed_mps": float(np.hypot(v[0], v[2])),
-        "angle_deg": float(math.degrees(math.atan2(v[2], v[0]))),
-        "hip_deg": hip,
+        **mj,
         "estimate_v_plus_mps": report["takeoff"]["linkage_massed"]["v_plus_mps"],
         "estimate_angle_deg": report["takeoff"]["linkage_massed"]["angle_deg"],
     }
