@@ -1,9 +1,10 @@
 //! The leg-level objectives of `[linkage] objective` and the trade-off front.
 //!
 //! Two-position synthesis leaves three free choices per four-bar (a, φ₁, t), nine for
-//! the leg. The `joints` objective spends each four-bar's on its own worst structural
-//! error ([`crate::synthesis`]). The others start from that leg and search the nine
-//! together ([`refine`]) for what the gear model specifies of the jump:
+//! the leg. The `joints` objective spends them on the worst joint error, over each
+//! four-bar's candidate set of optima ([`crate::synthesis`], [`crate::pipeline::search`]).
+//! The others start from that leg (and from the four-bars' own leg, when it is another)
+//! and search the nine together ([`refine`]) for what the gear model specifies of the jump:
 //!
 //! | objective | figure minimised (against the gear model) |
 //! |---|---|
@@ -476,6 +477,59 @@ impl<'a> Problem<'a> {
             }
         }
         (x, v, evals)
+    }
+}
+
+/// The leg-level problem of an objective as a function of the nine choices (knee,
+/// ankle, tmt; each a, φ₁, t), for checking a search against an independent global
+/// method (`examples/global_check.rs`): the figure at [`RefineSettings::samples`] hip
+/// intervals plus the exact penalties of [`refine`] (limits, the joint bound, the
+/// sampled interference check), with nothing allowed.
+pub struct LegProblem<'a> {
+    problem: Problem<'a>,
+}
+
+impl<'a> LegProblem<'a> {
+    /// The problem of `objective` on `design`.
+    pub fn new(design: &'a Design, objective: Objective, settings: &RefineSettings) -> LegProblem<'a> {
+        let reference = Reference::of(design);
+        let goal = Goal::Objective(objective);
+        LegProblem { problem: Problem::new(design, &reference, settings, goal, design.linkage.max_error_rad) }
+    }
+
+    /// The cost of a point: the figure plus the penalties (a large constant where the
+    /// leg cannot be built or does not assemble).
+    pub fn cost(&self, x: &[f64; 9]) -> f64 {
+        self.problem.evaluate(x).0
+    }
+
+    /// The figure of a point and whether it breaks no bound.
+    pub fn figure(&self, x: &[f64; 9]) -> Option<(f64, bool)> {
+        let (_, f, p) = self.problem.evaluate(x);
+        Some((f?, p?.total() == 0.0))
+    }
+
+    /// The four-bars of a point, when they can be built.
+    pub fn fourbars(&self, x: &[f64; 9]) -> Option<[Synthesised; 3]> {
+        self.problem.leg(x).map(|l| l.fourbars)
+    }
+
+    /// The box the nine choices are searched in: for each four-bar, a between the link
+    /// limits, φ₁ round the circle, t over ±(longest link + d), as the four-bar search's.
+    pub fn bounds(&self) -> [(f64, f64); 9] {
+        let mut b = [(0.0, 0.0); 9];
+        for i in 0..3 {
+            let (lim, d) = (&self.problem.limits[i], self.problem.tasks[i].d_m);
+            b[3 * i] = (lim.min_link_m.max(1e-6 * d), lim.max_link_m);
+            b[3 * i + 1] = (-std::f64::consts::PI, std::f64::consts::PI);
+            b[3 * i + 2] = (-(lim.max_link_m + d), lim.max_link_m + d);
+        }
+        b
+    }
+
+    /// The nine choices of a leg.
+    pub fn point(fourbars: &[Synthesised; 3]) -> [f64; 9] {
+        choices(fourbars)
     }
 }
 

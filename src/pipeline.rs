@@ -20,7 +20,7 @@ use crate::parts::Parts;
 use crate::stack::Stack;
 use crate::synthesis::{
     ALTERNATIVES_WITHIN, Choice, Effort, Limits, Outcome, Schedule, SearchSettings, Synthesised, Task,
-    polish_seeded, synthesise_seeded,
+    polish_seeded, synthesise_seeded, violation,
 };
 use crate::takeoff::{Kinematics, Stability, Takeoff, estimate, estimate_at, stability};
 use crate::verify::{DEFAULT_SAMPLES, Verification, verify};
@@ -533,6 +533,97 @@ type Attempt = (usize, f64, [Option<Outcome>; 3], [bool; 3]);
 /// How many of the knee four-bar's distinct optima the joint search tries (see [`analyse`]).
 pub const MAX_KNEE_TRIES: usize = 3;
 
+/// How many options of each four-bar the leg is made from: its best and its distinct
+/// optima as good, to [`ALTERNATIVES_WITHIN`] (see [`search`]).
+pub const MAX_OPTIONS: usize = 3;
+
+/// The share of `max_link` of the tighter design whose legs are candidates too when the
+/// knee four-bar had to be steered clear of the leg (see [`candidate_legs`]).
+pub const RUNG: f64 = 0.8;
+
+/// How many of the legs of the candidate sets are checked whole, best tally first,
+/// when the best has an interference the search's sampled check missed.
+pub const MAX_CHECKED: usize = 3;
+
+/// Hip intervals at which [`Tally`] samples the joints' errors in series.
+const TALLY_SAMPLES: usize = 200;
+
+/// How a leg (or its first four-bars) ranks in the search's candidate sets: the
+/// four-bars that break a limit or the search's sampled interference check and the
+/// joints over `max_error`, fewest first; then the worst joint error in series, sampled
+/// at [`TALLY_SAMPLES`] hip intervals. A leg's tally is never below the tally of its
+/// first four-bars: a four-bar downstream adds a joint, and changes none before it.
+/// `unclear` counts the four-bars that meet the limits and break only the sampled
+/// check, which with its margin is stricter than the whole-stroke check a leg is
+/// finally judged by (see [`search`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tally {
+    bad: usize,
+    unclear: usize,
+    worst_joint_rad: f64,
+}
+
+impl Tally {
+    /// The tally of the first four-bars of a leg, in series order.
+    fn of(design: &Design, outcomes: &[&Outcome]) -> Tally {
+        let made: Vec<(&FourBarSpec, &Synthesised)> =
+            FOURBARS.iter().zip(outcomes).map(|(spec, o)| (spec, &o.best)).collect();
+        let mut worst = [0.0_f64; 3];
+        let g = &design.gear;
+        for k in 0..=TALLY_SAMPLES {
+            let hip = g.hip_at_fraction(k as f64 / TALLY_SAMPLES as f64);
+            let ideal = g.posture_at(hip);
+            let Some(p) = series_posture(g, &made, hip) else {
+                return Tally { bad: usize::MAX, unclear: 0, worst_joint_rad: f64::INFINITY };
+            };
+            for (i, j) in Joint::DRIVEN.into_iter().enumerate().take(made.len()) {
+                worst[i] = worst[i].max((p.get(j) - ideal.get(j)).abs());
+            }
+        }
+        let over = worst.iter().filter(|&&e| e > design.linkage.max_error_rad).count();
+        let unclear = FOURBARS
+            .iter()
+            .zip(outcomes)
+            .filter(|(spec, o)| !o.feasible && violation(&o.best, &design.fourbar(spec).limits) == Some(0.0))
+            .count();
+        Tally {
+            bad: outcomes.iter().filter(|o| !o.feasible).count() + over,
+            unclear,
+            worst_joint_rad: worst.iter().copied().fold(0.0, f64::max),
+        }
+    }
+
+    fn cmp(&self, other: &Tally) -> std::cmp::Ordering {
+        self.bad.cmp(&other.bad).then(self.worst_joint_rad.total_cmp(&other.worst_joint_rad))
+    }
+}
+
+/// A four-bar's options for the leg: its outcome `o` (steered or not), then at most
+/// [`MAX_OPTIONS`] − 1 of its distinct optima as good that are themselves clear of the
+/// leg and the four-bars `made`, each as an outcome of its own.
+fn options_of(
+    design: &Design,
+    spec: &FourBarSpec,
+    made: &[Option<Synthesised>; 3],
+    (o, steered): (Outcome, bool),
+    opts: &Options,
+    hips: &[f64],
+) -> Vec<(Outcome, bool)> {
+    let lim = design.fourbar(spec).limits;
+    let mut out = vec![(o.clone(), steered)];
+    for (e, alt) in &o.alternatives {
+        if out.len() >= MAX_OPTIONS {
+            break;
+        }
+        if *e <= o.worst_error_rad * ALTERNATIVES_WITHIN.0 + ALTERNATIVES_WITHIN.1
+            && candidate_clear(design, spec, made, alt, opts, hips)
+        {
+            out.push((outcome_of(*alt, &lim, &opts.search, o.evaluations), steered));
+        }
+    }
+    out
+}
+
 /// The search's sampled interference scene for four-bar `fb` against the four-bars `made`.
 fn scene_for(
     design: &Design,
@@ -670,10 +761,11 @@ fn make_fourbar(
     opts: &Options,
     hips: &[f64],
     free: Option<&Outcome>,
+    in_series: bool,
 ) -> Result<(Outcome, bool), PipelineError> {
     let task = design.fourbar(spec).task;
     let lim = design.fourbar(spec).limits;
-    let sched = if design.linkage.in_series { schedule_for(design, spec, made, &opts.search) } else { None };
+    let sched = if in_series { schedule_for(design, spec, made, &opts.search) } else { None };
     let o = match free.filter(|_| sched.is_none()) {
         Some(o) => o.clone(),
         None => {
@@ -721,8 +813,238 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
 /// The leg [`analyse`] finds for a design, with the checks that rank it, and the
 /// leg-level search of an objective other than `joints` (whose legs it holds already):
 /// the rest of the analysis still to make. With `memo`, the unconstrained searches are
-/// taken from it where it holds them (a study's earlier points), and kept in it.
+/// taken from it where it holds them (a study's earlier points), and kept in it. With
+/// `[linkage] paired`, the leg is made from the four-bars' candidate sets
+/// ([`candidate_legs`]); without, from each four-bar's own best.
 pub fn search(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+) -> Result<(Candidate, Option<Refined>), PipelineError> {
+    if design.linkage.paired { search_paired(design, opts, memo) } else { search_own(design, opts, memo) }
+}
+
+/// [`search`] with `[linkage] paired`: the leg from the four-bars' candidate sets (see
+/// [`candidate_legs`]).
+fn search_paired(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+) -> Result<(Candidate, Option<Refined>), PipelineError> {
+    let knee_label = FOURBARS[0].label;
+    let (own, mut legs) = candidate_legs(design, opts, memo, true)?;
+    // The legs by tally, each checked whole (its verification and its plate stack's
+    // whole-stroke interference check, which the sampled check of the search can miss)
+    // until one is clean: at most MAX_CHECKED, then the four-bars' own leg.
+    let own = own.ok_or(PipelineError::NoCandidate(knee_label))?;
+    legs.sort_by(|x, y| x.0.cmp(&y.0));
+    let build = |leg: &[(Outcome, bool); 3]| {
+        let outcomes = leg.iter().map(|l| l.0.clone()).collect();
+        Candidate::new(design, opts, outcomes, leg.clone().map(|l| l.1))
+    };
+    // First the legs that rank better once the sampled check is left out (a four-bar
+    // that meets the limits and only comes within the search's margin of the leg
+    // somewhere): one clean over the whole stroke beats every leg after it, and its
+    // four-bars are then taken as meeting every rule, as the whole-stroke check says.
+    let loose = |t: &Tally| (t.bad - t.unclear, t.worst_joint_rad);
+    let first = legs.first().map(|f| loose(&f.0));
+    let mut relaxed: Vec<&Leg> =
+        legs.iter().filter(|l| first.is_some_and(|f| l.0.unclear > 0 && loose(&l.0) < f)).collect();
+    relaxed.sort_by(|x, y| loose(&x.0).partial_cmp(&loose(&y.0)).unwrap_or(std::cmp::Ordering::Equal));
+    let mut chosen: Option<Candidate> = None;
+    for l in relaxed.into_iter().take(MAX_CHECKED) {
+        let mut c = build(&l.1);
+        if !c.stack.solved {
+            break;
+        }
+        if c.rank.interferences == 0 {
+            for (o, spec) in c.outcomes.iter_mut().zip(&FOURBARS) {
+                o.feasible = violation(&o.best, &design.fourbar(spec).limits) == Some(0.0);
+            }
+            chosen = Some(c);
+            break;
+        }
+    }
+    let strict: Vec<&Leg> =
+        if chosen.is_some() { vec![] } else { legs.iter().take(MAX_CHECKED).chain([&own]).collect() };
+    for (_, leg) in strict {
+        let c = build(leg);
+        // A leg whose plates no stack of MAX_LAYERS layers keeps apart cost the stack
+        // solver its every layer count (a minute on the hardening's extreme designs):
+        // the legs after it are not tried.
+        let unsolved = !c.stack.solved;
+        if chosen.as_ref().is_none_or(|b| c.rank.better_than(&b.rank, 0.0)) {
+            chosen = Some(c);
+        }
+        if unsolved || chosen.as_ref().is_some_and(|b| b.rank.interferences == 0) {
+            break;
+        }
+    }
+    let Some(chosen) = chosen else { return Err(PipelineError::NoCandidate(knee_label)) };
+    let objective = design.linkage.objective;
+    // The other objectives search from the joints leg, and from the four-bars' own leg
+    // when that is another (its errors add where the joints leg's cancel, which the
+    // take-off and the body may want): the lower figure of the two wins.
+    let refined = (objective != crate::design::Objective::Joints).then(|| {
+        let from = |start: &[Synthesised; 3]| {
+            refine(design, start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
+        };
+        let r = from(&chosen.linkage.fourbars);
+        let own_leg = own.1.clone().map(|o| o.0.best);
+        if own_leg == chosen.linkage.fourbars {
+            return r;
+        }
+        let r2 = from(&own_leg);
+        let figure = |r: &Refined| if r.adopted { r.figure_after } else { r.figure_before };
+        match (figure(&r), figure(&r2), r.figure_before) {
+            (Some(a), Some(b), Some(before)) if b < a && b < before => {
+                Refined { adopted: true, figure_before: r.figure_before, ..r2 }
+            }
+            _ => r,
+        }
+    });
+    if let Some(r) = refined.as_ref().filter(|r| r.adopted) {
+        let mut outcomes = chosen.outcomes.clone();
+        for (i, (o, s)) in outcomes.iter_mut().zip(r.fourbars).enumerate() {
+            adopt(o, s, &design.fourbars[i].limits, &opts.search);
+        }
+        return Ok((Candidate::new(design, opts, outcomes, chosen.steered), refined));
+    }
+    Ok((chosen, refined))
+}
+
+/// A leg of the candidate sets: its tally, and each four-bar's outcome and whether it
+/// was steered.
+type Leg = (Tally, [(Outcome, bool); 3]);
+
+/// The legs of the four-bars' candidate sets that the branch and bound of [`search`]
+/// makes, and the leg of each four-bar's first option (the four-bars' own leg). With
+/// `rung`, when the knee had to be steered clear of the leg, the legs of the design with
+/// every `max_link` at [`RUNG`] of its own are added: their four-bars meet this design's
+/// bounds too, and keep further in from the leg.
+fn candidate_legs(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+    rung: bool,
+) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
+    let hips = search_hips(design, opts);
+    // The knee four-bar first; the ankle and tmt four-bars are made against it (the
+    // knee and tmt share a layer). A four-bar often has optima of equal error (mirror
+    // images, for one): one may leave the next four-bar no room, and the errors of one
+    // may cancel those of the four-bar before it in the joint downstream where another
+    // adds to them. The leg is made from up to MAX_OPTIONS of each four-bar's options.
+    let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
+    // The unconstrained searches of the four-bars without a schedule (the knee always,
+    // the others unless in series) depend on their four-bar alone: made once, side by
+    // side, up front.
+    let in_series = design.linkage.in_series;
+    let free: Vec<Option<Outcome>> = FOURBARS
+        .par_iter()
+        .map(|spec| {
+            (!in_series || spec.upstream().is_empty())
+                .then(|| {
+                    let make = || free_search(design, spec, opts, None);
+                    match memo {
+                        Some(m) => {
+                            let task = design.fourbar(spec).task;
+                            m.get_or_make(
+                                FreeSearches::key(&task, &design.fourbar(spec).limits, &opts.search),
+                                make,
+                            )
+                        }
+                        None => make(),
+                    }
+                })
+                .flatten()
+        })
+        .collect();
+    // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
+    // share a layer: otherwise it is the same for every knee option, and is made beside
+    // the knee.
+    let layers = design.linkage.layers;
+    let ankle_is_alone = layers[1] != layers[0] && !in_series;
+    let (knee, ankle_alone) = rayon::join(
+        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref(), false),
+        || {
+            ankle_is_alone.then(|| {
+                make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref(), in_series)
+            })
+        },
+    );
+    let knee = knee?;
+    let ankle_alone = ankle_alone.transpose()?;
+    let steered_knee = knee.1;
+    let knee_options = options_of(design, knee_spec, &[None; 3], knee, opts, &hips);
+    // The leg from the four-bars' candidate sets: each four-bar's best and its distinct
+    // optima as good (to ALTERNATIVES_WITHIN), paired where their errors cancel in the
+    // joints downstream. The knee's and the ankle's options are paired first and ranked
+    // by the worst of the knee and ankle joints' errors, which no tmt four-bar can
+    // lower: the pairs are then taken in that order, each with its tmt options, until
+    // no pair left can beat the best leg (a branch and bound on the candidate sets).
+    let mut pairs: Vec<(Tally, [(Outcome, bool); 2])> = Vec::new();
+    for ko in knee_options {
+        let made = [Some(ko.0.best), None, None];
+        let ankle = match &ankle_alone {
+            Some(a) => a.clone(),
+            None => make_fourbar(design, ankle_spec, &made, opts, &hips, free[1].as_ref(), in_series)?,
+        };
+        let mut ankles = options_of(design, ankle_spec, &made, ankle, opts, &hips);
+        if !in_series {
+            let o = make_fourbar(design, ankle_spec, &made, opts, &hips, None, true)?;
+            ankles.extend(options_of(design, ankle_spec, &made, o, opts, &hips));
+        }
+        for ao in ankles {
+            let tally = Tally::of(design, &[&ko.0, &ao.0]);
+            pairs.push((tally, [ko.clone(), ao]));
+        }
+    }
+    // The pair of each four-bar's first option goes first: its first leg is the leg of
+    // the four-bars' own searches, which every other must beat.
+    let mut order: Vec<usize> = (0..pairs.len()).collect();
+    order[1..].sort_by(|&x, &y| pairs[x].0.cmp(&pairs[y].0));
+    let mut legs: Vec<Leg> = Vec::new();
+    let best_tally = |legs: &[(Tally, _)]| legs.iter().map(|l: &(Tally, _)| l.0).min_by(|x, y| x.cmp(y));
+    for &i in &order {
+        let (tally, [ko, ao]) = &pairs[i];
+        if best_tally(&legs).is_some_and(|b| tally.cmp(&b).is_ge()) {
+            continue;
+        }
+        let made = [Some(ko.0.best), Some(ao.0.best), None];
+        let tmt = make_fourbar(design, tmt_spec, &made, opts, &hips, free[2].as_ref(), in_series)?;
+        for to in options_of(design, tmt_spec, &made, tmt, opts, &hips) {
+            let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
+            legs.push((leg, [ko.clone(), ao.clone(), to]));
+        }
+        // The tmt four-bar searched in series too, unless a leg is already as good as the
+        // pair lets any leg be.
+        if !in_series && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+            let o = make_fourbar(design, tmt_spec, &made, opts, &hips, None, true)?;
+            for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
+                let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
+                legs.push((leg, [ko.clone(), ao.clone(), to]));
+            }
+        }
+    }
+    let own = legs.first().cloned();
+    if rung && steered_knee {
+        let mut tighter = design.clone();
+        for f in &mut tighter.fourbars {
+            f.limits.max_link_m = (f.limits.max_link_m * RUNG).max(f.limits.min_link_m);
+        }
+        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, false) {
+            for (_, leg) in more {
+                let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
+                legs.push((Tally::of(design, &outcomes), leg));
+            }
+        }
+    }
+    Ok((own, legs))
+}
+
+/// [`search`] without `[linkage] paired`: each four-bar's own best, the knee's distinct
+/// optima tried in turn until the leg is clean.
+fn search_own(
     design: &Design,
     opts: &Options,
     memo: Option<&FreeSearches>,
@@ -764,10 +1086,11 @@ pub fn search(
     let layers = design.linkage.layers;
     let ankle_is_alone = layers[1] != layers[0] && !in_series;
     let (knee, ankle_alone) = rayon::join(
-        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref()),
+        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref(), in_series),
         || {
-            ankle_is_alone
-                .then(|| make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref()))
+            ankle_is_alone.then(|| {
+                make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref(), in_series)
+            })
         },
     );
     let knee = knee?;
@@ -798,7 +1121,7 @@ pub fn search(
             let i = spec.name.index();
             let (o, st) = match &ankle_alone {
                 Some(a) if i == ankle_spec.name.index() => a.clone(),
-                _ => make_fourbar(design, spec, &made, opts, &hips, free[i].as_ref())?,
+                _ => make_fourbar(design, spec, &made, opts, &hips, free[i].as_ref(), in_series)?,
             };
             made[i] = Some(o.best);
             steered[i] = st;

@@ -271,12 +271,18 @@ pub fn panels(
         }
         let chars = entries.iter().map(|e| e.0.chars().count()).max().unwrap_or(0) as f64;
         let (bw, bh) = (12.0 + 1.45 * chars, 2.0 + ROW_MM * entries.len() as f64);
-        let corners = [
-            (px1 - bw - 1.5, y0 + 1.5),
-            (px0 + 1.5, y0 + 1.5),
-            (px1 - bw - 1.5, y1 - bh - 1.5),
-            (px0 + 1.5, y1 - bh - 1.5),
-        ];
+        // The corners (for a range of its own, grown at the top until one is free); then,
+        // when none is, along the top and the bottom edges and at mid-height by the
+        // sides, the place with the fewest points under it.
+        let (top, bottom) = (y0 + 1.5, y1 - bh - 1.5);
+        let (left, right) = (px0 + 1.5, px1 - bw - 1.5);
+        let mut corners = vec![(right, top), (left, top), (right, bottom), (left, bottom)];
+        for f in [0.5, 0.25, 0.75] {
+            corners.push((left + f * (right - left), top));
+            corners.push((left + f * (right - left), bottom));
+        }
+        corners.push((right, 0.5 * (top + bottom)));
+        corners.push((left, 0.5 * (top + bottom)));
         let page_points = |y_range: (f64, f64)| -> Vec<(f64, f64)> {
             let f = Frame { px0, px1, y0, y1, x_range: (x0v, x1v), y_range };
             let mut pts = Vec::new();
@@ -306,6 +312,18 @@ pub fn panels(
                     pts.extend((0..=((px1 - px0) as usize)).map(|k| (px0 + k as f64, y)));
                 }
             }
+            // The posture lines' labels at the frame's foot (as drawn below), every 1 mm.
+            for (x, name) in &panel.vlines {
+                let xv = f.px(*x);
+                let w = 0.6 * 2.2 * name.chars().count() as f64;
+                let (a, b) =
+                    if xv > 0.5 * (px0 + px1) { (xv - 0.8 - w, xv - 0.8) } else { (xv + 0.8, xv + 0.8 + w) };
+                let n = (b - a).ceil().max(1.0) as usize;
+                for k in 0..=n {
+                    let xk = a + (b - a) * k as f64 / n as f64;
+                    pts.extend([(xk, y1 - 1.5), (xk, y1 - 3.7)]);
+                }
+            }
             pts
         };
         let under = |pts: &[(f64, f64)], c: &(f64, f64)| {
@@ -319,7 +337,7 @@ pub fn panels(
         let mut corner = None;
         for grow in 0..8 {
             let pts = page_points((lo, hi));
-            if let Some(c) = corners.iter().find(|c| under(&pts, c) == 0) {
+            if let Some(c) = corners[..4].iter().find(|c| under(&pts, c) == 0) {
                 corner = Some(*c);
                 break;
             }

@@ -777,6 +777,9 @@ fn objective_report(an: &Analysis) -> ObjectiveReport {
     use crate::design::Objective;
     let ob = an.design.linkage.objective;
     let figure = match ob {
+        Objective::Joints if an.design.linkage.paired => {
+            "the worst joint error, over the four-bars' candidate sets"
+        }
         Objective::Joints => "each four-bar's own worst structural error",
         Objective::Body => "largest Cg path deviation (mm) + largest body pitch deviation (°)",
         Objective::Takeoff => "toe-flat take-off: |direction error| (°) + 2 × |V⁻ error| (%)",

@@ -37,8 +37,19 @@ fn pieces_lie_at_their_plates_depths_and_the_body_beside_the_leg() {
     for plate in &an.stack.plates {
         for &k in &plate.members {
             let p = &an.takeoff.layout.parts[k];
-            assert_eq!(p.layer, plate.layer, "{}", p.name);
-            for piece in m.pieces.iter().filter(|c| c.name.starts_with(&format!("{}_", p.name))) {
+            // A segment bar cut again in a further plate is its own part there,
+            // `<bar>_<layer>` (`Stack::layered`).
+            let stem = if p.layer == plate.layer {
+                p.name.clone()
+            } else {
+                format!("{}_{}", p.name, synth::stack::layer_label(plate.layer))
+            };
+            // (The ground contacts, `toe_tip_contact` among them, lie on the mid-plane.)
+            let own = |c: &&synth::export::collision::Piece| {
+                c.role != Role::Ground
+                    && (c.name == format!("{stem}_box") || c.name.starts_with(&format!("{stem}_end_")))
+            };
+            for piece in m.pieces.iter().filter(own) {
                 if piece.name == "body_outline_box" {
                     continue;
                 }

@@ -66,9 +66,16 @@ fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
     for name in DESIGNS {
         let an = design(name);
         let f = fabrication(&an).unwrap();
-        assert_eq!(f.parts.len(), 8, "{name}");
+        // One contour a plate (8 where each rigid body is one plate; more where one is
+        // cut in two layers).
+        let plates = an.stack.plates.len();
+        assert!(
+            f.parts.len() == plates && plates >= 8,
+            "{name}: {} contours, {plates} plates",
+            f.parts.len()
+        );
         let placed: usize = f.sheets.iter().map(|s| s.placed.len()).sum();
-        assert_eq!(placed, 8, "{name}: every part on a sheet, once");
+        assert_eq!(placed, plates, "{name}: every part on a sheet, once");
         check_sheets(&f);
         // Every hole and mark is named on its part's sheet, each once, and every part has
         // its title line.
@@ -78,7 +85,10 @@ fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
                 .iter()
                 .flat_map(|pl| {
                     let p = &f.parts[pl.part];
-                    p.holes.iter().map(|h| h.name.clone()).chain(p.marks.iter().map(|m| m.0.clone()))
+                    // A mark on a hole is named by the hole's label.
+                    let on_hole = |m: &Vector2<f64>| p.holes.iter().any(|h| (h.centre_mm - m).norm() < 1e-6);
+                    let marks = p.marks.iter().filter(move |m| !on_hole(&m.1)).map(|m| m.0.clone());
+                    p.holes.iter().map(|h| h.name.clone()).chain(marks)
                 })
                 .collect();
             let mut got: Vec<String> =
@@ -89,7 +99,7 @@ fn every_part_is_one_contour_with_its_holes_dimensions_and_labels() {
         }
         let lines: usize =
             f.sheets.iter().flat_map(|s| &s.labels).filter(|l| l.text.contains(": qty 1, ")).count();
-        assert_eq!(lines, 8, "{name}: one title line per part");
+        assert_eq!(lines, plates, "{name}: one title line per part");
         let d = &an.design;
         for p in &f.parts {
             // Holes as cut: pin + the default fit (0.1 mm), no kerf.
@@ -233,7 +243,19 @@ fn every_cut_contour_is_its_plates_collision_outline() {
                 if p.is_body() {
                     continue;
                 }
-                for piece in model.pieces.iter().filter(|c| c.name.starts_with(&format!("{}_", p.name))) {
+                // A segment bar cut again in a further plate is its own part there,
+                // `<bar>_<layer>` (`Stack::layered`).
+                let stem = if p.layer == plate.layer {
+                    p.name.clone()
+                } else {
+                    format!("{}_{}", p.name, synth::stack::layer_label(plate.layer))
+                };
+                // (The ground contacts, `toe_tip_contact` among them, lie on the mid-plane.)
+                let own = |c: &&synth::export::collision::Piece| {
+                    c.role != synth::export::collision::Role::Ground
+                        && (c.name == format!("{stem}_box") || c.name.starts_with(&format!("{stem}_end_")))
+                };
+                for piece in model.pieces.iter().filter(own) {
                     let at = piece.at_m * 1e3;
                     match piece.solid {
                         Solid::Box([len, _, h]) => {
@@ -279,7 +301,9 @@ fn the_bill_of_materials_holds_every_plate_and_pin_at_its_length() {
     }
     assert!(bom.rows.iter().filter(|r| r.item == Item::Washer).all(|r| r.quantity == 1));
     assert_eq!(count(Item::Spring), 1);
-    assert!((bom.stack_mm - 10.0).abs() < 1e-12, "3 layers: 3 × 3 + 2 × 0.5 mm");
+    // n layers: n plates of 3 mm and n − 1 washers of 0.5 mm between them.
+    let n = an.stack.layer_count() as f64;
+    assert!((bom.stack_mm - (3.0 * n + 0.5 * (n - 1.0))).abs() < 1e-12, "{n} layers: {} mm", bom.stack_mm);
     // bom.csv: a header and a line a row, every field as the rows say.
     let text = bom.csv().unwrap();
     let mut r = csv::Reader::from_reader(text.as_bytes());

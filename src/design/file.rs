@@ -175,6 +175,7 @@ pub struct LinkageFile {
     pub max_error: Option<Num>,
     pub interference: Option<bool>,
     pub in_series: Option<bool>,
+    pub paired: Option<bool>,
     pub objective: Option<Spanned<String>>,
     pub knee: Option<FourBarFile>,
     pub ankle: Option<FourBarFile>,

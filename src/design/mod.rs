@@ -88,6 +88,9 @@ pub struct LinkageSettings {
     /// Search the ankle and tmt four-bars against the real output of the four-bars
     /// before them, minimising their joints' errors in series.
     pub in_series: bool,
+    /// Make the `joints` leg from the four-bars' candidate sets, paired where their errors
+    /// cancel in the joints ([`crate::pipeline::search`]); off, each four-bar's own best.
+    pub paired: bool,
     /// What the search minimises (`[linkage] objective`).
     pub objective: Objective,
 }
@@ -97,7 +100,8 @@ pub struct LinkageSettings {
 /// bound `max_error`, the limits and the interference rules stay constraints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Objective {
-    /// Each four-bar's own worst structural error (the default).
+    /// The worst joint error: each four-bar's own (the default), or over the four-bars'
+    /// candidate sets with `paired`.
     Joints,
     /// The body's pose against the gear model over the stroke: Cg path (mm) + pitch (°).
     Body,

@@ -842,7 +842,11 @@ pub fn fabrication(an: &Analysis) -> Result<Fabrication, CutError> {
         for pl in sheet.placed.clone() {
             let rot = Rotation2::new(pl.angle_rad);
             let p = &parts[pl.part];
-            let named = p.holes.iter().map(|h| (h.name.clone(), h.centre_mm)).chain(p.marks.iter().cloned());
+            // A mark on a hole (the toe tip where the toe's fixing is) is named by the hole's
+            // label already.
+            let on_hole = |m: &Vector2<f64>| p.holes.iter().any(|h| (h.centre_mm - m).norm() < 1e-6);
+            let marks = p.marks.iter().filter(|(_, m)| !on_hole(m)).cloned();
+            let named = p.holes.iter().map(|h| (h.name.clone(), h.centre_mm)).chain(marks);
             for (name, c) in named {
                 let c = rot * c + pl.offset_mm;
                 let h = TEXT_MM;
@@ -858,18 +862,21 @@ pub fn fabrication(an: &Analysis) -> Result<Fabrication, CutError> {
                 );
                 let radii = [lw * 0.5 + 0.4, lw * 0.5 + 2.0, lw + 3.0, lw + 7.0, lw + 13.0];
                 let labels = &sheet.labels;
-                let placed = place_near(c, tw, h, &radii, true, |b| {
+                let fits = |b: Box2, own: Box2| {
                     let g = grow(b, 0.3);
                     box_inside(b, sheet_box)
                         && box_inside(b, own)
                         && !outlines.iter().any(|o| box_meets_polygon(o, g))
                         && !labels.iter().any(|l| boxes_overlap(l.bbox(), g))
-                })
-                .map(|b| Label {
-                    text: name.clone(),
-                    at_mm: Vector2::new(b.0, b.1),
-                    height_mm: h,
-                });
+                };
+                // A small part (a segment bar cut again in a further layer, say) may have
+                // no room for a name within its own margin: then within the whole gap.
+                let wide = grow(pl.outline_box, PART_GAP_MM * 0.95);
+                let far =
+                    [lw * 0.5 + 0.4, lw * 0.5 + 2.0, lw + 3.0, lw + 7.0, lw + 13.0, lw + 21.0, lw + 30.0];
+                let placed = place_near(c, tw, h, &radii, true, |b| fits(b, own))
+                    .or_else(|| place_near(c, tw, h, &far, true, |b| fits(b, wide)))
+                    .map(|b| Label { text: name.clone(), at_mm: Vector2::new(b.0, b.1), height_mm: h });
                 if let Some(l) = placed {
                     sheet.labels.push(l);
                 }

@@ -1,0 +1,90 @@
+//! With `[linkage] paired = true`, a looser bound does not give the rook a worse leg,
+//! in a single run: with interference on, the worst joint error along `max_link` 1.2 / 1.5 / 1.8 / 2.4 / 3
+//! (μ ≥ 45°) and along `min_transmission` 50 / 45 / 40 / 35 / 30 (`max_link` 1.5) never
+//! rises, and the whole-stroke interference findings never grow. The figures before the
+//! leg was made from the four-bars' candidate sets (docs/synthesis.md): 4.255 / 6.747 /
+//! 5.599 / 4.182 / 3.339° and 10.174 / 6.747 / 3.406 / 1.085 / 0.963°.
+//!
+//! This is measured, not guaranteed (the candidate sets are local optima): on four
+//! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
+//! grids are printed, and the steps where a looser bound gives a worse leg counted; at
+//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 6, by 0.5 to 1.5°;
+//! each four-bar's own leg, the default, gives 6 of these 32 worse, by 0.03 to 2.5°, and
+//! 1 of the rook's 8, by 2.49°).
+
+mod common;
+
+use common::Rng;
+use synth::design::Design;
+use synth::pipeline::{Options, analyse};
+
+const ROOK: &str = include_str!("../templates/rook.toml");
+
+/// How many steps of the generated designs' grids may give a worse leg (measured: 6).
+const WORSE_STEPS_AT_MOST: usize = 6;
+
+/// The rook with its segments scaled, at a bound.
+fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> String {
+    let mut section = String::new();
+    ROOK.lines()
+        .map(|l| {
+            if l.starts_with('[') {
+                section = l.split_whitespace().next().unwrap_or("").to_string();
+            }
+            let key = l.split('=').next().unwrap_or("").trim();
+            let value = || l.split('=').nth(1)?.split('#').next()?.trim().parse::<f64>().ok();
+            if section == "[segments]"
+                && let Some((k, s)) = scales.iter().find(|(k, _)| *k == key)
+                && let Some(v) = value()
+            {
+                return format!("{k} = {:.1}", v * s);
+            }
+            match (section.as_str(), key) {
+                ("[linkage]", "max_link") => format!("max_link = {max_link}\npaired = true"),
+                ("[linkage]", "min_transmission") => format!("min_transmission = {min_transmission}"),
+                _ => l.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// (interference findings, worst joint error °) of a design.
+fn figure(text: &str) -> (usize, f64) {
+    let d = Design::from_toml_str(text, "d.toml").unwrap();
+    let an = analyse(&d, &Options::default()).unwrap();
+    let worst = an.verification.joints.iter().map(|j| j.worst_error_rad).fold(0.0, f64::max);
+    (an.interference.interference.len(), worst.to_degrees())
+}
+
+#[test]
+fn a_looser_bound_never_gives_a_worse_leg() {
+    let mut designs: Vec<(String, Vec<(&str, f64)>)> = vec![("rook".into(), vec![])];
+    let mut rng = Rng(20261217);
+    for k in 0..4 {
+        let scales = ["toe", "foot", "shin", "thigh"].iter().map(|&s| (s, rng.range(0.88, 1.12))).collect();
+        designs.push((format!("gen-{k}"), scales));
+    }
+    let (mut worse, mut generated_worse) = (Vec::new(), Vec::new());
+    for (name, scales) in &designs {
+        let grids: [(&str, Vec<(f64, f64)>); 2] = [
+            ("max_link", [1.2, 1.5, 1.8, 2.4, 3.0].map(|m| (m, 45.0)).to_vec()),
+            ("min_transmission", [50.0, 45.0, 40.0, 35.0, 30.0].map(|t| (1.5, t)).to_vec()),
+        ];
+        for (key, grid) in grids {
+            let figs: Vec<(usize, f64)> = grid.iter().map(|&(m, t)| figure(&variant(scales, m, t))).collect();
+            println!("{name} along {key}: {figs:?}");
+            for (i, w) in figs.windows(2).enumerate() {
+                let (tight, loose) = (w[0], w[1]);
+                if loose.0 > tight.0 || (loose.0 == tight.0 && loose.1 > tight.1 + 1e-9) {
+                    let step =
+                        format!("{name}: {key} {:?} → {:?}: {tight:?} → {loose:?}", grid[i], grid[i + 1]);
+                    if name == "rook" { worse.push(step) } else { generated_worse.push(step) }
+                }
+            }
+        }
+    }
+    println!("generated designs, steps worse:\n{}", generated_worse.join("\n"));
+    assert!(worse.is_empty(), "a looser bound gave the rook a worse leg:\n{}", worse.join("\n"));
+    assert!(generated_worse.len() <= WORSE_STEPS_AT_MOST, "{} steps worse", generated_worse.len());
+}
