@@ -132,14 +132,17 @@ fn main() {
             &RefineSettings { samples: opts.samples, ..settings },
         );
         let global = dense.figure(&x).filter(|f| f.1).map(|f| f.0);
+        // Only where the global method found a leg within every bound.
         let ok = global.is_none_or(|g| tool <= g * 1.01);
-        total += 1;
-        agree += ok as usize;
+        total += global.is_some() as usize;
+        agree += (global.is_some() && ok) as usize;
         println!(
             "{name} | {own:.3} | {tool:.3} | {} | {}",
             global.map_or("no leg within every bound".to_string(), |g| format!("{g:.3}")),
             if ok { "yes" } else { "no" }
         );
     }
-    println!("agree: {agree} of {total}");
+    println!(
+        "the paired leg within 1 % of the global method's, or better: {agree} of the {total} designs it found a leg for"
+    );
 }

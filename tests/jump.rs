@@ -245,3 +245,20 @@ fn the_report_carries_the_four_simulations() {
         );
     }
 }
+
+#[test]
+fn a_slip_from_the_release_on_is_reported() {
+    // The rook with a 44 mm toe, its leg made paired (`[linkage] paired`), held 0.34 s:
+    // tipped 42° at the release, its toe tip slides from the release to lift-off
+    // (measured). The mode taken at the release once skipped the slip's bookkeeping, so
+    // the report said it did not slip and needed μ = 1.0 while sticking.
+    let d = design("rook", &[("toe = 54", "toe = 44"), ("\n[linkage]\n", "\n[linkage]\npaired = true\n")]);
+    let an = analyse(&d, &Options::default()).unwrap();
+    let table = Table::new(&d, Model::Linkage(&an.linkage), true).unwrap();
+    let mut s = Settings::of(&d);
+    s.delay_s = 0.34;
+    let j = simulate(&d, &table, &s).unwrap();
+    let slid = j.contacts.iter().any(|(name, _)| name.contains("slipping"));
+    assert!(slid, "{:?}", j.contacts);
+    assert!(j.slips, "{:?}", j.contacts);
+}

@@ -995,6 +995,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
     let mut switches = 0usize;
     // When each point (heel, toe tip) last left the ground.
     let mut left = [f64::NAN; 2];
+    note_slip(&mut jump, &mode, settings.friction);
     let mut prev_contacts = mode.contacts;
     let t_max = delay + MAX_TIME_S;
     loop {
@@ -1011,6 +1012,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             jump.tilt_at_release_rad = y[3];
             jump.phases.push(("extension".into(), 0.0));
             mode = next_mode(&dy, &mut y, hip, settings.clamp_toe, None).unwrap_or(Mode { hip, ..mode });
+            note_slip(&mut jump, &mode, settings.friction);
             if mode.contacts != prev_contacts {
                 jump.contacts.push((mode.label().to_string(), 0.0));
                 for k in 0..2 {
@@ -1136,10 +1138,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 break;
             }
         };
-        if mode.contacts.iter().any(|c| matches!(c, Contact::Slide(_))) {
-            jump.slips = true;
-            jump.max_friction_ratio = jump.max_friction_ratio.max(settings.friction);
-        }
+        note_slip(&mut jump, &mode, settings.friction);
         if mode.contacts != prev_contacts {
             jump.contacts.push((mode.label().to_string(), t_now));
             for k in 0..2 {
@@ -1336,6 +1335,15 @@ fn push_sample(dy: &Dynamics, jump: &mut Jump, y: &State, t: f64, mode: &Mode, c
         qd: v,
         qdd,
     });
+}
+
+/// Marks the jump as slipping when a contact of `mode` slides (then it needs μ itself):
+/// wherever a mode is taken, the release's among them.
+fn note_slip(jump: &mut Jump, mode: &Mode, friction: f64) {
+    if mode.contacts.iter().any(|c| matches!(c, Contact::Slide(_))) {
+        jump.slips = true;
+        jump.max_friction_ratio = jump.max_friction_ratio.max(friction);
+    }
 }
 
 /// |F_t|/F_n over both contacts, where the ground carries a load (1 µN or more).
