@@ -14,19 +14,7 @@ use rayon::prelude::*;
 use synth::design::{Design, Objective};
 use synth::objective::{LegProblem, RefineSettings};
 use synth::pipeline::{Options, analyse};
-
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use synth::study::SplitMix64 as Rng;
 
 /// Differential evolution over the box; (best point, its cost).
 fn evolve(p: &LegProblem, generations: usize, seed: u64) -> ([f64; 9], f64) {
@@ -37,7 +25,7 @@ fn evolve(p: &LegProblem, generations: usize, seed: u64) -> ([f64; 9], f64) {
         .map(|_| {
             let mut x = [0.0; 9];
             for (k, xk) in x.iter_mut().enumerate() {
-                *xk = b[k].0 + rng.next() * (b[k].1 - b[k].0);
+                *xk = b[k].0 + rng.unit() * (b[k].1 - b[k].0);
             }
             x
         })
@@ -46,7 +34,7 @@ fn evolve(p: &LegProblem, generations: usize, seed: u64) -> ([f64; 9], f64) {
     for _ in 0..generations {
         let trials: Vec<[f64; 9]> = (0..MEMBERS)
             .map(|i| {
-                let pick = |rng: &mut Rng| (rng.next() * MEMBERS as f64) as usize % MEMBERS;
+                let pick = |rng: &mut Rng| rng.below(MEMBERS);
                 let (mut r1, mut r2, mut r3) = (pick(&mut rng), pick(&mut rng), pick(&mut rng));
                 while r1 == i {
                     r1 = pick(&mut rng);
@@ -57,10 +45,10 @@ fn evolve(p: &LegProblem, generations: usize, seed: u64) -> ([f64; 9], f64) {
                 while r3 == i || r3 == r1 || r3 == r2 {
                     r3 = pick(&mut rng);
                 }
-                let forced = (rng.next() * 9.0) as usize % 9;
+                let forced = rng.below(9);
                 let mut y = pop[i];
                 for k in 0..9 {
-                    if k == forced || rng.next() < 0.9 {
+                    if k == forced || rng.unit() < 0.9 {
                         let v = pop[r1][k] + 0.6 * (pop[r2][k] - pop[r3][k]);
                         y[k] = v.clamp(b[k].0, b[k].1);
                     }

@@ -935,45 +935,8 @@ fn candidate_legs(
     // may cancel those of the four-bar before it in the joint downstream where another
     // adds to them. The leg is made from up to MAX_OPTIONS of each four-bar's options.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
-    // The unconstrained searches of the four-bars without a schedule (the knee always,
-    // the others unless in series) depend on their four-bar alone: made once, side by
-    // side, up front.
     let in_series = design.linkage.in_series;
-    let free: Vec<Option<Outcome>> = FOURBARS
-        .par_iter()
-        .map(|spec| {
-            (!in_series || spec.upstream().is_empty())
-                .then(|| {
-                    let make = || free_search(design, spec, opts, None);
-                    match memo {
-                        Some(m) => {
-                            let task = design.fourbar(spec).task;
-                            m.get_or_make(
-                                FreeSearches::key(&task, &design.fourbar(spec).limits, &opts.search),
-                                make,
-                            )
-                        }
-                        None => make(),
-                    }
-                })
-                .flatten()
-        })
-        .collect();
-    // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
-    // share a layer: otherwise it is the same for every knee option, and is made beside
-    // the knee.
-    let layers = design.linkage.layers;
-    let ankle_is_alone = layers[1] != layers[0] && !in_series;
-    let (knee, ankle_alone) = rayon::join(
-        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref(), false),
-        || {
-            ankle_is_alone.then(|| {
-                make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref(), in_series)
-            })
-        },
-    );
-    let knee = knee?;
-    let ankle_alone = ankle_alone.transpose()?;
+    let (free, knee, ankle_alone) = first_searches(design, opts, memo, &hips)?;
     let steered_knee = knee.1;
     let knee_options = options_of(design, knee_spec, &[None; 3], knee, opts, &hips);
     // The leg from the four-bars' candidate sets: each four-bar's best and its distinct
@@ -1042,20 +1005,16 @@ fn candidate_legs(
     Ok((own, legs))
 }
 
-/// [`search`] without `[linkage] paired`: each four-bar's own best, the knee's distinct
-/// optima tried in turn until the leg is clean.
-fn search_own(
+/// The searches every leg of a design starts from: the unconstrained searches of the
+/// four-bars without a schedule, the knee four-bar (steered clear of the leg when it
+/// must be), and the ankle four-bar when it is made alone; (free searches, knee, ankle).
+fn first_searches(
     design: &Design,
     opts: &Options,
     memo: Option<&FreeSearches>,
-) -> Result<(Candidate, Option<Refined>), PipelineError> {
-    let hips = search_hips(design, opts);
-    // The knee four-bar first; the ankle and tmt four-bars are made against it (the
-    // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
-    // the one the search happens to rank first can leave the tmt no room: then its next
-    // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
-    // combination that is clean wins; if none is, the least bad.
-    let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
+    hips: &[f64],
+) -> Result<FirstSearches, PipelineError> {
+    let [knee_spec, ankle_spec, _] = &FOURBARS;
     // The unconstrained searches of the four-bars without a schedule (the knee always,
     // the others unless in series) depend on their four-bar alone: made once, side by
     // side, up front.
@@ -1086,15 +1045,35 @@ fn search_own(
     let layers = design.linkage.layers;
     let ankle_is_alone = layers[1] != layers[0] && !in_series;
     let (knee, ankle_alone) = rayon::join(
-        || make_fourbar(design, knee_spec, &[None; 3], opts, &hips, free[0].as_ref(), in_series),
+        || make_fourbar(design, knee_spec, &[None; 3], opts, hips, free[0].as_ref(), false), // nothing upstream of the knee
         || {
             ankle_is_alone.then(|| {
-                make_fourbar(design, ankle_spec, &[None; 3], opts, &hips, free[1].as_ref(), in_series)
+                make_fourbar(design, ankle_spec, &[None; 3], opts, hips, free[1].as_ref(), in_series)
             })
         },
     );
-    let knee = knee?;
-    let ankle_alone = ankle_alone.transpose()?;
+    Ok((free, knee?, ankle_alone.transpose()?))
+}
+
+/// The free searches, the knee and the lone ankle of [`first_searches`].
+type FirstSearches = (Vec<Option<Outcome>>, (Outcome, bool), Option<(Outcome, bool)>);
+
+/// [`search`] without `[linkage] paired`: each four-bar's own best, the knee's distinct
+/// optima tried in turn until the leg is clean.
+fn search_own(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+) -> Result<(Candidate, Option<Refined>), PipelineError> {
+    let hips = search_hips(design, opts);
+    // The knee four-bar first; the ankle and tmt four-bars are made against it (the
+    // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
+    // the one the search happens to rank first can leave the tmt no room: then its next
+    // distinct optima are tried (at most MAX_KNEE_TRIES in all), and the first
+    // combination that is clean wins; if none is, the least bad.
+    let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
+    let in_series = design.linkage.in_series;
+    let (free, knee, ankle_alone) = first_searches(design, opts, memo, &hips)?;
     let mut knee_options = vec![(knee.0.clone(), knee.1)];
     for (e, alt) in &knee.0.alternatives {
         if knee_options.len() >= MAX_KNEE_TRIES {

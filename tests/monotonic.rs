@@ -23,30 +23,12 @@ const ROOK: &str = include_str!("../templates/rook.toml");
 /// How many steps of the generated designs' grids may give a worse leg (measured: 6).
 const WORSE_STEPS_AT_MOST: usize = 6;
 
-/// The rook with its segments scaled, at a bound.
+/// The rook with its segments scaled, at a bound, its leg made paired.
 fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> String {
-    let mut section = String::new();
-    ROOK.lines()
-        .map(|l| {
-            if l.starts_with('[') {
-                section = l.split_whitespace().next().unwrap_or("").to_string();
-            }
-            let key = l.split('=').next().unwrap_or("").trim();
-            let value = || l.split('=').nth(1)?.split('#').next()?.trim().parse::<f64>().ok();
-            if section == "[segments]"
-                && let Some((k, s)) = scales.iter().find(|(k, _)| *k == key)
-                && let Some(v) = value()
-            {
-                return format!("{k} = {:.1}", v * s);
-            }
-            match (section.as_str(), key) {
-                ("[linkage]", "max_link") => format!("max_link = {max_link}\npaired = true"),
-                ("[linkage]", "min_transmission") => format!("min_transmission = {min_transmission}"),
-                _ => l.to_string(),
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    let keys = [("max_link", max_link.to_string()), ("min_transmission", min_transmission.to_string())];
+    let text = common::variant(ROOK, scales, &keys);
+    assert!(text.contains("\n[linkage]\n"));
+    text.replacen("\n[linkage]\n", "\n[linkage]\npaired = true\n", 1)
 }
 
 /// (interference findings, worst joint error °) of a design.

@@ -41,31 +41,6 @@ const REFERENCE: &[(&str, f64, f64, f64)] = &[
 
 use common::Rng;
 
-/// A template with its segment lengths scaled and its max_link set.
-fn variant(base: &str, scales: &[(&str, f64)], max_link: f64) -> String {
-    let mut section = String::new();
-    base.lines()
-        .map(|l| {
-            if l.starts_with('[') {
-                section = l.split_whitespace().next().unwrap_or("").to_string();
-            }
-            let key = l.split('=').next().unwrap_or("").trim();
-            let value = || l.split('=').nth(1)?.split('#').next()?.trim().parse::<f64>().ok();
-            if section == "[segments]"
-                && let Some((k, s)) = scales.iter().find(|(k, _)| *k == key)
-                && let Some(v) = value()
-            {
-                return format!("{k} = {:.1}", v * s);
-            }
-            if section == "[linkage]" && key == "max_link" {
-                return format!("max_link = {max_link}");
-            }
-            l.to_string()
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
 /// The designs of the baseline: both templates and 24 generated from them.
 fn designs() -> Vec<(String, String)> {
     let mut out =
@@ -76,7 +51,10 @@ fn designs() -> Vec<(String, String)> {
         let scales: Vec<(&str, f64)> =
             ["toe", "foot", "shin", "thigh"].iter().map(|&s| (s, 0.88 + 0.24 * rng.unit())).collect();
         let max_link = [1.5, 2.0, 2.5, 3.0][(rng.unit() * 4.0) as usize % 4];
-        out.push((format!("gen-{k:02}"), variant(base, &scales, max_link)));
+        out.push((
+            format!("gen-{k:02}"),
+            common::variant(base, &scales, &[("max_link", max_link.to_string())]),
+        ));
     }
     out
 }

@@ -61,3 +61,31 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// A design's text with segment lengths scaled (`[segments]` key, factor, written to
+/// 0.1 mm) and `[linkage]` keys set (key, value as written).
+pub fn variant(base: &str, scales: &[(&str, f64)], linkage: &[(&str, String)]) -> String {
+    let mut section = String::new();
+    base.lines()
+        .map(|l| {
+            if l.starts_with('[') {
+                section = l.split_whitespace().next().unwrap_or("").to_string();
+            }
+            let key = l.split('=').next().unwrap_or("").trim();
+            let value = || l.split('=').nth(1)?.split('#').next()?.trim().parse::<f64>().ok();
+            if section == "[segments]"
+                && let Some((k, s)) = scales.iter().find(|(k, _)| *k == key)
+                && let Some(v) = value()
+            {
+                return format!("{k} = {:.1}", v * s);
+            }
+            if section == "[linkage]"
+                && let Some((k, v)) = linkage.iter().find(|(k, _)| *k == key)
+            {
+                return format!("{k} = {v}");
+            }
+            l.to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
