@@ -154,8 +154,7 @@ fn the_search_is_no_worse_than_the_baseline() {
 }
 
 /// The legs made from the four-bars' candidate sets (`[linkage] paired = true`) are
-/// judged as the default search is, but for the templates' joints, which it judges in
-/// aggregate with the generated designs'.
+/// judged as the default search is (their own four-bars' errors are printed, not judged).
 #[test]
 fn the_paired_search_is_no_worse_than_the_baseline() {
     judge(&measure_with(Effort::Full, true));
