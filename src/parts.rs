@@ -73,6 +73,34 @@ impl Part {
     pub fn is_toe_segment(&self) -> bool {
         self.kind == PartKind::Segment && self.rigid == Rigid::Toe
     }
+
+    /// The stretch of its bar (ends `a`, `b` at a pose) that may meet the ground, for a
+    /// part that is not the body: `None` for the parts rigid with the toe (they lie on
+    /// the ground by definition) and for a bar no longer than `link_width_m` pinned at
+    /// the Tmt. A part pinned to the toe at the Tmt touches the ground there by
+    /// construction, so, as in the interference check, it is exempt within one link
+    /// width of that pin: its stretch starts one link width from it. The collision
+    /// model of the robot descriptions and the jump's part–ground event both use it.
+    pub fn ground_stretch(
+        &self,
+        a: Point2<f64>,
+        b: Point2<f64>,
+        link_width_m: f64,
+    ) -> Option<(Point2<f64>, Point2<f64>)> {
+        if self.rigid == Rigid::Toe {
+            return None;
+        }
+        if !self.pins.contains(&Anchor::Tmt) {
+            return Some((a, b));
+        }
+        let (tmt_end, other) = if self.a == Anchor::Tmt { (a, b) } else { (b, a) };
+        let d = other - tmt_end;
+        if d.norm() <= link_width_m {
+            return None;
+        }
+        let moved = tmt_end + d * (link_width_m / d.norm());
+        Some(if self.a == Anchor::Tmt { (moved, other) } else { (other, moved) })
+    }
 }
 
 /// Where a part is at a pose.

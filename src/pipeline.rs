@@ -486,6 +486,14 @@ impl Analysis {
                     "the take-off simulation ({name}) failed: {}",
                     r.jump.failure.as_deref().unwrap_or("the integrator stopped")
                 )),
+                Ok(r) if r.jump.ending == crate::jump::Ending::Fell => {
+                    if let Some(g) = &r.jump.grounded {
+                        w.push(format!(
+                            "the take-off ({name}) ends before lift-off: {} comes down onto the ground {:.3} s after the release; the simulation models the heel and toe-tip contacts alone, so nothing after that is simulated (a shorter hold, or a toe that reaches past the Cg, keeps the leg up)",
+                            g.part, g.t_s
+                        ));
+                    }
+                }
                 Ok(r) if r.jump.ending == crate::jump::Ending::LiftOff && r.jump.v_mps.y < 0.0 => w.push(format!(
                     "the simulated take-off ({name}) leaves the ground moving down ({:.1}° from +x, {:.3} m/s): the spring is too weak to throw the robot up",
                     r.jump.angle_deg(),
@@ -880,7 +888,14 @@ fn search_paired(
             break;
         }
     }
-    let Some(chosen) = chosen else { return Err(PipelineError::NoCandidate(knee_label)) };
+    let Some(mut chosen) = chosen else { return Err(PipelineError::NoCandidate(knee_label)) };
+    // A leg clean over the whole stroke meets every rule: a four-bar that met its limits
+    // and was marked only by the sampled check is feasible, as for the relaxed legs above.
+    if chosen.rank.interferences == 0 {
+        for (o, spec) in chosen.outcomes.iter_mut().zip(&FOURBARS) {
+            o.feasible = violation(&o.best, &design.fourbar(spec).limits) == Some(0.0);
+        }
+    }
     let objective = design.linkage.objective;
     // The other objectives search from the joints leg, and from the four-bars' own leg
     // when that is another (its errors add where the joints leg's cancel, which the

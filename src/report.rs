@@ -243,7 +243,8 @@ pub struct PhaseReport {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(missing_docs)]
 pub struct JumpReport {
-    /// "lift-off", "fell" (the body came down before it left), "timeout" or "failed".
+    /// "lift-off", "fell" (a part other than the toe came down onto the ground before it
+    /// left: `grounded` says which), "timeout" or "failed".
     pub ending: &'static str,
     pub delay_s: f64,
     pub liftoff_s: Option<f64>,
@@ -265,6 +266,12 @@ pub struct JumpReport {
     pub unreachable: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<String>,
+    /// The part that came down onto the ground (ending "fell"): `body`, `ankle_coupler`, ….
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grounded: Option<String>,
+    /// When it did, s from the release.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grounded_s: Option<f64>,
 }
 
 /// One pin's worst force (report.json `loads.pins[]`).
@@ -690,6 +697,8 @@ fn jump_report(r: &crate::pipeline::JumpRun) -> JumpReport {
         solved_delay_s: r.solved_delay_s,
         unreachable: r.unreachable.clone(),
         failure: j.failure.clone(),
+        grounded: j.grounded.as_ref().map(|g| g.part.clone()),
+        grounded_s: j.grounded.as_ref().map(|g| g.t_s),
     }
 }
 
@@ -1421,7 +1430,12 @@ impl Report {
                 (Some(v), Some(a), Some(h)) => {
                     format!("{v:.2} m/s at {a:.1}° from +x, hip at {h:.1}° when the toe leaves the ground")
                 }
-                _ => format!("no lift-off: the run ends in {}", j.ending),
+                _ => match (&j.grounded, j.grounded_s) {
+                    (Some(part), Some(t)) => format!(
+                        "no lift-off: {part} comes down onto the ground {t:.3} s after the release, where the simulation ends (it models the heel and toe-tip contacts alone)"
+                    ),
+                    _ => format!("no lift-off: the run ends in {}", j.ending),
+                },
             },
             None => self
                 .jump

@@ -156,10 +156,12 @@ fn the_unconstrained_search_needs_a_thicker_stack() {
     // layers: measured, 5 where the constrained search's leg takes 3. What no layer can
     // help remains: the free leg's ankle four-bar (its output horn on the foot, and its
     // coupler) dips 74 mm below the ground, and it fails on that alone; the constrained
-    // leg passes.
-    let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false")]);
+    // leg passes. Both are the four-bars' own legs (`paired = false`): the candidate sets
+    // check their legs whole and keep the clean one, interference in the search or not.
+    let own = ("max_error = 4.0", "max_error = 4.0\npaired = false");
+    let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false\npaired = false")]);
     let free = analyse(&d, &Options::default()).unwrap();
-    let constrained = analyse(&rook_with("", &[]), &Options::default()).unwrap();
+    let constrained = analyse(&rook_with("", &[own]), &Options::default()).unwrap();
     assert!(free.stack.solved && constrained.stack.solved);
     let f = &free.interference.interference;
     assert!(!f.is_empty() && f.iter().all(|f| f.parts[1] == "ground"), "{f:?}");

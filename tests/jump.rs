@@ -2,7 +2,7 @@
 //! and its own physics (energy, the effect of a hold, the delay for a target angle).
 
 use synth::design::Design;
-use synth::jump::{DelaySolve, Ending, Model, Settings, Table, simulate, solve_delay};
+use synth::jump::{DelaySolve, Ending, Model, Settings, Table, simulate, solve_delay, world_bars};
 use synth::parts::Parts;
 use synth::pipeline::{Options, analyse};
 use synth::takeoff::{G_MPS2, Kinematics, estimate};
@@ -158,12 +158,13 @@ fn energy_is_conserved_while_nothing_slips_or_hits() {
 
 #[test]
 fn on_an_unstable_crouch_the_angle_falls_with_the_hold() {
-    // Thesis §5.3.5, Fig. 5.21: the longer the tilt, the lower the take-off angle.
+    // Thesis §5.3.5, Fig. 5.21: the longer the tilt, the lower the take-off angle. (Held
+    // 0.3 s, the thigh's horn comes down onto the ground first: the test below.)
     let d = short_toe();
     let an = analyse(&d, &Options::default()).unwrap();
     let table = Table::new(&d, Model::Linkage(&an.linkage), true).unwrap();
     let mut prev = f64::INFINITY;
-    for k in 0..=6 {
+    for k in 0..=5 {
         let mut s = Settings::of(&d);
         s.delay_s = 0.05 * k as f64;
         let j = simulate(&d, &table, &s).unwrap();
@@ -261,4 +262,42 @@ fn a_slip_from_the_release_on_is_reported() {
     let slid = j.contacts.iter().any(|(name, _)| name.contains("slipping"));
     assert!(slid, "{:?}", j.contacts);
     assert!(j.slips, "{:?}", j.contacts);
+}
+
+#[test]
+fn a_part_that_comes_down_onto_the_ground_ends_the_run_there() {
+    // The rook with a 40 mm toe held 0.3 s tips until the thigh's horn (the ankle
+    // four-bar's input horn) comes down onto the ground, 14.2 ms before the release in
+    // MuJoCo on synth's own MJCF (tests/clients/test_jump.py). The run ends there, naming
+    // the part; an independent construction (the linkage solved at the last sample, the
+    // horn's bar placed in the world) puts the horn's capsule on the ground.
+    let d = short_toe();
+    let an = analyse(&d, &Options::default()).unwrap();
+    let table = Table::new(&d, Model::Linkage(&an.linkage), true).unwrap();
+    let mut s = Settings::of(&d);
+    s.delay_s = 0.3;
+    let j = simulate(&d, &table, &s).unwrap();
+    assert_eq!(j.ending, Ending::Fell);
+    let g = j.grounded.clone().unwrap();
+    assert_eq!(g.part, "ankle_in_horn");
+    assert!((g.t_s - -0.0142).abs() < 5e-4, "{}", g.t_s);
+    let last = j.samples.last().unwrap();
+    assert_eq!(last.t_s, g.t_s);
+    let parts = Parts::for_linkage(&d, an.linkage.link_lengths());
+    let bars = world_bars(&d, Model::Linkage(&an.linkage), &parts, last).unwrap();
+    let k = parts.parts.iter().position(|p| p.name == "ankle_in_horn").unwrap();
+    let (_, a, b) = bars[k];
+    let low_m = a.y.min(b.y) - d.fabrication.link_width_m / 2.0;
+    assert!(low_m.abs() < 1e-6, "{low_m}");
+    // Every other part is above the ground there.
+    for (i, (_, a, b)) in bars.iter().enumerate() {
+        let p = &parts.parts[i];
+        if i != k
+            && !p.is_body()
+            && p.rigid != synth::kinematics::Rigid::Toe
+            && !p.pins.contains(&synth::kinematics::Anchor::Tmt)
+        {
+            assert!(a.y.min(b.y) - d.fabrication.link_width_m / 2.0 > 0.0, "{}", p.name);
+        }
+    }
 }

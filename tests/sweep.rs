@@ -127,7 +127,7 @@ fn a_sweep_over_the_hold_draws_figure_5_21() {
     synth()
         .arg("sweep")
         .arg(&design)
-        .args(["--vary", "jump.delay_s=0:0.3:4", "--out"])
+        .args(["--vary", "jump.delay_s=0:0.25:4", "--out"])
         .arg(&out)
         .assert()
         .success();
@@ -295,8 +295,10 @@ fn warm_sweeps_it_cannot_run_are_usage_errors_that_write_nothing() {
 
 #[test]
 fn a_warm_sweep_prints_what_its_neighbours_gave() {
-    // The rook at min_transmission 45° over max_link 1.2 to 3 (7 points): alone, the
-    // worst joint error rises from 1.2 to 1.5; warm, it never rises (tests/warm.rs).
+    // The rook at min_transmission 45° over max_link 1.2 to 3 (7 points): warm, the worst
+    // joint error never rises (tests/warm.rs). Measured: 2 of the 7 points take a
+    // neighbour's leg (the candidate sets' leg alone is already the best at the others;
+    // with `paired = false`, 6 of 7).
     let dir = tempfile::tempdir().unwrap();
     let design = dir.path().join("rook45.toml");
     std::fs::write(&design, ROOK.replace("min_transmission = 40", "min_transmission = 45")).unwrap();
@@ -309,7 +311,7 @@ fn a_warm_sweep_prints_what_its_neighbours_gave() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("warm starts: 6 of 7 points took a leg from a neighbour's"), "{stdout}");
+    assert!(stdout.contains("warm starts: 2 of 7 points took a leg from a neighbour's"), "{stdout}");
     let rows = read_csv(&out.join("sweep.csv"));
     let worst: Vec<f64> = rows[1..]
         .iter()

@@ -80,10 +80,15 @@ fn warm_sweeps_of_the_bounds_are_monotonic_and_never_worse_than_alone() {
 
 #[test]
 fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
-    // The rook at min_transmission 45° alone: 4.255° at max_link 1.2, 5.599° at 1.8 (the
-    // figures that opened this work; the knee's and the ankle's four-bar errors cancel
-    // in the ankle joint at 1.2 and add at 1.8).
-    let text = ROOK.replace("min_transmission = 40", "min_transmission = 45");
+    // The rook at min_transmission 45° alone, each four-bar's own best (`paired =
+    // false`): 4.255° at max_link 1.2, 5.599° at 1.8 (the figures that opened this work;
+    // the knee's and the ankle's four-bar errors cancel in the ankle joint at 1.2 and add
+    // at 1.8).
+    let text = ROOK.replace("min_transmission = 40", "min_transmission = 45").replacen(
+        "[linkage]",
+        "[linkage]\npaired = false",
+        1,
+    );
     let vary = ["linkage.max_link=1.2:3:7"];
     let alone = sweep(&text, &vary, Execution::default());
     let a: Vec<f64> = alone.iter().map(worst_deg).collect();
@@ -107,9 +112,12 @@ fn warm_starts_along_a_posture_search_from_the_neighbours_and_are_never_worse() 
     // must get better (the local search did its work: measured, 40° from 3.41° alone to
     // 1.70° warm). (Alone, 30° and 35° met in the search's layers; the plate stack now
     // builds them clear, in layers of their own.)
+    // Each four-bar's own best (`paired = false`): the candidate sets' leg alone is
+    // already the one the warm start finds here.
     let vary = ["postures.extended.knee=30:40:3"];
-    let alone = sweep(ROOK, &vary, Execution::default());
-    let warm = sweep(ROOK, &vary, WARM);
+    let own = ROOK.replacen("[linkage]", "[linkage]\npaired = false", 1);
+    let alone = sweep(&own, &vary, Execution::default());
+    let warm = sweep(&own, &vary, WARM);
     assert_never_worse("rook", &alone, &warm);
     assert!(alone.iter().zip(&warm).any(|(a, w)| rank(w).better_than(&rank(a), 0.0)));
 }

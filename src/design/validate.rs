@@ -588,7 +588,7 @@ fn linkage(src: &Source, raw: &DesignFile) -> Result<LinkageSettings, DesignErro
         layers,
         layers_given,
         in_series: l.and_then(|l| l.in_series).unwrap_or(false),
-        paired: l.and_then(|l| l.paired).unwrap_or(false),
+        paired: l.and_then(|l| l.paired).unwrap_or(true),
         objective: match l.and_then(|l| l.objective.as_ref()) {
             None => Objective::Joints,
             Some(o) => match Objective::ALL.into_iter().find(|x| x.name() == o.get_ref().as_str()) {

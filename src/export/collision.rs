@@ -185,16 +185,13 @@ pub fn collision_model(design: &Design, layout: &Parts, w: &WorldPose) -> Collis
     }
     for p in &layout.parts {
         let f = frame(p.rigid, w);
-        let (mut pa, mut pb) = (p.a.at(w, layout.heel_m), p.b.at(w, layout.heel_m));
+        let (a, b) = (p.a.at(w, layout.heel_m), p.b.at(w, layout.heel_m));
         // Pinned to the toe at the Tmt: exempt from the ground within one link width.
-        if p.rigid != Rigid::Toe && p.pins.contains(&Anchor::Tmt) {
-            let (tmt_end, other) = if p.a == Anchor::Tmt { (&mut pa, pb) } else { (&mut pb, pa) };
-            let d = other - *tmt_end;
-            if d.norm() <= lw {
-                continue;
-            }
-            *tmt_end += d * (lw / d.norm());
-        }
+        let (pa, pb) = match p.ground_stretch(a, b, lw) {
+            Some(s) => s,
+            None if p.rigid == Rigid::Toe => (a, b),
+            None => continue,
+        };
         if !p.is_body() {
             capsule(p, f.local(pa), f.local(pb), design, &mut pieces);
         }

@@ -115,8 +115,8 @@ pub fn land(
         stop_sign: if hc > he { 1.0 } else { -1.0 },
         points: [Vector2::new(-design.segments.heel_m, 0.0), Vector2::new(design.segments.toe_m, 0.0)],
         r: sim.contact_radius_m,
+        outline_lift_m: design.fabrication.link_width_m / 2.0 - sim.contact_radius_m,
         mu: sim.friction,
-        body_half_height: design.body.height_m / 2.0,
         crouch_stop: Some(hc),
     };
     let beta = settings.pitch_rad;
@@ -145,6 +145,7 @@ pub fn land(
         v_body_at_stop_mps: None,
         failure: None,
         stop_impact: None,
+        grounded: None,
     };
     let mut lost = 0.0;
     let mut crouch_impact = None;
@@ -223,6 +224,7 @@ pub fn land(
             }
             Some(Event::Fell) => {
                 run.ending = Ending::Fell;
+                run.grounded = Some(table.grounded(&y, tau));
                 break;
             }
             Some(Event::Stop) => {

@@ -20,7 +20,10 @@
 //! the toe tip, the two rounded ends of the toe (circles of `contact_radius_m`, by
 //! default link_width/2, as the MJCF's contact spheres): unilateral, no penetration,
 //! Coulomb friction, plastic touch-down. The extended posture is a hard stop at the hip:
-//! a plastic impact there is the take-off transition (thesis eqs. 3.8, 3.9).
+//! a plastic impact there is the take-off transition (thesis eqs. 3.8, 3.9). Every other
+//! part's outline (a link's capsule, the body's box: the robot descriptions' collision
+//! geometry) is watched: one that comes down onto the ground ends the run
+//! ([`Ending::Fell`], [`Jump::grounded`]), since it carries no contact here.
 //!
 //! **Contact modes.** In each mode the active constraints (hip held, each contact
 //! sticking or sliding) are solved with the equations of motion as one linear system
@@ -167,6 +170,28 @@ pub struct Table {
     /// The hip spring, N·m/rad ([`crate::design::Design::hip_spring_nm_per_rad`], resolved
     /// once with the table, for every simulation run on it); `None`: the design has none.
     pub spring_nm_per_rad: Option<f64>,
+    /// The outlines that may meet the ground: every part's but those rigid with the toe.
+    outlines: Vec<Outline>,
+}
+
+/// A part's outline that may meet the ground, as the collision model of the robot
+/// descriptions has it ([`crate::export::collision`]): a link's capsule (`link_width`
+/// wide about its bar, [`Part::ground_stretch`] of it), the body's box (its length and
+/// height, turned with the body).
+#[derive(Debug, Clone, PartialEq)]
+struct Outline {
+    /// The part's name.
+    name: String,
+    shape: OutlineShape,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum OutlineShape {
+    /// The ends of the capsule's line in the leg frame over the hip angle, and its radius, m.
+    Capsule { ends: Box<[[Spline; 2]; 2]>, radius_m: f64 },
+    /// The body's box about its Cg (the table's `cg` and `body_angle`): half its length
+    /// and height, m.
+    Body { half_length_m: f64, half_height_m: f64 },
 }
 
 /// The pose of a model at a hip angle.
@@ -204,7 +229,18 @@ impl Table {
         let n = TABLE_NODES;
         let step = (hi - lo) / (n - 1) as f64;
         let fd = 1e-5;
-        let mut cols: Vec<Vec<f64>> = (0..13).map(|_| Vec::with_capacity(n)).collect();
+        // The capsules that may meet the ground: their parts (the body's box needs no
+        // columns of its own: it follows the Cg and the body angle).
+        let lw = design.fabrication.link_width_m;
+        let capsules: Vec<&Part> = {
+            let w = world_at(design, model, hc)?;
+            full.parts
+                .iter()
+                .filter(|p| !p.is_body())
+                .filter(|p| p.ground_stretch(p.a.at(&w, full.heel_m), p.b.at(&w, full.heel_m), lw).is_some())
+                .collect()
+        };
+        let mut cols: Vec<Vec<f64>> = (0..13 + 4 * capsules.len()).map(|_| Vec::with_capacity(n)).collect();
         let mut assembled = false;
         for k in 0..n {
             let th = lo + step * k as f64;
@@ -243,8 +279,27 @@ impl Table {
                 fs += part.mass_kg * r0.coords;
                 fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
             }
-            let vals =
-                [s.x, s.y, p.x, p.y, a, b, c, w0.leg.cg.x, w0.leg.cg.y, w0.leg.dir.body_rad, fs.x, fs.y, fa];
+            let mut vals = vec![
+                s.x,
+                s.y,
+                p.x,
+                p.y,
+                a,
+                b,
+                c,
+                w0.leg.cg.x,
+                w0.leg.cg.y,
+                w0.leg.dir.body_rad,
+                fs.x,
+                fs.y,
+                fa,
+            ];
+            for part in &capsules {
+                let (pa, pb) = (part.a.at(&w0, full.heel_m), part.b.at(&w0, full.heel_m));
+                // A rigid part's bar keeps its length, so its stretch exists at every pose.
+                let (ga, gb) = part.ground_stretch(pa, pb, lw).unwrap_or((pa, pb));
+                vals.extend([ga.x, ga.y, gb.x, gb.y]);
+            }
             for (col, v) in cols.iter_mut().zip(vals) {
                 col.push(v);
             }
@@ -274,7 +329,31 @@ impl Table {
         world_at(design, model, hc)?;
         world_at(design, model, he)?;
         let sp = |i: usize| Spline::new(lo, step, cols[i].clone());
+        let mut outlines: Vec<Outline> = capsules
+            .iter()
+            .enumerate()
+            .map(|(k, part)| {
+                let c = 13 + 4 * k;
+                Outline {
+                    name: part.name.clone(),
+                    shape: OutlineShape::Capsule {
+                        ends: Box::new([[sp(c), sp(c + 1)], [sp(c + 2), sp(c + 3)]]),
+                        radius_m: lw / 2.0,
+                    },
+                }
+            })
+            .collect();
+        if let Some(body) = full.parts.iter().find(|p| p.is_body()) {
+            outlines.push(Outline {
+                name: body.name.clone(),
+                shape: OutlineShape::Body {
+                    half_length_m: design.body.length_m / 2.0,
+                    half_height_m: design.body.height_m / 2.0,
+                },
+            });
+        }
         Some(Table {
+            outlines,
             spring_nm_per_rad: design.hip_spring_nm_per_rad,
             mass_kg: parts.iter().map(|p| p.mass_kg).sum(),
             massed,
@@ -314,6 +393,41 @@ impl Table {
             c,
             c_d,
         }
+    }
+
+    /// The height above the ground of the lowest outline that may meet it, m, and its
+    /// index in `outlines`, at q = (θ_hip, x, z, β): the ground is z = 0, where the
+    /// contact circles' bottoms are.
+    fn lowest(&self, q: &[f64; 4]) -> (f64, usize) {
+        let origin = Vector2::new(q[1], q[2]);
+        let z = |x: f64, y: f64| origin.y + rot(q[3], Vector2::new(x, y)).y;
+        let mut low = (f64::INFINITY, usize::MAX);
+        for (k, o) in self.outlines.iter().enumerate() {
+            let h = match &o.shape {
+                OutlineShape::Capsule { ends, radius_m } => {
+                    let [a, b] = &**ends;
+                    let za = z(a[0].eval(q[0]).0, a[1].eval(q[0]).0);
+                    let zb = z(b[0].eval(q[0]).0, b[1].eval(q[0]).0);
+                    za.min(zb) - radius_m
+                }
+                OutlineShape::Body { half_length_m, half_height_m } => {
+                    let c = z(self.cg[0].eval(q[0]).0, self.cg[1].eval(q[0]).0);
+                    let (sn, cs) = (q[3] + self.body_angle.eval(q[0]).0).sin_cos();
+                    c - (half_length_m * sn.abs() + half_height_m * cs.abs())
+                }
+            };
+            if h < low.0 {
+                low = (h, k);
+            }
+        }
+        low
+    }
+
+    /// The lowest part at a state, reached at `t_s`.
+    fn grounded(&self, y: &State, t_s: f64) -> Grounded {
+        let (q, _) = split(y);
+        let k = self.lowest(&q).1;
+        Grounded { part: self.outlines.get(k).map_or_else(String::new, |o| o.name.clone()), t_s }
     }
 
     /// Body Cg (toe frame) and its rate per hip angle, and the body angle's rate.
@@ -445,8 +559,12 @@ struct Dynamics<'a> {
     stop_sign: f64,
     points: [Vector2<f64>; 2],
     r: f64,
+    /// How far the parts' outlines stand higher than the design's plates: the toe's
+    /// underside is where the contact circles' bottoms are (as the MJCF's spheres), so
+    /// with circles of the link width's radius, none; with a smaller radius (a point
+    /// contact), the difference, m.
+    outline_lift_m: f64,
     mu: f64,
-    body_half_height: f64,
     /// A landing's crouch stop, rad: the hip may reach it, and either stop lets go where
     /// its force would pull ([`landing`]). `None` in a take-off.
     crouch_stop: Option<f64>,
@@ -669,10 +787,9 @@ impl Dynamics<'_> {
             let push = if mode.hip == Hip::Stopped { self.stop_sign } else { -self.stop_sign };
             ev.push((push * s.lambda[0], Event::Unstop));
         }
-        // The body falls onto the ground: its Cg within half the body's height of it.
-        let (cg, _, _) = self.table.body(q[0]);
-        let cgw = Vector2::new(q[1], q[2]) + rot(q[3], cg);
-        ev.push((cgw.y - self.body_half_height, Event::Fell));
+        // A part other than the toe comes down onto the ground (the body's box, a link's
+        // capsule): the model's contacts are the heel and the toe tip alone.
+        ev.push((self.table.lowest(&q).0 + self.outline_lift_m, Event::Fell));
         if clamp {
             return ev;
         }
@@ -847,7 +964,9 @@ pub struct StopImpact {
 pub enum Ending {
     /// No contact carries load any more.
     LiftOff,
-    /// The body came down onto the ground before lift-off (the leg fell over).
+    /// A part other than the toe came down onto the ground before lift-off: the body (the
+    /// leg fell over) or a link ([`Jump::grounded`] says which). The model's contacts are
+    /// the heel and the toe tip alone, so the simulation ends there.
     Fell,
     /// Still on the ground at the time limit.
     Timeout,
@@ -893,6 +1012,17 @@ pub struct Jump {
     /// The hip's impact at its extended stop: at the take-off transition, or, when the
     /// leg leaves the ground first, in the flight that follows (a massed run only).
     pub stop_impact: Option<StopImpact>,
+    /// The part that came down onto the ground (ending [`Ending::Fell`]).
+    pub grounded: Option<Grounded>,
+}
+
+/// A part other than the toe reaching the ground, where a simulation ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grounded {
+    /// The part: `body`, or a link such as `ankle_coupler`.
+    pub part: String,
+    /// When, s (a take-off: from the release; a landing: from touch-down).
+    pub t_s: f64,
 }
 
 impl Jump {
@@ -955,8 +1085,8 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         stop_sign: if hc > he { 1.0 } else { -1.0 },
         points: [Vector2::new(-design.segments.heel_m, 0.0), Vector2::new(design.segments.toe_m, 0.0)],
         r: settings.contact_radius_m,
+        outline_lift_m: design.fabrication.link_width_m / 2.0 - settings.contact_radius_m,
         mu: settings.friction,
-        body_half_height: design.body.height_m / 2.0,
         crouch_stop: None,
     };
     let delay = settings.delay_s.max(0.0);
@@ -985,6 +1115,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         v_body_at_stop_mps: None,
         failure: None,
         stop_impact: None,
+        grounded: None,
     };
     if delay > 0.0 {
         jump.phases.push(("tilt".into(), -delay));
@@ -1098,6 +1229,8 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             }
             Some(Event::Fell) => {
                 jump.ending = Ending::Fell;
+                jump.grounded = Some(table.grounded(&y, t_now));
+                push_sample(&dy, &mut jump, &y, t_now, &mode, settings.clamp_toe);
                 break;
             }
             Some(Event::Stop) => {
@@ -1630,7 +1763,9 @@ pub fn solve_delay(design: &Design, table: &Table, target_rad: f64) -> Result<De
         let j = run(d)?;
         if j.ending != Ending::LiftOff {
             let why = match j.ending {
-                Ending::Fell => "the leg falls over before it leaves".to_string(),
+                Ending::Fell => {
+                    "a part other than the toe comes down onto the ground before it leaves".to_string()
+                }
                 Ending::Failed => {
                     format!("the simulation stops short ({})", j.failure.as_deref().unwrap_or(""))
                 }

@@ -109,12 +109,42 @@ def spec_positions(design, posture):
     return {"toe": tmt, "foot": ankle, "shin": knee, "thigh": hip, "cg": cg}
 
 
-def plate(report, body):
-    """The one plate of a body in the stack (report.json): `shin` -> `shin.L+2`. The
-    designs these tests run are one plate a body."""
+def plates(report, body):
+    """The plates of a body in the stack (report.json): `shin` -> [`shin.L0`, `shin.L+1`].
+    A body whose horns are in other layers is laminated: its bar is cut once per layer,
+    and each horn goes with the plate of its layer (docs/fabrication.md)."""
     names = [p["name"] for p in report["stack"]["plates"] if p["name"].split(".")[0] == body]
+    assert names, body
+    return names
+
+
+def plate(report, body):
+    """The one plate of a body: `shin` -> `shin.L+2` (for the designs of one plate a body)."""
+    names = plates(report, body)
     assert len(names) == 1, (body, names)
     return names[0]
+
+
+def plate_with(report, body, part):
+    """The plate of a body that carries a part (a horn): `shin`, `knee_out_horn` -> `shin.L+1`."""
+    names = [p["name"] for p in report["stack"]["plates"] if p["name"].split(".")[0] == body and part in p["parts"]]
+    assert len(names) == 1, (body, part, names)
+    return names[0]
+
+
+# Pin holes of each bar, from the leg's topology (docs/conventions.md): a segment its two
+# joints (the toe only the Tmt: its tip is a contact, not a pin), the body bracket the hip,
+# a coupler its two pins; a horn adds its far pin to its plate.
+BAR_HOLES = {"body": 1, "thigh": 2, "shin": 2, "foot": 2, "toe": 1}
+
+
+def plate_holes(report, name):
+    """How many holes a plate of the stack has: its bar's pins, one per horn, and the
+    fixings the stack puts through it (the bracket's screws, the rivet of a toe cut in two
+    plates: report.json's stack pins of kind screw or rivet, docs/fabrication.md)."""
+    (p,) = [p for p in report["stack"]["plates"] if p["name"] == name]
+    n = sum(BAR_HOLES.get(part, 1 if part.endswith("_horn") else 2) for part in p["parts"])
+    return n + sum(1 for pin in report["stack"]["pins"] if pin["kind"] != "pin" and name in pin["plates"])
 
 
 def record(key, value):

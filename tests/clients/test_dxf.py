@@ -12,12 +12,15 @@ import subprocess
 
 import pytest
 
-from conftest import ROOT, plate, record, synth_binary
+from conftest import ROOT, plate_holes, plates, record, synth_binary
 
-# Holes of each part, from the leg's topology (docs/conventions.md): each segment carries its
-# joints and the horns fixed to it, each coupler its two pins; the body bracket the hip,
-# knee A and its two mounting holes.
-HOLES = {"body_bracket": 4, "thigh": 3, "shin": 4, "foot": 3, "toe": 2, "knee_coupler": 2, "ankle_coupler": 2, "tmt_coupler": 2}
+# The rigid bodies cut from plate; a body may be laminated from plates in several layers
+# (conftest.plates), each with its holes (conftest.plate_holes).
+BODIES = ["body_bracket", "thigh", "shin", "foot", "toe", "knee_coupler", "ankle_coupler", "tmt_coupler"]
+
+
+def all_plates(report):
+    return [name for body in BODIES for name in plates(report, body)]
 
 
 def read(path):
@@ -84,14 +87,14 @@ def test_every_dxf_reads_clean_and_the_sheet_parts_are_cut_ready(sim_outputs):
 
     name, out, design, report = sim_outputs
     files = sorted(out.glob("*.dxf"))
-    assert {f.name for f in files} == {"parts_a4.dxf"} | {f"part_{plate(report, p)}.dxf" for p in HOLES}
+    assert {f.name for f in files} == {"parts_a4.dxf"} | {f"part_{p}.dxf" for p in all_plates(report)}
     for f in files:
         read(f)
     doc = read(out / "parts_a4.dxf")
     sheets = polygons(doc, "SHEET")
     assert all(abs(s.area - 297 * 210) < 1e-6 for s in sheets)
     parts = parts_with_holes(doc)
-    assert len(parts) == len(HOLES)
+    assert len(parts) == len(all_plates(report))
     for poly, holes in parts:
         # One valid polygon with its holes cut out: as many interiors as holes.
         cut = poly
@@ -101,16 +104,21 @@ def test_every_dxf_reads_clean_and_the_sheet_parts_are_cut_ready(sim_outputs):
         assert any(s.contains(poly) for s in sheets), "inside a sheet"
     for (a, _), (b, _) in itertools.combinations(parts, 2):
         assert not a.intersects(b), "parts overlap"
-    # Hole counts per part, from the single-part files.
-    for part, n in HOLES.items():
-        single = parts_with_holes(read(out / f"part_{plate(report, part)}.dxf"))
-        assert len(single) == 1 and len(single[0][1]) == n, (part, len(single[0][1]))
+    # Hole counts per plate, from the single-part files.
+    for name in all_plates(report):
+        n = plate_holes(report, name)
+        single = parts_with_holes(read(out / f"part_{name}.dxf"))
+        assert len(single) == 1 and len(single[0][1]) == n, (name, n, len(single[0][1]))
     record(f"{name}.dxf_sheets", len(sheets))
 
 
-def distances(out, report, part):
-    ((_, holes),) = parts_with_holes(read(out / f"part_{plate(report, part)}.dxf"))
-    return [math.dist(a[:2], b[:2]) for a, b in itertools.combinations(holes, 2)]
+def distances(out, report, body):
+    """Centre-to-centre distances of the holes of every plate of a body."""
+    got = []
+    for name in plates(report, body):
+        ((_, holes),) = parts_with_holes(read(out / f"part_{name}.dxf"))
+        got += [math.dist(a[:2], b[:2]) for a, b in itertools.combinations(holes, 2)]
+    return got
 
 
 def test_hole_centres_are_where_the_linkage_puts_them(sim_outputs):
@@ -151,9 +159,10 @@ def test_kerf_and_fit_change_outlines_and_holes_by_the_stated_amounts(tmp_path):
         assert proc.returncode == 0, proc.stderr
         runs[label] = out
     reports = {k: json.loads((v / "report.json").read_text()) for k, v in runs.items()}
-    for part in HOLES:
-        ((a, ha),) = parts_with_holes(read(runs["nominal"] / f"part_{plate(reports['nominal'], part)}.dxf"))
-        ((b, hb),) = parts_with_holes(read(runs["cut"] / f"part_{plate(reports['cut'], part)}.dxf"))
+    assert all_plates(reports["nominal"]) == all_plates(reports["cut"])
+    for part in all_plates(reports["nominal"]):
+        ((a, ha),) = parts_with_holes(read(runs["nominal"] / f"part_{part}.dxf"))
+        ((b, hb),) = parts_with_holes(read(runs["cut"] / f"part_{part}.dxf"))
         # Holes: pin 3 + default fit 0.1 as designed; 3 + 0.3 - 0.2 with kerf and fit.
         assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in ha)
         assert all(abs(2 * r - 3.1) < 1e-9 for _, _, r in hb)
@@ -198,7 +207,7 @@ def test_the_cut_files_follow_shop_conventions(sim_outputs):
     outlines = [Polygon(ring_points(e)) for e in entities(doc, "LWPOLYLINE", "CUT")]
     holes = circles(doc)
     names = [e for e in doc.modelspace().query("TEXT") if e.dxf.layer == "ENGRAVE"]
-    assert sorted(e.dxf.text for e in names) == sorted(plate(report, p) for p in HOLES), [e.dxf.text for e in names]
+    assert sorted(e.dxf.text for e in names) == sorted(all_plates(report)), [e.dxf.text for e in names]
     worst = math.inf
     for e in names:
         h = e.dxf.height

@@ -22,7 +22,7 @@ import pytest
 
 from conftest import ROOT, TEMPLATES, record, synth_binary
 
-SHORT_TOE_HOLDS = [0.0, 0.1, 0.2, 0.3]
+SHORT_TOE_HOLDS = [0.0, 0.1, 0.2]
 
 
 def mujoco_jump(xml, delay=0.0, refine=1.0, tmax=1.0, free_s=1e-3):
@@ -110,17 +110,64 @@ def test_short_toe_rook_tilts_and_jumps_as_mujoco_says(delay, tmp_path):
     compare(f"short_toe.hold_{delay}", report["jump"]["linkage_massed"], mj)
 
 
-def test_a_44_mm_toe_after_a_long_hold_jumps_as_mujoco_says(tmp_path):
-    # The 44 mm toe tips more slowly; after 0.34 s it has tipped 17 deg. At MuJoCo's
-    # default impedance (solimp 0.9) the file as written gave 0.36 % slow and 2.1 deg
-    # low here, and the 40 mm toe after 0.3 s 4.0 % slow and 0.9 deg low: the loops and
-    # the contact yield when they are loaded at release, and the tipping grows the kick.
-    out, report = synth_run(short_toe(0.34, toe_mm=44), "short", tmp_path)
-    mj = mujoco_jump((out / "short.xml").read_text(), 0.34)
-    compare("toe_44.hold_0.34", report["jump"]["linkage_massed"], mj)
+def test_a_46_mm_toe_after_a_long_hold_jumps_as_mujoco_says(tmp_path):
+    # The 46 mm toe tips more slowly; after 0.3 s it has tipped 17 deg and slides on its
+    # tip before it leaves. At MuJoCo's default impedance (solimp 0.9) the loops and the
+    # contact yield when they are loaded at release, and the tipping grows the kick: a
+    # long hold is where the file's stiffness shows. Tipped further (a 44 mm toe after
+    # 0.3 s, 28 deg), MuJoCo's sliding toe tip bounces off the floor between steps and
+    # leaves 1.6 ms before synth's (3.1 ms at a quarter of the step and the time
+    # constant), 3.9 deg of hip earlier, at 0.07 % and 0.25 deg of synth's take-off.
+    out, report = synth_run(short_toe(0.3, toe_mm=46), "short", tmp_path)
+    mj = mujoco_jump((out / "short.xml").read_text(), 0.3)
+    compare("toe_46.hold_0.3", report["jump"]["linkage_massed"], mj)
 
 
-@pytest.mark.parametrize("case", ["rook", "short-0.3"])
+def first_part_on_floor(xml, delay, tmax=0.5):
+    """MuJoCo's first contact of the floor with anything but the heel and toe-tip spheres:
+    (time from the release, geom name), or None."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    hold = model.equality("hip_hold").id
+    data.eq_active[hold] = 1 if delay > 0 else 0
+    floor = model.geom("floor").id
+    spheres = {model.geom("heel").id, model.geom("toe_tip").id}
+    while data.time < delay + tmax:
+        if data.time >= delay - 1e-12:
+            data.eq_active[hold] = 0
+        mujoco.mj_step(model, data)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            if floor in (c.geom1, c.geom2):
+                other = c.geom2 if c.geom1 == floor else c.geom1
+                if other not in spheres:
+                    return data.time - delay, model.geom(other).name
+    return None
+
+
+@pytest.mark.parametrize("toe_mm,delay", [(40, 0.3), (44, 0.34)])
+def test_a_part_that_meets_the_ground_ends_the_run_where_mujoco_sees_it(toe_mm, delay, tmp_path):
+    # Held long enough, the leg tips until a part other than the toe comes down onto the
+    # ground. synth's jump models the heel and toe-tip contacts alone, so its run ends
+    # there ("fell", naming the part); MuJoCo's collision geometry is the same outlines
+    # (docs/jump.md), so its first contact of the floor with a part is that part, at that
+    # time. Measured: the thigh's horn (ankle_in_horn_end_b) at -14.2 ms (40 mm, within
+    # the hold) and 6.3 ms (44 mm), synth to 0.1 ms.
+    out, report = synth_run(short_toe(delay, toe_mm=toe_mm), "short", tmp_path)
+    sim = report["jump"]["linkage_massed"]
+    first = first_part_on_floor((out / "short.xml").read_text(), delay)
+    record(f"toe_{toe_mm}.hold_{delay}.grounded", {"synth": [sim.get("grounded"), sim.get("grounded_s")], "mujoco": first})
+    assert sim["ending"] == "fell" and sim["grounded"], sim
+    assert first is not None, "MuJoCo's parts never met the floor"
+    t, geom = first
+    assert geom.startswith(sim["grounded"]), (geom, sim["grounded"])
+    assert abs(t - sim["grounded_s"]) < 1e-3, (t, sim["grounded_s"])
+    assert any(sim["grounded"] in w for w in report["warnings"]), report["warnings"]
+
+
+@pytest.mark.parametrize("case", ["rook", "toe_46-0.3"])
 def test_the_mjcf_as_written_is_converged(case, tmp_path):
     # Twice the stiffness and half the step change the take-off by under 1 % and 1 deg:
     # a user who runs the file as it is gets the rigid model's jump.
@@ -128,7 +175,7 @@ def test_the_mjcf_as_written_is_converged(case, tmp_path):
         out, _ = synth_run((ROOT / "templates" / "rook.toml").read_text(), "rook", tmp_path)
         xml, delay = (out / "rook.xml").read_text(), 0.0
     else:
-        out, _ = synth_run(short_toe(0.3), "short", tmp_path)
+        out, _ = synth_run(short_toe(0.3, toe_mm=46), "short", tmp_path)
         xml, delay = (out / "short.xml").read_text(), 0.3
     a = mujoco_jump(xml, delay)
     b = mujoco_jump(xml, delay, refine=2.0)

@@ -6,6 +6,13 @@ frame) is the B pin's force; synth's jump.csv gives the same pin's force from Ne
 along its own take-off (`pin_knee_B_n`, ...). From 1 ms after the release (MuJoCo's soft
 loops settle from the rest state over the first steps) to lift-off, MuJoCo's force
 averaged over 0.5 ms must lie within 5 % of synth's peak of synth's force at that time.
+
+The average is of the force vector, and its magnitude is compared: near the hip's stop
+MuJoCo's loop forces chatter from step to step (on the rook with a 40 mm toe after a 0.1 s
+hold, 0.089 s after the release, knee_B's force (x, z) swings between (0.4, -1.3) N and
+(-0.7, 2.2) N on consecutive 10 us steps, and a quarter of the step and of the time
+constant does not calm it), and the mean of the magnitudes of a force that swings about a
+small mean is biased up: 1.6 N there, where synth's passes 0.01 N.
 """
 
 import csv
@@ -22,7 +29,7 @@ SETTLE_S = 1e-3
 
 
 def mujoco_pin_forces(xml, delay, t_end):
-    """[(time from release, [|F| per pin])] over MuJoCo's jump as written."""
+    """[(time from release, [F per pin, world frame])] over MuJoCo's jump as written."""
     import mujoco
 
     model = mujoco.MjModel.from_xml_string(xml)
@@ -40,7 +47,7 @@ def mujoco_pin_forces(xml, delay, t_end):
         f = []
         for e in ids:
             r = eq[data.efc_id[eq] == e]
-            f.append(float(np.linalg.norm(data.efc_force[r])))
+            f.append(np.array(data.efc_force[r], dtype=float))
         out.append((data.time - delay, f))
     return out
 
@@ -66,7 +73,7 @@ def test_pin_forces_agree_with_mujoco(case, tmp_path):
     liftoff = float(jump["liftoff_s"])
     mj = mujoco_pin_forces((out / f"{name}.xml").read_text(), delay, liftoff)
     mt = np.array([m[0] for m in mj])
-    mf = np.array([m[1] for m in mj])
+    mf = np.array([m[1] for m in mj])  # (step, pin, row)
     worst = {}
     for k, p in enumerate(PINS):
         peak = float(synth[p].max())
@@ -75,7 +82,7 @@ def test_pin_forces_agree_with_mujoco(case, tmp_path):
             if ts < SETTLE_S or ts > liftoff - WINDOW_S:
                 continue
             sel = np.abs(mt - ts) <= WINDOW_S / 2
-            errs.append(abs(float(mf[sel, k].mean()) - fs) / peak)
+            errs.append(abs(float(np.linalg.norm(mf[sel, k].mean(axis=0))) - fs) / peak)
         worst[p] = max(errs)
         record(f"loads.{case}.{p}", {"synth_peak_n": peak, "worst_diff_of_peak": worst[p]})
     assert all(w < 0.05 for w in worst.values()), worst

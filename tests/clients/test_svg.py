@@ -6,7 +6,7 @@ import itertools
 import math
 import xml.etree.ElementTree as ET
 
-from conftest import plate, record
+from conftest import plate, plate_with, record
 
 NS = {"s": "http://www.w3.org/2000/svg"}
 DRAWINGS = ["assembly", "parts", "construction", "error"]
@@ -70,15 +70,15 @@ def test_horn_holes_match_the_synthesis(outputs):
     seg = {"knee": "shin", "ankle": "foot", "tmt": "toe"}
     pivot = {"knee": "knee", "ankle": "ankle", "tmt": "Tmt"}
     for fb in report["fourbars"]:
-        _, holes = parts[plate(report, seg[fb["name"]])]
+        _, holes = parts[plate_with(report, seg[fb["name"]], f"{fb['name']}_out_horn")]
         h = {n: (x, y) for n, x, y, _ in holes}
         d = math.dist(h[pivot[fb["name"]]], h[f"{fb['name']} B"])
         assert abs(d - fb["b_mm"]) < 0.01, (fb["name"], d, fb["b_mm"])
 
 
 def test_parts_do_not_overlap(outputs):
-    _, out, _, _ = outputs
-    assert len(parts_of(out)) == 8
+    _, out, _, report = outputs
+    assert len(parts_of(out)) == len(report["stack"]["plates"])
     for sheet in sheets_of(out):
         root = ET.parse(sheet).getroot()
         # Each sheet at its stock size (A4 by default).
