@@ -897,19 +897,25 @@ fn search_paired(
         }
     }
     let objective = design.linkage.objective;
-    // The other objectives search from the joints leg, and from the four-bars' own leg
-    // when that is another (its errors add where the joints leg's cancel, which the
-    // take-off and the body may want): the lower figure of the two wins.
+    // The other objectives search from the joints leg, and from the leg of `paired =
+    // false` (each four-bar's own best, [`own_fourbars`]) when that is another (its
+    // errors add where the joints leg's cancel, which the take-off and the body may
+    // want): the lower figure of the two wins, so the figure is never worse than
+    // `paired = false` gives.
     let refined = (objective != crate::design::Objective::Joints).then(|| {
         let from = |start: &[Synthesised; 3]| {
             refine(design, start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
         };
-        let r = from(&chosen.linkage.fourbars);
-        let own_leg = own.1.clone().map(|o| o.0.best);
-        if own_leg == chosen.linkage.fourbars {
-            return r;
-        }
-        let r2 = from(&own_leg);
+        // The two searches side by side (each is its own, whatever the threads).
+        let (r, r2) = rayon::join(
+            || from(&chosen.linkage.fourbars),
+            || {
+                let (own, _) = own_fourbars(design, opts, memo).ok()?;
+                let own_leg = [own[0].best, own[1].best, own[2].best];
+                (own_leg != chosen.linkage.fourbars).then(|| from(&own_leg))
+            },
+        );
+        let Some(r2) = r2 else { return r };
         let figure = |r: &Refined| if r.adopted { r.figure_after } else { r.figure_before };
         match (figure(&r), figure(&r2), r.figure_before) {
             (Some(a), Some(b), Some(before)) if b < a && b < before => {
@@ -1080,6 +1086,27 @@ fn search_own(
     opts: &Options,
     memo: Option<&FreeSearches>,
 ) -> Result<(Candidate, Option<Refined>), PipelineError> {
+    let (mut outcomes, steered) = own_fourbars(design, opts, memo)?;
+    let objective = design.linkage.objective;
+    let refined = (objective != crate::design::Objective::Joints).then(|| {
+        let start = [outcomes[0].best, outcomes[1].best, outcomes[2].best];
+        refine(design, &start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
+    });
+    if let Some(r) = refined.as_ref().filter(|r| r.adopted) {
+        for (i, (o, s)) in outcomes.iter_mut().zip(r.fourbars).enumerate() {
+            adopt(o, s, &design.fourbars[i].limits, &opts.search);
+        }
+    }
+    Ok((Candidate::new(design, opts, outcomes, steered), refined))
+}
+
+/// The leg of [`search_own`] before an objective's leg-level search: each four-bar's
+/// own best, the knee's distinct optima tried in turn; (outcomes, steered).
+fn own_fourbars(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+) -> Result<(Vec<Outcome>, [bool; 3]), PipelineError> {
     let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
@@ -1136,18 +1163,7 @@ fn search_own(
     let Some((_, _, [Some(k), Some(a), Some(t)], steered)) = best_attempt else {
         return Err(PipelineError::NoCandidate(knee_spec.label));
     };
-    let mut outcomes = vec![k, a, t];
-    let objective = design.linkage.objective;
-    let refined = (objective != crate::design::Objective::Joints).then(|| {
-        let start = [outcomes[0].best, outcomes[1].best, outcomes[2].best];
-        refine(design, &start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
-    });
-    if let Some(r) = refined.as_ref().filter(|r| r.adopted) {
-        for (i, (o, s)) in outcomes.iter_mut().zip(r.fourbars).enumerate() {
-            adopt(o, s, &design.fourbars[i].limits, &opts.search);
-        }
-    }
-    Ok((Candidate::new(design, opts, outcomes, steered), refined))
+    Ok((vec![k, a, t], steered))
 }
 
 /// The hip angles of the search's sampled interference check.
