@@ -840,7 +840,7 @@ fn search_paired(
     memo: Option<&FreeSearches>,
 ) -> Result<(Candidate, Option<Refined>), PipelineError> {
     let knee_label = FOURBARS[0].label;
-    let (own, mut legs) = candidate_legs(design, opts, memo, true)?;
+    let (own, mut legs) = candidate_legs(design, opts, memo, true, true)?;
     // The legs by tally, each checked whole (its verification and its plate stack's
     // whole-stroke interference check, which the sampled check of the search can miss)
     // until one is clean: at most MAX_CHECKED, then the four-bars' own leg.
@@ -934,6 +934,10 @@ fn search_paired(
     Ok((chosen, refined))
 }
 
+/// A knee option and an ankle option of the candidate sets: their tally, the two, and the
+/// knee option's index.
+type Pair = (Tally, [(Outcome, bool); 2], usize);
+
 /// A leg of the candidate sets: its tally, and each four-bar's outcome and whether it
 /// was steered.
 type Leg = (Tally, [(Outcome, bool); 3]);
@@ -948,6 +952,7 @@ fn candidate_legs(
     opts: &Options,
     memo: Option<&FreeSearches>,
     rung: bool,
+    share_tmt: bool,
 ) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
     let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
@@ -966,8 +971,8 @@ fn candidate_legs(
     // by the worst of the knee and ankle joints' errors, which no tmt four-bar can
     // lower: the pairs are then taken in that order, each with its tmt options, until
     // no pair left can beat the best leg (a branch and bound on the candidate sets).
-    let mut pairs: Vec<(Tally, [(Outcome, bool); 2])> = Vec::new();
-    for ko in knee_options {
+    let mut pairs: Vec<Pair> = Vec::new();
+    for (k, ko) in knee_options.into_iter().enumerate() {
         let made = [Some(ko.0.best), None, None];
         let ankle = match &ankle_alone {
             Some(a) => a.clone(),
@@ -980,7 +985,7 @@ fn candidate_legs(
         }
         for ao in ankles {
             let tally = Tally::of(design, &[&ko.0, &ao.0]);
-            pairs.push((tally, [ko.clone(), ao]));
+            pairs.push((tally, [ko.clone(), ao], k));
         }
     }
     // The pair of each four-bar's first option goes first: its first leg is the leg of
@@ -989,14 +994,34 @@ fn candidate_legs(
     order[1..].sort_by(|&x, &y| pairs[x].0.cmp(&pairs[y].0));
     let mut legs: Vec<Leg> = Vec::new();
     let best_tally = |legs: &[(Tally, _)]| legs.iter().map(|l: &(Tally, _)| l.0).min_by(|x, y| x.cmp(y));
+    // The tmt four-bar's own options, made against a pair, meet the ankle's parts only
+    // when they share a layer, and the ankle changes the search's scene only there and
+    // where it fails to assemble (a sample dropped): otherwise they are those of every
+    // pair with the same knee option, made once ([`tmt_shared_across_ankles`]).
+    let mut tmt_of_knee: Vec<Option<Vec<(Outcome, bool)>>> = Vec::new();
     for &i in &order {
-        let (tally, [ko, ao]) = &pairs[i];
+        let (tally, [ko, ao], k) = &pairs[i];
         if best_tally(&legs).is_some_and(|b| tally.cmp(&b).is_ge()) {
             continue;
         }
         let made = [Some(ko.0.best), Some(ao.0.best), None];
-        let tmt = make_fourbar(design, tmt_spec, &made, opts, &hips, free[2].as_ref(), in_series)?;
-        for to in options_of(design, tmt_spec, &made, tmt, opts, &hips) {
+        let shared = share_tmt && tmt_shared_across_ankles(design, &ao.0.best, &hips);
+        let memo_hit = if shared { tmt_of_knee.get(*k).cloned().flatten() } else { None };
+        let tmt_options = match memo_hit {
+            Some(t) => t,
+            None => {
+                let tmt = make_fourbar(design, tmt_spec, &made, opts, &hips, free[2].as_ref(), in_series)?;
+                let t = options_of(design, tmt_spec, &made, tmt, opts, &hips);
+                if shared {
+                    if tmt_of_knee.len() <= *k {
+                        tmt_of_knee.resize(*k + 1, None);
+                    }
+                    tmt_of_knee[*k] = Some(t.clone());
+                }
+                t
+            }
+        };
+        for to in tmt_options {
             let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
             legs.push((leg, [ko.clone(), ao.clone(), to]));
         }
@@ -1016,7 +1041,7 @@ fn candidate_legs(
         for f in &mut tighter.fourbars {
             f.limits.max_link_m = (f.limits.max_link_m * RUNG).max(f.limits.min_link_m);
         }
-        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, false) {
+        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, false, share_tmt) {
             for (_, leg) in more {
                 let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
                 legs.push((Tally::of(design, &outcomes), leg));
@@ -1024,6 +1049,23 @@ fn candidate_legs(
         }
     }
     Ok((own, legs))
+}
+
+/// Whether the tmt four-bar's own search against a pair is the same for every ankle
+/// option `ankle` of its knee option: the tmt is not made in series (no schedule), the
+/// ankle four-bar's parts are in another layer than the tmt's (the sampled check only
+/// measures parts of one layer against each other), and the ankle assembles at every hip
+/// of the check (a hip where a four-bar does not assemble is left out of the scene).
+fn tmt_shared_across_ankles(design: &Design, ankle: &Synthesised, hips: &[f64]) -> bool {
+    let [_, ankle_spec, _] = &FOURBARS;
+    let layers = design.linkage.layers;
+    let c = &design.gear.crouch;
+    !design.linkage.in_series
+        && layers[1] != layers[2]
+        && hips.iter().all(|&h| {
+            let phi = ankle_spec.input_angle(ankle.phi1_rad, &design.gear.posture_at(h), c);
+            ankle.fourbar.solve(phi, ankle.branch).is_some()
+        })
 }
 
 /// The searches every leg of a design starts from: the unconstrained searches of the
@@ -1469,5 +1511,48 @@ pub fn takeoff_analysis(design: &Design, linkage: &LegLinkage) -> TakeoffAnalysi
             .collect(),
         layout,
         gear_layout,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tmt_shared_across_ankles_gives_the_legs_made_pair_by_pair() {
+        // The tmt's own options made once per knee option where the ankle cannot change
+        // its search (tmt_shared_across_ankles) against the same made for every pair:
+        // the same legs, bit for bit, on the templates and on designs from the rook with
+        // other segments and bounds (the client tests' gen-a and gen-b among them).
+        let rook = crate::templates::template("rook").unwrap();
+        let variants: Vec<(String, String)> = vec![
+            ("rook".into(), rook.to_string()),
+            ("rook-initial".into(), crate::templates::template("rook-initial").unwrap().to_string()),
+            ("gen-a".into(), rook.replace("foot = 69", "foot = 62").replace("shin = 102", "shin = 96")),
+            (
+                "gen-b".into(),
+                rook.replace("toe = 54", "toe = 48")
+                    .replace("foot = 69", "foot = 72")
+                    .replace("shin = 102", "shin = 98"),
+            ),
+            ("mu-45".into(), rook.replace("min_transmission = 40", "min_transmission = 45")),
+            (
+                "ml-2.4".into(),
+                rook.replace("max_link = 1.5", "max_link = 2.4")
+                    .replace("min_transmission = 40", "min_transmission = 45"),
+            ),
+        ];
+        let opts = Options::default();
+        let mut shared_any = false;
+        for (name, text) in variants {
+            assert!(name.starts_with("rook") || text != rook, "{name}: the edit did not apply");
+            let d = Design::from_toml_str(&text, &format!("{name}.toml")).unwrap();
+            let a = candidate_legs(&d, &opts, None, true, true).unwrap();
+            let b = candidate_legs(&d, &opts, None, true, false).unwrap();
+            assert_eq!(a, b, "{name}");
+            let hips = search_hips(&d, &opts);
+            shared_any |= a.1.iter().any(|l| tmt_shared_across_ankles(&d, &l.1[1].0.best, &hips));
+        }
+        assert!(shared_any, "the sharing never applied");
     }
 }
