@@ -489,8 +489,9 @@ impl Analysis {
                 Ok(r) if r.jump.ending == crate::jump::Ending::Fell => {
                     if let Some(g) = &r.jump.grounded {
                         w.push(format!(
-                            "the take-off ({name}) ends before lift-off: {} comes down onto the ground {:.3} s after the release; the simulation models the heel and toe-tip contacts alone, so nothing after that is simulated (a shorter hold, or a toe that reaches past the Cg, keeps the leg up)",
-                            g.part, g.t_s
+                            "the take-off ({name}) ends before lift-off: {} comes down onto the ground {}; the simulation models the heel and toe-tip contacts alone, so nothing after that is simulated (a shorter hold, or a toe that reaches past the Cg, keeps the leg up)",
+                            g.part,
+                            crate::jump::from_release(g.t_s)
                         ));
                     }
                 }

@@ -1432,7 +1432,8 @@ impl Report {
                 }
                 _ => match (&j.grounded, j.grounded_s) {
                     (Some(part), Some(t)) => format!(
-                        "no lift-off: {part} comes down onto the ground {t:.3} s after the release, where the simulation ends (it models the heel and toe-tip contacts alone)"
+                        "no lift-off: {part} comes down onto the ground {}, where the simulation ends (it models the heel and toe-tip contacts alone)",
+                        crate::jump::from_release(t)
                     ),
                     _ => format!("no lift-off: the run ends in {}", j.ending),
                 },

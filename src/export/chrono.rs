@@ -304,8 +304,13 @@ pub fn jump(an: &Analysis) -> String {
     if j.samples.is_empty() {
         return note_page(120.0, "no samples");
     }
+    // What a run's strip spans: to lift-off, or to where a part met the ground.
+    let span = |j: &crate::jump::Jump| match &j.grounded {
+        Some(g) => format!("until {} meets the ground (no lift-off)", g.part),
+        None => "take-off from the release to lift-off".to_string(),
+    };
     let mut strips = vec![Strip {
-        title: "linkage, every part's mass: take-off from the release to lift-off".into(),
+        title: format!("linkage, every part's mass: {}", span(j)),
         model: Model::Linkage(&an.linkage),
         parts: &an.takeoff.layout,
         jump: j,
@@ -316,7 +321,7 @@ pub fn jump(an: &Analysis) -> String {
         && !g.jump.samples.is_empty()
     {
         strips.push(Strip {
-            title: "gear model, every segment's mass (ghosted): take-off from the release to lift-off".into(),
+            title: format!("gear model, every segment's mass (ghosted): {}", span(&g.jump)),
             model: Model::Gear,
             parts: &an.takeoff.gear_layout,
             jump: &g.jump,

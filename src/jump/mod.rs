@@ -1016,6 +1016,16 @@ pub struct Jump {
     pub grounded: Option<Grounded>,
 }
 
+/// A time from the release in words: "0.006 s after the release", "0.014 s before the
+/// release (in the hold)".
+pub fn from_release(t_s: f64) -> String {
+    if t_s < 0.0 {
+        format!("{:.3} s before the release (in the hold)", -t_s)
+    } else {
+        format!("{t_s:.3} s after the release")
+    }
+}
+
 /// A part other than the toe reaching the ground, where a simulation ends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grounded {
