@@ -399,12 +399,19 @@ pub fn jump(an: &Analysis) -> String {
         45.0,
     );
     let h_mm = y + 6.0 + ph + 6.0;
+    // The poses after the release are equally spaced; a run that ends in the hold has
+    // only its first and its last.
+    let t_end_s = j.samples.last().map_or(0.0, |s| s.t_s);
+    let spacing = if t_end_s > 0.0 {
+        format!("{:.0} ms between poses", t_end_s * 1e3 / (FRAMES - 1) as f64)
+    } else {
+        "the run ends in the hold".to_string()
+    };
     let title = format!(
-        "{}: simulated take-off (hold {:.3} s, friction {:.2}), chronophotograph at 1:{denom:.0}, {:.0} ms between poses",
+        "{}: simulated take-off (hold {:.3} s, friction {:.2}), chronophotograph at 1:{denom:.0}, {spacing}",
         d.name,
         run.solved_delay_s.unwrap_or(j.delay_s),
         d.jump.friction,
-        j.samples.last().map_or(0.0, |s| s.t_s.max(0.0)) * 1e3 / (FRAMES - 1) as f64,
     );
     finish(document(w_mm, h_mm).add(text(m, 10.0, 3.2, title)).add(body).add(pg))
 }
