@@ -477,6 +477,10 @@ pub struct LandingReport {
     pub forward_speed_mps: f64,
     /// How it ends: `rebound`, `settles`, `falls` or `failed`.
     pub ending: &'static str,
+    /// The part that came down onto the ground, where the landing ends `falls`: `body`,
+    /// or a link (`ankle_in_horn`, …: the leg folded onto it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grounded: Option<String>,
     /// The ground's impulse at touch-down, N·s.
     pub touchdown_impulse_ns: f64,
     /// Peak ground force between impacts, N.
@@ -526,6 +530,7 @@ fn landing_report(an: &Analysis) -> Option<LandingReport> {
             Ending::Fell => "falls",
             Ending::Failed => "failed",
         },
+        grounded: l.run.grounded.as_ref().map(|g| g.part.clone()),
         touchdown_impulse_ns: l.touchdown_impulse_ns,
         peak_ground_force_n: l.peak_ground_force_n,
         peak_ground_force_weights: l.peak_ground_force_n / l.weight_n,
@@ -1243,7 +1248,14 @@ impl Report {
                 l.rebound_height_m * 1e3
             ),
             "settles" => "It settles on its leg.".to_string(),
-            "falls" => format!("It falls {}.", if l.tips == "back" { "back" } else { "forward" }),
+            "falls" => match l.grounded.as_deref() {
+                Some(part) if part != "body" && l.tips == "no" => {
+                    format!(
+                        "It comes down onto {part}, where the simulation ends (its contacts are the heel and the toe tip)."
+                    )
+                }
+                _ => format!("It falls {}.", if l.tips == "back" { "back" } else { "forward" }),
+            },
             _ => format!("The simulation stopped short: {}.", l.failure.as_deref().unwrap_or("")),
         };
         let _ = writeln!(

@@ -323,8 +323,12 @@ fn finish(
             max_pitch = s.tilt_rad;
         }
     }
-    let tips = if max_pitch.abs() > TIP_RAD || run.ending == Ending::Fell {
-        let sign = if run.ending == Ending::Fell && max_pitch.abs() <= TIP_RAD {
+    // A link that comes down onto the ground ends the landing without the leg tipping;
+    // the body coming down (or the toe pitched past the limit) is a fall.
+    let link_down = run.grounded.as_ref().is_some_and(|g| g.part != "body");
+    let fell = run.ending == Ending::Fell && !link_down;
+    let tips = if max_pitch.abs() > TIP_RAD || fell {
+        let sign = if fell && max_pitch.abs() <= TIP_RAD {
             // The body came down beside the toe: which side its Cg is on.
             let cg = run.samples.last().map_or(0.0, |s| s.cg_m.x - s.toe_xz_m.x);
             -cg
