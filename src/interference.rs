@@ -77,9 +77,9 @@ pub fn distance_segment_segment(a0: Vector, a1: Vector, b0: Vector, b1: Vector) 
         .min(distance_point_segment(b1, a0, a1))
 }
 
-/// Signed distance between two capsules of radii `r1`, `r2` (negative when they overlap).
-/// Closed form while the centre lines are apart; where they cross, parry2d's contact
-/// query gives the penetration depth.
+/// Signed distance between two capsules of radii `r1`, `r2` (negative when they overlap),
+/// in closed form: apart, the centre lines' distance less the radii; crossing, less the
+/// radii and the centre lines' penetration depth ([`distance_crossing`]).
 #[inline]
 pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
     distance_apart(c1, c2).unwrap_or_else(|| distance_crossing(c1, c2))
@@ -93,12 +93,24 @@ fn distance_apart(c1: &Capsule, c2: &Capsule) -> Option<f64> {
     (d > 0.0).then_some(d - c1.radius - c2.radius)
 }
 
-/// [`distance_capsule_capsule`] of two capsules whose centre lines meet: the penetration
-/// depth, negative (the overlap is at least the two radii).
+/// [`distance_capsule_capsule`] of two capsules whose centre lines meet: minus the radii
+/// and the least translation that parts the centre lines. The segments' Minkowski
+/// difference is a parallelogram with the origin inside (they meet), and that translation
+/// is the origin's distance to its nearest edge: an edge of the parallelogram lies on the
+/// line of one segment moved by an end of the other, so the distance is the least of the
+/// four ends' distances to the other segment's line (0 along a segment of no length).
 fn distance_crossing(c1: &Capsule, c2: &Capsule) -> f64 {
-    let id = Pose::IDENTITY;
-    // (At most 0 whatever the contact query's rounding: the search's bound rests on it.)
-    query::contact(&id, c1, &id, c2, 1e3).ok().flatten().map_or(-(c1.radius + c2.radius), |c| c.dist.min(0.0))
+    let to_line = |p: Vector, a: Vector, b: Vector| {
+        let ab = b - a;
+        let len = ab.length();
+        if len > 0.0 { (ab.perp_dot(p - a) / len).abs() } else { 0.0 }
+    };
+    let (a, b) = (&c1.segment, &c2.segment);
+    let depth = to_line(b.a, a.a, a.b)
+        .min(to_line(b.b, a.a, a.b))
+        .min(to_line(a.a, b.a, b.b))
+        .min(to_line(a.b, b.a, b.b));
+    -(c1.radius + c2.radius + depth)
 }
 
 /// Default accuracy of the whole-stroke check: the most any pair's distance can change

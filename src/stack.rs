@@ -20,7 +20,10 @@
 //!
 //! Of the assignments that do, it takes the one with the fewest layers, then the fewest
 //! plates and spacers (the first such in a fixed order of search), and numbers the layers so that
-//! the body bracket's first plate is layer 0. `[linkage.<fourbar>] layer` fixes that
+//! the body bracket's first plate is layer 0. The depth-first search looks ahead (forward
+//! checking on bit masks): a branch ends once a part left has no layer that the parts set
+//! leave it, or the last part of a pin has no layer in which the pin's rule holds. That
+//! cuts only branches no stack completes: the stack is the plain search's. `[linkage.<fourbar>] layer` fixes that
 //! four-bar's coupler's layer.
 //!
 //! Entry points: [`solve`], [`Stack`].
@@ -236,6 +239,16 @@ struct Solver<'a> {
     fixed: Vec<Option<i64>>,
     /// Checks to run once the variable at this search position is set.
     ready: Vec<Vec<Check>>,
+    /// Every check, with the parts whose layers it depends on: the look-ahead tries the
+    /// layers of a part that is the last one unset of a check.
+    watched: Vec<(Check, u128)>,
+    /// Each pin's parts that its plates depend on (every part of the bodies it touches).
+    pin_deps: Vec<u128>,
+    /// The parts each pin's spacer keeps out of its layer (bit j: part j): those that
+    /// meet it, or whose body's bar does.
+    spacer_keeps_out: Vec<u128>,
+    /// Each pin's pins whose spacers clash with its own in one layer (bit j: pin j).
+    spacer_clashes: Vec<u32>,
     /// The pins, as [`pin_anchors`].
     anchors: Vec<Anchor>,
     span: i64,
@@ -251,6 +264,22 @@ struct Solver<'a> {
     on_pin: Vec<u128>,
     clashes: Vec<u128>,
     spacer_meets: Vec<u128>,
+    /// The parts each part keeps out of its layer (bit j: part j): those of other bodies
+    /// that clash with it or its body's bar, or whose bar clashes with either (a part
+    /// puts its body's plate, and so its bar, in its layer).
+    excludes: Vec<u128>,
+    /// The parts the parts set in each layer keep out of it: what forward checking
+    /// prunes with (a part left with no layer ends the branch).
+    blocked: [u128; MAX_LAYERS],
+    /// The parts set so far.
+    set: u128,
+    /// Whether the search looks ahead (forward checking): it then prunes the branches
+    /// that cannot be completed, sooner than the checks alone would, and finds the same
+    /// stack in fewer nodes. Off only to test that it does.
+    look_ahead: bool,
+
+    /// The parts whose layer is fixed relative to the body bracket's bar.
+    fixed_bits: u128,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -340,9 +369,20 @@ impl Solver<'_> {
                     let gaps = Solver::gap_layers(l);
                     gaps.count_ones() as usize <= MAX_SPACERS
                         && bits(gaps as u128).all(|g| self.spacer_clear(k, g as i64))
+                        && (!self.look_ahead || self.spacers_apart(k, gaps))
                 }
             },
         }
+    }
+
+    /// Whether pin `k`'s spacers (in the layers `gaps`) keep clear of the spacers of the
+    /// pins whose plates are all set (their spacers' layers are then final).
+    fn spacers_apart(&self, k: usize, gaps: u32) -> bool {
+        gaps == 0
+            || bits(self.spacer_clashes[k] as u128).all(|j| {
+                self.pin_deps[j] & !self.set != 0
+                    || self.pin_layers(j).is_none_or(|l| Solver::gap_layers(l) & gaps == 0)
+            })
     }
 
     /// The spacers of a complete assignment, (pin, layer), where every one keeps clear of
@@ -368,6 +408,7 @@ impl Solver<'_> {
 
     fn search(&mut self, k: usize) {
         self.nodes += 1;
+
         if self.nodes > NODE_BUDGET {
             return;
         }
@@ -390,17 +431,97 @@ impl Solver<'_> {
             _ => (0..self.span).collect(),
         };
         for v in values {
-            if !(0..self.span).contains(&v) {
+            if !(0..self.span).contains(&v) || (self.look_ahead && self.blocked[v as usize] & 1 << i != 0) {
                 continue;
             }
+            let before = self.blocked;
             self.layer[i] = Some(v);
             self.in_layer[v as usize] |= 1 << i;
-            if self.clear(i) && self.ready[k].iter().all(|&c| self.holds(c)) {
-                self.search(k + 1);
+            self.set |= 1 << i;
+            // (With the look-ahead, `blocked` has said so already.)
+            debug_assert!(!self.look_ahead || self.clear(i));
+            if self.look_ahead {
+                self.blocked[v as usize] |= self.excludes[i];
             }
+            if (self.look_ahead || self.clear(i)) && self.ready[k].iter().all(|&c| self.holds(c)) {
+                if self.look_ahead {
+                    // The pins whose plates are now all set have their spacers' layers: a
+                    // part set later keeps its plate out of them where it would meet one.
+                    for c in 0..self.ready[k].len() {
+                        if let Check::Pin(p) = self.ready[k][c]
+                            && let Some(l) = self.pin_layers(p)
+                        {
+                            for g in bits(Solver::gap_layers(l) as u128) {
+                                self.blocked[g] |= self.spacer_keeps_out[p];
+                            }
+                        }
+                    }
+                }
+                if !self.look_ahead || self.every_part_has_a_layer() {
+                    self.search(k + 1);
+                }
+            }
+            self.set &= !(1u128 << i);
+            self.blocked = before;
             self.in_layer[v as usize] &= !(1u128 << i);
             self.layer[i] = None;
         }
+    }
+
+    /// Forward checking: whether every part not yet set still has a layer that the parts
+    /// set keep it out of nowhere (a part whose layer is fixed, in the one layer it may
+    /// take once the body bracket's bar is set).
+    fn every_part_has_a_layer(&mut self) -> bool {
+        let open = !self.set & self.all_parts();
+        let everywhere = self.blocked[..self.span as usize].iter().fold(u128::MAX, |m, b| m & b);
+        if everywhere & open & !self.fixed_bits != 0 {
+            return false;
+        }
+        let body_base = self.base[0].and_then(|b| self.layer[b]);
+        if let Some(b) = body_base
+            && !bits(open & self.fixed_bits).all(|j| {
+                let l = b + self.fixed[j].unwrap_or(0);
+                (0..self.span).contains(&l) && self.blocked[l as usize] & 1 << j == 0
+            })
+        {
+            return false;
+        }
+        // A check with one part left unset: once that part is set, the check is final
+        // (the plates on its pin are then all set, and a plate set later in a spacer's
+        // layer only adds a clash), so some layer of that part must pass every such check.
+        let mut last = 0u128;
+        for (_, deps) in &self.watched {
+            let unset = deps & open;
+            if unset.count_ones() == 1 {
+                last |= unset;
+            }
+        }
+        bits(last).all(|j| {
+            (0..self.span).any(|v| {
+                let fixed_here = match (self.fixed[j], body_base) {
+                    (Some(off), Some(b)) => b + off == v,
+                    _ => true,
+                };
+                fixed_here && self.blocked[v as usize] & 1 << j == 0 && self.passes_with(j, v)
+            })
+        })
+    }
+
+    /// Whether every check that part `j` is the last one unset of holds with `j` in layer `v`.
+    fn passes_with(&mut self, j: usize, v: i64) -> bool {
+        let open = !self.set & self.all_parts();
+        self.in_layer[v as usize] |= 1 << j;
+        self.set |= 1 << j;
+        let ok = self.watched.iter().filter(|(_, deps)| deps & open == 1 << j).all(|&(c, _)| self.holds(c));
+        self.set &= !(1u128 << j);
+        self.in_layer[v as usize] &= !(1u128 << j);
+        ok
+    }
+
+    /// Every part's bit.
+    fn all_parts(&self) -> u128 {
+        let n = self.parts.parts.len();
+        if n >= 128 { u128::MAX } else { (1u128 << n) - 1 }
     }
 }
 
@@ -412,6 +533,16 @@ impl Solver<'_> {
 /// (`[linkage.<fourbar>] layer`) and the room the fixing holes need; the layers of
 /// [`Parts`] are the fallback.
 pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> bool) -> Stack {
+    solve_with(design, parts, conflict, true)
+}
+
+/// [`solve`], with the search's look-ahead on or off.
+fn solve_with(
+    design: &Design,
+    parts: &Parts,
+    conflict: &dyn Fn(usize, usize) -> bool,
+    look_ahead: bool,
+) -> Stack {
     let coupler_layers = design.linkage.layers_given;
     let rigids = rigids(parts);
     let n = parts.parts.len();
@@ -436,18 +567,30 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
     let pos = |i: usize| order.iter().position(|&o| o == i).unwrap_or(0);
     let last_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).map(pos).max().unwrap_or(0);
     let mut ready: Vec<Vec<Check>> = vec![Vec::new(); n];
+    // Each check with the parts it depends on (every part of the bodies it touches), for
+    // the look-ahead.
+    let mut watched: Vec<(Check, u128)> = Vec::new();
+    let parts_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).fold(0u128, |m, i| m | 1 << i);
     let anchors = pin_anchors(parts);
     for (k, &a) in anchors.iter().enumerate() {
-        let touching = (0..rigids.len()).filter(|&r| {
-            (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
-                || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
-        });
-        let at = touching.map(last_of_rigid).max().unwrap_or(0);
+        let touching: Vec<usize> = (0..rigids.len())
+            .filter(|&r| {
+                (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
+                    || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
+            })
+            .collect();
+        let at = touching.iter().map(|&r| last_of_rigid(r)).max().unwrap_or(0);
         ready[at].push(Check::Pin(k));
+        if n <= 128 {
+            watched.push((Check::Pin(k), touching.iter().fold(0, |m, &r| m | parts_of_rigid(r))));
+        }
     }
     for (r, rigid) in rigids.iter().enumerate() {
         if single_pin(parts, *rigid) {
             ready[last_of_rigid(r)].push(Check::Contiguous(r));
+            if n <= 128 {
+                watched.push((Check::Contiguous(r), parts_of_rigid(r)));
+            }
         }
     }
     if n > 128 {
@@ -462,6 +605,23 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
     let shares_pin = |i: usize, j: usize| parts.parts[i].pins.iter().any(|x| parts.parts[j].pins.contains(x));
     let clashes: Vec<u128> = (0..n).map(|i| mask_of(&|j| shares_pin(i, j) || conflict(i, j))).collect();
     let spacer_meets: Vec<u128> = (0..anchors.len()).map(|k| mask_of(&|m| conflict(n + k, m))).collect();
+    let with_bar = |i: usize| bit(i) | base[rigid_of[i]].map_or(0, bit);
+    let excludes: Vec<u128> = (0..n)
+        .map(|i| {
+            mask_of(&|j| {
+                rigid_of[j] != rigid_of[i] && bits(with_bar(i)).any(|a| clashes[a] & with_bar(j) != 0)
+            })
+        })
+        .collect();
+    let fixed_bits = mask_of(&|i| fixed[i].is_some());
+    let spacer_keeps_out: Vec<u128> =
+        spacer_meets.iter().map(|&meets| mask_of(&|j| with_bar(j) & meets != 0)).collect();
+    let pin_deps: Vec<u128> = (0..anchors.len())
+        .map(|k| watched.iter().find(|(c, _)| matches!(c, Check::Pin(j) if *j == k)).map_or(0, |w| w.1))
+        .collect();
+    let spacer_clashes: Vec<u32> = (0..anchors.len())
+        .map(|k| (0..anchors.len()).filter(|&j| j != k && conflict(n + k, n + j)).fold(0, |m, j| m | 1 << j))
+        .collect();
     let mut solver = Solver {
         parts,
         conflict,
@@ -471,6 +631,10 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
         base,
         fixed,
         ready,
+        pin_deps,
+        spacer_clashes,
+        spacer_keeps_out,
+        watched,
         anchors: anchors.clone(),
         span: 1,
         layer: vec![None; n],
@@ -482,6 +646,11 @@ pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> 
         on_pin,
         clashes,
         spacer_meets,
+        excludes,
+        blocked: [0; MAX_LAYERS],
+        set: 0,
+        look_ahead,
+        fixed_bits,
     };
     for span in 1..=MAX_LAYERS as i64 {
         solver.span = span;
@@ -601,4 +770,56 @@ fn fixings(design: &Design, parts: &Parts, r: Rigid, plates: usize) -> Vec<Fixin
 /// diameter, so that a full wall stands between them, m.
 pub fn fixing_spacing_m(design: &Design) -> f64 {
     design.fabrication.link_width_m + design.fabrication.pin_diameter_m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rook's design and parts.
+    fn rook() -> (Design, Parts) {
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let parts = Parts::for_linkage(&design, an.linkage.link_lengths());
+        (design, parts)
+    }
+
+    #[test]
+    fn the_look_ahead_finds_the_stack_the_plain_search_finds() {
+        // The look-ahead only prunes branches no stack completes, so on any clash
+        // relation it gives the stack of the plain depth-first search (the checks alone,
+        // every rule checked again on the complete assignment): 24 random relations on
+        // the rook's 14 parts and 10 spacers, from sparse (a stack of 3 layers) to dense
+        // (none within 9 layers), each solved both ways.
+        let (design, parts) = rook();
+        let n = parts.parts.len() + pin_anchors(&parts).len();
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            // xorshift64*
+            seed ^= seed >> 12;
+            seed ^= seed << 25;
+            seed ^= seed >> 27;
+            (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut solved, mut unsolved) = (0, 0);
+        for case in 0..24 {
+            let density = 0.08 + 0.24 * (case % 6) as f64 / 5.0;
+            let mut pairs = vec![false; n * n];
+            for i in 0..n {
+                for j in 0..i {
+                    let c = next() < density;
+                    pairs[i * n + j] = c;
+                    pairs[j * n + i] = c;
+                }
+            }
+            let conflict = |i: usize, j: usize| pairs[i * n + j];
+            let with = solve_with(&design, &parts, &conflict, true);
+            let plain = solve_with(&design, &parts, &conflict, false);
+            assert_eq!(with, plain, "case {case} (density {density})");
+            if with.solved { solved += 1 } else { unsolved += 1 }
+        }
+        // Both kinds of case are among them.
+        assert!(solved > 0 && unsolved > 0, "{solved} solved, {unsolved} not");
+    }
 }

@@ -55,6 +55,22 @@ fn capsule_distance_is_analytic() {
     assert!((distance_capsule_capsule(&a, &d) * 1e3 - 44.0).abs() < 1e-9);
 }
 
+#[test]
+fn crossing_capsules_are_apart_by_minus_the_radii_and_the_shorter_way_out() {
+    // Two capsules of radius 3 mm crossing as a plus sign, arms 20 and 8 mm from the
+    // crossing: the least translation that parts the centre lines moves the shorter arm
+    // out past the other's line, 8 mm, so the signed distance is −(3 + 3 + 8) mm.
+    let a = Capsule::new(Vector::new(-0.02, 0.0), Vector::new(0.02, 0.0), 0.003);
+    let b = Capsule::new(Vector::new(0.0, -0.008), Vector::new(0.0, 0.008), 0.003);
+    assert!((distance_capsule_capsule(&a, &b) * 1e3 + 14.0).abs() < 1e-12);
+    // Crossed off-centre (a T whose stem pokes 2 mm through the bar): out by 2 mm.
+    let c = Capsule::new(Vector::new(0.005, -0.002), Vector::new(0.005, 0.03), 0.003);
+    assert!((distance_capsule_capsule(&a, &c) * 1e3 + 8.0).abs() < 1e-12);
+    // Overlapping along one line: out by nothing, −6 mm.
+    let d = Capsule::new(Vector::new(0.01, 0.0), Vector::new(0.05, 0.0), 0.003);
+    assert!((distance_capsule_capsule(&a, &d) * 1e3 + 6.0).abs() < 1e-12);
+}
+
 proptest! {
     /// The closed-form kernel and parry2d's contact query agree.
     #[test]
