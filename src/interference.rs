@@ -85,6 +85,27 @@ pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
     distance_apart(c1, c2).unwrap_or_else(|| distance_crossing(c1, c2))
 }
 
+/// How far apart two capsules' axis-aligned boxes are along the axis that parts them
+/// most (0 where the boxes overlap): at most the capsules' distance.
+#[inline]
+fn boxes_apart_m(c1: &Capsule, c2: &Capsule) -> f64 {
+    let (a, b) = (&c1.segment, &c2.segment);
+    let gap = |lo1: f64, hi1: f64, lo2: f64, hi2: f64| (lo2 - hi1).max(lo1 - hi2);
+    let x = gap(
+        a.a.x.min(a.b.x) - c1.radius,
+        a.a.x.max(a.b.x) + c1.radius,
+        b.a.x.min(b.b.x) - c2.radius,
+        b.a.x.max(b.b.x) + c2.radius,
+    );
+    let y = gap(
+        a.a.y.min(a.b.y) - c1.radius,
+        a.a.y.max(a.b.y) + c1.radius,
+        b.a.y.min(b.b.y) - c2.radius,
+        b.a.y.max(b.b.y) + c2.radius,
+    );
+    x.max(y).max(0.0)
+}
+
 /// [`distance_capsule_capsule`] while the centre lines are apart; `None` where they meet
 /// (then the capsules overlap: [`distance_crossing`]).
 #[inline]
@@ -428,6 +449,13 @@ impl Layout {
         let c = self.clearance_m + margin_m;
         let mut total = 0.0;
         for &(i, j) in &self.pairs {
+            // Two capsules whose boxes are further apart than c (by far more than any
+            // rounding) add exactly nothing: not measured.
+            if let (Placed::Capsule(x), Placed::Capsule(y)) = (&placed[i], &placed[j])
+                && boxes_apart_m(x, y) > c + 1e-12
+            {
+                continue;
+            }
             total += (c - self.distance(&placed[i], &placed[j])).max(0.0);
         }
         for &i in &self.grounded {
@@ -564,9 +592,17 @@ fn merge_findings(all: Vec<Finding>) -> Vec<Finding> {
 
 /// The leg geometry of a synthesised leg at a hip angle.
 pub fn linkage_geometry(leg: &LegLinkage, hip_rad: f64) -> Option<LegGeometry> {
-    let st = leg.solve(hip_rad)?;
-    let w = leg.pose_world(&st);
-    Some(LegGeometry { leg: w.leg, fourbars: w.pins.map(Some), heel_m: leg.segments.heel_m, hip_rad })
+    Some(geometry_of_state(leg, &leg.solve(hip_rad)?, hip_rad))
+}
+
+/// [`linkage_geometry`] of a state the leg is already solved in at `hip_rad`.
+pub fn geometry_of_state(
+    leg: &LegLinkage,
+    st: &crate::kinematics::LinkageState,
+    hip_rad: f64,
+) -> LegGeometry {
+    let w = leg.pose_world(st);
+    LegGeometry { leg: w.leg, fourbars: w.pins.map(Some), heel_m: leg.segments.heel_m, hip_rad }
 }
 
 /// One checked pair: a part index, or the ground.

@@ -825,8 +825,11 @@ impl LegLinkage {
         for (i, spec) in FOURBARS.iter().enumerate() {
             let s = &self.fourbars[i];
             let phi = spec.input_angle(s.phi1_rad, &posture, c);
-            let psi = s.psi(phi)?;
+            // The pose's ψ is the four-bar's output angle; taken about the ideal output
+            // as [`Synthesised::psi`] takes it (the same bits, without solving twice).
             let mut p = s.fourbar.solve(phi, s.branch)?;
+            let ideal = s.ideal_psi(phi);
+            let psi = ideal + crate::numeric::wrap_pi(p.psi_rad - ideal);
             p.psi_rad = psi;
             let g = s.fourbar.ratio_at(&p)?;
             posture.set(spec.output, spec.output_joint(psi, s.psi1_rad, c));

@@ -33,7 +33,7 @@
 //! Entry points: [`refine`], [`figures`], [`front`].
 
 use crate::design::{Design, Objective};
-use crate::interference::{Layout, linkage_geometry};
+use crate::interference::{Layout, geometry_of_state, linkage_geometry};
 use crate::kinematics::FOURBARS;
 use crate::kinematics::LegLinkage;
 use crate::kinematics::pose;
@@ -157,11 +157,18 @@ impl Stroke {
     }
 
     /// Joint errors, Cg and pitch deviations; `None` where the leg fails to assemble.
-    fn measure(&self, design: &Design, leg: &LegLinkage) -> Option<([f64; 3], f64, f64)> {
+    /// `each(k, state)` sees the leg's state at each hip `hips[k]`, in order.
+    fn measure(
+        &self,
+        design: &Design,
+        leg: &LegLinkage,
+        each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState),
+    ) -> Option<([f64; 3], f64, f64)> {
         let mut worst = [0.0_f64; 3];
         let (mut cg, mut pitch) = (0.0_f64, 0.0_f64);
         for (k, &h) in self.hips.iter().enumerate() {
             let st = leg.solve(h)?;
+            each(k, &st);
             for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
                 worst[i] = worst[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
             }
@@ -182,7 +189,15 @@ pub fn figures(
     samples: usize,
     simulate: bool,
 ) -> Option<Figures> {
-    figures_on(design, leg, reference, &Stroke::new(design, samples), &Parts::for_gear(design), simulate)
+    figures_on(
+        design,
+        leg,
+        reference,
+        &Stroke::new(design, samples),
+        &Parts::for_gear(design),
+        simulate,
+        &mut |_, _| {},
+    )
 }
 
 fn figures_on(
@@ -192,8 +207,9 @@ fn figures_on(
     stroke: &Stroke,
     gear_parts: &Parts,
     simulate: bool,
+    each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState),
 ) -> Option<Figures> {
-    let (joints_rad, cg, pitch) = stroke.measure(design, leg)?;
+    let (joints_rad, cg, pitch) = stroke.measure(design, leg, each)?;
     // The massless toe-flat estimate's V⁻ does not depend on the parts (only ω⁺ does).
     let toe_flat = match (reference.toe_flat, estimate(design, Kinematics::Linkage(leg), gear_parts, false)) {
         (Some((v0, a0)), Some(t)) => {
@@ -271,6 +287,9 @@ struct Problem<'a> {
     allowance: (f64, f64),
     stroke: Stroke,
     interference: Option<(Layout, Vec<f64>, f64)>,
+    /// Which of the stroke's hips are the interference penalty's (all of its hips are,
+    /// in order, when its samples divide the stroke's), so that the leg is solved there once.
+    interference_at_stroke: Option<Vec<bool>>,
     reference: Reference,
     gear_parts: Parts,
     goal: Goal,
@@ -288,18 +307,30 @@ impl<'a> Problem<'a> {
         let g = &design.gear;
         let interference = design.linkage.interference_in_search.then(|| {
             let n = settings.interference_samples.max(1);
-            let hips = (0..=n).map(|k| g.hip_at_fraction(k as f64 / n as f64)).collect();
+            let hips: Vec<f64> = (0..=n).map(|k| g.hip_at_fraction(k as f64 / n as f64)).collect();
             (Layout::new(design, [true; 3]), hips, settings.interference_margin_m)
         });
         let tasks = design.fourbars.map(|f| f.task);
+        let stroke = Stroke::new(design, settings.samples);
+        let interference_at_stroke = interference.as_ref().and_then(|(_, hips, _)| {
+            let mut at = vec![false; stroke.hips.len()];
+            let mut from = 0;
+            for h in hips {
+                let k = from + stroke.hips[from..].iter().position(|s| s.to_bits() == h.to_bits())?;
+                at[k] = true;
+                from = k + 1;
+            }
+            Some(at)
+        });
         Problem {
             design,
             tasks,
             limits: design.fourbars.map(|f| f.limits),
             joint_bound_rad: [joint_bound_rad - settings.joint_slack_rad; 3],
             allowance: (0.0, 0.0),
-            stroke: Stroke::new(design, settings.samples),
+            stroke,
             interference,
+            interference_at_stroke,
             reference: *reference,
             gear_parts: Parts::for_gear(design),
             goal,
@@ -311,8 +342,15 @@ impl<'a> Problem<'a> {
     /// over the bound may stay as far over it, limits and interference as far off.
     fn allow(&mut self, x0: &[f64; 9]) {
         if let Some(leg) = self.leg(x0)
-            && let Some(f) =
-                figures_on(self.design, &leg, &self.reference, &self.stroke, &self.gear_parts, false)
+            && let Some(f) = figures_on(
+                self.design,
+                &leg,
+                &self.reference,
+                &self.stroke,
+                &self.gear_parts,
+                false,
+                &mut |_, _| {},
+            )
         {
             for i in 0..3 {
                 self.joint_bound_rad[i] = self.joint_bound_rad[i].max(f.joints_rad[i] + 1e-9);
@@ -346,19 +384,40 @@ impl<'a> Problem<'a> {
                 None => return (INFEASIBLE, None, None),
             }
         }
-        let Some(f) = figures_on(
+        // The interference penalty at its hips, in order: from the states the figures
+        // solve the leg in where its hips are among theirs, else solved again.
+        let mut interference = 0.0;
+        let mut intruded = Some(());
+        let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
+        let mut each = |k: usize, st: &crate::kinematics::LinkageState| {
+            if let Some(((layout, _, margin), at)) = shared
+                && at[k]
+            {
+                match layout.intrusion(&geometry_of_state(&leg, st, self.stroke.hips[k]), *margin) {
+                    Some(d) => interference += d / self.d_ref_m,
+                    None => intruded = None,
+                }
+            }
+        };
+        let figures = figures_on(
             self.design,
             &leg,
             &self.reference,
             &self.stroke,
             &self.gear_parts,
             self.goal.simulates(),
-        ) else {
+            &mut each,
+        );
+        let Some(f) = figures else {
             return (INFEASIBLE, None, None);
         };
+        if intruded.is_none() {
+            return (INFEASIBLE, None, None);
+        }
         let joints: f64 = f.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum();
-        let mut interference = 0.0;
-        if let Some((layout, hips, margin)) = &self.interference {
+        if let Some((layout, hips, margin)) = &self.interference
+            && shared.is_none()
+        {
             for &h in hips {
                 match linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, *margin)) {
                     Some(d) => interference += d / self.d_ref_m,
@@ -730,9 +789,15 @@ fn binding(problem: &Problem, x: &[f64; 9]) -> Vec<String> {
             }
         }
     }
-    if let Some(f) =
-        figures_on(problem.design, &leg, &problem.reference, &problem.stroke, &problem.gear_parts, false)
-    {
+    if let Some(f) = figures_on(
+        problem.design,
+        &leg,
+        &problem.reference,
+        &problem.stroke,
+        &problem.gear_parts,
+        false,
+        &mut |_, _| {},
+    ) {
         for ((j, e), b) in
             crate::kinematics::Joint::DRIVEN.iter().zip(f.joints_rad).zip(problem.joint_bound_rad)
         {
