@@ -124,7 +124,7 @@ pub fn link_inertia(
     }
     let mut com = Vector2::zeros();
     for p in &parts {
-        com += p.mass_kg * f.local(layout.place(p, w).com);
+        com += p.mass_kg * f.local(layout.com_of(p, w));
     }
     com /= m;
     // Second moments in the plane (u, v) about the com, and the out-of-plane term.

@@ -151,11 +151,8 @@ impl Kinematics {
         let mut out = Vec::new();
         let angle = |p: &crate::parts::Part, w: &WorldPose| parts.place(p, w).angle_rad;
         for p in parts.parts.iter().filter(|p| p.mass_kg > 0.0) {
-            let (rm, r0, rp) = (
-                parts.place(p, &wm).com.coords,
-                parts.place(p, &w0).com.coords,
-                parts.place(p, &wp).com.coords,
-            );
+            let (rm, r0, rp) =
+                (parts.com_of(p, &wm).coords, parts.com_of(p, &w0).coords, parts.com_of(p, &wp).coords);
             let (am, a0, ap) = (angle(p, &wm), angle(p, &w0), angle(p, &wp));
             let (dm, dp) = (crate::numeric::wrap_pi(a0 - am), crate::numeric::wrap_pi(ap - a0));
             out.push(PartKin {

@@ -232,6 +232,15 @@ impl Parts {
         PartPlace { com: Point2::from((a.coords + b.coords) * 0.5), angle_rad: d.y.atan2(d.x) }
     }
 
+    /// A part's centre of mass at a pose: [`Parts::place`]'s, without its angle.
+    pub fn com_of(&self, p: &Part, w: &WorldPose) -> Point2<f64> {
+        if p.is_body() {
+            return Anchor::Cg.at(w, self.heel_m);
+        }
+        let (a, b) = (p.a.at(w, self.heel_m), p.b.at(w, self.heel_m));
+        Point2::from((a.coords + b.coords) * 0.5)
+    }
+
     /// The parts of one rigid body.
     pub fn of(&self, r: Rigid) -> impl Iterator<Item = &Part> {
         self.parts.iter().filter(move |p| p.rigid == r)
@@ -258,7 +267,7 @@ impl Parts {
         let (mut m, mut s) = (0.0, Vector2::zeros());
         for p in &self.parts {
             m += p.mass_kg;
-            s += p.mass_kg * self.place(p, w).com.coords;
+            s += p.mass_kg * self.com_of(p, w).coords;
         }
         Point2::from(s / m)
     }

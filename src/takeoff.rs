@@ -129,8 +129,8 @@ pub fn estimate_at(
             let (a, b) = (layout.place(p, &wp), layout.place(p, &wm));
             let jc = (a.com - b.com) / (2.0 * h);
             let ja = crate::numeric::wrap_pi(a.angle_rad - b.angle_rad) / (2.0 * h);
-            let com_ext = layout.place(p, &w_ext).com;
-            let dz = com_ext.y - layout.place(p, &w_cr).com.y;
+            let com_ext = layout.com_of(p, &w_ext);
+            let dz = com_ext.y - layout.com_of(p, &w_cr).y;
             terms.push((p.mass_kg, p.inertia_kgm2, jc, ja, dz));
             part_com_ext.push(com_ext);
         }

@@ -261,7 +261,7 @@ impl Table {
             let (mut s, mut p) = (Vector2::zeros(), Vector2::zeros());
             let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
             for part in &parts {
-                let r0 = full.place(part, &w0).com;
+                let r0 = full.com_of(part, &w0);
                 let (rp, ap) = place(&full, part, &wp);
                 let (rm, am) = place(&full, part, &wm);
                 let dr = (rp - rm) / (2.0 * fd);
@@ -275,7 +275,7 @@ impl Table {
             }
             let (mut fs, mut fa) = (Vector2::zeros(), 0.0);
             for part in full.parts.iter().filter(|p| p.mass_kg > 0.0) {
-                let r0 = full.place(part, &w0).com;
+                let r0 = full.com_of(part, &w0);
                 fs += part.mass_kg * r0.coords;
                 fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
             }
