@@ -387,7 +387,7 @@ impl<'a> Problem<'a> {
         // The interference penalty at its hips, in order: from the states the figures
         // solve the leg in where its hips are among theirs, else solved again.
         let mut interference = 0.0;
-        let mut intruded = Some(());
+        let mut placed = true;
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut each = |k: usize, st: &crate::kinematics::LinkageState| {
             if let Some(((layout, _, margin), at)) = shared
@@ -395,7 +395,7 @@ impl<'a> Problem<'a> {
             {
                 match layout.intrusion(&geometry_of_state(&leg, st, self.stroke.hips[k]), *margin) {
                     Some(d) => interference += d / self.d_ref_m,
-                    None => intruded = None,
+                    None => placed = false,
                 }
             }
         };
@@ -411,7 +411,7 @@ impl<'a> Problem<'a> {
         let Some(f) = figures else {
             return (INFEASIBLE, None, None);
         };
-        if intruded.is_none() {
+        if !placed {
             return (INFEASIBLE, None, None);
         }
         let joints: f64 = f.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum();
@@ -969,4 +969,44 @@ pub fn front(
     );
     points.extend(others);
     Front { points }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_penalty_from_the_figures_states_is_the_penalty_solved_again() {
+        // The interference penalty takes the leg's states at its hips from the figures'
+        // samples (k/24 = 2k/48 to the bit): the cost of every point is then the cost with
+        // the leg solved again at the penalty's hips, to the bit. Points about the rook's
+        // joints leg, moved by up to 10 % of d and 0.1 rad, so that some intrude.
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let reference = Reference::of(&design);
+        let settings = RefineSettings::default();
+        let goal = Goal::Objective(Objective::Body);
+        let shared = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
+        let mut solved_again =
+            Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
+        assert!(shared.interference_at_stroke.is_some(), "the penalty's hips are among the figures'");
+        solved_again.interference_at_stroke = None;
+        let x0 = choices(&an.linkage.fourbars);
+        let mut intruding = 0;
+        for k in 0..60 {
+            let mut x = x0;
+            for (i, v) in x.iter_mut().enumerate() {
+                let scale = if i % 3 == 1 { 0.1 } else { 0.1 * design.fourbars[i / 3].task.d_m };
+                *v += scale * ((k * 9 + i) as f64 * 0.618_033_988_75).fract().mul_add(2.0, -1.0);
+            }
+            let (a, b) = (shared.evaluate(&x), solved_again.evaluate(&x));
+            assert_eq!(a.0.to_bits(), b.0.to_bits(), "point {k}: {a:?} against {b:?}");
+            assert_eq!(a.2, b.2, "point {k}");
+            if a.2.is_some_and(|p| p.interference > 0.0) {
+                intruding += 1;
+            }
+        }
+        assert!(intruding > 0, "no point intrudes: the penalty is not tested");
+    }
 }

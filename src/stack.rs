@@ -20,11 +20,13 @@
 //!
 //! Of the assignments that do, it takes the one with the fewest layers, then the fewest
 //! plates and spacers (the first such in a fixed order of search), and numbers the layers so that
-//! the body bracket's first plate is layer 0. The depth-first search looks ahead (forward
-//! checking on bit masks): a branch ends once a part left has no layer that the parts set
-//! leave it, or the last part of a pin has no layer in which the pin's rule holds. That
-//! cuts only branches no stack completes: the stack is the plain search's. `[linkage.<fourbar>] layer` fixes that
+//! the body bracket's first plate is layer 0. `[linkage.<fourbar>] layer` fixes that
 //! four-bar's coupler's layer.
+//!
+//! The depth-first search looks ahead (forward checking on bit masks): a branch ends once
+//! a part left has no layer that the parts set leave it, or the last part of a pin has no
+//! layer in which the pin's rule holds. That cuts only branches no stack completes, so
+//! the stack is the plain search's, in far fewer nodes where there is none.
 //!
 //! Entry points: [`solve`], [`Stack`].
 
@@ -277,7 +279,6 @@ struct Solver<'a> {
     /// that cannot be completed, sooner than the checks alone would, and finds the same
     /// stack in fewer nodes. Off only to test that it does.
     look_ahead: bool,
-
     /// The parts whose layer is fixed relative to the body bracket's bar.
     fixed_bits: u128,
 }
@@ -408,7 +409,6 @@ impl Solver<'_> {
 
     fn search(&mut self, k: usize) {
         self.nodes += 1;
-
         if self.nodes > NODE_BUDGET {
             return;
         }
@@ -468,9 +468,10 @@ impl Solver<'_> {
         }
     }
 
-    /// Forward checking: whether every part not yet set still has a layer that the parts
-    /// set keep it out of nowhere (a part whose layer is fixed, in the one layer it may
-    /// take once the body bracket's bar is set).
+    /// Forward checking: whether every part not yet set still has a layer open to it (one
+    /// that no part set keeps it out of; for a part whose layer is fixed, the one layer it
+    /// may take once the body bracket's bar is set), and the last part unset of each check
+    /// a layer in which the check holds.
     fn every_part_has_a_layer(&mut self) -> bool {
         let open = !self.set & self.all_parts();
         let everywhere = self.blocked[..self.span as usize].iter().fold(u128::MAX, |m, b| m & b);
