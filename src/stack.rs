@@ -253,6 +253,10 @@ struct Solver<'a> {
     spacer_clashes: Vec<u32>,
     /// The pins, as [`pin_anchors`].
     anchors: Vec<Anchor>,
+    /// Each pin's rigid bodies that can put a plate on it (a part of theirs holds it).
+    pin_rigids: Vec<Vec<usize>>,
+    /// Each pin's rigid bodies that can meet its spacer (a part of theirs does).
+    spacer_rigids: Vec<Vec<usize>>,
     span: i64,
     layer: Vec<Option<i64>>,
     best: Option<(usize, Vec<i64>)>,
@@ -327,7 +331,7 @@ impl Solver<'_> {
     /// layer.
     fn pin_layers(&self, k: usize) -> Option<u32> {
         let (mut mask, mut count) = (0u32, 0u32);
-        for r in 0..self.rigids.len() {
+        for &r in &self.pin_rigids[k] {
             for l in bits(self.layers_of(r) as u128) {
                 if self.members(r, l as i64) & self.on_pin[k] != 0 {
                     mask |= 1 << l;
@@ -350,7 +354,9 @@ impl Solver<'_> {
 
     /// Whether pin `k`'s spacer in layer `g` keeps clear of the plates set there.
     fn spacer_clear(&self, k: usize, g: i64) -> bool {
-        (0..self.rigids.len())
+        self.spacer_rigids[k]
+            .iter()
+            .copied()
             .filter(|&r| self.layers_of(r) & 1 << g != 0)
             .all(|r| self.members(r, g) & self.spacer_meets[k] == 0)
     }
@@ -615,6 +621,12 @@ fn solve_with(
         })
         .collect();
     let fixed_bits = mask_of(&|i| fixed[i].is_some());
+    let pin_rigids: Vec<Vec<usize>> =
+        on_pin.iter().map(|&on| (0..rigids.len()).filter(|&r| parts_of[r] & on != 0).collect()).collect();
+    let spacer_rigids: Vec<Vec<usize>> = spacer_meets
+        .iter()
+        .map(|&meets| (0..rigids.len()).filter(|&r| parts_of[r] & meets != 0).collect())
+        .collect();
     let spacer_keeps_out: Vec<u128> =
         spacer_meets.iter().map(|&meets| mask_of(&|j| with_bar(j) & meets != 0)).collect();
     let pin_deps: Vec<u128> = (0..anchors.len())
@@ -637,6 +649,8 @@ fn solve_with(
         spacer_keeps_out,
         watched,
         anchors: anchors.clone(),
+        pin_rigids,
+        spacer_rigids,
         span: 1,
         layer: vec![None; n],
         best: None,
