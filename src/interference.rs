@@ -85,27 +85,6 @@ pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
     distance_apart(c1, c2).unwrap_or_else(|| distance_crossing(c1, c2))
 }
 
-/// How far apart two capsules' axis-aligned boxes are along the axis that parts them
-/// most (0 where the boxes overlap): at most the capsules' distance.
-#[inline]
-fn boxes_apart_m(c1: &Capsule, c2: &Capsule) -> f64 {
-    let (a, b) = (&c1.segment, &c2.segment);
-    let gap = |lo1: f64, hi1: f64, lo2: f64, hi2: f64| (lo2 - hi1).max(lo1 - hi2);
-    let x = gap(
-        a.a.x.min(a.b.x) - c1.radius,
-        a.a.x.max(a.b.x) + c1.radius,
-        b.a.x.min(b.b.x) - c2.radius,
-        b.a.x.max(b.b.x) + c2.radius,
-    );
-    let y = gap(
-        a.a.y.min(a.b.y) - c1.radius,
-        a.a.y.max(a.b.y) + c1.radius,
-        b.a.y.min(b.b.y) - c2.radius,
-        b.a.y.max(b.b.y) + c2.radius,
-    );
-    x.max(y).max(0.0)
-}
-
 /// [`distance_capsule_capsule`] while the centre lines are apart; `None` where they meet
 /// (then the capsules overlap: [`distance_crossing`]).
 #[inline]
@@ -449,12 +428,13 @@ impl Layout {
         let c = self.clearance_m + margin_m;
         let mut total = 0.0;
         for &(i, j) in &self.pairs {
-            // Two capsules whose boxes are further apart than c (by far more than any
-            // rounding) add exactly nothing: not measured.
-            if let (Placed::Capsule(x), Placed::Capsule(y)) = (&placed[i], &placed[j])
-                && boxes_apart_m(x, y) > c + 1e-12
-            {
-                continue;
+            // Two capsules whose bounding circles are further apart than c (by far more
+            // than any rounding) add exactly nothing: not measured.
+            if let (Placed::Capsule(x), Placed::Capsule(y)) = (&placed[i], &placed[j]) {
+                let ((ma, ra), (mb, rb)) = (bounding_circle(x), bounding_circle(y));
+                if (ma - mb).length() - ra - rb > c + 1e-12 {
+                    continue;
+                }
             }
             total += (c - self.distance(&placed[i], &placed[j])).max(0.0);
         }
