@@ -570,45 +570,39 @@ fn solve_with(
             _ => None,
         })
         .collect();
-    // A check is ready once every part that can put a plate on it is set.
-    let pos = |i: usize| order.iter().position(|&o| o == i).unwrap_or(0);
-    let last_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).map(pos).max().unwrap_or(0);
-    let mut ready: Vec<Vec<Check>> = vec![Vec::new(); n];
-    // Each check with the parts it depends on (every part of the bodies it touches), for
-    // the look-ahead.
-    let mut watched: Vec<(Check, u128)> = Vec::new();
-    let parts_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).fold(0u128, |m, i| m | 1 << i);
-    let anchors = pin_anchors(parts);
-    for (k, &a) in anchors.iter().enumerate() {
-        let touching: Vec<usize> = (0..rigids.len())
-            .filter(|&r| {
-                (0..n).any(|i| rigid_of[i] == r && parts.parts[i].pins.contains(&a))
-                    || base[r].is_some_and(|b| parts.parts[b].pins.contains(&a))
-            })
-            .collect();
-        let at = touching.iter().map(|&r| last_of_rigid(r)).max().unwrap_or(0);
-        ready[at].push(Check::Pin(k));
-        if n <= 128 {
-            watched.push((Check::Pin(k), touching.iter().fold(0, |m, &r| m | parts_of_rigid(r))));
-        }
-    }
-    for (r, rigid) in rigids.iter().enumerate() {
-        if single_pin(parts, *rigid) {
-            ready[last_of_rigid(r)].push(Check::Contiguous(r));
-            if n <= 128 {
-                watched.push((Check::Contiguous(r), parts_of_rigid(r)));
-            }
-        }
-    }
     if n > 128 {
         // More parts than the solver's masks hold: the parts' own layers.
         return build(design, parts, &rigids, parts.parts.iter().map(|p| p.layer).collect(), false);
     }
+    let anchors = pin_anchors(parts);
     let bit = |i: usize| 1u128 << i;
     let mask_of = |f: &dyn Fn(usize) -> bool| (0..n).filter(|&i| f(i)).fold(0u128, |m, i| m | bit(i));
     let parts_of: Vec<u128> = (0..rigids.len()).map(|r| mask_of(&|i| rigid_of[i] == r)).collect();
     let base_bit: Vec<u128> = base.iter().map(|b| b.map_or(0, bit)).collect();
     let on_pin: Vec<u128> = anchors.iter().map(|a| mask_of(&|i| parts.parts[i].pins.contains(a))).collect();
+    // The bodies that can put a plate on each pin (a part of theirs, their bar among
+    // them, holds it), and the parts the pin's check so depends on.
+    let pin_rigids: Vec<Vec<usize>> =
+        on_pin.iter().map(|&on| (0..rigids.len()).filter(|&r| parts_of[r] & on != 0).collect()).collect();
+    let pin_deps: Vec<u128> =
+        pin_rigids.iter().map(|rs| rs.iter().fold(0, |m, &r| m | parts_of[r])).collect();
+    // A check is ready once every part that can put a plate on it is set; the look-ahead
+    // watches each check with the parts it depends on.
+    let pos = |i: usize| order.iter().position(|&o| o == i).unwrap_or(0);
+    let last_of_rigid = |r: usize| (0..n).filter(|&i| rigid_of[i] == r).map(pos).max().unwrap_or(0);
+    let mut ready: Vec<Vec<Check>> = vec![Vec::new(); n];
+    let mut watched: Vec<(Check, u128)> = Vec::new();
+    for (k, rs) in pin_rigids.iter().enumerate() {
+        let at = rs.iter().map(|&r| last_of_rigid(r)).max().unwrap_or(0);
+        ready[at].push(Check::Pin(k));
+        watched.push((Check::Pin(k), pin_deps[k]));
+    }
+    for (r, rigid) in rigids.iter().enumerate() {
+        if single_pin(parts, *rigid) {
+            ready[last_of_rigid(r)].push(Check::Contiguous(r));
+            watched.push((Check::Contiguous(r), parts_of[r]));
+        }
+    }
     let shares_pin = |i: usize, j: usize| parts.parts[i].pins.iter().any(|x| parts.parts[j].pins.contains(x));
     let clashes: Vec<u128> = (0..n).map(|i| mask_of(&|j| shares_pin(i, j) || conflict(i, j))).collect();
     let spacer_meets: Vec<u128> = (0..anchors.len()).map(|k| mask_of(&|m| conflict(n + k, m))).collect();
@@ -621,17 +615,12 @@ fn solve_with(
         })
         .collect();
     let fixed_bits = mask_of(&|i| fixed[i].is_some());
-    let pin_rigids: Vec<Vec<usize>> =
-        on_pin.iter().map(|&on| (0..rigids.len()).filter(|&r| parts_of[r] & on != 0).collect()).collect();
     let spacer_rigids: Vec<Vec<usize>> = spacer_meets
         .iter()
         .map(|&meets| (0..rigids.len()).filter(|&r| parts_of[r] & meets != 0).collect())
         .collect();
     let spacer_keeps_out: Vec<u128> =
         spacer_meets.iter().map(|&meets| mask_of(&|j| with_bar(j) & meets != 0)).collect();
-    let pin_deps: Vec<u128> = (0..anchors.len())
-        .map(|k| watched.iter().find(|(c, _)| matches!(c, Check::Pin(j) if *j == k)).map_or(0, |w| w.1))
-        .collect();
     let spacer_clashes: Vec<u32> = (0..anchors.len())
         .map(|k| (0..anchors.len()).filter(|&j| j != k && conflict(n + k, n + j)).fold(0, |m, j| m | 1 << j))
         .collect();
