@@ -1249,7 +1249,8 @@ impl Report {
             ),
             "settles" => "It settles on its leg.".to_string(),
             "falls" => match l.grounded.as_deref() {
-                Some(part) if part != "body" && l.tips == "no" => {
+                // A fall that does not tip is a link come down (landing.rs).
+                Some(part) if l.tips == "no" => {
                     format!(
                         "It comes down onto {part}, where the simulation ends (its contacts are the heel and the toe tip)."
                     )

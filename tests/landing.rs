@@ -129,3 +129,31 @@ fn bad_landing_keys_name_their_key() {
         assert!(e.contains(key) && e.contains("rook.toml:"), "{e}");
     }
 }
+
+#[test]
+fn a_landing_that_folds_onto_a_link_ends_there_without_tipping() {
+    // Dropped 1 m with the toe pitched 5° up, the rook folds until a link (not the body)
+    // meets the ground, its pitch within the tipping limit: the landing `falls` there,
+    // does not tip, and the report names the part. Pitched 5° down it comes down onto
+    // its body, pitched past the limit: a fall forward. (Where a part meets the ground is
+    // the take-off's event, checked against MuJoCo in tests/clients/test_jump.py.)
+    let report_of = |pitch_deg: f64| {
+        let an = rook_with(&format!("\n[landing]\ndrop_height_m = 1.0\npitch_deg = {pitch_deg}\n"));
+        let files = synth::output_files(&an).unwrap();
+        let text = |name: &str| {
+            let f = files.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("{name}"));
+            String::from_utf8(f.bytes.clone()).unwrap()
+        };
+        let json: serde_json::Value = serde_json::from_str(&text("report.json")).unwrap();
+        (json["landing"].clone(), text("report.md"))
+    };
+    let (l, md) = report_of(5.0);
+    let part = l["grounded"].as_str().expect("a part comes down");
+    assert_ne!(part, "body");
+    assert_eq!((l["ending"].as_str(), l["tips"].as_str()), (Some("falls"), Some("no")), "{l}");
+    assert!(md.contains(&format!("It comes down onto {part}, where the simulation ends")), "{md}");
+    let (l, md) = report_of(-5.0);
+    assert_eq!(l["grounded"], "body", "{l}");
+    assert_eq!((l["ending"].as_str(), l["tips"].as_str()), (Some("falls"), Some("forward")), "{l}");
+    assert!(md.contains("It falls forward."), "{md}");
+}
