@@ -19,19 +19,27 @@ const ROOK_INITIAL: &str = include_str!("../templates/rook-initial.toml");
 /// The rook with some segment lengths changed (mm), as the client tests generate them.
 fn generated(changes: &[(&str, u32)]) -> String {
     let mut section = String::new();
-    ROOK.lines()
+    let mut changed = 0;
+    let text = ROOK
+        .lines()
         .map(|l| {
             if l.starts_with('[') {
-                section = l.to_string();
+                // A header may carry a comment: `[segments]          # mm`.
+                section = l.split_whitespace().next().unwrap_or("").to_string();
             }
             let key = l.split('=').next().unwrap_or("").trim();
             match changes.iter().find(|(k, _)| section == "[segments]" && *k == key) {
-                Some((k, v)) => format!("{k} = {v}"),
+                Some((k, v)) => {
+                    changed += 1;
+                    format!("{k} = {v}")
+                }
                 None => l.to_string(),
             }
         })
         .collect::<Vec<_>>()
-        .join("\n")
+        .join("\n");
+    assert_eq!(changed, changes.len(), "not every segment change applied: {changes:?}");
+    text
 }
 
 fn with_objective(text: &str, objective: &str) -> String {
