@@ -15,12 +15,16 @@
 //! Both postures stay exact (the construction), and the limits (link lengths, μ, no
 //! branch defect), the joint bound `max_error` and the interference rules (the sampled
 //! check of the whole leg with the search's margin) are exact penalties: a candidate is
-//! only taken when it breaks none of them. The search is Nelder–Mead over the nine
-//! choices from the `joints` leg (the `jump` objective from the `takeoff` optimum as
-//! well), restarted at shrinking steps; its figures are sampled at
-//! [`RefineSettings::samples`] hip angles and the result is re-measured on the dense
-//! verification by the pipeline, which keeps the `joints` leg when the refined one is
-//! not better on its own figure or breaks a check the `joints` leg passes. The take-off
+//! only taken when it breaks none of them. The search is a block search (each four-bar's
+//! three choices over a grid, then Nelder–Mead, the others held), then Nelder–Mead over
+//! the nine choices from the `joints` leg (the `jump` objective from the `takeoff`
+//! optimum as well, without the block search), restarted at shrinking steps. Each
+//! Nelder–Mead evaluation stops once its cost is known to be past what the simplex
+//! needs ([`crate::numeric::nelder_mead_bounded`]: the same run, point for point). Its
+//! figures are sampled at [`RefineSettings::samples`] hip angles and the result is
+//! re-measured on the dense verification by the pipeline, which keeps the `joints` leg
+//! when the refined one is not better on its own figure or breaks a check the `joints`
+//! leg passes. The take-off
 //! condition of the `takeoff` objective is the mixed position–velocity one: exact at
 //! both postures, the instantaneous ratios at the extended posture as the gear model's,
 //! which makes the toe-flat take-off vector the gear model's; where a bound stops it,
@@ -37,7 +41,7 @@ use crate::interference::{Layout, geometry_of_state, linkage_geometry};
 use crate::kinematics::FOURBARS;
 use crate::kinematics::LegLinkage;
 use crate::kinematics::pose;
-use crate::numeric::nelder_mead;
+use crate::numeric::nelder_mead_bounded;
 use crate::numeric::wrap_pi;
 use crate::parts::Parts;
 use crate::synthesis::{Choice, Limits, Synthesised, Task, construct, grid_choices, violation};
@@ -156,28 +160,55 @@ impl Stroke {
         }
     }
 
-    /// Joint errors, Cg and pitch deviations; `None` where the leg fails to assemble.
-    /// `each(k, state)` sees the leg's state at each hip `hips[k]`, in order.
+    /// Joint errors, Cg and pitch deviations, hip by hip. `each(k, state, so_far)` sees
+    /// the leg's state at each hip `hips[k]`, in order, with what the hips up to `k` have
+    /// measured, and ends the stroke there by returning `false`. The Cg and pitch
+    /// deviations are only measured when `body` is set (NaN otherwise).
     fn measure(
         &self,
         design: &Design,
         leg: &LegLinkage,
-        each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState),
-    ) -> Option<([f64; 3], f64, f64)> {
-        let mut worst = [0.0_f64; 3];
-        let (mut cg, mut pitch) = (0.0_f64, 0.0_f64);
+        body: bool,
+        each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState, &SoFar) -> bool,
+    ) -> Result<SoFar, Cut> {
+        let mut m = SoFar { joints_rad: [0.0; 3], cg_m: 0.0, pitch_rad: 0.0 };
         for (k, &h) in self.hips.iter().enumerate() {
-            let st = leg.solve(h)?;
-            each(k, &st);
+            let st = leg.solve(h).ok_or(Cut::Unassembled)?;
             for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
-                worst[i] = worst[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
+                m.joints_rad[i] = m.joints_rad[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
             }
-            let p = pose(&design.segments, &st.posture);
-            cg = cg.max((p.cg - self.gear_cg[k]).norm());
-            pitch = pitch.max(wrap_pi(p.dir.body_rad - self.gear_body[k]).abs());
+            if body {
+                let p = pose(&design.segments, &st.posture);
+                m.cg_m = m.cg_m.max((p.cg - self.gear_cg[k]).norm());
+                m.pitch_rad = m.pitch_rad.max(wrap_pi(p.dir.body_rad - self.gear_body[k]).abs());
+            }
+            if !each(k, &st, &m) {
+                return Err(Cut::Stopped);
+            }
         }
-        Some((worst, cg, pitch))
+        if !body {
+            (m.cg_m, m.pitch_rad) = (f64::NAN, f64::NAN);
+        }
+        Ok(m)
     }
+}
+
+/// What a stroke has measured up to a hip: the largest joint errors, rad, Cg distance, m,
+/// and body pitch difference, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SoFar {
+    joints_rad: [f64; 3],
+    cg_m: f64,
+    pitch_rad: f64,
+}
+
+/// Why a stroke's measurement ended before its last hip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Cut {
+    /// The leg does not assemble at a hip.
+    Unassembled,
+    /// The caller ended it.
+    Stopped,
 }
 
 /// The figures of a leg against the gear model at `samples` hip intervals; the
@@ -195,9 +226,25 @@ pub fn figures(
         reference,
         &Stroke::new(design, samples),
         &Parts::for_gear(design),
-        simulate,
-        &mut |_, _| {},
+        Wants { body: true, toe_flat: true, simulated: simulate },
     )
+}
+
+/// Which of a leg's figures to measure; the joint errors always are. A figure left out
+/// is NaN (the Cg and pitch deviations) or `None` (the take-offs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wants {
+    /// The Cg and pitch deviations.
+    body: bool,
+    /// The toe-flat take-off.
+    toe_flat: bool,
+    /// The simulated take-off (it costs a simulation).
+    simulated: bool,
+}
+
+impl Wants {
+    /// The joint errors alone.
+    const JOINTS: Wants = Wants { body: false, toe_flat: false, simulated: false };
 }
 
 fn figures_on(
@@ -206,26 +253,36 @@ fn figures_on(
     reference: &Reference,
     stroke: &Stroke,
     gear_parts: &Parts,
-    simulate: bool,
-    each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState),
+    wants: Wants,
 ) -> Option<Figures> {
-    let (joints_rad, cg, pitch) = stroke.measure(design, leg, each)?;
+    let m = stroke.measure(design, leg, wants.body, &mut |_, _, _| true).ok()?;
+    Some(Figures {
+        joints_rad: m.joints_rad,
+        cg_deviation_m: m.cg_m,
+        pitch_deviation_rad: m.pitch_rad,
+        toe_flat: if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
+        simulated: if wants.simulated { simulated_of(design, leg, reference) } else { None },
+    })
+}
+
+/// The toe-flat take-off against the gear model's: (V⁻ error %, direction error °).
+fn toe_flat_of(
+    design: &Design,
+    leg: &LegLinkage,
+    reference: &Reference,
+    gear_parts: &Parts,
+) -> Option<(f64, f64)> {
     // The massless toe-flat estimate's V⁻ does not depend on the parts (only ω⁺ does).
-    let toe_flat = match (reference.toe_flat, estimate(design, Kinematics::Linkage(leg), gear_parts, false)) {
-        (Some((v0, a0)), Some(t)) => {
-            Some(((t.speed_minus_mps / v0 - 1.0) * 100.0, wrap_deg(t.angle_deg - a0)))
-        }
-        _ => None,
-    };
-    let simulated = if simulate {
-        match (reference.simulated, simulated(design, Some(leg))) {
-            (Some((v0, a0)), Some((v, a))) => Some(((v / v0 - 1.0) * 100.0, wrap_deg(a - a0))),
-            _ => None,
-        }
-    } else {
-        None
-    };
-    Some(Figures { joints_rad, cg_deviation_m: cg, pitch_deviation_rad: pitch, toe_flat, simulated })
+    let (v0, a0) = reference.toe_flat?;
+    let t = estimate(design, Kinematics::Linkage(leg), gear_parts, false)?;
+    Some(((t.speed_minus_mps / v0 - 1.0) * 100.0, wrap_deg(t.angle_deg - a0)))
+}
+
+/// The simulated take-off against the gear model's: (speed error %, angle error °).
+fn simulated_of(design: &Design, leg: &LegLinkage, reference: &Reference) -> Option<(f64, f64)> {
+    let (v0, a0) = reference.simulated?;
+    let (v, a) = simulated(design, Some(leg))?;
+    Some(((v / v0 - 1.0) * 100.0, wrap_deg(a - a0)))
 }
 
 fn wrap_deg(x: f64) -> f64 {
@@ -252,6 +309,20 @@ impl Goal {
 
     fn simulates(self) -> bool {
         matches!(self, Goal::Objective(Objective::Jump) | Goal::SimulatedAngle)
+    }
+
+    /// The figures [`Goal::figure`] reads.
+    fn wants(self) -> Wants {
+        match self {
+            Goal::Objective(Objective::Joints) => Wants::JOINTS,
+            Goal::Objective(Objective::Body) => Wants { body: true, ..Wants::JOINTS },
+            Goal::Objective(Objective::Takeoff) | Goal::ToeFlatDirection => {
+                Wants { toe_flat: true, ..Wants::JOINTS }
+            }
+            Goal::Objective(Objective::Jump) | Goal::SimulatedAngle => {
+                Wants { simulated: true, ..Wants::JOINTS }
+            }
+        }
     }
 }
 
@@ -342,15 +413,8 @@ impl<'a> Problem<'a> {
     /// over the bound may stay as far over it, limits and interference as far off.
     fn allow(&mut self, x0: &[f64; 9]) {
         if let Some(leg) = self.leg(x0)
-            && let Some(f) = figures_on(
-                self.design,
-                &leg,
-                &self.reference,
-                &self.stroke,
-                &self.gear_parts,
-                false,
-                &mut |_, _| {},
-            )
+            && let Some(f) =
+                figures_on(self.design, &leg, &self.reference, &self.stroke, &self.gear_parts, Wants::JOINTS)
         {
             for i in 0..3 {
                 self.joint_bound_rad[i] = self.joint_bound_rad[i].max(f.joints_rad[i] + 1e-9);
@@ -376,6 +440,17 @@ impl<'a> Problem<'a> {
 
     /// (cost, figure, penalty); the figure is `None` for a candidate that cannot be measured.
     fn evaluate(&self, x: &[f64; 9]) -> (f64, Option<f64>, Option<Penalty>) {
+        self.evaluate_until(x, f64::INFINITY)
+    }
+
+    /// [`Problem::evaluate`] for [`nelder_mead_bounded`]: once a lower bound of the cost
+    /// reaches `above` (when `above` ≤ [`INFEASIBLE`]), it stops and returns that bound,
+    /// with no figure and no penalty. The bound is the figure and the penalties of the
+    /// hips measured so far (each a largest value or a sum of terms ≥ 0, so it can only
+    /// grow, in floating point too); the toe-flat take-off is measured before the stroke,
+    /// the simulated one after it. The cost of a candidate it does not stop at is the same
+    /// bits as the whole evaluation's.
+    fn evaluate_until(&self, x: &[f64; 9], above: f64) -> (f64, Option<f64>, Option<Penalty>) {
         let Some(leg) = self.leg(x) else { return (INFEASIBLE * 10.0, None, None) };
         let mut limits = 0.0;
         for (s, lim) in leg.fourbars.iter().zip(&self.limits) {
@@ -384,37 +459,63 @@ impl<'a> Problem<'a> {
                 None => return (INFEASIBLE, None, None),
             }
         }
+        let limits = (limits - self.allowance.0).max(0.0);
+        let wants = self.goal.wants();
+        let toe_flat = if wants.toe_flat {
+            toe_flat_of(self.design, &leg, &self.reference, &self.gear_parts)
+        } else {
+            None
+        };
+        let partial = |m: &SoFar, simulated: Option<(f64, f64)>| Figures {
+            joints_rad: m.joints_rad,
+            cg_deviation_m: m.cg_m,
+            pitch_deviation_rad: m.pitch_rad,
+            toe_flat,
+            simulated,
+        };
+        let penalty = |m: &SoFar, interference: f64| Penalty {
+            limits,
+            joints: m.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum(),
+            interference: (interference - self.allowance.1).max(0.0),
+        };
+        // A figure that is undefined (no lift-off) costs as much as a large error; before
+        // the simulation, the simulated figure is only known to be ≥ 0.
+        let cost = |figure: Option<f64>, p: &Penalty| figure.unwrap_or(1e3) + WEIGHT * p.total();
+        let floor = |m: &SoFar, interference: f64| {
+            let figure = if wants.simulated { Some(0.0) } else { self.goal.figure(&partial(m, None)) };
+            cost(figure, &penalty(m, interference))
+        };
+        let stops = above <= INFEASIBLE;
         // The interference penalty at its hips, in order: from the states the figures
         // solve the leg in where its hips are among theirs, else solved again.
         let mut interference = 0.0;
-        let mut placed = true;
+        let (mut placed, mut bound) = (true, f64::NAN);
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
-        let mut each = |k: usize, st: &crate::kinematics::LinkageState| {
+        let mut each = |k: usize, st: &crate::kinematics::LinkageState, m: &SoFar| {
             if let Some(((layout, _, margin), at)) = shared
                 && at[k]
             {
                 match layout.intrusion(&geometry_of_state(&leg, st, self.stroke.hips[k]), *margin) {
                     Some(d) => interference += d / self.d_ref_m,
-                    None => placed = false,
+                    None => {
+                        placed = false;
+                        return false;
+                    }
                 }
             }
+            if stops {
+                bound = floor(m, interference);
+                if bound >= above {
+                    return false;
+                }
+            }
+            true
         };
-        let figures = figures_on(
-            self.design,
-            &leg,
-            &self.reference,
-            &self.stroke,
-            &self.gear_parts,
-            self.goal.simulates(),
-            &mut each,
-        );
-        let Some(f) = figures else {
-            return (INFEASIBLE, None, None);
+        let m = match self.stroke.measure(self.design, &leg, wants.body, &mut each) {
+            Ok(m) => m,
+            Err(Cut::Stopped) if placed => return (bound, None, None),
+            Err(_) => return (INFEASIBLE, None, None),
         };
-        if !placed {
-            return (INFEASIBLE, None, None);
-        }
-        let joints: f64 = f.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum();
         if let Some((layout, hips, margin)) = &self.interference
             && shared.is_none()
         {
@@ -425,14 +526,16 @@ impl<'a> Problem<'a> {
                 }
             }
         }
-        let p = Penalty {
-            limits: (limits - self.allowance.0).max(0.0),
-            joints,
-            interference: (interference - self.allowance.1).max(0.0),
-        };
-        // A figure that is undefined (no lift-off) costs as much as a large error.
-        let figure = self.goal.figure(&f);
-        (figure.unwrap_or(1e3) + WEIGHT * p.total(), figure, Some(p))
+        if wants.simulated && stops {
+            let bound = floor(&m, interference);
+            if bound >= above {
+                return (bound, None, None);
+            }
+        }
+        let simulated = if wants.simulated { simulated_of(self.design, &leg, &self.reference) } else { None };
+        let p = penalty(&m, interference);
+        let figure = self.goal.figure(&partial(&m, simulated));
+        (cost(figure, &p), figure, Some(p))
     }
 
     /// Block coordinate search: each four-bar in turn, the others held, searched
@@ -484,10 +587,10 @@ impl<'a> Problem<'a> {
                 let runs: Vec<([f64; 3], f64, usize)> = from
                     .par_iter()
                     .map(|b| {
-                        let mut f = |y: &[f64; 3]| self.evaluate(&with(*y)).0;
-                        let (y, c, n) = nelder_mead(&mut f, *b, step, 400);
+                        let mut f = |y: &[f64; 3], above: f64| self.evaluate_until(&with(*y), above).0;
+                        let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, 400);
                         let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
-                        let (y2, c2, n2) = nelder_mead(&mut f, y, small, 200);
+                        let (y2, c2, n2) = nelder_mead_bounded(&mut f, y, small, 200);
                         if c2 < c { (y2, c2, n + n2) } else { (y, c, n + n2) }
                     })
                     .collect();
@@ -517,8 +620,8 @@ impl<'a> Problem<'a> {
 
     /// Nelder–Mead from x0, restarted at shrinking steps; (best point, its cost, evaluations).
     fn minimise(&self, x0: [f64; 9], evals_per_stage: usize, scales: &[f64]) -> ([f64; 9], f64, usize) {
-        let mut f = |x: &[f64; 9]| self.evaluate(x).0;
-        let (mut x, mut v) = (x0, f(&x0));
+        let mut f = |x: &[f64; 9], above: f64| self.evaluate_until(x, above).0;
+        let (mut x, mut v) = (x0, f(&x0, f64::INFINITY));
         let mut evals = 1;
         for &scale in scales {
             let mut step = [0.0; 9];
@@ -528,7 +631,7 @@ impl<'a> Problem<'a> {
                 step[3 * i + 1] = scale;
                 step[3 * i + 2] = scale * d;
             }
-            let (xn, vn, n) = nelder_mead(&mut f, x, step, evals_per_stage);
+            let (xn, vn, n) = nelder_mead_bounded(&mut f, x, step, evals_per_stage);
             evals += n;
             if vn < v {
                 x = xn;
@@ -795,8 +898,7 @@ fn binding(problem: &Problem, x: &[f64; 9]) -> Vec<String> {
         &problem.reference,
         &problem.stroke,
         &problem.gear_parts,
-        false,
-        &mut |_, _| {},
+        Wants::JOINTS,
     ) {
         for ((j, e), b) in
             crate::kinematics::Joint::DRIVEN.iter().zip(f.joints_rad).zip(problem.joint_bound_rad)
@@ -994,13 +1096,8 @@ mod tests {
         solved_again.interference_at_stroke = None;
         let x0 = choices(&an.linkage.fourbars);
         let mut intruding = 0;
-        for k in 0..60 {
-            let mut x = x0;
-            for (i, v) in x.iter_mut().enumerate() {
-                let scale = if i % 3 == 1 { 0.1 } else { 0.1 * design.fourbars[i / 3].task.d_m };
-                *v += scale * ((k * 9 + i) as f64 * 0.618_033_988_75).fract().mul_add(2.0, -1.0);
-            }
-            let (a, b) = (shared.evaluate(&x), solved_again.evaluate(&x));
+        for (k, x) in points_about(&design, &x0, 60, 0.1).iter().enumerate() {
+            let (a, b) = (shared.evaluate(x), solved_again.evaluate(x));
             assert_eq!(a.0.to_bits(), b.0.to_bits(), "point {k}: {a:?} against {b:?}");
             assert_eq!(a.2, b.2, "point {k}");
             if a.2.is_some_and(|p| p.interference > 0.0) {
@@ -1008,5 +1105,83 @@ mod tests {
             }
         }
         assert!(intruding > 0, "no point intrudes: the penalty is not tested");
+    }
+
+    /// Points about the rook's joints leg, moved by up to `by` of d and `by` rad.
+    fn points_about(design: &Design, x0: &[f64; 9], n: usize, by: f64) -> Vec<[f64; 9]> {
+        (0..n)
+            .map(|k| {
+                let mut x = *x0;
+                for (i, v) in x.iter_mut().enumerate() {
+                    let scale = if i % 3 == 1 { by } else { by * design.fourbars[i / 3].task.d_m };
+                    *v += scale * ((k * 9 + i) as f64 * 0.618_033_988_75).fract().mul_add(2.0, -1.0);
+                }
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_stopped_evaluation_bounds_the_cost_and_one_that_runs_on_is_the_cost() {
+        // The contract of numeric::nelder_mead_bounded, which makes its runs the plain
+        // Nelder–Mead's point for point: asked with `above`, an evaluation returns either
+        // the cost itself (the same bits) or a value ≥ `above` that is at most the cost.
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let reference = Reference::of(&design);
+        let settings = RefineSettings::default();
+        let x0 = choices(&an.linkage.fourbars);
+        let goals = [
+            (Goal::Objective(Objective::Body), 40),
+            (Goal::Objective(Objective::Takeoff), 40),
+            (Goal::ToeFlatDirection, 20),
+            (Goal::Objective(Objective::Jump), 6),
+        ];
+        for (goal, n) in goals {
+            let problem = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
+            let (mut stopped, mut ran) = (0, 0);
+            for (k, x) in points_about(&design, &x0, n, 0.05).iter().enumerate() {
+                let full = problem.evaluate(x);
+                for f in [0.0, 0.5, 0.9, 0.999, 1.0, 1.001, 2.0, f64::INFINITY] {
+                    let above = full.0 * f;
+                    let cut = problem.evaluate_until(x, above);
+                    if full.2.is_some() && cut.2.is_none() {
+                        assert!(
+                            cut.0 >= above && cut.0 <= full.0,
+                            "{goal:?} point {k}: {cut:?}, {above}, {full:?}"
+                        );
+                        stopped += 1;
+                    } else {
+                        assert_eq!(cut.0.to_bits(), full.0.to_bits(), "{goal:?} point {k} at {above}");
+                        assert_eq!((cut.1, cut.2), (full.1, full.2), "{goal:?} point {k}");
+                        ran += 1;
+                    }
+                }
+            }
+            assert!(stopped > 0 && ran > 0, "{goal:?}: {stopped} stopped, {ran} ran on");
+        }
+    }
+
+    #[test]
+    fn the_bounded_search_is_the_plain_search_point_for_point() {
+        // Nelder–Mead over the stopping evaluation against Nelder–Mead over the whole one,
+        // from the rook's joints leg for the body objective: the same point, to the bit.
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let reference = Reference::of(&design);
+        let settings = RefineSettings::default();
+        let goal = Goal::Objective(Objective::Body);
+        let problem = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
+        let x0 = choices(&an.linkage.fourbars);
+        let step: [f64; 9] =
+            std::array::from_fn(|i| if i % 3 == 1 { 0.05 } else { 0.05 * design.fourbars[i / 3].task.d_m });
+        let plain = crate::numeric::nelder_mead(&mut |x: &[f64; 9]| problem.evaluate(x).0, x0, step, 400);
+        let bounded =
+            nelder_mead_bounded(&mut |x: &[f64; 9], above| problem.evaluate_until(x, above).0, x0, step, 400);
+        assert_eq!(plain.0.map(f64::to_bits), bounded.0.map(f64::to_bits));
+        assert_eq!((plain.1.to_bits(), plain.2), (bounded.1.to_bits(), bounded.2));
+        assert!(plain.1 < problem.evaluate(&x0).0, "the search moved nowhere: the test tests nothing");
     }
 }
