@@ -79,14 +79,14 @@ pub fn distance_segment_segment(a0: Vector, a1: Vector, b0: Vector, b1: Vector) 
 
 /// Signed distance between two capsules of radii `r1`, `r2` (negative when they overlap),
 /// in closed form: apart, the centre lines' distance less the radii; crossing, less the
-/// radii and the centre lines' penetration depth ([`distance_crossing`]).
+/// radii and the centre lines' penetration depth (`distance_crossing`).
 #[inline]
 pub fn distance_capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
     distance_apart(c1, c2).unwrap_or_else(|| distance_crossing(c1, c2))
 }
 
 /// [`distance_capsule_capsule`] while the centre lines are apart; `None` where they meet
-/// (then the capsules overlap: [`distance_crossing`]).
+/// (then the capsules overlap: `distance_crossing`).
 #[inline]
 fn distance_apart(c1: &Capsule, c2: &Capsule) -> Option<f64> {
     let d = distance_segment_segment(c1.segment.a, c1.segment.b, c2.segment.a, c2.segment.b);

@@ -547,7 +547,7 @@ pub const MAX_KNEE_TRIES: usize = 3;
 pub const MAX_OPTIONS: usize = 3;
 
 /// The share of `max_link` of the tighter design whose legs are candidates too when the
-/// knee four-bar had to be steered clear of the leg (see [`candidate_legs`]).
+/// knee four-bar had to be steered clear of the leg (see `candidate_legs`).
 pub const RUNG: f64 = 0.8;
 
 /// How many of the legs of the candidate sets are checked whole, best tally first,
@@ -824,7 +824,7 @@ pub fn analyse(design: &Design, opts: &Options) -> Result<Analysis, PipelineErro
 /// the rest of the analysis still to make. With `memo`, the unconstrained searches are
 /// taken from it where it holds them (a study's earlier points), and kept in it. With
 /// `[linkage] paired`, the leg is made from the four-bars' candidate sets
-/// ([`candidate_legs`]); without, from each four-bar's own best.
+/// (`candidate_legs`); without, from each four-bar's own best.
 pub fn search(
     design: &Design,
     opts: &Options,
@@ -834,7 +834,7 @@ pub fn search(
 }
 
 /// [`search`] with `[linkage] paired`: the leg from the four-bars' candidate sets (see
-/// [`candidate_legs`]).
+/// `candidate_legs`).
 fn search_paired(
     design: &Design,
     opts: &Options,

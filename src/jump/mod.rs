@@ -90,21 +90,48 @@ struct Spline {
     m: Vec<f64>,
 }
 
+/// The forward sweep's coefficients of a natural spline's tridiagonal system (Thomas
+/// algorithm), which depend on the node count alone: made once for a table's columns.
+struct Sweep {
+    /// The sweep's super-diagonal coefficients.
+    c: Vec<f64>,
+    /// Its pivots.
+    den: Vec<f64>,
+}
+
+impl Sweep {
+    fn new(n: usize) -> Sweep {
+        let k = n.saturating_sub(2);
+        let (mut c, mut den) = (vec![0.0; k], vec![0.0; k]);
+        for i in 0..k {
+            let (a, b, cc) = (if i == 0 { 0.0 } else { 1.0 }, 4.0, if i + 1 == k { 0.0 } else { 1.0 });
+            den[i] = b - a * if i == 0 { 0.0 } else { c[i - 1] };
+            c[i] = cc / den[i];
+        }
+        Sweep { c, den }
+    }
+}
+
 impl Spline {
+    #[cfg(test)]
     fn new(x0: f64, h: f64, y: Vec<f64>) -> Spline {
+        Spline::on(&Sweep::new(y.len()), x0, h, y)
+    }
+
+    /// The spline through `y` at nodes `x0 + k h`, with the sweep of `y.len()` nodes.
+    fn on(sweep: &Sweep, x0: f64, h: f64, y: Vec<f64>) -> Spline {
         let n = y.len();
         let mut m = vec![0.0; n];
         if n > 2 {
             // Tridiagonal system for the second derivatives (Thomas algorithm).
             let k = n - 2;
-            let mut c = vec![0.0; k];
+            let (c, den) = (&sweep.c, &sweep.den);
+            debug_assert_eq!(c.len(), k);
             let mut d = vec![0.0; k];
             for i in 0..k {
                 let rhs = 6.0 * (y[i + 2] - 2.0 * y[i + 1] + y[i]) / (h * h);
-                let (a, b, cc) = (if i == 0 { 0.0 } else { 1.0 }, 4.0, if i + 1 == k { 0.0 } else { 1.0 });
-                let den = b - a * if i == 0 { 0.0 } else { c[i - 1] };
-                c[i] = cc / den;
-                d[i] = (rhs - a * if i == 0 { 0.0 } else { d[i - 1] }) / den;
+                let a = if i == 0 { 0.0 } else { 1.0 };
+                d[i] = (rhs - a * if i == 0 { 0.0 } else { d[i - 1] }) / den[i];
             }
             for i in (0..k).rev() {
                 m[i + 1] = d[i] - if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
@@ -273,11 +300,16 @@ impl Table {
                 b += m * (r0.x * dr.y - r0.y * dr.x) + part.inertia_kgm2 * da;
                 c += m * dr.norm_squared() + part.inertia_kgm2 * da * da;
             }
+            // Every part's: a massed table's own sums (the same parts in the same order).
             let (mut fs, mut fa) = (Vector2::zeros(), 0.0);
-            for part in full.parts.iter().filter(|p| p.mass_kg > 0.0) {
-                let r0 = full.com_of(part, &w0);
-                fs += part.mass_kg * r0.coords;
-                fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
+            if massed {
+                (fs, fa) = (s, a);
+            } else {
+                for part in full.parts.iter().filter(|p| p.mass_kg > 0.0) {
+                    let r0 = full.com_of(part, &w0);
+                    fs += part.mass_kg * r0.coords;
+                    fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
+                }
             }
             let mut vals = vec![
                 s.x,
@@ -328,7 +360,8 @@ impl Table {
         // The crouch and the extended posture must both be inside the assembled range.
         world_at(design, model, hc)?;
         world_at(design, model, he)?;
-        let sp = |i: usize| Spline::new(lo, step, cols[i].clone());
+        let sweep = Sweep::new(n);
+        let sp = |i: usize| Spline::on(&sweep, lo, step, cols[i].clone());
         let mut outlines: Vec<Outline> = capsules
             .iter()
             .enumerate()
