@@ -364,22 +364,21 @@ impl Layout {
     }
 
     fn place(&self, g: &LegGeometry) -> Option<Vec<Placed>> {
-        self.parts
-            .iter()
-            .map(|p| match p.place {
+        // Pushed into a vector of the final size: collecting into `Option<Vec>` cannot
+        // know it and grows the vector as it goes.
+        let mut placed = Vec::with_capacity(self.parts.len());
+        for p in &self.parts {
+            placed.push(match p.place {
                 Where::Link(a, b) => {
                     let (a, b) = (g.point(a)?, g.point(b)?);
-                    Some(Placed::Capsule(Capsule::new(
-                        Vector::new(a.x, a.y),
-                        Vector::new(b.x, b.y),
-                        self.radius_m,
-                    )))
+                    Placed::Capsule(Capsule::new(Vector::new(a.x, a.y), Vector::new(b.x, b.y), self.radius_m))
                 }
                 Where::BodyOutline => {
-                    Some(Placed::Outline(Pose::new(Vector::new(g.leg.cg.x, g.leg.cg.y), g.leg.dir.body_rad)))
+                    Placed::Outline(Pose::new(Vector::new(g.leg.cg.x, g.leg.cg.y), g.leg.dir.body_rad))
                 }
-            })
-            .collect()
+            });
+        }
+        Some(placed)
     }
 
     fn vertices(&self, placed: &Placed, out: &mut Vec<Point2<f64>>) {

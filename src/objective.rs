@@ -161,27 +161,25 @@ impl Stroke {
     }
 
     /// Joint errors, Cg and pitch deviations, hip by hip. `each(k, state, so_far)` sees
-    /// the leg's state at each hip `hips[k]`, in order, with what the hips up to `k` have
-    /// measured, and ends the stroke there by returning `false`. The Cg and pitch
-    /// deviations are only measured when `body` is set (NaN otherwise).
+    /// the leg's state at each hip `hips[k]`, in the order `order` gives (every index
+    /// once; `None`: in order), with what the hips visited so far have measured, and ends
+    /// the stroke there by returning `false`. The figures are largest values, so the
+    /// order does not change a bit of them. The Cg and pitch deviations are only measured
+    /// when `body` is set (NaN otherwise).
     fn measure(
         &self,
         design: &Design,
         leg: &LegLinkage,
         body: bool,
+        order: Option<&[usize]>,
         each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState, &SoFar) -> bool,
     ) -> Result<SoFar, Cut> {
-        let mut m = SoFar { joints_rad: [0.0; 3], cg_m: 0.0, pitch_rad: 0.0 };
-        for (k, &h) in self.hips.iter().enumerate() {
-            let st = leg.solve(h).ok_or(Cut::Unassembled)?;
-            for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
-                m.joints_rad[i] = m.joints_rad[i].max((st.posture.get(j) - self.ideal[k].get(j)).abs());
-            }
-            if body {
-                let p = pose(&design.segments, &st.posture);
-                m.cg_m = m.cg_m.max((p.cg - self.gear_cg[k]).norm());
-                m.pitch_rad = m.pitch_rad.max(wrap_pi(p.dir.body_rad - self.gear_body[k]).abs());
-            }
+        let mut m = SoFar::NONE;
+        let n = self.hips.len();
+        for j in 0..n {
+            let k = order.map_or(j, |o| o[j]);
+            let st = leg.solve(self.hips[k]).ok_or(Cut::Unassembled)?;
+            m = m.and(&self.at(design, k, &st, body));
             if !each(k, &st, &m) {
                 return Err(Cut::Stopped);
             }
@@ -190,6 +188,20 @@ impl Stroke {
             (m.cg_m, m.pitch_rad) = (f64::NAN, f64::NAN);
         }
         Ok(m)
+    }
+
+    /// What hip `hips[k]` alone measures of a leg in state `st`.
+    fn at(&self, design: &Design, k: usize, st: &crate::kinematics::LinkageState, body: bool) -> SoFar {
+        let mut m = SoFar::NONE;
+        for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
+            m.joints_rad[i] = (st.posture.get(j) - self.ideal[k].get(j)).abs();
+        }
+        if body {
+            let p = pose(&design.segments, &st.posture);
+            m.cg_m = (p.cg - self.gear_cg[k]).norm();
+            m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
+        }
+        m
     }
 }
 
@@ -200,6 +212,20 @@ struct SoFar {
     joints_rad: [f64; 3],
     cg_m: f64,
     pitch_rad: f64,
+}
+
+impl SoFar {
+    /// Nothing measured yet.
+    const NONE: SoFar = SoFar { joints_rad: [0.0; 3], cg_m: 0.0, pitch_rad: 0.0 };
+
+    /// The largest of each figure of the two (`f64::max`: the same bits in either order).
+    fn and(&self, o: &SoFar) -> SoFar {
+        SoFar {
+            joints_rad: std::array::from_fn(|i| self.joints_rad[i].max(o.joints_rad[i])),
+            cg_m: self.cg_m.max(o.cg_m),
+            pitch_rad: self.pitch_rad.max(o.pitch_rad),
+        }
+    }
 }
 
 /// Why a stroke's measurement ended before its last hip.
@@ -255,7 +281,7 @@ fn figures_on(
     gear_parts: &Parts,
     wants: Wants,
 ) -> Option<Figures> {
-    let m = stroke.measure(design, leg, wants.body, &mut |_, _, _| true).ok()?;
+    let m = stroke.measure(design, leg, wants.body, None, &mut |_, _, _| true).ok()?;
     Some(Figures {
         joints_rad: m.joints_rad,
         cg_deviation_m: m.cg_m,
@@ -347,6 +373,23 @@ impl Penalty {
 const WEIGHT: f64 = 1e4;
 /// Cost of a candidate that cannot be built or does not assemble.
 const INFEASIBLE: f64 = 1e7;
+
+/// The figures of what a stroke has measured, with the take-offs.
+fn partial(m: &SoFar, toe_flat: Option<(f64, f64)>, simulated: Option<(f64, f64)>) -> Figures {
+    Figures {
+        joints_rad: m.joints_rad,
+        cg_deviation_m: m.cg_m,
+        pitch_deviation_rad: m.pitch_rad,
+        toe_flat,
+        simulated,
+    }
+}
+
+/// The cost of a figure and a penalty. A figure that is undefined (no lift-off) costs as
+/// much as a large error.
+fn cost(figure: Option<f64>, p: &Penalty) -> f64 {
+    figure.unwrap_or(1e3) + WEIGHT * p.total()
+}
 
 /// The leg-level search problem.
 struct Problem<'a> {
@@ -440,17 +483,28 @@ impl<'a> Problem<'a> {
 
     /// (cost, figure, penalty); the figure is `None` for a candidate that cannot be measured.
     fn evaluate(&self, x: &[f64; 9]) -> (f64, Option<f64>, Option<Penalty>) {
-        self.evaluate_until(x, f64::INFINITY)
+        self.evaluate_in(x, f64::INFINITY, None)
     }
 
     /// [`Problem::evaluate`] for [`nelder_mead_bounded`]: once a lower bound of the cost
     /// reaches `above` (when `above` ≤ [`INFEASIBLE`]), it stops and returns that bound,
     /// with no figure and no penalty. The bound is the figure and the penalties of the
     /// hips measured so far (each a largest value or a sum of terms ≥ 0, so it can only
-    /// grow, in floating point too); the toe-flat take-off is measured before the stroke,
-    /// the simulated one after it. The cost of a candidate it does not stop at is the same
-    /// bits as the whole evaluation's.
-    fn evaluate_until(&self, x: &[f64; 9], above: f64) -> (f64, Option<f64>, Option<Penalty>) {
+    /// grow); the toe-flat take-off is measured before the stroke, the simulated one after
+    /// it. The stroke's hips are visited in `order` (`None`: the stroke's own; see
+    /// [`Problem::visit_order`]), which changes where it stops and not a bit of a cost it
+    /// runs on to: the figures are largest values, and the interference penalty is summed
+    /// in the stroke's order once the stroke is done. While it is under way the bound takes
+    /// the sum so far in the order visited, lowered by far more (10⁻⁹ of it) than that
+    /// sum's rounding can differ from the stroke-order one (n·ε), so that it stays a lower
+    /// bound. The cost of a candidate it does not stop at is the same bits as the whole
+    /// evaluation's.
+    fn evaluate_in(
+        &self,
+        x: &[f64; 9],
+        above: f64,
+        order: Option<&[usize]>,
+    ) -> (f64, Option<f64>, Option<Penalty>) {
         let Some(leg) = self.leg(x) else { return (INFEASIBLE * 10.0, None, None) };
         let mut limits = 0.0;
         for (s, lim) in leg.fourbars.iter().zip(&self.limits) {
@@ -466,37 +520,21 @@ impl<'a> Problem<'a> {
         } else {
             None
         };
-        let partial = |m: &SoFar, simulated: Option<(f64, f64)>| Figures {
-            joints_rad: m.joints_rad,
-            cg_deviation_m: m.cg_m,
-            pitch_deviation_rad: m.pitch_rad,
-            toe_flat,
-            simulated,
-        };
-        let penalty = |m: &SoFar, interference: f64| Penalty {
-            limits,
-            joints: m.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum(),
-            interference: (interference - self.allowance.1).max(0.0),
-        };
-        // A figure that is undefined (no lift-off) costs as much as a large error; before
-        // the simulation, the simulated figure is only known to be ≥ 0.
-        let cost = |figure: Option<f64>, p: &Penalty| figure.unwrap_or(1e3) + WEIGHT * p.total();
-        let floor = |m: &SoFar, interference: f64| {
-            let figure = if wants.simulated { Some(0.0) } else { self.goal.figure(&partial(m, None)) };
-            cost(figure, &penalty(m, interference))
-        };
         let stops = above <= INFEASIBLE;
-        // The interference penalty at its hips, in order: from the states the figures
-        // solve the leg in where its hips are among theirs, else solved again.
-        let mut interference = 0.0;
-        let (mut placed, mut bound) = (true, f64::NAN);
+        // The interference penalty at its hips: from the states the figures solve the leg
+        // in where its hips are among theirs, else solved again after the stroke.
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
+        let mut intrusions = vec![0.0; if shared.is_some() { self.stroke.hips.len() } else { 0 }];
+        let (mut so_far, mut placed, mut bound) = (0.0, true, f64::NAN);
         let mut each = |k: usize, st: &crate::kinematics::LinkageState, m: &SoFar| {
             if let Some(((layout, _, margin), at)) = shared
                 && at[k]
             {
                 match layout.intrusion(&geometry_of_state(&leg, st, self.stroke.hips[k]), *margin) {
-                    Some(d) => interference += d / self.d_ref_m,
+                    Some(d) => {
+                        intrusions[k] = d / self.d_ref_m;
+                        so_far += intrusions[k];
+                    }
                     None => {
                         placed = false;
                         return false;
@@ -504,21 +542,26 @@ impl<'a> Problem<'a> {
                 }
             }
             if stops {
-                bound = floor(m, interference);
+                bound = self.floor(limits, toe_flat, m, so_far * (1.0 - 1e-9));
                 if bound >= above {
                     return false;
                 }
             }
             true
         };
-        let m = match self.stroke.measure(self.design, &leg, wants.body, &mut each) {
+        let m = match self.stroke.measure(self.design, &leg, wants.body, order, &mut each) {
             Ok(m) => m,
             Err(Cut::Stopped) if placed => return (bound, None, None),
             Err(_) => return (INFEASIBLE, None, None),
         };
-        if let Some((layout, hips, margin)) = &self.interference
-            && shared.is_none()
-        {
+        let mut interference = 0.0;
+        if let Some((_, at)) = shared {
+            for (k, d) in intrusions.iter().enumerate() {
+                if at[k] {
+                    interference += d;
+                }
+            }
+        } else if let Some((layout, hips, margin)) = &self.interference {
             for &h in hips {
                 match linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, *margin)) {
                     Some(d) => interference += d / self.d_ref_m,
@@ -527,15 +570,79 @@ impl<'a> Problem<'a> {
             }
         }
         if wants.simulated && stops {
-            let bound = floor(&m, interference);
+            let bound = self.floor(limits, toe_flat, &m, interference);
             if bound >= above {
                 return (bound, None, None);
             }
         }
         let simulated = if wants.simulated { simulated_of(self.design, &leg, &self.reference) } else { None };
-        let p = penalty(&m, interference);
-        let figure = self.goal.figure(&partial(&m, simulated));
+        let p = self.penalty(limits, &m, interference);
+        let figure = self.goal.figure(&partial(&m, toe_flat, simulated));
         (cost(figure, &p), figure, Some(p))
+    }
+
+    /// The penalty of what a stroke has measured, with the limits' share and the
+    /// interference so far.
+    fn penalty(&self, limits: f64, m: &SoFar, interference: f64) -> Penalty {
+        Penalty {
+            limits,
+            joints: m.joints_rad.iter().zip(&self.joint_bound_rad).map(|(e, b)| (e - b).max(0.0)).sum(),
+            interference: (interference - self.allowance.1).max(0.0),
+        }
+    }
+
+    /// A lower bound of the cost from what a stroke has measured: before the simulation,
+    /// the simulated figure is only known to be ≥ 0.
+    fn floor(&self, limits: f64, toe_flat: Option<(f64, f64)>, m: &SoFar, interference: f64) -> f64 {
+        let figure = if self.goal.wants().simulated {
+            Some(0.0)
+        } else {
+            self.goal.figure(&partial(m, toe_flat, None))
+        };
+        cost(figure, &self.penalty(limits, m, interference))
+    }
+
+    /// An order of the stroke's hips for [`Problem::evaluate_in`], from the leg at `x`:
+    /// greedily, the hip that raises its lower bound of the cost the most, then the rest by
+    /// how near their joint errors come to the bound, nearest first (ties in the stroke's
+    /// order). Points near `x` tend to have their largest errors at the same hips, so
+    /// their evaluations stop sooner. `None` when the leg at `x` cannot be measured.
+    fn visit_order(&self, x: &[f64; 9]) -> Option<Vec<usize>> {
+        let leg = self.leg(x)?;
+        let body = self.goal.wants().body;
+        let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
+        let mut hips = Vec::with_capacity(self.stroke.hips.len());
+        for (k, &h) in self.stroke.hips.iter().enumerate() {
+            let st = leg.solve(h)?;
+            let d = match shared {
+                Some(((layout, _, margin), at)) if at[k] => {
+                    layout.intrusion(&geometry_of_state(&leg, &st, h), *margin)? / self.d_ref_m
+                }
+                _ => 0.0,
+            };
+            let m = self.stroke.at(self.design, k, &st, body);
+            let near = (0..3).map(|i| m.joints_rad[i] / self.joint_bound_rad[i]).fold(0.0, f64::max);
+            hips.push((k, m, d, near));
+        }
+        let (mut m, mut d) = (SoFar::NONE, 0.0);
+        let mut order = Vec::with_capacity(hips.len());
+        let mut floor = self.floor(0.0, None, &m, d);
+        loop {
+            let mut best: Option<(usize, f64)> = None;
+            for (i, (_, mk, dk, _)) in hips.iter().enumerate() {
+                let f = self.floor(0.0, None, &m.and(mk), d + dk);
+                if f > floor && best.is_none_or(|b| f > b.1) {
+                    best = Some((i, f));
+                }
+            }
+            let Some((i, f)) = best else { break };
+            let (k, mk, dk, _) = hips.remove(i);
+            (m, d, floor) = (m.and(&mk), d + dk, f);
+            order.push(k);
+        }
+        hips.sort_by(|p, q| q.3.total_cmp(&p.3).then(p.0.cmp(&q.0)));
+        order.extend(hips.iter().map(|h| h.0));
+        Some(order)
     }
 
     /// Block coordinate search: each four-bar in turn, the others held, searched
@@ -587,7 +694,9 @@ impl<'a> Problem<'a> {
                 let runs: Vec<([f64; 3], f64, usize)> = from
                     .par_iter()
                     .map(|b| {
-                        let mut f = |y: &[f64; 3], above: f64| self.evaluate_until(&with(*y), above).0;
+                        let order = self.visit_order(&with(*b));
+                        let mut f =
+                            |y: &[f64; 3], above: f64| self.evaluate_in(&with(*y), above, order.as_deref()).0;
                         let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, 400);
                         let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
                         let (y2, c2, n2) = nelder_mead_bounded(&mut f, y, small, 200);
@@ -620,10 +729,11 @@ impl<'a> Problem<'a> {
 
     /// Nelder–Mead from x0, restarted at shrinking steps; (best point, its cost, evaluations).
     fn minimise(&self, x0: [f64; 9], evals_per_stage: usize, scales: &[f64]) -> ([f64; 9], f64, usize) {
-        let mut f = |x: &[f64; 9], above: f64| self.evaluate_until(x, above).0;
-        let (mut x, mut v) = (x0, f(&x0, f64::INFINITY));
+        let (mut x, mut v) = (x0, self.evaluate(&x0).0);
         let mut evals = 1;
         for &scale in scales {
+            let order = self.visit_order(&x);
+            let mut f = |x: &[f64; 9], above: f64| self.evaluate_in(x, above, order.as_deref()).0;
             let mut step = [0.0; 9];
             for i in 0..3 {
                 let d = self.tasks[i].d_m;
@@ -1141,11 +1251,19 @@ mod tests {
         for (goal, n) in goals {
             let problem = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
             let (mut stopped, mut ran) = (0, 0);
+            // The stroke's order, the search's (from x0) and the stroke's reversed.
+            let visit = problem.visit_order(&x0);
+            let stroke_order: Vec<usize> = (0..problem.stroke.hips.len()).collect();
+            assert!(visit.as_ref().is_some_and(|v| *v != stroke_order), "{goal:?}: {visit:?}");
+            let reversed: Vec<usize> = (0..problem.stroke.hips.len()).rev().collect();
             for (k, x) in points_about(&design, &x0, n, 0.05).iter().enumerate() {
                 let full = problem.evaluate(x);
-                for f in [0.0, 0.5, 0.9, 0.999, 1.0, 1.001, 2.0, f64::INFINITY] {
+                for (f, order) in [0.0, 0.5, 0.9, 0.999, 1.0, 1.001, 2.0, f64::INFINITY]
+                    .into_iter()
+                    .flat_map(|f| [(f, None), (f, visit.clone()), (f, Some(reversed.clone()))])
+                {
                     let above = full.0 * f;
-                    let cut = problem.evaluate_until(x, above);
+                    let cut = problem.evaluate_in(x, above, order.as_deref());
                     if full.2.is_some() && cut.2.is_none() {
                         assert!(
                             cut.0 >= above && cut.0 <= full.0,
@@ -1165,8 +1283,9 @@ mod tests {
 
     #[test]
     fn the_bounded_search_is_the_plain_search_point_for_point() {
-        // Nelder–Mead over the stopping evaluation against Nelder–Mead over the whole one,
-        // from the rook's joints leg for the body objective: the same point, to the bit.
+        // Nelder–Mead over the stopping evaluation (its hips in the stroke's order and in
+        // the search's) against Nelder–Mead over the whole one, from the rook's joints leg
+        // for the body objective: the same point, to the bit.
         let text = crate::templates::template("rook").expect("the rook template");
         let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
         let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
@@ -1178,10 +1297,16 @@ mod tests {
         let step: [f64; 9] =
             std::array::from_fn(|i| if i % 3 == 1 { 0.05 } else { 0.05 * design.fourbars[i / 3].task.d_m });
         let plain = crate::numeric::nelder_mead(&mut |x: &[f64; 9]| problem.evaluate(x).0, x0, step, 400);
-        let bounded =
-            nelder_mead_bounded(&mut |x: &[f64; 9], above| problem.evaluate_until(x, above).0, x0, step, 400);
-        assert_eq!(plain.0.map(f64::to_bits), bounded.0.map(f64::to_bits));
-        assert_eq!((plain.1.to_bits(), plain.2), (bounded.1.to_bits(), bounded.2));
+        for order in [None, problem.visit_order(&x0)] {
+            let bounded = nelder_mead_bounded(
+                &mut |x: &[f64; 9], above| problem.evaluate_in(x, above, order.as_deref()).0,
+                x0,
+                step,
+                400,
+            );
+            assert_eq!(plain.0.map(f64::to_bits), bounded.0.map(f64::to_bits), "{order:?}");
+            assert_eq!((plain.1.to_bits(), plain.2), (bounded.1.to_bits(), bounded.2), "{order:?}");
+        }
         assert!(plain.1 < problem.evaluate(&x0).0, "the search moved nowhere: the test tests nothing");
     }
 }
