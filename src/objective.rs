@@ -1193,18 +1193,13 @@ mod tests {
         // samples (k/24 = 2k/48 to the bit): the cost of every point is then the cost with
         // the leg solved again at the penalty's hips, to the bit. Points about the rook's
         // joints leg, moved by up to 10 % of d and 0.1 rad, so that some intrude.
-        let text = crate::templates::template("rook").expect("the rook template");
-        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
-        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-        let reference = Reference::of(&design);
-        let settings = RefineSettings::default();
+        let Rook { design, x0, reference, settings } = rook();
         let goal = Goal::Objective(Objective::Body);
         let shared = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
         let mut solved_again =
             Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
         assert!(shared.interference_at_stroke.is_some(), "the penalty's hips are among the figures'");
         solved_again.interference_at_stroke = None;
-        let x0 = choices(&an.linkage.fourbars);
         let mut intruding = 0;
         for (k, x) in points_about(&design, &x0, 60, 0.1).iter().enumerate() {
             let (a, b) = (shared.evaluate(x), solved_again.evaluate(x));
@@ -1215,6 +1210,22 @@ mod tests {
             }
         }
         assert!(intruding > 0, "no point intrudes: the penalty is not tested");
+    }
+
+    /// The rook, its joints leg's nine choices, its reference and the default settings.
+    struct Rook {
+        design: Design,
+        x0: [f64; 9],
+        reference: Reference,
+        settings: RefineSettings,
+    }
+
+    fn rook() -> Rook {
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let x0 = choices(&an.linkage.fourbars);
+        Rook { reference: Reference::of(&design), settings: RefineSettings::default(), design, x0 }
     }
 
     /// Points about the rook's joints leg, moved by up to `by` of d and `by` rad.
@@ -1236,12 +1247,7 @@ mod tests {
         // The contract of numeric::nelder_mead_bounded, which makes its runs the plain
         // Nelder–Mead's point for point: asked with `above`, an evaluation returns either
         // the cost itself (the same bits) or a value ≥ `above` that is at most the cost.
-        let text = crate::templates::template("rook").expect("the rook template");
-        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
-        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-        let reference = Reference::of(&design);
-        let settings = RefineSettings::default();
-        let x0 = choices(&an.linkage.fourbars);
+        let Rook { design, x0, reference, settings } = rook();
         let goals = [
             (Goal::Objective(Objective::Body), 40),
             (Goal::Objective(Objective::Takeoff), 40),
@@ -1286,14 +1292,9 @@ mod tests {
         // Nelder–Mead over the stopping evaluation (its hips in the stroke's order and in
         // the search's) against Nelder–Mead over the whole one, from the rook's joints leg
         // for the body objective: the same point, to the bit.
-        let text = crate::templates::template("rook").expect("the rook template");
-        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
-        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-        let reference = Reference::of(&design);
-        let settings = RefineSettings::default();
+        let Rook { design, x0, reference, settings } = rook();
         let goal = Goal::Objective(Objective::Body);
         let problem = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
-        let x0 = choices(&an.linkage.fourbars);
         let step: [f64; 9] =
             std::array::from_fn(|i| if i % 3 == 1 { 0.05 } else { 0.05 * design.fourbars[i / 3].task.d_m });
         let plain = crate::numeric::nelder_mead(&mut |x: &[f64; 9]| problem.evaluate(x).0, x0, step, 400);
