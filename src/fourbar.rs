@@ -213,6 +213,24 @@ impl FourBar {
         (den.abs() > 1e-12 * self.b_m).then(|| num / den)
     }
 
+    /// Whether [`FourBar::ratio_at`] exists at the pose with pins `a_pin`, `b_pin` and
+    /// output angle `psi_rad` (of [`FourBar::pins`], or another turn of it, as `ratio_at`
+    /// is given it): the same answer, without the coupler's atan2 and the sine where the
+    /// coupler is far from the rocker's line. There the cross product of the coupler and
+    /// the rocker, |coupler|·b·sin(θ_c − ψ), is past 10⁻⁶ of |coupler|·b, where
+    /// `ratio_at`'s sine, which differs from it by rounding (about 10⁻¹⁵), is past its
+    /// bound of 10⁻¹²; nearer the line it takes `ratio_at`'s own test.
+    #[inline]
+    pub fn ratio_exists(&self, psi_rad: f64, a_pin: Point2<f64>, b_pin: Point2<f64>) -> bool {
+        let cv = b_pin - a_pin;
+        let rv = b_pin - self.o_out();
+        let cross = cv.y * rv.x - cv.x * rv.y;
+        if cross.abs() > 1e-6 * cv.norm() * self.b_m {
+            return true;
+        }
+        (self.b_m * (cv.y.atan2(cv.x) - psi_rad).sin()).abs() > 1e-12 * self.b_m
+    }
+
     /// The branch on which pin B sits, given A and B (σ = sign of (A − O_out) × (B − O_out)).
     pub fn branch_of(o_out: Point2<f64>, a_pin: Point2<f64>, b_pin: Point2<f64>) -> Option<Branch> {
         let u = a_pin - o_out;
@@ -269,6 +287,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn ratio_exists_where_ratio_at_is_some() {
+        // FourBar::ratio_exists against FourBar::ratio_at on the pose solve gives, at every
+        // point of a scan of φ and at points bisected to 10⁻¹⁵ rad of the assembly limits
+        // (where the coupler lies along the rocker and ratio_at's own test is taken), with
+        // ψ as solved and a turn on. Four-bars: a change point, a crank-rocker, two triple
+        // rockers (Grashof's classes, which place the limits differently).
+        let bars = [
+            FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 },
+            FourBar { a_m: 0.02, b_m: 0.045, c_m: 0.05, d_m: 0.055 },
+            FourBar { a_m: 0.05, b_m: 0.03, c_m: 0.04, d_m: 0.045 },
+            FourBar { a_m: 0.04, b_m: 0.05, c_m: 0.02, d_m: 0.035 },
+        ];
+        let (mut near, mut points) = (0, 0);
+        for f in bars {
+            for br in [Branch::Plus, Branch::Minus] {
+                let n = 2000;
+                let phi_at = |k: usize| -std::f64::consts::PI + std::f64::consts::TAU * k as f64 / n as f64;
+                let mut phis = Vec::new();
+                for k in 0..n {
+                    let (p0, p1) = (phi_at(k), phi_at(k + 1));
+                    phis.push(p0);
+                    let (s0, s1) = (f.pins(p0, br).is_some(), f.pins(p1, br).is_some());
+                    if s0 != s1 {
+                        // Bisect to the limit and keep the assembling side's last points.
+                        let (mut inside, mut outside) = if s0 { (p0, p1) } else { (p1, p0) };
+                        for _ in 0..80 {
+                            let mid = 0.5 * (inside + outside);
+                            if f.pins(mid, br).is_some() {
+                                inside = mid
+                            } else {
+                                outside = mid
+                            }
+                            phis.push(inside);
+                        }
+                    }
+                }
+                for phi in phis {
+                    let Some((psi, a, b)) = f.pins(phi, br) else { continue };
+                    let pose = f.solve(phi, br).expect("solve assembles where pins does");
+                    for turn in [0.0, std::f64::consts::TAU] {
+                        let at = FourBarPose { psi_rad: psi + turn, ..pose };
+                        assert_eq!(
+                            f.ratio_exists(psi + turn, a, b),
+                            f.ratio_at(&at).is_some(),
+                            "{f:?} {phi}"
+                        );
+                    }
+                    let (cv, rv) = (b - a, b - f.o_out());
+                    if (cv.y * rv.x - cv.x * rv.y).abs() <= 1e-6 * cv.norm() * f.b_m {
+                        near += 1;
+                    }
+                    points += 1;
+                }
+            }
+        }
+        assert!(near > 0, "no point takes ratio_at's own test: {points} points");
     }
 
     #[test]

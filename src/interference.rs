@@ -571,16 +571,12 @@ fn merge_findings(all: Vec<Finding>) -> Vec<Finding> {
 
 /// The leg geometry of a synthesised leg at a hip angle.
 pub fn linkage_geometry(leg: &LegLinkage, hip_rad: f64) -> Option<LegGeometry> {
-    Some(geometry_of_state(leg, &leg.solve(hip_rad)?, hip_rad))
+    Some(geometry_of_state(leg, &leg.solve_pins(hip_rad)?, hip_rad))
 }
 
 /// [`linkage_geometry`] of a state the leg is already solved in at `hip_rad`.
-pub fn geometry_of_state(
-    leg: &LegLinkage,
-    st: &crate::kinematics::LinkageState,
-    hip_rad: f64,
-) -> LegGeometry {
-    let w = leg.pose_world(st);
+pub fn geometry_of_state(leg: &LegLinkage, st: &crate::kinematics::LinkagePins, hip_rad: f64) -> LegGeometry {
+    let w = leg.pose_of(st);
     LegGeometry { leg: w.leg, fourbars: w.pins.map(Some), heel_m: leg.segments.heel_m, hip_rad }
 }
 

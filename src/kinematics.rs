@@ -757,6 +757,30 @@ mod topology_tests {
     use super::*;
 
     #[test]
+    fn solve_pins_is_solve_where_the_parts_are() {
+        // LegLinkage::solve_pins against LegLinkage::solve on the rook's leg, to the bit,
+        // over its stroke and 3 rad past either end (where the leg stops assembling).
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = crate::design::Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let leg = &an.linkage;
+        let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
+        let (mut solved, mut not) = (0, 0);
+        for k in 0..=4000 {
+            let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
+            let (full, lean) = (leg.solve(hip), leg.solve_pins(hip));
+            assert_eq!(full.map(|st| st.pins()), lean, "hip {hip}");
+            if let (Some(st), Some(p)) = (full, lean) {
+                assert_eq!(leg.pose_world(&st), leg.pose_of(&p));
+                solved += 1;
+            } else {
+                not += 1;
+            }
+        }
+        assert!(solved > 0 && not > 0, "{solved} solved, {not} not");
+    }
+
+    #[test]
     fn the_series_is_chained() {
         // Each four-bar's input joint is the output joint of the one before it, and its
         // input horn is fixed to the body on the far side of its input joint.
@@ -791,6 +815,23 @@ pub struct LinkageState {
     pub fourbars: [FourBarPose; 3],
     /// Instantaneous ratios dθ_i/dθ_hip of knee, ankle, tmt.
     pub rates: [f64; 3],
+}
+
+impl LinkageState {
+    /// Where the state puts the parts.
+    pub fn pins(&self) -> LinkagePins {
+        LinkagePins { posture: self.posture, pins: self.fourbars.map(|p| (p.a_pin, p.b_pin)) }
+    }
+}
+
+/// The linkage at one hip angle as far as where its parts are: [`LinkageState`] without
+/// the coupler angles, μ and the rates ([`LegLinkage::solve_pins`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkagePins {
+    /// The joint angles the linkage makes.
+    pub posture: Posture,
+    /// Each four-bar's horn pins A and B, in its own frame.
+    pub pins: [(Point2<f64>, Point2<f64>); 3],
 }
 
 /// Solves the four-bars `made` in series at a hip angle, starting from the crouch, and
@@ -842,19 +883,53 @@ impl LegLinkage {
         Some(LinkageState { posture, fourbars: [k, a, t], rates })
     }
 
+    /// [`LegLinkage::solve`] as far as where the parts are ([`LinkagePins`]): the same
+    /// bits, and `None` exactly where `solve` is `None`, without the coupler angles, μ and
+    /// the rates (an atan2, an acos and two sines a four-bar). For the searches, which
+    /// only place the leg.
+    pub fn solve_pins(&self, hip_rad: f64) -> Option<LinkagePins> {
+        let c = &self.gear.crouch;
+        let mut posture = *c;
+        posture.hip_rad = hip_rad;
+        let mut pins = [(Point2::origin(), Point2::origin()); 3];
+        for (i, spec) in FOURBARS.iter().enumerate() {
+            let s = &self.fourbars[i];
+            let phi = spec.input_angle(s.phi1_rad, &posture, c);
+            let (psi_solved, a_pin, b_pin) = s.fourbar.pins(phi, s.branch)?;
+            let ideal = s.ideal_psi(phi);
+            let psi = ideal + crate::numeric::wrap_pi(psi_solved - ideal);
+            if !s.fourbar.ratio_exists(psi, a_pin, b_pin) {
+                return None;
+            }
+            posture.set(spec.output, spec.output_joint(psi, s.psi1_rad, c));
+            pins[i] = (a_pin, b_pin);
+        }
+        Some(LinkagePins { posture, pins })
+    }
+
     /// Leg pose and every four-bar pin in the leg frame, at a solved state.
     pub fn pose_world(&self, st: &LinkageState) -> WorldPose {
-        let leg = pose(&self.segments, &st.posture);
+        self.pose_of(&st.pins())
+    }
+
+    /// [`LegLinkage::pose_world`] at the hip angle, from [`LegLinkage::solve_pins`].
+    pub fn pose_at(&self, hip_rad: f64) -> Option<WorldPose> {
+        self.solve_pins(hip_rad).map(|p| self.pose_of(&p))
+    }
+
+    /// Leg pose and every four-bar pin in the leg frame, where the parts are.
+    pub fn pose_of(&self, at: &LinkagePins) -> WorldPose {
+        let leg = pose(&self.segments, &at.posture);
         let mut pins = [FourBarPins { o_in: leg.tmt, o_out: leg.tmt, a: leg.tmt, b: leg.tmt }; 3];
         for (i, spec) in FOURBARS.iter().enumerate() {
             let iso = spec.frame(&leg);
-            let p = &st.fourbars[i];
+            let (a, b) = at.pins[i];
             let s = &self.fourbars[i];
             pins[i] = FourBarPins {
                 o_in: iso * Point2::origin(),
                 o_out: iso * Point2::new(s.fourbar.d_m, 0.0),
-                a: iso * p.a_pin,
-                b: iso * p.b_pin,
+                a: iso * a,
+                b: iso * b,
             };
         }
         WorldPose { leg, pins }

@@ -145,7 +145,7 @@ impl Kinematics {
     /// The kinematics of a linkage's massed layout at a hip angle; `None` where the
     /// linkage does not assemble within the difference step (`FD_RAD`, 1e-4 rad) of it.
     pub fn at(linkage: &LegLinkage, parts: &Parts, hip_rad: f64) -> Option<Kinematics> {
-        let pose = |th: f64| -> Option<WorldPose> { linkage.solve(th).map(|st| linkage.pose_world(&st)) };
+        let pose = |th: f64| -> Option<WorldPose> { linkage.pose_at(th) };
         let (wm, w0, wp) = (pose(hip_rad - FD_RAD)?, pose(hip_rad)?, pose(hip_rad + FD_RAD)?);
         let h = FD_RAD;
         let mut out = Vec::new();

@@ -172,13 +172,13 @@ impl Stroke {
         leg: &LegLinkage,
         body: bool,
         order: Option<&[usize]>,
-        each: &mut dyn FnMut(usize, &crate::kinematics::LinkageState, &SoFar) -> bool,
+        each: &mut dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar) -> bool,
     ) -> Result<SoFar, Cut> {
         let mut m = SoFar::NONE;
         let n = self.hips.len();
         for j in 0..n {
             let k = order.map_or(j, |o| o[j]);
-            let st = leg.solve(self.hips[k]).ok_or(Cut::Unassembled)?;
+            let st = leg.solve_pins(self.hips[k]).ok_or(Cut::Unassembled)?;
             m = m.and(&self.at(design, k, &st, body));
             if !each(k, &st, &m) {
                 return Err(Cut::Stopped);
@@ -191,7 +191,7 @@ impl Stroke {
     }
 
     /// What hip `hips[k]` alone measures of a leg in state `st`.
-    fn at(&self, design: &Design, k: usize, st: &crate::kinematics::LinkageState, body: bool) -> SoFar {
+    fn at(&self, design: &Design, k: usize, st: &crate::kinematics::LinkagePins, body: bool) -> SoFar {
         let mut m = SoFar::NONE;
         for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
             m.joints_rad[i] = (st.posture.get(j) - self.ideal[k].get(j)).abs();
@@ -526,7 +526,7 @@ impl<'a> Problem<'a> {
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut intrusions = vec![0.0; if shared.is_some() { self.stroke.hips.len() } else { 0 }];
         let (mut so_far, mut placed, mut bound) = (0.0, true, f64::NAN);
-        let mut each = |k: usize, st: &crate::kinematics::LinkageState, m: &SoFar| {
+        let mut each = |k: usize, st: &crate::kinematics::LinkagePins, m: &SoFar| {
             if let Some(((layout, _, margin), at)) = shared
                 && at[k]
             {
@@ -613,7 +613,7 @@ impl<'a> Problem<'a> {
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut hips = Vec::with_capacity(self.stroke.hips.len());
         for (k, &h) in self.stroke.hips.iter().enumerate() {
-            let st = leg.solve(h)?;
+            let st = leg.solve_pins(h)?;
             let d = match shared {
                 Some(((layout, _, margin), at)) if at[k] => {
                     layout.intrusion(&geometry_of_state(&leg, &st, h), *margin)? / self.d_ref_m

@@ -225,7 +225,7 @@ enum OutlineShape {
 fn world_at(design: &Design, model: Model, hip_rad: f64) -> Option<WorldPose> {
     match model {
         Model::Gear => Some(gear_pose(design, hip_rad)),
-        Model::Linkage(l) => l.solve(hip_rad).map(|st| l.pose_world(&st)),
+        Model::Linkage(l) => l.pose_at(hip_rad),
     }
 }
 
