@@ -149,9 +149,21 @@ impl FourBar {
     /// The full position at input φ on a branch.
     pub fn solve(&self, phi_rad: f64, branch: Branch) -> Option<FourBarPose> {
         let (psi, a_pin, b_pin) = self.pins(phi_rad, branch)?;
+        self.pose_of_pins(phi_rad, psi, a_pin, b_pin)
+    }
+
+    /// The position of [`FourBar::solve`] from what [`FourBar::pins`] gives at `phi_rad`
+    /// (ψ as given: the solved one or another turn of it).
+    pub fn pose_of_pins(
+        &self,
+        phi_rad: f64,
+        psi_rad: f64,
+        a_pin: Point2<f64>,
+        b_pin: Point2<f64>,
+    ) -> Option<FourBarPose> {
         let cv = b_pin - a_pin;
         let mu = self.transmission_angle(phi_rad)?;
-        Some(FourBarPose { phi_rad, psi_rad: psi, coupler_rad: cv.y.atan2(cv.x), a_pin, b_pin, mu_rad: mu })
+        Some(FourBarPose { phi_rad, psi_rad, coupler_rad: cv.y.atan2(cv.x), a_pin, b_pin, mu_rad: mu })
     }
 
     /// The output angle ψ and the pins A and B of [`FourBar::solve`], the same bits,
@@ -208,9 +220,16 @@ impl FourBar {
 
     /// dψ/dφ at a solved position: a·sin(θ_c − φ) / (b·sin(θ_c − ψ)).
     pub fn ratio_at(&self, p: &FourBarPose) -> Option<f64> {
-        let den = self.b_m * (p.coupler_rad - p.psi_rad).sin();
-        let num = self.a_m * (p.coupler_rad - p.phi_rad).sin();
-        (den.abs() > 1e-12 * self.b_m).then(|| num / den)
+        let den = self.ratio_denominator(p.coupler_rad, p.psi_rad)?;
+        Some(self.a_m * (p.coupler_rad - p.phi_rad).sin() / den)
+    }
+
+    /// b·sin(θ_c − ψ), the ratio's denominator, where it is past 10⁻¹² of b; `None` at a
+    /// toggle.
+    #[inline]
+    fn ratio_denominator(&self, coupler_rad: f64, psi_rad: f64) -> Option<f64> {
+        let den = self.b_m * (coupler_rad - psi_rad).sin();
+        (den.abs() > 1e-12 * self.b_m).then_some(den)
     }
 
     /// Whether [`FourBar::ratio_at`] exists at the pose with pins `a_pin`, `b_pin` and
@@ -228,7 +247,7 @@ impl FourBar {
         if cross.abs() > 1e-6 * cv.norm() * self.b_m {
             return true;
         }
-        (self.b_m * (cv.y.atan2(cv.x) - psi_rad).sin()).abs() > 1e-12 * self.b_m
+        self.ratio_denominator(cv.y.atan2(cv.x), psi_rad).is_some()
     }
 
     /// The branch on which pin B sits, given A and B (σ = sign of (A − O_out) × (B − O_out)).

@@ -854,31 +854,47 @@ pub fn series_posture(
 }
 
 impl LegLinkage {
-    /// Solves the three four-bars in series at a hip angle; `None` where one fails to
-    /// assemble or toggles.
-    pub fn solve(&self, hip_rad: f64) -> Option<LinkageState> {
+    /// The three four-bars in series at a hip angle, from the crouch: `each(i, φ, ψ, A, B)`
+    /// sees four-bar `i`'s input angle, its output angle taken about the ideal output (as
+    /// [`Synthesised::psi`] takes it, the same bits, without solving twice) and its pins,
+    /// and refuses it with `None`. The posture they make; `None` where one does not
+    /// assemble or is refused.
+    #[inline]
+    fn series(
+        &self,
+        hip_rad: f64,
+        mut each: impl FnMut(usize, f64, f64, Point2<f64>, Point2<f64>) -> Option<()>,
+    ) -> Option<Posture> {
         let c = &self.gear.crouch;
         let mut posture = *c;
         posture.hip_rad = hip_rad;
-        let mut rate_in = 1.0;
-        let mut rates = [0.0; 3];
-        let mut poses: [Option<FourBarPose>; 3] = [None; 3];
         for (i, spec) in FOURBARS.iter().enumerate() {
             let s = &self.fourbars[i];
             let phi = spec.input_angle(s.phi1_rad, &posture, c);
-            // The pose's ψ is the four-bar's output angle; taken about the ideal output
-            // as [`Synthesised::psi`] takes it (the same bits, without solving twice).
-            let mut p = s.fourbar.solve(phi, s.branch)?;
+            let (psi_solved, a_pin, b_pin) = s.fourbar.pins(phi, s.branch)?;
             let ideal = s.ideal_psi(phi);
-            let psi = ideal + crate::numeric::wrap_pi(p.psi_rad - ideal);
-            p.psi_rad = psi;
-            let g = s.fourbar.ratio_at(&p)?;
+            let psi = ideal + crate::numeric::wrap_pi(psi_solved - ideal);
+            each(i, phi, psi, a_pin, b_pin)?;
             posture.set(spec.output, spec.output_joint(psi, s.psi1_rad, c));
+        }
+        Some(posture)
+    }
+
+    /// Solves the three four-bars in series at a hip angle; `None` where one fails to
+    /// assemble or toggles.
+    pub fn solve(&self, hip_rad: f64) -> Option<LinkageState> {
+        let mut rate_in = 1.0;
+        let mut rates = [0.0; 3];
+        let mut poses: [Option<FourBarPose>; 3] = [None; 3];
+        let posture = self.series(hip_rad, |i, phi, psi, a_pin, b_pin| {
+            let f = &self.fourbars[i].fourbar;
+            let p = f.pose_of_pins(phi, psi, a_pin, b_pin)?;
             // dθ_out/dθ_hip = (dθ_out/dψ)(dψ/dφ)(dφ/dθ_in)(dθ_in/dθ_hip) = σ·g·σ·rate_in.
-            rate_in *= g;
+            rate_in *= f.ratio_at(&p)?;
             rates[i] = rate_in;
             poses[i] = Some(p);
-        }
+            Some(())
+        })?;
         let [Some(k), Some(a), Some(t)] = poses else { return None };
         Some(LinkageState { posture, fourbars: [k, a, t], rates })
     }
@@ -888,22 +904,11 @@ impl LegLinkage {
     /// the rates (an atan2, an acos and two sines a four-bar). For the searches, which
     /// only place the leg.
     pub fn solve_pins(&self, hip_rad: f64) -> Option<LinkagePins> {
-        let c = &self.gear.crouch;
-        let mut posture = *c;
-        posture.hip_rad = hip_rad;
         let mut pins = [(Point2::origin(), Point2::origin()); 3];
-        for (i, spec) in FOURBARS.iter().enumerate() {
-            let s = &self.fourbars[i];
-            let phi = spec.input_angle(s.phi1_rad, &posture, c);
-            let (psi_solved, a_pin, b_pin) = s.fourbar.pins(phi, s.branch)?;
-            let ideal = s.ideal_psi(phi);
-            let psi = ideal + crate::numeric::wrap_pi(psi_solved - ideal);
-            if !s.fourbar.ratio_exists(psi, a_pin, b_pin) {
-                return None;
-            }
-            posture.set(spec.output, spec.output_joint(psi, s.psi1_rad, c));
+        let posture = self.series(hip_rad, |i, _, psi, a_pin, b_pin| {
             pins[i] = (a_pin, b_pin);
-        }
+            self.fourbars[i].fourbar.ratio_exists(psi, a_pin, b_pin).then_some(())
+        })?;
         Some(LinkagePins { posture, pins })
     }
 

@@ -282,13 +282,11 @@ fn figures_on(
     wants: Wants,
 ) -> Option<Figures> {
     let m = stroke.measure(design, leg, wants.body, None, &mut |_, _, _| true).ok()?;
-    Some(Figures {
-        joints_rad: m.joints_rad,
-        cg_deviation_m: m.cg_m,
-        pitch_deviation_rad: m.pitch_rad,
-        toe_flat: if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
-        simulated: if wants.simulated { simulated_of(design, leg, reference) } else { None },
-    })
+    Some(partial(
+        &m,
+        if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
+        if wants.simulated { simulated_of(design, leg, reference) } else { None },
+    ))
 }
 
 /// The toe-flat take-off against the gear model's: (V⁻ error %, direction error °).
@@ -554,14 +552,11 @@ impl<'a> Problem<'a> {
             Err(Cut::Stopped) if placed => return (bound, None, None),
             Err(_) => return (INFEASIBLE, None, None),
         };
-        let mut interference = 0.0;
-        if let Some((_, at)) = shared {
-            for (k, d) in intrusions.iter().enumerate() {
-                if at[k] {
-                    interference += d;
-                }
-            }
-        } else if let Some((layout, hips, margin)) = &self.interference {
+        // In the stroke's order (the hips the penalty does not sample hold 0).
+        let mut interference = intrusions.iter().fold(0.0, |sum, d| sum + d);
+        if let Some((layout, hips, margin)) = &self.interference
+            && shared.is_none()
+        {
             for &h in hips {
                 match linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, *margin)) {
                     Some(d) => interference += d / self.d_ref_m,
