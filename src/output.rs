@@ -130,6 +130,9 @@ fn temporary(dir: &Path, prefix: &str, suffix: &str) -> io::Result<tempfile::Nam
     b.tempfile_in(dir)
 }
 
+/// How many threads [`write_files`] syncs the files on.
+const SYNC_THREADS: usize = 8;
+
 /// Writes every file into `dir` (created if need be), all or nothing, as the files of
 /// the job `job` (`run`, `sweep`, …): what that job wrote before and does not write now
 /// is removed.
@@ -164,9 +167,25 @@ pub fn write_files(dir: &Path, files: &[OutputFile], job: &str) -> io::Result<Ve
     for f in files.iter().chain(std::iter::once(&manifest)) {
         let mut t = temporary(dir, &format!(".{}.", f.name), ".synth-partial")?;
         t.write_all(&f.bytes)?;
-        t.as_file().sync_data()?;
         temps.push((t, dir.join(&f.name)));
     }
+    // Each temporary on the disk before any is placed, so that a crash leaves either an
+    // old file or a whole new one. The syncs wait on the disk, not the processors: a few
+    // at a time. On a failure, the first in the files' order is returned.
+    let syncs: Vec<io::Result<()>> = std::thread::scope(|scope| {
+        let per = temps.len().div_ceil(SYNC_THREADS).max(1);
+        let workers: Vec<_> = temps
+            .chunks(per)
+            .map(|chunk| scope.spawn(move || chunk.iter().map(|(t, _)| t.as_file().sync_data()).collect()))
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| {
+                w.join().unwrap_or_else(|_| vec![Err(io::Error::other("a file's sync thread panicked"))])
+            })
+            .collect()
+    });
+    syncs.into_iter().collect::<io::Result<()>>()?;
     // What this job wrote last time, and what the other jobs' manifests keep.
     let old = read_manifest(&dir.join(&manifest_name));
     let mut kept_by_others = BTreeSet::new();
