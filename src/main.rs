@@ -62,8 +62,9 @@ struct RunArgs {
     /// Print nothing on stdout.
     #[arg(long, short, conflicts_with = "json")]
     quiet: bool,
-    /// How hard the search works: quick takes about half the time for a leg that may be
-    /// a little worse (the report says so); full is what to fabricate from.
+    /// How hard the search works: quick takes about half the time (a third with a
+    /// leg-level `[linkage] objective`) for a leg that may be a little worse (the report
+    /// says so); full is what to fabricate from.
     #[arg(long, value_enum, default_value_t = EffortArg::Full)]
     effort: EffortArg,
 }
@@ -73,7 +74,8 @@ struct RunArgs {
 enum EffortArg {
     /// The whole search (the default).
     Full,
-    /// A shorter search for exploring: fewer evaluations, fewer samples.
+    /// A shorter search for exploring: fewer evaluations, fewer samples, one round of
+    /// the leg-level block search.
     Quick,
 }
 

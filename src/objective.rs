@@ -58,8 +58,18 @@ pub struct RefineSettings {
     pub interference_margin_m: f64,
     /// Slack kept under the joint bound, rad, so that the sampled bound holds densely.
     pub joint_slack_rad: f64,
-    /// Objective evaluations of each Nelder–Mead stage.
+    /// Objective evaluations of each Nelder–Mead stage of the nine together (and of the
+    /// toe-flat search the simulated objectives start from).
     pub evals_per_stage: usize,
+    /// Objective evaluations of each Nelder–Mead stage of a simulated objective (each a
+    /// simulation).
+    pub simulated_evals_per_stage: usize,
+    /// Rounds of the block search over the three four-bars (the objectives that do not
+    /// simulate).
+    pub block_rounds: usize,
+    /// Objective evaluations of each of the block search's Nelder–Mead runs: the first
+    /// and the smaller restart after it.
+    pub block_evals: [usize; 2],
 }
 
 impl Default for RefineSettings {
@@ -70,6 +80,26 @@ impl Default for RefineSettings {
             interference_margin_m: crate::interference::SEARCH_MARGIN_M,
             joint_slack_rad: 0.02f64.to_radians(),
             evals_per_stage: 1500,
+            simulated_evals_per_stage: 250,
+            block_rounds: 2,
+            block_evals: [400, 200],
+        }
+    }
+}
+
+impl RefineSettings {
+    /// The leg-level search of `--effort quick`: one round of the block search instead
+    /// of two, its Nelder–Mead runs of 150 and 75 evaluations instead of 400 and 200,
+    /// and a third of the evaluations of each stage of the nine together (a third of the
+    /// simulations, for `jump`). The same figures and bounds, so its legs are real legs;
+    /// the full search may find a better one.
+    pub fn quick() -> RefineSettings {
+        RefineSettings {
+            evals_per_stage: 500,
+            simulated_evals_per_stage: 83,
+            block_rounds: 1,
+            block_evals: [150, 75],
+            ..Self::default()
         }
     }
 }
@@ -406,6 +436,8 @@ struct Problem<'a> {
     gear_parts: Parts,
     goal: Goal,
     d_ref_m: f64,
+    /// [`RefineSettings::block_evals`].
+    block_evals: [usize; 2],
 }
 
 impl<'a> Problem<'a> {
@@ -447,6 +479,7 @@ impl<'a> Problem<'a> {
             gear_parts: Parts::for_gear(design),
             goal,
             d_ref_m: tasks.iter().map(|t| t.d_m).fold(f64::INFINITY, f64::min),
+            block_evals: settings.block_evals,
         }
     }
 
@@ -692,9 +725,10 @@ impl<'a> Problem<'a> {
                         let order = self.visit_order(&with(*b));
                         let mut f =
                             |y: &[f64; 3], above: f64| self.evaluate_in(&with(*y), above, order.as_deref()).0;
-                        let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, 400);
+                        let [first, then] = self.block_evals;
+                        let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, first);
                         let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
-                        let (y2, c2, n2) = nelder_mead_bounded(&mut f, y, small, 200);
+                        let (y2, c2, n2) = nelder_mead_bounded(&mut f, y, small, then);
                         if c2 < c { (y2, c2, n + n2) } else { (y, c, n + n2) }
                     })
                     .collect();
@@ -928,7 +962,7 @@ fn search(
         starts.push(x);
     }
     let (scales, evals): (&[f64], usize) = if goal.simulates() {
-        (&[0.02, 0.005], settings.evals_per_stage / 6)
+        (&[0.02, 0.005], settings.simulated_evals_per_stage)
     } else {
         (&[0.1, 0.03, 0.01, 0.003], settings.evals_per_stage)
     };
@@ -937,7 +971,7 @@ fn search(
         let s = if goal.simulates() {
             s
         } else {
-            let (y, _, n) = problem.block_search(s, 2, [6, 18, 12], 6);
+            let (y, _, n) = problem.block_search(s, settings.block_rounds, [6, 18, 12], 6);
             evaluations += n;
             y
         };

@@ -44,9 +44,14 @@ pub struct Options {
 }
 
 impl Options {
-    /// The default options with the search of `effort`.
+    /// The default options with the searches of `effort`: the four-bars' and the
+    /// leg-level one's.
     pub fn with_effort(effort: Effort) -> Options {
-        Options { search: effort.settings(), ..Options::default() }
+        let refine = match effort {
+            Effort::Full => RefineSettings::default(),
+            Effort::Quick => RefineSettings::quick(),
+        };
+        Options { search: effort.settings(), refine, ..Options::default() }
     }
 }
 
