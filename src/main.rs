@@ -112,6 +112,10 @@ enum Command {
         /// Joint bounds of the ε sweep, from the joints leg's worst error to max_error.
         #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u16).range(2..=200))]
         steps: u16,
+        /// How hard each search works (see `synth --help`): quick for a first look at the
+        /// trade-off, in about a third of the time.
+        #[arg(long, value_enum, default_value_t = EffortArg::Full)]
+        effort: EffortArg,
     },
     /// Write view.html (the leg moving through its stroke and its simulated jump) and open it.
     View {
@@ -285,7 +289,9 @@ fn main() -> ExitCode {
         Some(Command::Check { design, json }) => check(&design, json),
         Some(Command::Init { path, template, name, force }) => init(&path, &template, name, force),
         Some(Command::View { design, out, no_open }) => view(&design, out, no_open),
-        Some(Command::Front { design, out, steps }) => front(&design, out, steps as usize),
+        Some(Command::Front { design, out, steps, effort }) => {
+            front(&design, out, steps as usize, effort.effort())
+        }
         Some(Command::Sweep(args)) => match args.action {
             Some(SweepAction::Merge { ref dirs, ref out }) => sweep_merge(dirs, out.clone()),
             None => sweep(&args),
@@ -367,14 +373,14 @@ fn no_linkage(text: &str, file: &str, e: synth::pipeline::PipelineError) -> Desi
     }
 }
 
-fn front(path: &Path, out: Option<PathBuf>, steps: usize) -> Result<u8, Failure> {
+fn front(path: &Path, out: Option<PathBuf>, steps: usize, effort: Effort) -> Result<u8, Failure> {
     let file = path.display().to_string();
     let text = Design::read_text(path)?;
     let mut design = Design::from_toml_str(&text, &file)?;
     let out = out_dir(out, &design.name)?;
     // The front starts from the joints leg whatever the design's objective.
     design.linkage.objective = synth::design::Objective::Joints;
-    let opts = Options::default();
+    let opts = Options::with_effort(effort);
     let an = analyse(&design, &opts).map_err(|e| Failure::from(no_linkage(&text, &file, e)))?;
     let start = an.linkage.fourbars;
     let bar = Progress::new("steps");
@@ -389,9 +395,15 @@ fn front(path: &Path, out: Option<PathBuf>, steps: usize) -> Result<u8, Failure>
     );
     bar.finish();
     let max_error_deg = design.linkage.max_error_rad.to_degrees();
+    // A quick front says so where it is read: under its drawing's title and the table.
+    let quick = effort != Effort::Full;
+    let note = format!("Found by a {} search: the full search may find better legs", effort.name());
     let files = [
         OutputFile::text("front.csv", synth::export::front::csv(&front)),
-        OutputFile::text("front.svg", synth::export::front::svg(&front, &design.name, max_error_deg)),
+        OutputFile::text(
+            "front.svg",
+            synth::export::front::svg(&front, &design.name, max_error_deg, quick.then_some(note.as_str())),
+        ),
     ];
     write_files(&out, &files, "front").map_err(|e| {
         Failure::output(anyhow::anyhow!("cannot write the outputs to {}: {e}", out.display()))
@@ -423,6 +435,9 @@ fn front(path: &Path, out: Option<PathBuf>, steps: usize) -> Result<u8, Failure>
                 (false, false) => "",
             }
         );
+    }
+    if quick {
+        outln!("\n{note}.");
     }
     outln!("\nWrote front.csv and front.svg to {}", out.display());
     Ok(0)

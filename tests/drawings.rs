@@ -170,7 +170,9 @@ fn the_studies_pictures_follow_the_same_rules() {
     let runs: [(&str, Vec<&str>); 3] = [
         ("sweep1", vec!["sweep", rook, "--vary", "segments.foot=40:60:4"]),
         ("sweep2", vec!["sweep", rook, "--vary", "segments.foot=40:60:3", "--vary", "segments.toe=30:45:3"]),
-        ("front", vec!["front", rook, "--steps", "3"]),
+        // A quick front: its legs are other legs, its picture follows the same rules, and
+        // it has the line under the title that says how they were found.
+        ("front", vec!["front", rook, "--steps", "3", "--effort", "quick"]),
     ];
     for (tag, args) in runs {
         let out = dir.path().join(tag);
@@ -184,6 +186,9 @@ fn the_studies_pictures_follow_the_same_rules() {
         let file = if tag == "front" { "front.svg" } else { "sweep.svg" };
         let text = std::fs::read_to_string(out.join(file)).unwrap();
         picture_rules(&format!("{tag} {file}"), &text);
+        if tag == "front" {
+            assert!(text.contains("Found by a quick search"), "the quick front does not say so");
+        }
         assert!(!attrs_of_class(&text, "axis-title", "#text").is_empty(), "{tag}: no axis titles");
     }
 }

@@ -77,8 +77,9 @@ const MARK_COLORS: [(&str, &str); 4] =
 
 /// front.svg: two panels, |toe-flat direction error| and |simulated angle error|
 /// against the worst joint error; every point grey, the front joined in black, where
-/// each objective lands marked and named, the joint bound dashed.
-pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
+/// each objective lands marked and named, the joint bound dashed; `note`, when given, in
+/// a line under the title (that a quick search found the legs, say).
+pub fn svg(front: &Front, name: &str, max_error_deg: f64, note: Option<&str>) -> String {
     let (w, ph, top) = (170.0, 70.0, 16.0);
     let on = on_fronts(front);
     let xs: Vec<f64> = front.toe_flat().iter().map(|p| p.0).collect();
@@ -110,6 +111,10 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64) -> String {
             4.0,
             format!("{name}: worst joint error against take-off direction error (the front joined)"),
         ));
+    // A line under the title, for what the reader must know of how the legs were found.
+    if let Some(note) = note {
+        doc = doc.add(text(6.0, 13.0, 3.0, note));
+    }
     let (left, right) = (24.0, w - 8.0);
     for (pi, (title, pts, front_on)) in panels.iter().enumerate() {
         let y0 = top + 6.0 + pi as f64 * (ph + 26.0);
