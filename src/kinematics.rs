@@ -759,17 +759,32 @@ mod topology_tests {
     #[test]
     fn solve_pins_is_solve_where_the_parts_are() {
         // LegLinkage::solve_pins against LegLinkage::solve on the rook's leg, to the bit,
-        // over its stroke and 3 rad past either end (where the leg stops assembling).
+        // over its stroke and 3 rad past either end (where the leg stops assembling); and
+        // solve_pins split after its first n four-bars (solve_pins_upto, then
+        // solve_pins_after) against solve_pins whole, for every n.
         let text = crate::templates::template("rook").expect("the rook template");
         let design = crate::design::Design::from_toml_str(text, "rook.toml").expect("the rook");
         let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
         let leg = &an.linkage;
         let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
         let (mut solved, mut not) = (0, 0);
+        // Hips where the first n four-bars already fail, n = 1, 2: the split is None there.
+        let mut upstream_fails = [0; 3];
         for k in 0..=4000 {
             let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
             let (full, lean) = (leg.solve(hip), leg.solve_pins(hip));
             assert_eq!(full.map(|st| st.pins()), lean, "hip {hip}");
+            for n in 0..=3 {
+                let upto = leg.solve_pins_upto(hip, n);
+                if let Some(fails) = upstream_fails.get_mut(n).filter(|_| upto.is_none()) {
+                    *fails += 1;
+                }
+                assert_eq!(
+                    upto.and_then(|u| leg.solve_pins_after(&u, n)),
+                    lean,
+                    "hip {hip}, split after {n}"
+                );
+            }
             if let (Some(st), Some(p)) = (full, lean) {
                 assert_eq!(leg.pose_world(&st), leg.pose_of(&p));
                 solved += 1;
@@ -778,6 +793,8 @@ mod topology_tests {
             }
         }
         assert!(solved > 0 && not > 0, "{solved} solved, {not} not");
+        // (The rook's knee four-bar assembles at every hip here; its ankle's does not.)
+        assert!(upstream_fails[2] > 0, "{upstream_fails:?}");
     }
 
     #[test]
@@ -863,12 +880,25 @@ impl LegLinkage {
     fn series(
         &self,
         hip_rad: f64,
+        each: impl FnMut(usize, f64, f64, Point2<f64>, Point2<f64>) -> Option<()>,
+    ) -> Option<Posture> {
+        let mut posture = self.gear.crouch;
+        posture.hip_rad = hip_rad;
+        self.series_over(posture, 0..3, each)
+    }
+
+    /// [`LegLinkage::series`] over the four-bars `range` only, from the posture the
+    /// four-bars before it make: the loop split in two is the loop whole, to the bit.
+    #[inline]
+    fn series_over(
+        &self,
+        mut posture: Posture,
+        range: std::ops::Range<usize>,
         mut each: impl FnMut(usize, f64, f64, Point2<f64>, Point2<f64>) -> Option<()>,
     ) -> Option<Posture> {
         let c = &self.gear.crouch;
-        let mut posture = *c;
-        posture.hip_rad = hip_rad;
-        for (i, spec) in FOURBARS.iter().enumerate() {
+        for i in range {
+            let spec = &FOURBARS[i];
             let s = &self.fourbars[i];
             let phi = spec.input_angle(s.phi1_rad, &posture, c);
             let (psi_solved, a_pin, b_pin) = s.fourbar.pins(phi, s.branch)?;
@@ -904,8 +934,36 @@ impl LegLinkage {
     /// the rates (an atan2, an acos and two sines a four-bar). For the searches, which
     /// only place the leg.
     pub fn solve_pins(&self, hip_rad: f64) -> Option<LinkagePins> {
-        let mut pins = [(Point2::origin(), Point2::origin()); 3];
-        let posture = self.series(hip_rad, |i, _, psi, a_pin, b_pin| {
+        let mut posture = self.gear.crouch;
+        posture.hip_rad = hip_rad;
+        let start = LinkagePins { posture, pins: [(Point2::origin(), Point2::origin()); 3] };
+        self.pins_over(start, 0..3)
+    }
+
+    /// [`LegLinkage::solve_pins`] as far as its first `n` four-bars (n ≤ 3): the posture
+    /// they make (the later joints at the crouch) and their pins (the later ones at the
+    /// origin). For a search that holds them and changes the four-bars after them: from
+    /// it, [`LegLinkage::solve_pins_after`] gives `solve_pins`'s bits. `None` where one of
+    /// them fails where `solve_pins` fails.
+    pub fn solve_pins_upto(&self, hip_rad: f64, n: usize) -> Option<LinkagePins> {
+        let mut posture = self.gear.crouch;
+        posture.hip_rad = hip_rad;
+        let start = LinkagePins { posture, pins: [(Point2::origin(), Point2::origin()); 3] };
+        self.pins_over(start, 0..n.min(3))
+    }
+
+    /// [`LegLinkage::solve_pins`] from what [`LegLinkage::solve_pins_upto`] gave for its
+    /// first `n` four-bars at the same hip (made with these four-bars there): the same
+    /// bits, and `None` exactly where `solve_pins` is `None`.
+    pub fn solve_pins_after(&self, upto: &LinkagePins, n: usize) -> Option<LinkagePins> {
+        self.pins_over(*upto, n.min(3)..3)
+    }
+
+    /// The series of [`LegLinkage::solve_pins`] over the four-bars `range`, from `start`.
+    #[inline]
+    fn pins_over(&self, start: LinkagePins, range: std::ops::Range<usize>) -> Option<LinkagePins> {
+        let mut pins = start.pins;
+        let posture = self.series_over(start.posture, range, |i, _, psi, a_pin, b_pin| {
             pins[i] = (a_pin, b_pin);
             self.fourbars[i].fourbar.ratio_exists(psi, a_pin, b_pin).then_some(())
         })?;

@@ -196,19 +196,26 @@ impl Stroke {
     /// the stroke there by returning `false`. The figures are largest values, so the
     /// order does not change a bit of them. The Cg and pitch deviations are only measured
     /// when `body` is set (NaN otherwise).
+    #[allow(clippy::too_many_arguments)]
     fn measure(
         &self,
         design: &Design,
         leg: &LegLinkage,
         body: bool,
         order: Option<&[usize]>,
+        held: Option<&Held>,
         each: &mut dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar) -> bool,
     ) -> Result<SoFar, Cut> {
         let mut m = SoFar::NONE;
         let n = self.hips.len();
         for j in 0..n {
             let k = order.map_or(j, |o| o[j]);
-            let st = leg.solve_pins(self.hips[k]).ok_or(Cut::Unassembled)?;
+            let st = match held {
+                // The four-bars held solved once for the stroke: the rest from there.
+                Some(h) => h.at[k].as_ref().and_then(|up| leg.solve_pins_after(up, h.n)),
+                None => leg.solve_pins(self.hips[k]),
+            }
+            .ok_or(Cut::Unassembled)?;
             m = m.and(&self.at(design, k, &st, body));
             if !each(k, &st, &m) {
                 return Err(Cut::Stopped);
@@ -232,6 +239,22 @@ impl Stroke {
             m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
         }
         m
+    }
+}
+
+/// The leg solved at each hip of a [`Stroke`] as far as its first `n` four-bars
+/// ([`LegLinkage::solve_pins_upto`]), for a search that holds them and changes the others:
+/// the stroke then solves only the rest ([`LegLinkage::solve_pins_after`]), to the bit.
+struct Held {
+    n: usize,
+    at: Vec<Option<crate::kinematics::LinkagePins>>,
+}
+
+impl Held {
+    /// The first `n` four-bars of `leg` at the stroke's hips; `None` for n = 0, which
+    /// holds nothing.
+    fn of(stroke: &Stroke, leg: &LegLinkage, n: usize) -> Option<Held> {
+        (n > 0).then(|| Held { n, at: stroke.hips.iter().map(|&h| leg.solve_pins_upto(h, n)).collect() })
     }
 }
 
@@ -311,7 +334,7 @@ fn figures_on(
     gear_parts: &Parts,
     wants: Wants,
 ) -> Option<Figures> {
-    let m = stroke.measure(design, leg, wants.body, None, &mut |_, _, _| true).ok()?;
+    let m = stroke.measure(design, leg, wants.body, None, None, &mut |_, _, _| true).ok()?;
     Some(partial(
         &m,
         if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
@@ -536,6 +559,19 @@ impl<'a> Problem<'a> {
         above: f64,
         order: Option<&[usize]>,
     ) -> (f64, Option<f64>, Option<Penalty>) {
+        self.evaluate_held(x, above, order, None)
+    }
+
+    /// [`Problem::evaluate_in`] with the leg's first four-bars solved over the stroke
+    /// once (`held`, made from a point with the same choices for them as `x`): the same
+    /// bits.
+    fn evaluate_held(
+        &self,
+        x: &[f64; 9],
+        above: f64,
+        order: Option<&[usize]>,
+        held: Option<&Held>,
+    ) -> (f64, Option<f64>, Option<Penalty>) {
         let Some(leg) = self.leg(x) else { return (INFEASIBLE * 10.0, None, None) };
         let mut limits = 0.0;
         for (s, lim) in leg.fourbars.iter().zip(&self.limits) {
@@ -580,7 +616,7 @@ impl<'a> Problem<'a> {
             }
             true
         };
-        let m = match self.stroke.measure(self.design, &leg, wants.body, order, &mut each) {
+        let m = match self.stroke.measure(self.design, &leg, wants.body, order, held, &mut each) {
             Ok(m) => m,
             Err(Cut::Stopped) if placed => return (bound, None, None),
             Err(_) => return (INFEASIBLE, None, None),
@@ -696,12 +732,15 @@ impl<'a> Problem<'a> {
                     y[3 * i..3 * i + 3].copy_from_slice(&b);
                     y
                 };
+                // Four-bar i alone changes: the ones before it are solved over the stroke once.
+                let held = self.leg(&base).and_then(|leg| Held::of(&self.stroke, &leg, i));
+                let held = held.as_ref();
                 let points: Vec<[f64; 3]> = grid_choices(task, &self.limits[i], grid)
                     .into_iter()
                     .map(|c| [c.a_m, c.phi1_rad, c.t_m])
                     .collect();
                 let mut scored: Vec<(f64, [f64; 3])> =
-                    points.par_iter().map(|b| (self.screen(&with(*b), i), *b)).collect();
+                    points.par_iter().map(|b| (self.screen(&with(*b), i, held), *b)).collect();
                 evals += scored.len();
                 scored.sort_by(|p, q| p.0.total_cmp(&q.0));
                 let mut from: Vec<[f64; 3]> = vec![[x[3 * i], x[3 * i + 1], x[3 * i + 2]]];
@@ -723,8 +762,9 @@ impl<'a> Problem<'a> {
                     .par_iter()
                     .map(|b| {
                         let order = self.visit_order(&with(*b));
-                        let mut f =
-                            |y: &[f64; 3], above: f64| self.evaluate_in(&with(*y), above, order.as_deref()).0;
+                        let mut f = |y: &[f64; 3], above: f64| {
+                            self.evaluate_held(&with(*y), above, order.as_deref(), held).0
+                        };
                         let [first, then] = self.block_evals;
                         let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, first);
                         let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
@@ -747,12 +787,12 @@ impl<'a> Problem<'a> {
 
     /// The cost for ranking grid points of four-bar `i`: a candidate that breaks its own
     /// limits is ranked by how far, without measuring the leg.
-    fn screen(&self, x: &[f64; 9], i: usize) -> f64 {
+    fn screen(&self, x: &[f64; 9], i: usize, held: Option<&Held>) -> f64 {
         let ch = Choice { a_m: x[3 * i], phi1_rad: x[3 * i + 1], t_m: x[3 * i + 2] };
         match construct(&self.tasks[i], &ch).and_then(|s| violation(&s, &self.limits[i])) {
             None => INFEASIBLE,
             Some(v) if v > 0.0 => INFEASIBLE / 10.0 * (1.0 + v),
-            Some(_) => self.evaluate(x).0,
+            Some(_) => self.evaluate_held(x, f64::INFINITY, None, held).0,
         }
     }
 
