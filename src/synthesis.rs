@@ -530,9 +530,9 @@ impl SearchSettings {
     /// The quick search for exploring a design space (`--effort quick`): a quarter of
     /// the polish (two restarts of 150 evaluations on 48 samples, for the best coarse
     /// optimum only) and half the coarse evaluations. It keeps the grid and the starts,
-    /// which find the basins clear of interference. About half the time of a whole run;
-    /// its legs are real legs, verified like any other, but the full search may find a
-    /// better one.
+    /// which find the basins clear of interference. About two thirds of the time of a
+    /// whole run (the checks and the files are the same work); its legs are real legs,
+    /// verified like any other, but the full search may find a better one.
     pub fn quick() -> SearchSettings {
         SearchSettings {
             coarse_evals: 200,
