@@ -882,9 +882,13 @@ impl LegLinkage {
         hip_rad: f64,
         each: impl FnMut(usize, f64, f64, Point2<f64>, Point2<f64>) -> Option<()>,
     ) -> Option<Posture> {
-        let mut posture = self.gear.crouch;
-        posture.hip_rad = hip_rad;
-        self.series_over(posture, 0..3, each)
+        self.series_over(self.start(hip_rad), 0..3, each)
+    }
+
+    /// Where the series starts at a hip angle: the crouch with that hip.
+    #[inline]
+    fn start(&self, hip_rad: f64) -> Posture {
+        Posture { hip_rad, ..self.gear.crouch }
     }
 
     /// [`LegLinkage::series`] over the four-bars `range` only, from the posture the
@@ -934,10 +938,7 @@ impl LegLinkage {
     /// the rates (an atan2, an acos and two sines a four-bar). For the searches, which
     /// only place the leg.
     pub fn solve_pins(&self, hip_rad: f64) -> Option<LinkagePins> {
-        let mut posture = self.gear.crouch;
-        posture.hip_rad = hip_rad;
-        let start = LinkagePins { posture, pins: [(Point2::origin(), Point2::origin()); 3] };
-        self.pins_over(start, 0..3)
+        self.solve_pins_upto(hip_rad, 3)
     }
 
     /// [`LegLinkage::solve_pins`] as far as its first `n` four-bars (n ≤ 3): the posture
@@ -946,9 +947,8 @@ impl LegLinkage {
     /// it, [`LegLinkage::solve_pins_after`] gives `solve_pins`'s bits. `None` where one of
     /// them fails where `solve_pins` fails.
     pub fn solve_pins_upto(&self, hip_rad: f64, n: usize) -> Option<LinkagePins> {
-        let mut posture = self.gear.crouch;
-        posture.hip_rad = hip_rad;
-        let start = LinkagePins { posture, pins: [(Point2::origin(), Point2::origin()); 3] };
+        let start =
+            LinkagePins { posture: self.start(hip_rad), pins: [(Point2::origin(), Point2::origin()); 3] };
         self.pins_over(start, 0..n.min(3))
     }
 
