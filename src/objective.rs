@@ -459,8 +459,6 @@ struct Problem<'a> {
     gear_parts: Parts,
     goal: Goal,
     d_ref_m: f64,
-    /// [`RefineSettings::block_evals`].
-    block_evals: [usize; 2],
 }
 
 impl<'a> Problem<'a> {
@@ -502,7 +500,6 @@ impl<'a> Problem<'a> {
             gear_parts: Parts::for_gear(design),
             goal,
             d_ref_m: tasks.iter().map(|t| t.d_m).fold(f64::INFINITY, f64::min),
-            block_evals: settings.block_evals,
         }
     }
 
@@ -711,14 +708,16 @@ impl<'a> Problem<'a> {
 
     /// Block coordinate search: each four-bar in turn, the others held, searched
     /// globally over its three choices (the grid of [`grid_choices`], then
-    /// Nelder–Mead from the best distinct grid points and from where it is), `rounds`
-    /// times over the three. (best point, its cost, evaluations.)
+    /// Nelder–Mead from the best distinct grid points and from where it is, each run of
+    /// `evals_per_run` evaluations and a smaller restart), `rounds` times over the three.
+    /// (best point, its cost, evaluations.)
     fn block_search(
         &self,
         x0: [f64; 9],
         rounds: usize,
         grid: [usize; 3],
         starts: usize,
+        evals_per_run: [usize; 2],
     ) -> ([f64; 9], f64, usize) {
         use rayon::prelude::*;
         let (mut x, mut v) = (x0, self.evaluate(&x0).0);
@@ -765,7 +764,7 @@ impl<'a> Problem<'a> {
                         let mut f = |y: &[f64; 3], above: f64| {
                             self.evaluate_held(&with(*y), above, order.as_deref(), held).0
                         };
-                        let [first, then] = self.block_evals;
+                        let [first, then] = evals_per_run;
                         let (y, c, n) = nelder_mead_bounded(&mut f, *b, step, first);
                         let small = [step[0] * 0.1, step[1] * 0.1, step[2] * 0.1];
                         let (y2, c2, n2) = nelder_mead_bounded(&mut f, y, small, then);
@@ -1011,7 +1010,8 @@ fn search(
         let s = if goal.simulates() {
             s
         } else {
-            let (y, _, n) = problem.block_search(s, settings.block_rounds, [6, 18, 12], 6);
+            let (y, _, n) =
+                problem.block_search(s, settings.block_rounds, [6, 18, 12], 6, settings.block_evals);
             evaluations += n;
             y
         };
@@ -1354,6 +1354,45 @@ mod tests {
             }
             assert!(stopped > 0 && ran > 0, "{goal:?}: {stopped} stopped, {ran} ran on");
         }
+    }
+
+    #[test]
+    fn holding_the_four_bars_before_one_is_the_same_evaluation() {
+        // The block search's evaluation with the four-bars before four-bar i solved over
+        // the stroke once (Held, from the rook's joints leg) against the evaluation that
+        // solves the whole leg at every hip: the same bits, stopped or not, at points that
+        // move four-bar i alone (by up to 10 % of d and 0.1 rad, so that some intrude or
+        // fail to assemble), with the hips in the stroke's order and in the search's.
+        let Rook { design, x0, reference, settings } = rook();
+        let goal = Goal::Objective(Objective::Body);
+        let problem = Problem::new(&design, &reference, &settings, goal, design.linkage.max_error_rad);
+        let leg = problem.leg(&x0).expect("the joints leg");
+        assert!(Held::of(&problem.stroke, &leg, 0).is_none(), "nothing to hold before the knee");
+        let (mut compared, mut cut) = (0, 0);
+        for i in 1..3 {
+            let held = Held::of(&problem.stroke, &leg, i).expect("four-bars to hold");
+            assert_eq!(held.n, i);
+            let visit = problem.visit_order(&x0);
+            for p in points_about(&design, &x0, 40, 0.1) {
+                let mut y = x0;
+                y[3 * i..3 * i + 3].copy_from_slice(&p[3 * i..3 * i + 3]);
+                let full = problem.evaluate(&y);
+                for above in [f64::INFINITY, full.0, full.0 * 0.9] {
+                    for order in [None, visit.as_deref()] {
+                        let (a, b) = (
+                            problem.evaluate_in(&y, above, order),
+                            problem.evaluate_held(&y, above, order, Some(&held)),
+                        );
+                        assert_eq!(a.0.to_bits(), b.0.to_bits(), "four-bar {i}, {y:?}, above {above}");
+                        assert_eq!(a.1.map(f64::to_bits), b.1.map(f64::to_bits));
+                        assert_eq!(a.2, b.2);
+                        cut += usize::from(a.2.is_none());
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(cut > 0 && cut < compared, "{cut} of {compared} stopped or failed");
     }
 
     #[test]
