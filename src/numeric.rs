@@ -1,6 +1,6 @@
 //! Small numerical kernels shared by the modules.
 //!
-//! Entry points: [`golden_section_min`], [`nelder_mead`], [`wrap_pi`].
+//! Entry points: [`golden_section_min`], [`nelder_mead`], [`simplex_max`], [`wrap_pi`].
 
 /// Minimises a unimodal function on [lo, hi] by golden-section search, for at most
 /// `iterations` steps or until the bracket is narrower than `tolerance`. Returns the
@@ -134,6 +134,82 @@ pub fn nelder_mead_bounded<const N: usize>(
     (pts[0].0, pts[0].1, evals)
 }
 
+/// Maximises c·y subject to A·y ≤ b and y ≥ 0, where every b ≥ 0 (so y = 0 is feasible):
+/// the simplex method on a condensed dense tableau, with Bland's rule (so it cannot
+/// cycle on a degenerate vertex). `a` holds the m = b.len() rows of n = c.len()
+/// coefficients one after another. Returns the optimal y, or `None` when the problem is
+/// unbounded, a number is not finite, or it takes more than `max_pivots` pivots. Meant for
+/// the small problems of a linearised step (a handful of variables, tens of rows).
+pub fn simplex_max(c: &[f64], a: &[f64], b: &[f64], max_pivots: usize) -> Option<Vec<f64>> {
+    let (n, m) = (c.len(), b.len());
+    if a.len() != n * m || b.iter().any(|&v| !(v >= 0.0)) || c.iter().chain(a).any(|v| !v.is_finite()) {
+        return None;
+    }
+    // Row i (i < m): x_B[i] = T[i][n] − Σ_j T[i][j]·x_N[j]; row m: the objective
+    // z = T[m][n] − Σ_j T[m][j]·x_N[j]. Labels: 0 … n−1 the variables, n … n+m−1 the slacks.
+    let w = n + 1;
+    let mut t = vec![0.0; (m + 1) * w];
+    for i in 0..m {
+        t[i * w..i * w + n].copy_from_slice(&a[i * n..(i + 1) * n]);
+        t[i * w + n] = b[i];
+    }
+    for j in 0..n {
+        t[m * w + j] = -c[j];
+    }
+    let mut nonbasic: Vec<usize> = (0..n).collect();
+    let mut basic: Vec<usize> = (n..n + m).collect();
+    const EPS: f64 = 1e-12;
+    let scale = c.iter().chain(a).fold(0.0_f64, |s, v| s.max(v.abs())).max(f64::MIN_POSITIVE);
+    for _ in 0..max_pivots {
+        // Bland: the entering variable of least label among those that raise z.
+        let Some(s) = (0..n).filter(|&j| t[m * w + j] < -EPS * scale).min_by_key(|&j| nonbasic[j]) else {
+            let mut y = vec![0.0; n];
+            for (i, &l) in basic.iter().enumerate() {
+                if l < n {
+                    y[l] = t[i * w + n];
+                }
+            }
+            return Some(y);
+        };
+        // The ratio test; ties to the least label.
+        let mut r: Option<(usize, f64)> = None;
+        for i in 0..m {
+            let p = t[i * w + s];
+            if p > EPS * scale {
+                let ratio = t[i * w + n] / p;
+                r = match r {
+                    Some((k, q)) if q < ratio || (q == ratio && basic[k] < basic[i]) => Some((k, q)),
+                    _ => Some((i, ratio)),
+                };
+            }
+        }
+        let (r, _) = r?;
+        let p = t[r * w + s];
+        for i in 0..=m {
+            if i == r {
+                continue;
+            }
+            let f = t[i * w + s] / p;
+            if f != 0.0 {
+                for j in 0..w {
+                    if j != s {
+                        t[i * w + j] -= f * t[r * w + j];
+                    }
+                }
+            }
+            t[i * w + s] = -f;
+        }
+        for j in 0..w {
+            if j != s {
+                t[r * w + j] /= p;
+            }
+        }
+        t[r * w + s] = 1.0 / p;
+        std::mem::swap(&mut nonbasic[s], &mut basic[r]);
+    }
+    None
+}
+
 /// Wraps an angle into (−π, π].
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
@@ -189,6 +265,74 @@ mod tests {
         };
         let (_, _, evals) = nelder_mead(&mut f, [5.0; 3], [1.0; 3], 40);
         assert!(evals <= 40 + 3, "{evals}");
+    }
+
+    #[test]
+    fn simplex_solves_a_textbook_problem() {
+        // Chvátal, Linear Programming (1983), §2: maximise 5x₁ + 4x₂ + 3x₃ subject to
+        // 2x₁ + 3x₂ + x₃ ≤ 5, 4x₁ + x₂ + 2x₃ ≤ 11, 3x₁ + 4x₂ + 2x₃ ≤ 8: the optimum is
+        // (2, 0, 1), z = 13.
+        let a = [2.0, 3.0, 1.0, 4.0, 1.0, 2.0, 3.0, 4.0, 2.0];
+        let y = simplex_max(&[5.0, 4.0, 3.0], &a, &[5.0, 11.0, 8.0], 100).unwrap();
+        for (yi, want) in y.iter().zip([2.0, 0.0, 1.0]) {
+            assert!((yi - want).abs() < 1e-12, "{y:?}");
+        }
+    }
+
+    #[test]
+    fn simplex_agrees_with_every_vertex_of_small_problems() {
+        // An independent construction: the optimum of a bounded LP in two variables is at a
+        // vertex, the meeting of two of its lines (the axes among them); try them all.
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let m = 2 + (unit() * 6.0) as usize;
+            let c = [unit() * 2.0 - 0.5, unit() * 2.0 - 0.5];
+            let mut a: Vec<f64> = (0..2 * m).map(|_| unit() * 2.0 - 0.6).collect();
+            // Two rows that bound the box, so the problem is bounded.
+            a.extend([1.0, 0.0, 0.0, 1.0]);
+            let mut b: Vec<f64> = (0..m).map(|_| unit() * 3.0).collect();
+            b.extend([4.0, 4.0]);
+            let y = simplex_max(&c, &a, &b, 1000).unwrap();
+            let rows = b.len();
+            let feasible = |p: [f64; 2]| {
+                p[0] >= -1e-9
+                    && p[1] >= -1e-9
+                    && (0..rows).all(|i| a[2 * i] * p[0] + a[2 * i + 1] * p[1] <= b[i] + 1e-9)
+            };
+            assert!(feasible([y[0], y[1]]), "{y:?}");
+            let mut lines: Vec<([f64; 2], f64)> =
+                (0..rows).map(|i| ([a[2 * i], a[2 * i + 1]], b[i])).collect();
+            lines.extend([([1.0, 0.0], 0.0), ([0.0, 1.0], 0.0)]);
+            let mut best = f64::NEG_INFINITY;
+            for i in 0..lines.len() {
+                for j in i + 1..lines.len() {
+                    let ([p, q], e) = lines[i];
+                    let ([r, s], f) = lines[j];
+                    let det = p * s - q * r;
+                    if det.abs() < 1e-12 {
+                        continue;
+                    }
+                    let v = [(e * s - q * f) / det, (p * f - e * r) / det];
+                    if feasible(v) {
+                        best = best.max(c[0] * v[0] + c[1] * v[1]);
+                    }
+                }
+            }
+            let got = c[0] * y[0] + c[1] * y[1];
+            assert!((got - best).abs() < 1e-9, "{got} against {best}");
+        }
+    }
+
+    #[test]
+    fn simplex_reports_an_unbounded_problem() {
+        // x₁ − x₂ ≤ 1 leaves x₁ = x₂ → ∞ open.
+        assert!(simplex_max(&[1.0, 1.0], &[1.0, -1.0], &[1.0], 100).is_none());
     }
 
     #[test]

@@ -10,7 +10,8 @@
 //! Both postures are then exact: B₂ = rotate B₁ about O_out by Δψ is at distance c from A₂.
 //!
 //! The free choices (a, φ₁, t) are searched ([`synthesise`]): a coarse grid, then
-//! Nelder–Mead from the best starts, then a refinement with more samples. The objective
+//! Nelder–Mead from the best starts, then a polish with more samples (sequential linear
+//! programming on the minimax, then a small Nelder–Mead simplex). The objective
 //! is the worst structural error |ψ(φ) − ψ_ideal(φ)| over the stroke, ψ_ideal linear in φ;
 //! the constraints (assembly over the whole stroke, no branch defect, transmission angle,
 //! makeable link lengths, and any extra check such as interference) enter as an exact
@@ -20,8 +21,8 @@
 //! Entry points: [`construct`], [`structural_error`], [`synthesise`].
 
 use crate::fourbar::{Branch, FourBar};
-use crate::numeric::nelder_mead_bounded;
 use crate::numeric::wrap_pi;
+use crate::numeric::{nelder_mead_bounded, simplex_max};
 use nalgebra::{Point2, Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -111,6 +112,26 @@ impl Schedule {
             }
         }
         Some((worst.finish().0, true))
+    }
+}
+
+impl Schedule {
+    /// The signed errors of a four-bar against the schedule at the level for `n` samples,
+    /// into `out` (the values [`Schedule::worst_error`] takes the largest |·| of); `None`
+    /// where it does not assemble at one.
+    fn signed_errors(&self, s: &Synthesised, n: usize, out: &mut Vec<f64>) -> Option<()> {
+        let f = &s.fourbar;
+        let (s1, c1) = s.phi1_rad.sin_cos();
+        let (t1, d1) = s.psi1_rad.sin_cos();
+        let sigma = s.branch.sign();
+        out.clear();
+        for &[cp, sp, cs, ss] in self.samples(n) {
+            let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
+            let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
+            let (y, x) = error_sine_cosine(f, sigma, (c, sn), (pc, ps))?;
+            out.push(y.atan2(x));
+        }
+        Some(())
     }
 }
 
@@ -450,6 +471,30 @@ pub fn violation(s: &Synthesised, limits: &Limits) -> Option<f64> {
     Some(v)
 }
 
+/// How far a four-bar is inside each limit, in [`violation`]'s units (radians, lengths
+/// over d): the limits' left-hand sides g ≤ 0, μ's two bounds then each link's shortest
+/// and longest; [`violation`] is the sum of their positive parts. `None` where
+/// [`violation`] is.
+fn limit_margins(s: &Synthesised, limits: &Limits) -> Option<[f64; 8]> {
+    if s.branch_defect {
+        return None;
+    }
+    let (mu_min, mu_max) = s.transmission_range()?;
+    let m = limits.min_transmission_rad;
+    let d = s.task.d_m;
+    let f = &s.fourbar;
+    Some([
+        m - mu_min,
+        mu_max - (PI - m),
+        (limits.min_link_m - f.a_m) / d,
+        (f.a_m - limits.max_link_m) / d,
+        (limits.min_link_m - f.b_m) / d,
+        (f.b_m - limits.max_link_m) / d,
+        (limits.min_link_m - f.c_m) / d,
+        (f.c_m - limits.max_link_m) / d,
+    ])
+}
+
 /// The outcome of a search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
@@ -491,9 +536,10 @@ pub struct SearchSettings {
     pub fine_samples: usize,
     /// Samples for the reported worst error.
     pub final_samples: usize,
-    /// The polish's restarts: simplex sizes as fractions of the grid's step.
+    /// The Nelder–Mead runs after the polish's linear programming steps: their simplex
+    /// sizes as fractions of the grid's step, each about the best point so far.
     pub polish_scales: &'static [f64],
-    /// Objective evaluations of each polish restart.
+    /// Objective evaluations of each of those runs.
     pub polish_evals: usize,
 }
 
@@ -527,11 +573,12 @@ impl SearchSettings {
         k
     }
 
-    /// The quick search for exploring a design space (`--effort quick`): a quarter of
-    /// the polish (two restarts of 150 evaluations on 48 samples, for the best coarse
-    /// optimum only) and half the coarse evaluations. It keeps the grid and the starts,
-    /// which find the basins clear of interference. About two thirds of the time of a
-    /// whole run (the checks and the files are the same work); its legs are real legs,
+    /// The quick search for exploring a design space (`--effort quick`): a lighter
+    /// polish (on 48 samples, for the best coarse optimum only, its Nelder–Mead run of
+    /// 150 evaluations) and half the coarse evaluations. It keeps the grid and the starts,
+    /// which find the basins clear of interference. About four fifths of the time of a
+    /// whole run (the checks and the files are the same work, and the full search's
+    /// polish by linear programming is cheap already); its legs are real legs,
     /// verified like any other, but the full search may find a better one.
     pub fn quick() -> SearchSettings {
         SearchSettings {
@@ -539,7 +586,7 @@ impl SearchSettings {
             polished: 1,
             coarse_samples: 16,
             fine_samples: 48,
-            polish_scales: &[0.1, 0.01],
+            polish_scales: &[0.01],
             polish_evals: 150,
             ..SearchSettings::default()
         }
@@ -596,7 +643,7 @@ impl Default for SearchSettings {
             coarse_samples: 24,
             fine_samples: 96,
             final_samples: 4000,
-            polish_scales: &[0.1, 0.03, 0.01, 0.003],
+            polish_scales: &[0.003],
             polish_evals: 300,
         }
     }
@@ -880,14 +927,19 @@ impl<'a> Search<'a> {
         self.finish(&candidates, evaluations)
     }
 
-    /// The polish of one local optimum `ch` at the fine samples: Nelder–Mead with a
-    /// simplex of 0.1, 0.03, 0.01 and 0.003 of the grid's step, each about the best point
-    /// so far. Returns (cost, choice) and the evaluations spent.
+    /// The polish of one local optimum `ch` at the fine samples: sequential linear
+    /// programming on the minimax problem ([`Search::polish_linear`]), then Nelder–Mead
+    /// from its point with a simplex of each of the settings' `polish_scales` of the
+    /// grid's step. Returns (cost, choice) and the evaluations spent.
     fn polish(&self, ch: &Choice) -> ((f64, Choice), usize) {
         let mut g = |x: &[f64; 3], above: f64| self.cost(&at(x), self.settings.fine_samples, false, above);
-        // Restarts: Nelder–Mead stalls on the kinks of a minimax objective; a fresh simplex
-        // about the last best point moves it on.
-        let (mut x, mut v, mut evals) = ([ch.a_m, ch.phi1_rad, ch.t_m], f64::INFINITY, 0);
+        let x0 = [ch.a_m, ch.phi1_rad, ch.t_m];
+        let f0 = g(&x0, f64::INFINITY);
+        let (mut x, mut v, mut evals) = self.polish_linear(x0, f0, &mut g);
+        evals += 1;
+        // Then Nelder–Mead from it: the linear model's forward differences lose their edge
+        // where several kinks of the minimax meet, and a small simplex about the point
+        // still moves it on there.
         for &scale in self.settings.polish_scales {
             let small = self.step.map(|s| s * scale);
             let (xn, vn, n) = nelder_mead_bounded(&mut g, x, small, self.settings.polish_evals);
@@ -898,6 +950,146 @@ impl<'a> Search<'a> {
             }
         }
         ((v, at(&x)), evals)
+    }
+
+    /// The signed errors the fine cost takes the largest |·| of, into `errors`, and the
+    /// limits' margins ([`limit_margins`]) of the four-bar at `x`; `None` where it cannot
+    /// be built or does not assemble.
+    fn linear_model_at(&self, x: &[f64; 3], errors: &mut Vec<f64>) -> Option<[f64; 8]> {
+        let s = construct(self.task, &at(x))?;
+        let margins = limit_margins(&s, self.limits)?;
+        let n = self.settings.fine_samples;
+        match self.schedule {
+            Some(sch) => sch.signed_errors(&s, n, errors)?,
+            None => {
+                errors.clear();
+                s.for_each_sampled_error(n, |e| errors.push(e))?;
+            }
+        }
+        Some(margins)
+    }
+
+    /// A polish of `x` (its cost `fx`) by sequential linear programming on the minimax
+    /// problem of the fine samples (Chebyshev's view: at a minimax optimum a few
+    /// samples' errors equioscillate, and a linear model of them finds the step to it in
+    /// a few iterations where a simplex takes hundreds of evaluations). At each point the
+    /// signed sampled errors and the limits' margins ([`limit_margins`]) are linearised by
+    /// forward differences. The linear programme ([`simplex_max`]) takes the step within
+    /// a trust box of `radius` grid steps that lowers the largest |error| plus
+    /// [`PENALTY`] × the limits' violation the most, letting no limit break further; the
+    /// step is taken when the true cost (`g`: the penalties and the extra check, which the
+    /// model leaves out) falls, and the box grows or shrinks with how well the model
+    /// predicted the fall. Deterministic: the same point gives the same bits. Returns the
+    /// best point, its cost and the evaluations spent (a sample walk each).
+    fn polish_linear(
+        &self,
+        mut x: [f64; 3],
+        mut fx: f64,
+        g: &mut dyn FnMut(&[f64; 3], f64) -> f64,
+    ) -> ([f64; 3], f64, usize) {
+        const ITERATIONS: usize = 40;
+        const H: f64 = 1e-7;
+        // The programme's columns: the step in grid steps as p − q (p, q ≥ 0), u the fall
+        // of the largest |error|, and r_l the fall of limit l's violation (at most the
+        // violation: [`PENALTY`] per unit, as in the cost).
+        const COLS: usize = 7 + 8;
+        let mut evals = 0;
+        let mut radius = 0.1;
+        let (mut e0, mut e1) = (Vec::new(), Vec::new());
+        let mut jac: [Vec<f64>; 3] = Default::default();
+        let mut grads = [[0.0; 8]; 3];
+        let mut margins = [0.0; 8];
+        let mut fresh = false;
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut objective = [0.0; COLS];
+        objective[6] = 1.0;
+        for c in &mut objective[7..] {
+            *c = PENALTY;
+        }
+        for _ in 0..ITERATIONS {
+            if !fresh {
+                let Some(m0) = self.linear_model_at(&x, &mut e0) else { break };
+                evals += 1;
+                for i in 0..3 {
+                    let mut xp = x;
+                    xp[i] += H * self.step[i];
+                    let Some(m1) = self.linear_model_at(&xp, &mut e1) else { return (x, fx, evals) };
+                    evals += 1;
+                    jac[i].clear();
+                    jac[i].extend(e0.iter().zip(&e1).map(|(p, q)| (q - p) / H));
+                    for l in 0..8 {
+                        grads[i][l] = (m1[l] - m0[l]) / H;
+                    }
+                }
+                margins = m0;
+                fresh = true;
+            }
+            let z0 = e0.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+            if z0 == 0.0 {
+                break;
+            }
+            a.clear();
+            b.clear();
+            let mut row = |gr: [f64; 3], col: usize, rhs: f64| {
+                let mut r = [0.0; COLS];
+                r[..3].copy_from_slice(&gr);
+                for i in 0..3 {
+                    r[3 + i] = -gr[i];
+                }
+                r[col] = 1.0;
+                a.extend(r);
+                b.push(rhs.max(0.0));
+            };
+            for (k, &e) in e0.iter().enumerate() {
+                let gk = [jac[0][k], jac[1][k], jac[2][k]];
+                let sg = if e >= 0.0 { 1.0 } else { -1.0 };
+                row(gk.map(|v| sg * v), 6, z0 - e.abs());
+                if e.abs() < 0.25 * z0 {
+                    row(gk.map(|v| -sg * v), 6, z0 + e.abs());
+                }
+            }
+            for l in 0..8 {
+                let gl = [grads[0][l], grads[1][l], grads[2][l]];
+                if margins[l] + gl.iter().map(|v| v.abs()).sum::<f64>() * radius > 0.0 {
+                    // g + G·dx ≤ g⁺ − r_l
+                    row(gl, 7 + l, -margins[l]);
+                }
+            }
+            for col in 0..COLS {
+                if col == 6 {
+                    continue;
+                }
+                let mut r = [0.0; COLS];
+                r[col] = 1.0;
+                a.extend(r);
+                b.push(if col < 6 { radius } else { margins[col - 7].max(0.0) });
+            }
+            let Some(y) = simplex_max(&objective, &a, &b, 500) else { break };
+            let fall = y[6] + PENALTY * y[7..].iter().sum::<f64>();
+            if !(fall > 1e-12 * z0) {
+                break;
+            }
+            let xn = std::array::from_fn(|i| x[i] + (y[i] - y[3 + i]) * self.step[i]);
+            let fnew = g(&xn, fx);
+            evals += 1;
+            if fnew < fx {
+                let rho = (fx - fnew) / fall;
+                x = xn;
+                fx = fnew;
+                fresh = false;
+                if rho > 0.5 {
+                    radius = (radius * 2.0_f64).min(1.0);
+                } else if rho < 0.1 {
+                    radius *= 0.5;
+                }
+            } else {
+                radius *= 0.25;
+            }
+            if radius < 1e-7 {
+                break;
+            }
+        }
+        (x, fx, evals)
     }
 
     /// The search's last stage: of `candidates`, the best that meets every limit strictly

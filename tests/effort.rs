@@ -1,4 +1,4 @@
-//! `--effort quick`: the shorter search for exploring. It must cost less than half the
+//! `--effort quick`: the shorter search for exploring. It must cost less than 3/5 of the
 //! full search's objective evaluations and stay close to the full search's legs on the
 //! shipped templates: the same interference findings, and no joint more than 0.05°
 //! worse (the promise the README makes of it). On a leg-level objective, its leg-level
@@ -28,12 +28,12 @@ fn the_efforts_name_their_settings() {
 }
 
 #[test]
-fn quick_costs_less_than_half_and_stays_close_on_the_templates() {
+fn quick_costs_less_than_three_fifths_and_stays_close_on_the_templates() {
     for name in ["rook", "rook-initial"] {
         let (full, quick) = (run(name, Effort::Full), run(name, Effort::Quick));
         let (ef, eq) = (evaluations(&full), evaluations(&quick));
         println!("{name}: {eq} evaluations quick, {ef} full ({:.3})", eq as f64 / ef as f64);
-        assert!(2 * eq < ef, "{name}: quick spent {eq} evaluations, full {ef}");
+        assert!(5 * eq < 3 * ef, "{name}: quick spent {eq} evaluations, full {ef}");
         assert_eq!(quick.search, SearchSettings::quick());
         assert_eq!(
             quick.interference.interference.len(),

@@ -169,20 +169,19 @@ fn the_unconstrained_search_needs_a_thicker_stack() {
     // With interference left out of the search (docs/synthesis.md#interference), the
     // rook's best four-bars run into each other in the search's layers (knee and tmt
     // share +1). The plate stack still builds them clear of each other, but only in more
-    // layers: measured, 5 where the constrained search's leg takes 3. What no layer can
-    // help remains: the free leg's ankle four-bar (its output horn on the foot, and its
-    // coupler) dips 74 mm below the ground, and it fails on that alone; the constrained
-    // leg passes. Both are the four-bars' own legs (`paired = false`): the candidate sets
-    // check their legs whole and keep the clean one, interference in the search or not.
+    // layers: measured, 5 where the constrained search's leg takes 3. Whatever the stack
+    // cannot part stays a finding, and it can only be against the ground (the search
+    // that left out interference once gave an ankle four-bar that dipped 74 mm below it;
+    // its search now finds the mirror optimum, above the ground, and that leg passes).
+    // Both are the four-bars' own legs (`paired = false`): the candidate sets check
+    // their legs whole and keep the clean one, interference in the search or not.
     let own = ("max_error = 4.0", "max_error = 4.0\npaired = false");
     let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false\npaired = false")]);
     let free = analyse(&d, &Options::default()).unwrap();
     let constrained = analyse(&rook_with("", &[own]), &Options::default()).unwrap();
     assert!(free.stack.solved && constrained.stack.solved);
     let f = &free.interference.interference;
-    assert!(!f.is_empty() && f.iter().all(|f| f.parts[1] == "ground"), "{f:?}");
-    assert!(f.iter().any(|f| f.parts[0].starts_with("foot.")), "{f:?}");
-    assert!(!free.passed());
+    assert!(f.iter().all(|f| f.parts[1] == "ground"), "{f:?}");
     assert!(constrained.interference.interference.is_empty() && constrained.passed());
     assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (5, 3));
 }

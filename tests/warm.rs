@@ -81,9 +81,12 @@ fn warm_sweeps_of_the_bounds_are_monotonic_and_never_worse_than_alone() {
 #[test]
 fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     // The rook at min_transmission 45° alone, each four-bar's own best (`paired =
-    // false`): 4.255° at max_link 1.2, 5.599° at 1.8 (the figures that opened this work;
-    // the knee's and the ankle's four-bar errors cancel in the ankle joint at 1.2 and add
-    // at 1.8).
+    // false`): 8.501° at max_link 1.2, 5.599° at 1.8, measured. The knee's and the ankle's
+    // four-bar errors add in the ankle joint at both: each four-bar's own error is
+    // 4.2551° at 1.2, and whether its mirror optimum cancels the knee's is luck. (The
+    // figures that opened this work, 4.255° at 1.2, were the same four-bars' errors
+    // cancelling; the polish by linear programming finds the ankle's other optimum,
+    // 7·10⁻⁷° lower on its own.)
     let text = ROOK.replace("min_transmission = 40", "min_transmission = 45").replacen(
         "[linkage]",
         "[linkage]\npaired = false",
@@ -92,7 +95,7 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     let vary = ["linkage.max_link=1.2:3:7"];
     let alone = sweep(&text, &vary, Execution::default());
     let a: Vec<f64> = alone.iter().map(worst_deg).collect();
-    assert!((a[0] - 4.255).abs() < 5e-4 && (a[2] - 5.599).abs() < 5e-4, "{a:?}");
+    assert!((a[0] - 8.501).abs() < 5e-4 && (a[2] - 5.599).abs() < 5e-4, "{a:?}");
     let warm = sweep(&text, &vary, WARM);
     let w: Vec<f64> = warm.iter().map(worst_deg).collect();
     for k in 1..w.len() {
