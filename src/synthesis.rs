@@ -116,10 +116,11 @@ impl Schedule {
 }
 
 impl Schedule {
-    /// The signed errors of a four-bar against the schedule at the level for `n` samples,
-    /// into `out` (the values [`Schedule::worst_error`] takes the largest |·| of); `None`
-    /// where it does not assemble at one.
-    fn signed_errors(&self, s: &Synthesised, n: usize, out: &mut Vec<f64>) -> Option<()> {
+    /// The legs (sin, cos) of a four-bar's errors against the schedule at the level for
+    /// `n` samples, up to a positive factor each (as [`error_sine_cosine`] gives them),
+    /// into `out`: the errors [`Schedule::worst_error`] takes the largest |·| of are their
+    /// atan2. `None` where it does not assemble at one.
+    fn error_legs(&self, s: &Synthesised, n: usize, out: &mut Vec<(f64, f64)>) -> Option<()> {
         let f = &s.fourbar;
         let (s1, c1) = s.phi1_rad.sin_cos();
         let (t1, d1) = s.psi1_rad.sin_cos();
@@ -128,8 +129,7 @@ impl Schedule {
         for &[cp, sp, cs, ss] in self.samples(n) {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            let (y, x) = error_sine_cosine(f, sigma, (c, sn), (pc, ps))?;
-            out.push(y.atan2(x));
+            out.push(error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
         }
         Some(())
     }
@@ -952,18 +952,22 @@ impl<'a> Search<'a> {
         ((v, at(&x)), evals)
     }
 
-    /// The signed errors the fine cost takes the largest |·| of, into `errors`, and the
+    /// The legs (sin, cos) of the errors the fine cost takes the largest |·| of, into
+    /// `legs` (each up to a positive factor, as [`error_sine_cosine`] gives them), and the
     /// limits' margins ([`limit_margins`]) of the four-bar at `x`; `None` where it cannot
     /// be built or does not assemble.
-    fn linear_model_at(&self, x: &[f64; 3], errors: &mut Vec<f64>) -> Option<[f64; 8]> {
+    fn linear_model_at(&self, x: &[f64; 3], legs: &mut Vec<(f64, f64)>) -> Option<[f64; 8]> {
         let s = construct(self.task, &at(x))?;
         let margins = limit_margins(&s, self.limits)?;
         let n = self.settings.fine_samples;
         match self.schedule {
-            Some(sch) => sch.signed_errors(&s, n, errors)?,
+            Some(sch) => sch.error_legs(&s, n, legs)?,
             None => {
-                errors.clear();
-                s.for_each_sampled_error(n, |e| errors.push(e))?;
+                legs.clear();
+                s.sampled_legs_while(n, |_, l| {
+                    legs.push(l);
+                    true
+                })?;
             }
         }
         Some(margins)
@@ -995,12 +999,14 @@ impl<'a> Search<'a> {
         const COLS: usize = 7 + 8;
         let mut evals = 0;
         let mut radius = 0.1;
-        let (mut e0, mut e1) = (Vec::new(), Vec::new());
+        let (mut l0, mut l1) = (Vec::new(), Vec::new());
+        let (mut e0, mut e1): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
         let mut jac: [Vec<f64>; 3] = Default::default();
         let mut grads = [[0.0; 8]; 3];
         let mut margins = [0.0; 8];
         let mut fresh = false;
         let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut rows: Vec<(usize, f64)> = Vec::new();
         let mut objective = [0.0; COLS];
         objective[6] = 1.0;
         for c in &mut objective[7..] {
@@ -1008,13 +1014,17 @@ impl<'a> Search<'a> {
         }
         for _ in 0..ITERATIONS {
             if !fresh {
-                let Some(m0) = self.linear_model_at(&x, &mut e0) else { break };
+                let Some(m0) = self.linear_model_at(&x, &mut l0) else { break };
                 evals += 1;
+                e0.clear();
+                e0.extend(l0.iter().map(|&(y, x)| y.atan2(x)));
                 for i in 0..3 {
                     let mut xp = x;
                     xp[i] += H * self.step[i];
-                    let Some(m1) = self.linear_model_at(&xp, &mut e1) else { return (x, fx, evals) };
+                    let Some(m1) = self.linear_model_at(&xp, &mut l1) else { return (x, fx, evals) };
                     evals += 1;
+                    e1.clear();
+                    e1.extend(l1.iter().map(|&(y, x)| y.atan2(x)));
                     jac[i].clear();
                     jac[i].extend(e0.iter().zip(&e1).map(|(p, q)| (q - p) / H));
                     for l in 0..8 {
@@ -1028,43 +1038,62 @@ impl<'a> Search<'a> {
             if z0 == 0.0 {
                 break;
             }
-            a.clear();
-            b.clear();
-            let mut row = |gr: [f64; 3], col: usize, rhs: f64| {
-                let mut r = [0.0; COLS];
-                r[..3].copy_from_slice(&gr);
-                for i in 0..3 {
-                    r[3 + i] = -gr[i];
+            // The samples' rows: those within half the largest error first, then any the
+            // step found breaks (cutting planes), until the step breaks none: the
+            // programme of every sample's rows, both signs, at a fraction of its size.
+            rows.clear();
+            rows.extend(
+                e0.iter().enumerate().filter(|(_, e)| e.abs() >= 0.5 * z0).map(|(k, &e)| (k, e.signum())),
+            );
+            let mut solved = None;
+            for _ in 0..2 * e0.len() {
+                a.clear();
+                b.clear();
+                let mut row = |gr: [f64; 3], col: usize, rhs: f64| {
+                    let mut r = [0.0; COLS];
+                    r[..3].copy_from_slice(&gr);
+                    for i in 0..3 {
+                        r[3 + i] = -gr[i];
+                    }
+                    r[col] = 1.0;
+                    a.extend(r);
+                    b.push(rhs.max(0.0));
+                };
+                for &(k, sg) in &rows {
+                    // sg·(e + J·dx) ≤ z0 − u
+                    row([jac[0][k], jac[1][k], jac[2][k]].map(|v| sg * v), 6, z0 - sg * e0[k]);
                 }
-                r[col] = 1.0;
-                a.extend(r);
-                b.push(rhs.max(0.0));
-            };
-            for (k, &e) in e0.iter().enumerate() {
-                let gk = [jac[0][k], jac[1][k], jac[2][k]];
-                let sg = if e >= 0.0 { 1.0 } else { -1.0 };
-                row(gk.map(|v| sg * v), 6, z0 - e.abs());
-                if e.abs() < 0.25 * z0 {
-                    row(gk.map(|v| -sg * v), 6, z0 + e.abs());
+                for l in 0..8 {
+                    let gl = [grads[0][l], grads[1][l], grads[2][l]];
+                    if margins[l] + gl.iter().map(|v| v.abs()).sum::<f64>() * radius > 0.0 {
+                        // g + G·dx ≤ g⁺ − r_l
+                        row(gl, 7 + l, -margins[l]);
+                    }
+                }
+                for col in 0..COLS {
+                    if col == 6 {
+                        continue;
+                    }
+                    let mut r = [0.0; COLS];
+                    r[col] = 1.0;
+                    a.extend(r);
+                    b.push(if col < 6 { radius } else { margins[col - 7].max(0.0) });
+                }
+                let Some(y) = simplex_max(&objective, &a, &b, 500) else { break };
+                let z = z0 - y[6];
+                let before = rows.len();
+                for (k, &e) in e0.iter().enumerate() {
+                    let at = e + (0..3).map(|i| jac[i][k] * (y[i] - y[3 + i])).sum::<f64>();
+                    if at.abs() > z + 1e-12 * z0 && !rows.contains(&(k, at.signum())) {
+                        rows.push((k, at.signum()));
+                    }
+                }
+                if rows.len() == before {
+                    solved = Some(y);
+                    break;
                 }
             }
-            for l in 0..8 {
-                let gl = [grads[0][l], grads[1][l], grads[2][l]];
-                if margins[l] + gl.iter().map(|v| v.abs()).sum::<f64>() * radius > 0.0 {
-                    // g + G·dx ≤ g⁺ − r_l
-                    row(gl, 7 + l, -margins[l]);
-                }
-            }
-            for col in 0..COLS {
-                if col == 6 {
-                    continue;
-                }
-                let mut r = [0.0; COLS];
-                r[col] = 1.0;
-                a.extend(r);
-                b.push(if col < 6 { radius } else { margins[col - 7].max(0.0) });
-            }
-            let Some(y) = simplex_max(&objective, &a, &b, 500) else { break };
+            let Some(y) = solved else { break };
             let fall = y[6] + PENALTY * y[7..].iter().sum::<f64>();
             if !(fall > 1e-12 * z0) {
                 break;
