@@ -109,9 +109,11 @@ fn main() {
             let an = analyse(d, &opts).expect("a leg");
             an.verification.joints.iter().map(|j| j.worst_error_rad).fold(0.0, f64::max).to_degrees()
         };
-        let own = worst(&d);
-        let paired = toml.replacen("\n[linkage]\n", "\n[linkage]\npaired = true\n", 1);
-        let tool = worst(&Design::from_toml_str(&paired, &name).expect("a usable design"));
+        // The default leg is the paired one; the four-bars' own leg is `paired = false`.
+        let tool = worst(&d);
+        let own_toml = toml.replacen("\n[linkage]\n", "\n[linkage]\npaired = false\n", 1);
+        assert_ne!(own_toml, toml, "{name}: no [linkage] table to set paired in");
+        let own = worst(&Design::from_toml_str(&own_toml, &name).expect("a usable design"));
         let p = LegProblem::new(&d, Objective::Joints, &settings);
         let (x, _) = evolve(&p, generations, 0x5EED);
         let dense = synth::objective::LegProblem::new(
