@@ -423,10 +423,35 @@ impl Layout {
     /// `margin_m` at one geometry, summed, m; `None` where the parts cannot be placed.
     /// The penalty of the leg-level search ([`crate::objective`]).
     pub fn intrusion(&self, g: &LegGeometry, margin_m: f64) -> Option<f64> {
+        self.intrusion_beyond(g, margin_m, &[])
+    }
+
+    /// [`Layout::intrusion`] beyond what `allowed` lets each pair intrude (in the order of
+    /// [`Layout::intrusion_parts`]; a pair past its end is allowed nothing): the sum of
+    /// max(0, intrusion − allowed), m. A leg-level search lets a candidate keep what its
+    /// start intrudes pair by pair, so that less of one pair's cannot buy a new contact.
+    pub fn intrusion_beyond(&self, g: &LegGeometry, margin_m: f64, allowed: &[f64]) -> Option<f64> {
+        let mut total = 0.0;
+        self.intrusion_walk(g, margin_m, |p, d| {
+            total += (d - allowed.get(p).copied().unwrap_or(0.0)).max(0.0)
+        })?;
+        Some(total)
+    }
+
+    /// [`Layout::intrusion`] pair by pair, into `out`: the checked pairs, then the parts
+    /// checked against the ground.
+    pub fn intrusion_parts(&self, g: &LegGeometry, margin_m: f64, out: &mut Vec<f64>) -> Option<()> {
+        out.clear();
+        out.resize(self.pairs.len() + self.grounded.len(), 0.0);
+        self.intrusion_walk(g, margin_m, |p, d| out[p] = d)
+    }
+
+    /// Each pair's intrusion at one geometry, `each(pair index, intrusion ≥ 0)`, for the
+    /// pairs that can intrude (the others intrude 0).
+    fn intrusion_walk(&self, g: &LegGeometry, margin_m: f64, mut each: impl FnMut(usize, f64)) -> Option<()> {
         let placed = self.place(g)?;
         let c = self.clearance_m + margin_m;
-        let mut total = 0.0;
-        for &(i, j) in &self.pairs {
+        for (p, &(i, j)) in self.pairs.iter().enumerate() {
             // Two capsules whose bounding circles are further apart than c (by far more
             // than any rounding) add exactly nothing: not measured.
             if let (Placed::Capsule(x), Placed::Capsule(y)) = (&placed[i], &placed[j]) {
@@ -435,12 +460,13 @@ impl Layout {
                     continue;
                 }
             }
-            total += (c - self.distance(&placed[i], &placed[j])).max(0.0);
+            each(p, (c - self.distance(&placed[i], &placed[j])).max(0.0));
         }
-        for &i in &self.grounded {
-            total += (c - self.ground_distance(&self.parts[i], &placed[i])).max(0.0);
+        let n = self.pairs.len();
+        for (q, &i) in self.grounded.iter().enumerate() {
+            each(n + q, (c - self.ground_distance(&self.parts[i], &placed[i])).max(0.0));
         }
-        Some(total)
+        Some(())
     }
 
     /// Signed distance between two placed parts, m (negative when they overlap).

@@ -24,7 +24,9 @@
 //! figures are sampled at [`RefineSettings::samples`] hip angles and the result is
 //! re-measured on the dense verification by the pipeline, which keeps the `joints` leg
 //! when the refined one is not better on its own figure or breaks a check the `joints`
-//! leg passes. The take-off
+//! leg passes; when only the whole-stroke interference check stands in its way, the search
+//! runs once more with a stricter sampled penalty ([`RefineSettings::interference_pair_by_pair`],
+//! every hip of the figures, twice the margin) and takes that leg if it passes. The take-off
 //! condition of the `takeoff` objective is the mixed position–velocity one: exact at
 //! both postures, the instantaneous ratios at the extended posture as the gear model's,
 //! which makes the toe-flat take-off vector the gear model's; where a bound stops it,
@@ -56,6 +58,11 @@ pub struct RefineSettings {
     pub interference_samples: usize,
     /// Extra clearance the sampled interference penalty keeps, m.
     pub interference_margin_m: f64,
+    /// Whether a candidate may keep what its start intrudes into that clearance pair by
+    /// pair (each pair of parts at each hip no more than the start's), rather than in
+    /// sum (the whole no more than the start's, so that less of one contact can pay for
+    /// another).
+    pub interference_pair_by_pair: bool,
     /// Slack kept under the joint bound, rad, so that the sampled bound holds densely.
     pub joint_slack_rad: f64,
     /// Objective evaluations of each Nelder–Mead stage of the nine together (and of the
@@ -78,6 +85,7 @@ impl Default for RefineSettings {
             samples: 48,
             interference_samples: crate::interference::SEARCH_SAMPLES,
             interference_margin_m: crate::interference::SEARCH_MARGIN_M,
+            interference_pair_by_pair: false,
             joint_slack_rad: 0.02f64.to_radians(),
             evals_per_stage: 1500,
             simulated_evals_per_stage: 250,
@@ -448,8 +456,14 @@ struct Problem<'a> {
     tasks: [Task; 3],
     limits: [Limits; 3],
     joint_bound_rad: [f64; 3],
-    /// What the start breaks already (limits, interference): only more than that counts.
+    /// What the start breaks already (limits, interference in sum): only more than that
+    /// counts.
     allowance: (f64, f64),
+    /// With [`RefineSettings::interference_pair_by_pair`]: what the start intrudes into
+    /// the interference penalty's clearance, pair by pair ([`Layout::intrusion_parts`]) at
+    /// each of the penalty's hips (indexed by the stroke's hip where they are shared, else
+    /// by the penalty's own); only more than that counts, pair by pair.
+    allowed: Option<Vec<Vec<f64>>>,
     stroke: Stroke,
     interference: Option<(Layout, Vec<f64>, f64)>,
     /// Which of the stroke's hips are the interference penalty's (all of its hips are,
@@ -493,6 +507,7 @@ impl<'a> Problem<'a> {
             limits: design.fourbars.map(|f| f.limits),
             joint_bound_rad: [joint_bound_rad - settings.joint_slack_rad; 3],
             allowance: (0.0, 0.0),
+            allowed: settings.interference_pair_by_pair.then(Vec::new),
             stroke,
             interference,
             interference_at_stroke,
@@ -515,8 +530,44 @@ impl<'a> Problem<'a> {
             }
         }
         if let (_, _, Some(p)) = self.evaluate(x0) {
-            self.allowance = (p.limits, p.interference);
+            self.allowance = (p.limits, if self.allowed.is_some() { 0.0 } else { p.interference });
         }
+        if self.allowed.is_none() {
+            return;
+        }
+        if let (Some(leg), Some((layout, hips, margin))) = (self.leg(x0), &self.interference) {
+            let geometry = |h: f64| linkage_geometry(&leg, h);
+            let mut allowed = Vec::new();
+            match &self.interference_at_stroke {
+                Some(at) => {
+                    for (k, &h) in self.stroke.hips.iter().enumerate() {
+                        let mut v = Vec::new();
+                        if at[k]
+                            && geometry(h).and_then(|g| layout.intrusion_parts(&g, *margin, &mut v)).is_none()
+                        {
+                            return;
+                        }
+                        allowed.push(v);
+                    }
+                }
+                None => {
+                    for &h in hips {
+                        let mut v = Vec::new();
+                        if geometry(h).and_then(|g| layout.intrusion_parts(&g, *margin, &mut v)).is_none() {
+                            return;
+                        }
+                        allowed.push(v);
+                    }
+                }
+            }
+            self.allowed = Some(allowed);
+        }
+    }
+
+    /// What the start is allowed to intrude at the penalty's hip slot `k` (see
+    /// [`Problem::allowed`]).
+    fn allowed_at(&self, k: usize) -> &[f64] {
+        self.allowed.as_ref().and_then(|a| a.get(k)).map_or(&[], |v| v.as_slice())
     }
 
     fn leg(&self, x: &[f64; 9]) -> Option<LegLinkage> {
@@ -594,7 +645,11 @@ impl<'a> Problem<'a> {
             if let Some(((layout, _, margin), at)) = shared
                 && at[k]
             {
-                match layout.intrusion(&geometry_of_state(&leg, st, self.stroke.hips[k]), *margin) {
+                match layout.intrusion_beyond(
+                    &geometry_of_state(&leg, st, self.stroke.hips[k]),
+                    *margin,
+                    self.allowed_at(k),
+                ) {
                     Some(d) => {
                         intrusions[k] = d / self.d_ref_m;
                         so_far += intrusions[k];
@@ -623,8 +678,10 @@ impl<'a> Problem<'a> {
         if let Some((layout, hips, margin)) = &self.interference
             && shared.is_none()
         {
-            for &h in hips {
-                match linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, *margin)) {
+            for (q, &h) in hips.iter().enumerate() {
+                match linkage_geometry(&leg, h)
+                    .and_then(|g| layout.intrusion_beyond(&g, *margin, self.allowed_at(q)))
+                {
                     Some(d) => interference += d / self.d_ref_m,
                     None => return (INFEASIBLE, None, None),
                 }
@@ -677,7 +734,8 @@ impl<'a> Problem<'a> {
             let st = leg.solve_pins(h)?;
             let d = match shared {
                 Some(((layout, _, margin), at)) if at[k] => {
-                    layout.intrusion(&geometry_of_state(&leg, &st, h), *margin)? / self.d_ref_m
+                    layout.intrusion_beyond(&geometry_of_state(&leg, &st, h), *margin, self.allowed_at(k))?
+                        / self.d_ref_m
                 }
                 _ => 0.0,
             };
@@ -938,7 +996,7 @@ pub fn refine(
 ) -> Refined {
     let goal = Goal::Objective(objective);
     let reference = Reference::of(design);
-    let (x, evaluations, binding) =
+    let (mut x, mut evaluations, mut binding) =
         search(design, &reference, start, goal, design.linkage.max_error_rad, settings);
     let leg_of =
         |f: &[Synthesised; 3]| LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
@@ -946,24 +1004,51 @@ pub fn refine(
         figures(design, &leg_of(f), &reference, verify_samples, goal.simulates())
             .and_then(|x| goal.figure(&x))
     };
-    let (before, after) = (dense_figure(start), dense_figure(&x));
-    let rejected = match (before, after) {
-        (_, None) => Some("the search's leg has no figure (it does not take off)".to_string()),
-        (Some(b), Some(a)) if a >= b => Some(format!("no lower figure than the joints leg's ({b:.4})")),
-        _ => {
-            let (fs, fx) = (
-                failed_checks(design, &leg_of(start), verify_samples, tolerance_m),
-                failed_checks(design, &leg_of(&x), verify_samples, tolerance_m),
-            );
-            let new: Vec<&String> = fx.iter().filter(|c| !fs.contains(c)).collect();
-            (!new.is_empty()).then(|| {
-                format!(
-                    "it fails checks the joints leg passes: {}",
-                    new.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ")
-                )
-            })
+    let before = dense_figure(start);
+    let start_fails = failed_checks(design, &leg_of(start), verify_samples, tolerance_m);
+    // Why a searched leg is not adopted, if it is not, and whether only the whole-stroke
+    // interference check stands in its way.
+    let judge = |x: &[Synthesised; 3], after: Option<f64>| -> (Option<String>, bool) {
+        match (before, after) {
+            (_, None) => (Some("the search's leg has no figure (it does not take off)".to_string()), false),
+            (Some(b), Some(a)) if a >= b => {
+                (Some(format!("no lower figure than the joints leg's ({b:.4})")), false)
+            }
+            _ => {
+                let fx = failed_checks(design, &leg_of(x), verify_samples, tolerance_m);
+                let new: Vec<&String> = fx.iter().filter(|c| !start_fails.contains(c)).collect();
+                let only_interference = new.iter().all(|c| c.starts_with("interference "));
+                let why = (!new.is_empty()).then(|| {
+                    format!(
+                        "it fails checks the joints leg passes: {}",
+                        new.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ")
+                    )
+                });
+                (why, only_interference)
+            }
         }
     };
+    let mut after = dense_figure(&x);
+    let (mut rejected, only_interference) = judge(&x, after);
+    if rejected.is_some() && only_interference {
+        // The sampled interference penalty let a contact through: between its hips, or
+        // paid for by less of a contact the start has. Search again with the penalty at
+        // every hip of the figures, twice the margin and the start's intrusions allowed
+        // pair by pair, and take that leg if it passes.
+        let stricter = RefineSettings {
+            interference_samples: settings.samples.max(settings.interference_samples),
+            interference_margin_m: 2.0 * settings.interference_margin_m,
+            interference_pair_by_pair: true,
+            ..*settings
+        };
+        let (x2, n2, binding2) =
+            search(design, &reference, start, goal, design.linkage.max_error_rad, &stricter);
+        evaluations += n2;
+        let after2 = dense_figure(&x2);
+        if judge(&x2, after2).0.is_none() {
+            (x, after, binding, rejected) = (x2, after2, binding2, None);
+        }
+    }
     Refined {
         fourbars: if rejected.is_none() { x } else { *start },
         adopted: rejected.is_none(),
@@ -1309,6 +1394,68 @@ mod tests {
                 x
             })
             .collect()
+    }
+
+    #[test]
+    fn pair_by_pair_a_candidate_keeps_no_more_of_each_contact_than_its_start() {
+        // With `interference_pair_by_pair`, the penalty is what each pair of parts intrudes
+        // at each hip beyond what the start intrudes there, summed: computed here again
+        // from the pairs' intrusions themselves (Layout::intrusion_parts). It is at least
+        // the penalty in sum, where less of one contact can pay for another, and the start
+        // itself costs nothing. The start: a point about the rook's joints leg that
+        // intrudes.
+        let Rook { design, x0, reference, settings } = rook();
+        let goal = Goal::Objective(Objective::Body);
+        let bound = design.linkage.max_error_rad;
+        let by_pair_settings = RefineSettings { interference_pair_by_pair: true, ..settings };
+        let mut by_pair = Problem::new(&design, &reference, &by_pair_settings, goal, bound);
+        let mut in_sum = Problem::new(&design, &reference, &settings, goal, bound);
+        let start = points_about(&design, &x0, 60, 0.1)
+            .into_iter()
+            .find(|x| in_sum.evaluate(x).2.is_some_and(|p| p.interference > 0.0))
+            .expect("a point about the leg that intrudes");
+        by_pair.allow(&start);
+        in_sum.allow(&start);
+        assert_eq!(by_pair.evaluate(&start).2.map(|p| p.interference), Some(0.0));
+        let (layout, hips, margin) = by_pair.interference.as_ref().expect("the penalty");
+        let parts = |x: &[f64; 9]| -> Option<Vec<Vec<f64>>> {
+            let leg = by_pair.leg(x)?;
+            hips.iter()
+                .map(|&h| {
+                    let mut v = Vec::new();
+                    layout.intrusion_parts(&linkage_geometry(&leg, h)?, *margin, &mut v)?;
+                    Some(v)
+                })
+                .collect()
+        };
+        let allowed = parts(&start).expect("the start's intrusions");
+        let (mut compared, mut stricter) = (0, 0);
+        for x in points_about(&design, &start, 80, 0.05) {
+            let (Some(p), Some(q), Some(d)) = (by_pair.evaluate(&x).2, in_sum.evaluate(&x).2, parts(&x))
+            else {
+                continue;
+            };
+            let beyond: f64 = d
+                .iter()
+                .zip(&allowed)
+                .map(|(dk, ak)| dk.iter().zip(ak).map(|(u, v)| (u - v).max(0.0)).sum::<f64>())
+                .sum::<f64>()
+                / by_pair.d_ref_m;
+            assert!(
+                (p.interference - beyond).abs() <= 1e-9 * beyond.max(1e-12),
+                "{} against {beyond}",
+                p.interference
+            );
+            assert!(
+                p.interference >= q.interference * (1.0 - 1e-9),
+                "{} against {}",
+                p.interference,
+                q.interference
+            );
+            stricter += (p.interference > q.interference * (1.0 + 1e-6)) as usize;
+            compared += 1;
+        }
+        assert!(compared >= 40 && stricter > 0, "{compared} points, {stricter} stricter");
     }
 
     #[test]
