@@ -83,14 +83,20 @@ def short_toe(delay, toe_mm=40):
     return text + f"\n[jump]\ndelay_s = {delay}\n"
 
 
-def compare(label, sim, mj):
+def compare(label, sim, mj, mj_hip=None):
+    """synth's take-off against MuJoCo's: speed to 1 %, angle and tilt to 1 deg, and the hip
+    at lift-off to 3 deg, against `mj_hip` (a finer MuJoCo run) when it is given."""
     record(f"{label}.synth_linkage_massed", sim)
     record(f"{label}.mujoco", mj)
     assert mj is not None, "MuJoCo's leg never left the ground"
     assert sim["ending"] == "lift-off"
     assert abs(sim["v_mps"] - mj["speed_mps"]) / mj["speed_mps"] < 0.01, (sim["v_mps"], mj)
     assert abs(sim["angle_deg"] - mj["angle_deg"]) < 1.0, (sim["angle_deg"], mj)
-    assert abs(sim["hip_at_liftoff_deg"] - mj["hip_deg"]) < 3.0, (sim["hip_at_liftoff_deg"], mj)
+    hip = mj if mj_hip is None else mj_hip
+    if mj_hip is not None:
+        record(f"{label}.mujoco_quarter_step", mj_hip)
+        assert mj_hip is not None, "the finer MuJoCo run never left the ground"
+    assert abs(sim["hip_at_liftoff_deg"] - hip["hip_deg"]) < 3.0, (sim["hip_at_liftoff_deg"], hip)
     assert abs(sim["tilt_at_release_deg"] - mj["tilt_deg"]) < 1.0, (sim["tilt_at_release_deg"], mj)
 
 
@@ -105,9 +111,17 @@ def test_templates_jump_as_mujoco_says(name, tmp_path):
 def test_short_toe_rook_tilts_and_jumps_as_mujoco_says(delay, tmp_path):
     # The rook with a 40 mm toe: its crouch Cg (46.4 mm with the leg's mass) is ahead of
     # the toe tip, so a hold tips it forward and lowers the take-off.
+    # The hip at lift-off is where the tipped toe's last contact ends, and the hip turns
+    # about 2.5 deg per ms there: MuJoCo's stiff contact leaves it early at the file's own
+    # step. Measured after a 0.2 s hold (synth 79.96 deg at 85.30 ms): MuJoCo 84.81 deg at
+    # its step and time constant, 82.74 at a quarter of them, 82.41 at an eighth (84.37 ms),
+    # the speed within 0.2 % and the angle within 0.3 deg at each. So the hip is held to
+    # MuJoCo at a quarter of the step, the rest to the file as written.
     out, report = synth_run(short_toe(delay), "short", tmp_path)
-    mj = mujoco_jump((out / "short.xml").read_text(), delay)
-    compare(f"short_toe.hold_{delay}", report["jump"]["linkage_massed"], mj)
+    xml = (out / "short.xml").read_text()
+    mj = mujoco_jump(xml, delay)
+    finer = mujoco_jump(xml, delay, refine=4.0)
+    compare(f"short_toe.hold_{delay}", report["jump"]["linkage_massed"], mj, mj_hip=finer)
 
 
 def test_a_46_mm_toe_after_a_long_hold_jumps_as_mujoco_says(tmp_path):
