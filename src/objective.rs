@@ -536,31 +536,25 @@ impl<'a> Problem<'a> {
             return;
         }
         if let (Some(leg), Some((layout, hips, margin))) = (self.leg(x0), &self.interference) {
-            let geometry = |h: f64| linkage_geometry(&leg, h);
-            let mut allowed = Vec::new();
-            match &self.interference_at_stroke {
-                Some(at) => {
-                    for (k, &h) in self.stroke.hips.iter().enumerate() {
-                        let mut v = Vec::new();
-                        if at[k]
-                            && geometry(h).and_then(|g| layout.intrusion_parts(&g, *margin, &mut v)).is_none()
-                        {
-                            return;
-                        }
-                        allowed.push(v);
-                    }
-                }
-                None => {
-                    for &h in hips {
-                        let mut v = Vec::new();
-                        if geometry(h).and_then(|g| layout.intrusion_parts(&g, *margin, &mut v)).is_none() {
-                            return;
-                        }
-                        allowed.push(v);
-                    }
-                }
+            let parts = |h: f64| {
+                let mut v = Vec::new();
+                layout.intrusion_parts(&linkage_geometry(&leg, h)?, *margin, &mut v)?;
+                Some(v)
+            };
+            // By the penalty's hip slots (see `allowed`); none when the start cannot be placed.
+            let allowed: Option<Vec<Vec<f64>>> = match &self.interference_at_stroke {
+                Some(at) => self
+                    .stroke
+                    .hips
+                    .iter()
+                    .zip(at)
+                    .map(|(&h, &on)| if on { parts(h) } else { Some(Vec::new()) })
+                    .collect(),
+                None => hips.iter().map(|&h| parts(h)).collect(),
+            };
+            if let Some(a) = allowed {
+                self.allowed = Some(a);
             }
-            self.allowed = Some(allowed);
         }
     }
 
@@ -985,7 +979,10 @@ fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, toler
 /// doc), under the design's joint bound `max_error`. The search's leg is re-measured at
 /// `verify_samples` hip intervals and checked over the whole stroke (interference to
 /// `tolerance_m`); it is adopted when its figure is lower than the start's and it fails
-/// no check the start passes.
+/// no check the start passes. When only the whole-stroke interference check rejects it,
+/// the search runs once more with the stricter sampled penalty (every hip of the figures,
+/// twice the margin, [`RefineSettings::interference_pair_by_pair`]), whose leg is judged
+/// the same way.
 pub fn refine(
     design: &Design,
     start: &[Synthesised; 3],

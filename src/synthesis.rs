@@ -97,41 +97,52 @@ impl Schedule {
     /// [`Schedule::worst_error`] that may stop once the worst so far is past `stop_rad`:
     /// (that worst, false); (the worst, true) when every sample was seen.
     fn worst_error_until(&self, s: &Synthesised, n: usize, stop_rad: f64) -> Option<(f64, bool)> {
-        let f = &s.fourbar;
-        let (s1, c1) = s.phi1_rad.sin_cos();
-        let (t1, d1) = s.psi1_rad.sin_cos();
-        let sigma = s.branch.sign();
         let stop_ratio = stop_ratio(stop_rad);
         let mut worst = WorstAngle::new();
-        for (k, &[cp, sp, cs, ss]) in self.samples(n).iter().enumerate() {
-            let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
-            let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            worst.sample(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
-            if !worst.below(stop_ratio, stop_rad) {
-                return Some((worst.finish().0, false));
-            }
-        }
-        Some((worst.finish().0, true))
+        let done = self.legs_while(s, n, |k, legs| {
+            worst.sample(k, legs);
+            worst.below(stop_ratio, stop_rad)
+        })?;
+        Some((worst.finish().0, done))
     }
-}
 
-impl Schedule {
     /// The legs (sin, cos) of a four-bar's errors against the schedule at the level for
     /// `n` samples, up to a positive factor each (as [`error_sine_cosine`] gives them),
     /// into `out`: the errors [`Schedule::worst_error`] takes the largest |·| of are their
     /// atan2. `None` where it does not assemble at one.
     fn error_legs(&self, s: &Synthesised, n: usize, out: &mut Vec<(f64, f64)>) -> Option<()> {
+        out.clear();
+        self.legs_while(s, n, |_, legs| {
+            out.push(legs);
+            true
+        })
+        .map(|_| ())
+    }
+
+    /// The walk over the schedule's samples at the level for `n`: `each(k, (sin, cos))`,
+    /// the legs of the error's angle, until it returns false. `Some(true)` when every
+    /// sample was seen, `Some(false)` when `each` stopped it, `None` where the four-bar
+    /// fails to assemble at a sample before that. No trigonometry per sample: the input
+    /// and the wanted output directions are the precomputed offsets turned by φ₁ and ψ₁.
+    #[inline]
+    fn legs_while(
+        &self,
+        s: &Synthesised,
+        n: usize,
+        mut each: impl FnMut(usize, (f64, f64)) -> bool,
+    ) -> Option<bool> {
         let f = &s.fourbar;
         let (s1, c1) = s.phi1_rad.sin_cos();
         let (t1, d1) = s.psi1_rad.sin_cos();
         let sigma = s.branch.sign();
-        out.clear();
-        for &[cp, sp, cs, ss] in self.samples(n) {
+        for (k, &[cp, sp, cs, ss]) in self.samples(n).iter().enumerate() {
             let (c, sn) = (c1 * cp - s1 * sp, s1 * cp + c1 * sp);
             let (pc, ps) = (d1 * cs - t1 * ss, t1 * cs + d1 * ss);
-            out.push(error_sine_cosine(f, sigma, (c, sn), (pc, ps))?);
+            if !each(k, error_sine_cosine(f, sigma, (c, sn), (pc, ps))?) {
+                return Some(false);
+            }
         }
-        Some(())
+        Some(true)
     }
 }
 
@@ -458,41 +469,45 @@ fn structural_error_from(s: &Synthesised, n: usize, (mut worst, mut at): (f64, u
 /// How far a four-bar is from meeting the limits: 0 when it meets them all.
 /// Lengths count relative to d, angles in radians.
 pub fn violation(s: &Synthesised, limits: &Limits) -> Option<f64> {
-    if s.branch_defect {
-        return None;
-    }
-    let (mu_min, mu_max) = s.transmission_range()?;
-    let m = limits.min_transmission_rad;
-    let mut v = (m - mu_min).max(0.0) + (mu_max - (PI - m)).max(0.0);
-    let d = s.task.d_m;
-    for x in [s.fourbar.a_m, s.fourbar.b_m, s.fourbar.c_m] {
-        v += ((limits.min_link_m - x).max(0.0) + (x - limits.max_link_m).max(0.0)) / d;
+    let [mu_lo, mu_hi, links @ ..] = limit_excesses(s, limits)?;
+    let mut v = mu_lo.max(0.0) + mu_hi.max(0.0);
+    for x in links.chunks_exact(2) {
+        v += (x[0].max(0.0) + x[1].max(0.0)) / s.task.d_m;
     }
     Some(v)
 }
 
-/// How far a four-bar is inside each limit, in [`violation`]'s units (radians, lengths
-/// over d): the limits' left-hand sides g ≤ 0, μ's two bounds then each link's shortest
-/// and longest; [`violation`] is the sum of their positive parts. `None` where
-/// [`violation`] is.
-fn limit_margins(s: &Synthesised, limits: &Limits) -> Option<[f64; 8]> {
+/// How far a four-bar is past each limit (≤ 0 inside it): μ's two bounds, rad, then each
+/// link's (a, b, c) shortest and longest, m. `None` for a branch defect or where μ's range
+/// does not exist.
+fn limit_excesses(s: &Synthesised, limits: &Limits) -> Option<[f64; 8]> {
     if s.branch_defect {
         return None;
     }
     let (mu_min, mu_max) = s.transmission_range()?;
     let m = limits.min_transmission_rad;
-    let d = s.task.d_m;
     let f = &s.fourbar;
     Some([
         m - mu_min,
         mu_max - (PI - m),
-        (limits.min_link_m - f.a_m) / d,
-        (f.a_m - limits.max_link_m) / d,
-        (limits.min_link_m - f.b_m) / d,
-        (f.b_m - limits.max_link_m) / d,
-        (limits.min_link_m - f.c_m) / d,
-        (f.c_m - limits.max_link_m) / d,
+        limits.min_link_m - f.a_m,
+        f.a_m - limits.max_link_m,
+        limits.min_link_m - f.b_m,
+        f.b_m - limits.max_link_m,
+        limits.min_link_m - f.c_m,
+        f.c_m - limits.max_link_m,
     ])
+}
+
+/// How far a four-bar is inside each limit, in [`violation`]'s units (radians, lengths
+/// over d): [`limit_excesses`] with the lengths over d, the limits' left-hand sides
+/// g ≤ 0; [`violation`] is the sum of their positive parts. `None` where [`violation`] is.
+fn limit_margins(s: &Synthesised, limits: &Limits) -> Option<[f64; 8]> {
+    let mut g = limit_excesses(s, limits)?;
+    for x in &mut g[2..] {
+        *x /= s.task.d_m;
+    }
+    Some(g)
 }
 
 /// The outcome of a search.
