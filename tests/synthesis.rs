@@ -1,5 +1,6 @@
 //! The synthesis against outside references: docs/synthesis.md's table of search figures, an
-//! independent Newton solution of the loop, and the parallelogram.
+//! independent Newton solution of the loop, the parallelogram, and Chebyshev's
+//! equioscillation at the search's optima.
 
 use nalgebra::{Matrix2, Vector2};
 use synth::fourbar::FourBar;
@@ -26,6 +27,51 @@ const REFERENCE: &[(&str, f64, f64, f64, f64, f64)] = &[
     ("rook-initial ankle", 102.0, -81.25, -125.0, 5.62, 0.274),
     ("rook-initial tmt", 69.0, 125.0, 56.25, 1.20, 0.124),
 ];
+
+/// Chebyshev's equioscillation: at a minimax optimum the error's largest local extrema
+/// are all at the worst error, alternating in sign, and with the limits that bind they
+/// are at least as many as the three free choices (n + 1 = 4 for a generic optimum; a
+/// limit that binds takes an extremum's place). The search's polish must reach that on
+/// every reference four-bar: each local extremum above half the worst is within 0.25 % of
+/// it, consecutive ones change sign, and extrema plus binding limits are at least 3.
+#[test]
+fn the_search_equioscillates_on_the_reference_four_bars() {
+    for &(name, d, dphi, dpsi, _, _) in REFERENCE {
+        for ml in [1.5, 3.0] {
+            let lim = limits(d, ml);
+            let o = synthesise(&task(d, dphi, dpsi), &lim, &SearchSettings::default(), &|_, _| 0.0).unwrap();
+            let s = o.best;
+            let n = 4000;
+            let e: Vec<f64> = (0..=n).map(|k| s.error(s.phi_at(k as f64 / n as f64)).unwrap()).collect();
+            let worst = e.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let extrema: Vec<f64> = (1..n)
+                .filter(|&k| {
+                    e[k].abs() >= e[k - 1].abs() && e[k].abs() >= e[k + 1].abs() && e[k].abs() > 0.5 * worst
+                })
+                .map(|k| e[k])
+                .collect();
+            for v in &extrema {
+                assert!(v.abs() >= worst * (1.0 - 2.5e-3), "{name} @{ml}: an extremum {v} against {worst}");
+            }
+            for w in extrema.windows(2) {
+                assert!(w[0] * w[1] < 0.0, "{name} @{ml}: {extrema:?} do not alternate");
+            }
+            let (mu_min, mu_max) = s.transmission_range().unwrap();
+            let m = lim.min_transmission_rad;
+            let f = &s.fourbar;
+            let at_max =
+                [f.a_m, f.b_m, f.c_m].iter().filter(|&&x| x >= lim.max_link_m * (1.0 - 1e-6)).count();
+            let binding = ((mu_min - m).abs() < 1e-6) as usize
+                + ((mu_max - (std::f64::consts::PI - m)).abs() < 1e-6) as usize
+                + at_max;
+            assert!(
+                extrema.len() + binding >= 3,
+                "{name} @{ml}: {} extrema, {binding} limits",
+                extrema.len()
+            );
+        }
+    }
+}
 
 #[test]
 fn search_meets_the_reference_figures() {
