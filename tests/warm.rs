@@ -86,7 +86,9 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     // 4.2551° at 1.2, and whether its mirror optimum cancels the knee's is luck. (The
     // figures that opened this work, 4.255° at 1.2, were the same four-bars' errors
     // cancelling; the polish by linear programming finds the ankle's other optimum,
-    // 7·10⁻⁷° lower on its own.)
+    // 7·10⁻⁷° lower on its own. Alone, the sweep is now monotonic by itself (8.501,
+    // 6.747, 5.599, 4.787, 4.182, 3.713, 3.339°): what the warm rounds must repair on the
+    // bounds is held by the grid test above.)
     let text = ROOK.replace("min_transmission = 40", "min_transmission = 45").replacen(
         "[linkage]",
         "[linkage]\npaired = false",
@@ -97,6 +99,7 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     let a: Vec<f64> = alone.iter().map(worst_deg).collect();
     assert!((a[0] - 8.501).abs() < 5e-4 && (a[2] - 5.599).abs() < 5e-4, "{a:?}");
     let warm = sweep(&text, &vary, WARM);
+    assert_never_worse("rook μ 45", &alone, &warm);
     let w: Vec<f64> = warm.iter().map(worst_deg).collect();
     for k in 1..w.len() {
         assert!(w[k] <= w[k - 1], "{w:?}");
