@@ -6,7 +6,7 @@
 
 use std::time::{Duration, Instant};
 use synth::design::Design;
-use synth::export::{cut, dxf, mjcf, svg, urdf, view};
+use synth::export::{cut, dxf, mjcf, step, stl, svg, urdf, view};
 use synth::interference::Layout;
 use synth::pipeline::{Options, analyse, jump_analysis, stroke_path, takeoff_analysis};
 
@@ -62,7 +62,36 @@ fn main() {
         time("  error.svg", &mut || drop(svg::error_plot(&an)));
         time("  jump.svg", &mut || drop(synth::export::chrono::jump(&an)));
         time("  assembly.svg", &mut || drop(svg::assembly(&an)));
+        time("  landing.svg", &mut || drop(synth::export::chrono::landing(&an)));
+        time("  construction.svg", &mut || drop(svg::construction(&an)));
+        time("  stack.svg", &mut || drop(synth::export::stack::stack_svg(&an)));
         time("  parts sheets (dxf)", &mut || drop(dxf::sheets_dxf(&c)));
+        time("  parts sheets (svg)", &mut || {
+            for k in 0..c.sheets.len() {
+                drop(svg::sheet(&c, k));
+            }
+        });
+        time("  each part's dxf", &mut || {
+            for i in 0..c.parts.len() {
+                drop(dxf::part_dxf(&c, i));
+            }
+        });
+        time("  <name>_<posture>.step (one posture)", &mut || {
+            let st = l.solve(d.gear.crouch.hip_rad).unwrap();
+            drop(step::assembly_step(&an, &c.parts, &l.pose_world(&st), "crouch"))
+        });
+        time("  part_*.stl", &mut || {
+            let f = &d.fabrication;
+            for p in &c.parts {
+                drop(stl::plate_stl(p, f.thickness_m * 1e3, (f.pin_diameter_m + f.pin_fit_m) * 1e3));
+            }
+        });
+        time("  report (json and markdown)", &mut || {
+            let r = synth::report::Report::new(&an);
+            drop((r.to_json(), r.to_markdown()))
+        });
+        time("  every export (side by side)", &mut || drop(synth::export::files(&an)));
+        time("  the report (made)", &mut || drop(synth::report::Report::new(&an)));
         time("every output file (side by side)", &mut || drop(synth::output_files(&an).unwrap()));
     }
     println!("{path}: median of {runs} runs");

@@ -621,6 +621,43 @@ pub fn check_stroke(
     geometry: &dyn Fn(f64) -> Option<LegGeometry>,
     tolerance_m: f64,
 ) -> StrokeCheck {
+    walk_stroke(layout, hip_from_rad, hip_to_rad, geometry, tolerance_m, None)
+}
+
+/// Which pairs come within `within_m` somewhere over the hip range: [`check_stroke`]
+/// with each pair's walk ended where its distance first falls below `within_m`.
+///
+/// Each pair walks the grid on its own history, so a pair walks as in [`check_stroke`]
+/// until it falls below `within_m`. A clearance below `within_m` is then only some
+/// distance the pair reaches (the walk looks no further), and no interference is
+/// recorded (`within_m` is at least the layout's clearance). A pair whose least distance
+/// on the grid stays above `within_m` by the grid's accuracy (the tolerance and 2 %, the
+/// floor its walk keeps) is left at that distance, not refined between grid points; the
+/// others are refined as [`check_stroke`] refines them. So `min_m < within_m` is decided
+/// as [`check_stroke`] decides it. This is what the plate stack asks of the parts as if
+/// in one layer, where a pair that overlaps would otherwise be followed in small steps
+/// through the overlap, and every pair refined.
+pub fn pairs_within(
+    layout: &Layout,
+    hip_from_rad: f64,
+    hip_to_rad: f64,
+    geometry: &dyn Fn(f64) -> Option<LegGeometry>,
+    within_m: f64,
+    tolerance_m: f64,
+) -> StrokeCheck {
+    walk_stroke(layout, hip_from_rad, hip_to_rad, geometry, tolerance_m, Some(within_m))
+}
+
+/// [`check_stroke`], with each pair's walk ended below `stop_below_m` when given
+/// ([`pairs_within`]).
+fn walk_stroke(
+    layout: &Layout,
+    hip_from_rad: f64,
+    hip_to_rad: f64,
+    geometry: &dyn Fn(f64) -> Option<LegGeometry>,
+    tolerance_m: f64,
+    stop_below_m: Option<f64>,
+) -> StrokeCheck {
     let span = hip_to_rad - hip_from_rad;
     let nparts = layout.parts.len();
     // Coarse pass: speed bound of every part per radian of hip.
@@ -685,10 +722,11 @@ pub fn check_stroke(
         best: (f64, usize),
         open: Option<(usize, usize, f64)>, // (from, to, worst depth)
         found: Vec<(usize, usize, f64)>,
+        stopped: bool,
     }
     let mut walks: Vec<Walk> = checks
         .iter()
-        .map(|_| Walk { next: 0, best: (f64::INFINITY, 0), open: None, found: Vec::new() })
+        .map(|_| Walk { next: 0, best: (f64::INFINITY, 0), open: None, found: Vec::new(), stopped: false })
         .collect();
     let mut placements = 0usize;
     let mut unassembled = 0usize;
@@ -703,6 +741,12 @@ pub fn check_stroke(
             let d = dist(o, *i, placed);
             if d < w.best.0 {
                 w.best = (d, k);
+            }
+            if stop_below_m.is_some_and(|t| d < t) {
+                // Decided: the pair comes within the bound (its walk ends here).
+                w.next = usize::MAX;
+                w.stopped = true;
+                continue;
             }
             if d < c {
                 let (from, depth) = match w.open {
@@ -744,7 +788,11 @@ pub fn check_stroke(
         // Refine the least distance between the grid points about the best.
         let mut best_d = best.0;
         let mut best_h = hip_from_rad + h * best.1 as f64;
-        if best_d.is_finite() {
+        // With a bound to decide (pairs_within), a pair that stayed above it with room
+        // for the grid's accuracy (the floor its walk kept) is decided as it stands.
+        let decided =
+            w.stopped || stop_below_m.is_some_and(|t| best_d - tolerance_m - 0.02 * best_d.abs() >= t);
+        if best_d.is_finite() && !decided {
             let f = |x: f64| {
                 geometry(x).and_then(|g| layout.place(&g)).map_or(f64::INFINITY, |p| dist(o, *i, &p))
             };

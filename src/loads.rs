@@ -372,23 +372,21 @@ impl PinLoads {
     /// Each pin's worst case: (pin index, the case's peak) over every case, largest first
     /// within a pin; one row per pin and case.
     pub fn peaks(&self) -> Vec<(usize, CasePeak)> {
-        let mut out = Vec::new();
-        for i in 0..PINS.len() {
-            out.push((
-                i,
-                CasePeak { case: LoadCase::CrouchHold, t_s: f64::NAN, force_n: self.crouch_hold.pins[i] },
-            ));
-            for (case, ser) in [(LoadCase::TakeOff, &self.takeoff), (LoadCase::Landing, &self.landing)] {
-                if let Some((t, f)) = series_peak(ser, i) {
-                    out.push((i, CasePeak { case, t_s: t, force_n: f }));
-                }
+        (0..PINS.len()).flat_map(|i| self.pin_peaks(i).into_iter().map(move |p| (i, p))).collect()
+    }
+
+    /// One pin's peak in each case (the rows of [`PinLoads::peaks`] of that pin).
+    fn pin_peaks(&self, i: usize) -> Vec<CasePeak> {
+        let mut out =
+            vec![CasePeak { case: LoadCase::CrouchHold, t_s: f64::NAN, force_n: self.crouch_hold.pins[i] }];
+        for (case, ser) in [(LoadCase::TakeOff, &self.takeoff), (LoadCase::Landing, &self.landing)] {
+            if let Some((t, f)) = series_peak(ser, i) {
+                out.push(CasePeak { case, t_s: t, force_n: f });
             }
-            for (case, stop) in
-                [(LoadCase::StopImpact, &self.stop), (LoadCase::CrouchStop, &self.crouch_stop)]
-            {
-                if let Some(s) = stop {
-                    out.push((i, CasePeak { case, t_s: s.t_s, force_n: s.pin_peaks_n[i] }));
-                }
+        }
+        for (case, stop) in [(LoadCase::StopImpact, &self.stop), (LoadCase::CrouchStop, &self.crouch_stop)] {
+            if let Some(s) = stop {
+                out.push(CasePeak { case, t_s: s.t_s, force_n: s.pin_peaks_n[i] });
             }
         }
         out
@@ -396,11 +394,7 @@ impl PinLoads {
 
     /// One pin's worst force over every case.
     pub fn worst(&self, pin: usize) -> Option<CasePeak> {
-        self.peaks()
-            .into_iter()
-            .filter(|(i, _)| *i == pin)
-            .map(|(_, p)| p)
-            .max_by(|a, b| a.force_n.norm().total_cmp(&b.force_n.norm()))
+        self.pin_peaks(pin).into_iter().max_by(|a, b| a.force_n.norm().total_cmp(&b.force_n.norm()))
     }
 }
 

@@ -9,7 +9,8 @@
 use crate::design::Design;
 use crate::failure::Failure;
 use crate::interference::{
-    DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, search_geometry,
+    DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, pairs_within,
+    search_geometry,
 };
 use crate::jump::JumpError;
 use crate::kinematics::Joint;
@@ -1252,7 +1253,8 @@ pub fn plate_stack(
     let g = &design.gear;
     let geometry = |h| linkage_geometry(linkage, h);
     let (from, to) = (g.crouch.hip_rad, g.extended.hip_rad);
-    let near = check_stroke(&Layout::every_pair(design, parts), from, to, &geometry, tolerance_m);
+    let within_m = design.fabrication.clearance_m + tolerance_m;
+    let near = pairs_within(&Layout::every_pair(design, parts), from, to, &geometry, within_m, tolerance_m);
     let pins = crate::stack::pin_anchors(parts);
     let n = parts.parts.len() + pins.len();
     let index = |name: &str| {
@@ -1263,7 +1265,7 @@ pub fn plate_stack(
         })
     };
     let mut close = vec![vec![false; n]; n];
-    for c in near.clearances.iter().filter(|c| c.min_m < design.fabrication.clearance_m + tolerance_m) {
+    for c in near.clearances.iter().filter(|c| c.min_m < within_m) {
         if let (Some(i), Some(j)) = (index(&c.parts[0]), index(&c.parts[1])) {
             close[i][j] = true;
             close[j][i] = true;

@@ -234,3 +234,51 @@ fn rook_template_passes_interference() {
         assert!(c.min_m >= d.fabrication.clearance_m, "{c:?}");
     }
 }
+
+/// `pairs_within` is the plate stack's question of `check_stroke`, asked cheaply: which
+/// pairs of parts, all in one layer, come within a bound. Held to `check_stroke` itself
+/// (the reference: every pair walked to the end and refined) on both templates' legs, at
+/// the stack's bound and at bounds that cut through the pairs' clearances, and shown to
+/// place the leg fewer times where parts overlap.
+#[test]
+fn pairs_within_decides_every_pair_as_the_whole_stroke_check() {
+    for name in ["rook", "rook-initial"] {
+        let d = Design::from_toml_str(template(name).unwrap(), "t.toml").unwrap();
+        let an = analyse(&d, &Options::default()).unwrap();
+        let l = &an.linkage;
+        let parts = synth::parts::Parts::for_linkage(&d, l.link_lengths());
+        let layout = Layout::every_pair(&d, &parts);
+        let (from, to) = (d.gear.crouch.hip_rad, d.gear.extended.hip_rad);
+        let g = |h| synth::interference::linkage_geometry(l, h);
+        let tol = Options::default().interference_tolerance_m;
+        let whole = check_stroke(&layout, from, to, &g, tol);
+        let mut mins: Vec<f64> = whole.clearances.iter().map(|c| c.min_m).collect();
+        mins.sort_by(f64::total_cmp);
+        // The stack's bound, and bounds between the pairs' clearances (midway between
+        // neighbours, so that no pair sits within the grid's accuracy of the bound).
+        let mut bounds = vec![d.fabrication.clearance_m + tol];
+        for w in mins.windows(2).filter(|w| w[1] - w[0] > 0.2e-3 && w[0] > d.fabrication.clearance_m) {
+            bounds.push(0.5 * (w[0] + w[1]));
+        }
+        assert!(bounds.len() > 5, "{name}: {} bounds", bounds.len());
+        for &within in &bounds {
+            let fast = synth::interference::pairs_within(&layout, from, to, &g, within, tol);
+            assert!(fast.interference.is_empty());
+            assert_eq!(fast.clearances.len(), whole.clearances.len());
+            for (a, b) in fast.clearances.iter().zip(&whole.clearances) {
+                assert_eq!(a.parts, b.parts);
+                assert_eq!(a.min_m < within, b.min_m < within, "{name} {:?} at {within}", a.parts);
+            }
+            assert!(fast.placements < whole.placements, "{} vs {}", fast.placements, whole.placements);
+        }
+        // The parts in one layer overlap (horns over their bars): most of the walk's
+        // placements were spent following the overlaps.
+        let at_stack = synth::interference::pairs_within(&layout, from, to, &g, bounds[0], tol);
+        assert!(
+            at_stack.placements * 4 < whole.placements,
+            "{} vs {}",
+            at_stack.placements,
+            whole.placements
+        );
+    }
+}
