@@ -210,6 +210,8 @@ pub struct Layout {
     clearance_m: f64,
     outline: Option<ConvexPolygon>,
     outline_vertices: Vec<Point2<f64>>,
+    /// The outline's bounding circle about the Cg: its farthest vertex, m.
+    outline_radius_m: f64,
 }
 
 /// The leg's geometry at one hip angle: joints, Cg, and the pins of the four-bars present.
@@ -347,6 +349,7 @@ impl Layout {
         let outline = ConvexPolygon::from_convex_polyline(
             outline_vertices.iter().map(|p| Vector::new(p.x, p.y)).collect(),
         );
+        let outline_radius_m = outline_vertices.iter().map(|v| v.coords.norm()).fold(0.0, f64::max);
         Layout {
             parts,
             pairs,
@@ -355,6 +358,7 @@ impl Layout {
             clearance_m: design.fabrication.clearance_m,
             outline,
             outline_vertices,
+            outline_radius_m,
         }
     }
 
@@ -452,21 +456,33 @@ impl Layout {
         let placed = self.place(g)?;
         let c = self.clearance_m + margin_m;
         for (p, &(i, j)) in self.pairs.iter().enumerate() {
-            // Two capsules whose bounding circles are further apart than c (by far more
-            // than any rounding) add exactly nothing: not measured.
-            if let (Placed::Capsule(x), Placed::Capsule(y)) = (&placed[i], &placed[j]) {
-                let ((ma, ra), (mb, rb)) = (bounding_circle(x), bounding_circle(y));
-                if (ma - mb).length() - ra - rb > c + 1e-12 {
-                    continue;
-                }
+            // Two parts whose bounding circles are further apart than c (by far more than
+            // any rounding) add exactly nothing: not measured.
+            let ((ma, ra), (mb, rb)) = (self.circle(&placed[i]), self.circle(&placed[j]));
+            if (ma - mb).length() - ra - rb > c + 1e-12 {
+                continue;
             }
             each(p, (c - self.distance(&placed[i], &placed[j])).max(0.0));
         }
         let n = self.pairs.len();
         for (q, &i) in self.grounded.iter().enumerate() {
+            // Likewise a part whose bounding circle is higher above the ground line than c.
+            let (m, r) = self.circle(&placed[i]);
+            if m.y - r + self.radius_m > c + 1e-12 {
+                continue;
+            }
             each(n + q, (c - self.ground_distance(&self.parts[i], &placed[i])).max(0.0));
         }
         Some(())
+    }
+
+    /// A placed part's bounding circle (centre, radius): a capsule's
+    /// ([`bounding_circle`]), or the outline's about the Cg.
+    fn circle(&self, placed: &Placed) -> (Vector, f64) {
+        match placed {
+            Placed::Capsule(x) => bounding_circle(x),
+            Placed::Outline(pose) => (*pose * Vector::ZERO, self.outline_radius_m),
+        }
     }
 
     /// Signed distance between two placed parts, m (negative when they overlap).

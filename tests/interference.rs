@@ -282,3 +282,52 @@ fn pairs_within_decides_every_pair_as_the_whole_stroke_check() {
         );
     }
 }
+
+/// The leg-level search's penalty skips the pairs (and the parts over the ground) whose
+/// bounding circles are further apart than the clearance. Held to the same penalty with
+/// a margin of a metre, where no pair is skipped (every part of the leg is within a
+/// metre of every other and of the ground): a pair's intrusion at a margin m is its
+/// intrusion at 1 m less (1 m − m), or nothing. On both templates' legs over the stroke,
+/// with the body's outline (a box and an ellipse) in the four-bars' layer, at margins up
+/// to 20 mm, so that the outline's pairs and the ground's rows intrude at some hips.
+#[test]
+fn the_penalty_skips_only_pairs_that_cannot_intrude() {
+    for name in ["rook", "rook-initial"] {
+        let base = Design::from_toml_str(template(name).unwrap(), "t.toml").unwrap();
+        let l = analyse(&base, &Options::default()).unwrap().linkage;
+        for shape in ["box", "ellipse"] {
+            let text = format!(
+                "{}\n[body]\nshape = \"{shape}\"\nlength = 100\nheight = 50\nlayer = 1\n",
+                template(name).unwrap()
+            );
+            let d = Design::from_toml_str(&text, "t.toml").unwrap();
+            let layout = Layout::new(&d, [true; 3]);
+            let (from, to) = (d.gear.crouch.hip_rad, d.gear.extended.hip_rad);
+            let (mut far, mut near) = (Vec::new(), Vec::new());
+            let (mut intruding, mut skipped) = (0, 0);
+            for k in 0..=40 {
+                let g =
+                    synth::interference::linkage_geometry(&l, from + (to - from) * k as f64 / 40.0).unwrap();
+                layout.intrusion_parts(&g, 1.0, &mut far).unwrap();
+                for margin_m in [0.0, 0.3e-3, 2e-3, 20e-3] {
+                    layout.intrusion_parts(&g, margin_m, &mut near).unwrap();
+                    assert_eq!(near.len(), far.len());
+                    for (p, (n, f)) in near.iter().zip(&far).enumerate() {
+                        assert!(*f > 0.0, "{name}: pair {p} further than a metre");
+                        let expected = (f - (1.0 - margin_m)).max(0.0);
+                        assert!(
+                            (n - expected).abs() < 1e-12,
+                            "{name} {shape} pair {p} at {margin_m}: {n} vs {expected}"
+                        );
+                        if expected > 0.0 {
+                            intruding += 1;
+                        } else {
+                            skipped += 1;
+                        }
+                    }
+                }
+            }
+            assert!(intruding > 100 && skipped > 100, "{name} {shape}: {intruding} intruding, {skipped} not");
+        }
+    }
+}
