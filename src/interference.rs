@@ -454,12 +454,14 @@ impl Layout {
     /// pairs that can intrude (the others intrude 0).
     fn intrusion_walk(&self, g: &LegGeometry, margin_m: f64, mut each: impl FnMut(usize, f64)) -> Option<()> {
         let placed = self.place(g)?;
+        let circles: Vec<(Vector, f64)> = placed.iter().map(|p| self.circle(p)).collect();
         let c = self.clearance_m + margin_m;
         for (p, &(i, j)) in self.pairs.iter().enumerate() {
             // Two parts whose bounding circles are further apart than c (by far more than
             // any rounding) add exactly nothing: not measured.
-            let ((ma, ra), (mb, rb)) = (self.circle(&placed[i]), self.circle(&placed[j]));
-            if (ma - mb).length() - ra - rb > c + 1e-12 {
+            let ((ma, ra), (mb, rb)) = (circles[i], circles[j]);
+            let reach = ra + rb + c + 1e-12;
+            if (ma - mb).length_squared() > reach * reach {
                 continue;
             }
             each(p, (c - self.distance(&placed[i], &placed[j])).max(0.0));
@@ -467,7 +469,7 @@ impl Layout {
         let n = self.pairs.len();
         for (q, &i) in self.grounded.iter().enumerate() {
             // Likewise a part whose bounding circle is higher above the ground line than c.
-            let (m, r) = self.circle(&placed[i]);
+            let (m, r) = circles[i];
             if m.y - r + self.radius_m > c + 1e-12 {
                 continue;
             }
