@@ -8,7 +8,7 @@
 //! This is measured, not guaranteed (the candidate sets are local optima): on four
 //! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
 //! grids are printed, and the steps where a looser bound gives a worse leg counted; at
-//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 6, by 0.5 to 1.5°;
+//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 4, by 0.69 to 2.23°;
 //! each four-bar's own leg, the default, gives 6 of these 32 worse, by 0.03 to 2.5°, and
 //! 1 of the rook's 8, by 2.49°).
 
@@ -20,7 +20,7 @@ use synth::pipeline::{Options, analyse};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
 
-/// How many steps of the generated designs' grids may give a worse leg (measured: 6).
+/// How many steps of the generated designs' grids may give a worse leg (measured: 4; 6 when the bound was set).
 const WORSE_STEPS_AT_MOST: usize = 6;
 
 /// The rook with its segments scaled, at a bound, its leg made paired.
