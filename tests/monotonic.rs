@@ -1,4 +1,4 @@
-//! With `[linkage] paired = true`, a looser bound does not give the rook a worse leg,
+//! With `[linkage] paired = true` (the default), a looser bound does not give the rook a worse leg,
 //! in a single run: with interference on, the worst joint error along `max_link` 1.2 / 1.5 / 1.8 / 2.4 / 3
 //! (μ ≥ 45°) and along `min_transmission` 50 / 45 / 40 / 35 / 30 (`max_link` 1.5) never
 //! rises, and the whole-stroke interference findings never grow. The figures before the
@@ -9,8 +9,8 @@
 //! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
 //! grids are printed, and the steps where a looser bound gives a worse leg counted; at
 //! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 4, by 0.69 to 2.23°;
-//! each four-bar's own leg, the default, gives 6 of these 32 worse, by 0.03 to 2.5°, and
-//! 1 of the rook's 8, by 2.49°).
+//! each four-bar's own leg, `paired = false`, gives 6 of these 32 worse, by 0.009 to
+//! 2.49°, and none of the rook's 8).
 
 mod common;
 
