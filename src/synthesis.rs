@@ -106,19 +106,6 @@ impl Schedule {
         Some((worst.finish().0, done))
     }
 
-    /// The legs (sin, cos) of a four-bar's errors against the schedule at the level for
-    /// `n` samples, up to a positive factor each (as [`error_sine_cosine`] gives them),
-    /// into `out`: the errors [`Schedule::worst_error`] takes the largest |·| of are their
-    /// atan2. `None` where it does not assemble at one.
-    fn error_legs(&self, s: &Synthesised, n: usize, out: &mut Vec<(f64, f64)>) -> Option<()> {
-        out.clear();
-        self.legs_while(s, n, |_, legs| {
-            out.push(legs);
-            true
-        })
-        .map(|_| ())
-    }
-
     /// The walk over the schedule's samples at the level for `n`: `each(k, (sin, cos))`,
     /// the legs of the error's angle, until it returns false. `Some(true)` when every
     /// sample was seen, `Some(false)` when `each` stopped it, `None` where the four-bar
@@ -594,7 +581,7 @@ impl SearchSettings {
     /// The quick search for exploring a design space (`--effort quick`): a lighter
     /// polish (on 48 samples, for the best coarse optimum only, its Nelder–Mead run of
     /// 150 evaluations) and half the coarse evaluations. It keeps the grid and the starts,
-    /// which find the basins clear of interference. About four fifths of the time of a
+    /// which find the basins clear of interference. About three quarters of the time of a
     /// whole run (the checks and the files are the same work, and the full search's
     /// polish by linear programming is cheap already); its legs are real legs,
     /// verified like any other, but the full search may find a better one.
@@ -978,16 +965,15 @@ impl<'a> Search<'a> {
         let s = construct(self.task, &at(x))?;
         let margins = limit_margins(&s, self.limits)?;
         let n = self.settings.fine_samples;
+        legs.clear();
+        let mut keep = |_, l| {
+            legs.push(l);
+            true
+        };
         match self.schedule {
-            Some(sch) => sch.error_legs(&s, n, legs)?,
-            None => {
-                legs.clear();
-                s.sampled_legs_while(n, |_, l| {
-                    legs.push(l);
-                    true
-                })?;
-            }
-        }
+            Some(sch) => sch.legs_while(&s, n, &mut keep)?,
+            None => s.sampled_legs_while(n, &mut keep)?,
+        };
         Some(margins)
     }
 
