@@ -1,7 +1,7 @@
 //! `--effort quick`: the shorter search for exploring. It must cost less than 3/5 of the
 //! full search's objective evaluations and stay close to the full search's legs on the
 //! shipped templates: the same interference findings, and no joint more than 0.05°
-//! worse (the promise the README makes of it). On a leg-level objective, its leg-level
+//! worse (docs/studies.md gives what it measures). On a leg-level objective, its leg-level
 //! search must cost at most a third of the full one's evaluations, for a figure within
 //! 1 % of the full search's.
 

@@ -202,7 +202,7 @@ fn judge(now: &[(String, f64)]) {
 }
 
 /// The quick search (`--effort quick`) on the same designs is judged in aggregate, as
-/// the README promises it: no design with more interference findings; the median figure
+/// docs/studies.md reports it: no design with more interference findings; the median figure
 /// no more than 0.001° above the baseline's; the joints' worst errors, summed over the
 /// 26 designs, within 1 % of the baseline's sum.
 #[test]
