@@ -135,10 +135,45 @@ impl Reference {
 /// The simulated take-off (every part's mass, the design's hold) of the gear model
 /// (`None`) or a linkage: speed m/s and angle °, when it lifts off.
 pub fn simulated(design: &Design, linkage: Option<&LegLinkage>) -> Option<(f64, f64)> {
-    use crate::jump::{Ending, Model, Settings, Table, simulate};
+    simulated_at(design, linkage, Grade::Full)
+}
+
+/// How finely a take-off is simulated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Grade {
+    /// As every figure the tool reports: [`crate::jump::TABLE_NODES`] table nodes, the
+    /// integrator at [`crate::jump::RTOL`] and [`crate::jump::ATOL`].
+    Full,
+    /// The leg-level search's candidates: a table of [`SEARCH_TABLE_NODES`] nodes, the
+    /// integrator at [`SEARCH_TOLERANCES`], no samples recorded (the take-off's figures
+    /// come from its events, not its samples). On the templates' legs the speed is
+    /// within 3e-6 of the full simulation's, relative, and the angle within 2e-5°
+    /// (the test `the_searchs_simulations_are_the_full_simulations_to_a_hair`), in 0.43
+    /// of its time on the rook (0.93 against 2.15 ms). The search's leg is measured in
+    /// full.
+    Search,
+}
+
+/// Nodes of the kinematic table of [`Grade::Search`].
+const SEARCH_TABLE_NODES: usize = 151;
+/// Relative and absolute tolerance of [`Grade::Search`]'s integrator.
+const SEARCH_TOLERANCES: (f64, f64) = (1e-7, 1e-9);
+
+/// [`simulated`] at a grade.
+fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> Option<(f64, f64)> {
+    use crate::jump::{Ending, Model, Settings, TABLE_NODES, Table, simulate};
     let model = linkage.map_or(Model::Gear, Model::Linkage);
-    let table = Table::new(design, model, true)?;
-    let j = simulate(design, &table, &Settings::of(design)).ok()?;
+    let mut settings = Settings::of(design);
+    let nodes = match grade {
+        Grade::Full => TABLE_NODES,
+        Grade::Search => {
+            settings.tolerances = SEARCH_TOLERANCES;
+            settings.sample_dt_s = f64::INFINITY;
+            SEARCH_TABLE_NODES
+        }
+    };
+    let table = Table::with_nodes(design, model, true, nodes)?;
+    let j = simulate(design, &table, &settings).ok()?;
     (j.ending == Ending::LiftOff).then(|| (j.speed_mps(), j.angle_deg()))
 }
 
@@ -346,7 +381,7 @@ fn figures_on(
     Some(partial(
         &m,
         if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
-        if wants.simulated { simulated_of(design, leg, reference) } else { None },
+        if wants.simulated { simulated_of(design, leg, reference, Grade::Full) } else { None },
     ))
 }
 
@@ -364,9 +399,14 @@ fn toe_flat_of(
 }
 
 /// The simulated take-off against the gear model's: (speed error %, angle error °).
-fn simulated_of(design: &Design, leg: &LegLinkage, reference: &Reference) -> Option<(f64, f64)> {
+fn simulated_of(
+    design: &Design,
+    leg: &LegLinkage,
+    reference: &Reference,
+    grade: Grade,
+) -> Option<(f64, f64)> {
     let (v0, a0) = reference.simulated?;
-    let (v, a) = simulated(design, Some(leg))?;
+    let (v, a) = simulated_at(design, Some(leg), grade)?;
     Some(((v / v0 - 1.0) * 100.0, wrap_deg(a - a0)))
 }
 
@@ -687,7 +727,11 @@ impl<'a> Problem<'a> {
                 return (bound, None, None);
             }
         }
-        let simulated = if wants.simulated { simulated_of(self.design, &leg, &self.reference) } else { None };
+        let simulated = if wants.simulated {
+            simulated_of(self.design, &leg, &self.reference, Grade::Search)
+        } else {
+            None
+        };
         let p = self.penalty(limits, &m, interference);
         let figure = self.goal.figure(&partial(&m, toe_flat, simulated));
         (cost(figure, &p), figure, Some(p))
@@ -875,8 +919,9 @@ impl<'a> Problem<'a> {
 /// The leg-level problem of an objective as a function of the nine choices (knee,
 /// ankle, tmt; each a, φ₁, t), for checking a search against an independent global
 /// method (`examples/global_check.rs`): the figure at [`RefineSettings::samples`] hip
-/// intervals plus the exact penalties of [`refine`] (limits, the joint bound, the
-/// sampled interference check), with nothing allowed.
+/// intervals (a simulated one as the search simulates its candidates, coarser than the
+/// reported figures) plus the exact penalties of [`refine`] (limits, the joint bound,
+/// the sampled interference check), with nothing allowed.
 pub struct LegProblem<'a> {
     problem: Problem<'a>,
 }
@@ -1071,35 +1116,50 @@ fn search(
     let x0 = choices(start);
     problem.allow(&x0);
     let (c0, _, p0) = problem.evaluate(&x0);
-    let mut evaluations = 1;
-    let mut starts = vec![x0];
-    if goal.simulates() {
-        // The toe-flat optimum is most of the way to the simulated one, and cheap.
-        let mut tf =
-            Problem::new(design, reference, settings, Goal::Objective(Objective::Takeoff), joint_bound_rad);
-        tf.allow(&x0);
-        let (x, _, n) = tf.minimise(x0, settings.evals_per_stage, &[0.1, 0.03, 0.01]);
-        evaluations += n;
-        starts.push(x);
-    }
     let (scales, evals): (&[f64], usize) = if goal.simulates() {
         (&[0.02, 0.005], settings.simulated_evals_per_stage)
     } else {
         (&[0.1, 0.03, 0.01, 0.003], settings.evals_per_stage)
     };
-    let mut best = (x0, c0, p0);
-    for s in starts {
-        let s = if goal.simulates() {
-            s
+    // From one start: (the point, its cost and penalty, evaluations).
+    let from = |s: [f64; 9]| {
+        let (s, mut n) = if goal.simulates() {
+            (s, 0)
         } else {
             let (y, _, n) =
                 problem.block_search(s, settings.block_rounds, [6, 18, 12], 6, settings.block_evals);
-            evaluations += n;
-            y
+            (y, n)
         };
-        let (x, _, n) = problem.minimise(s, evals, scales);
-        evaluations += n;
+        let (x, _, m) = problem.minimise(s, evals, scales);
+        n += m;
         let (c, _, p) = problem.evaluate(&x);
+        (x, c, p, n)
+    };
+    // The starts side by side (each its own run, so the same bits on any threads): the
+    // leg itself, and for a simulated goal the toe-flat optimum, most of the way to the
+    // simulated one and cheap.
+    let (first, second) = rayon::join(
+        || from(x0),
+        || {
+            goal.simulates().then(|| {
+                let mut tf = Problem::new(
+                    design,
+                    reference,
+                    settings,
+                    Goal::Objective(Objective::Takeoff),
+                    joint_bound_rad,
+                );
+                tf.allow(&x0);
+                let (x, _, n) = tf.minimise(x0, settings.evals_per_stage, &[0.1, 0.03, 0.01]);
+                let (x, c, p, m) = from(x);
+                (x, c, p, n + m)
+            })
+        },
+    );
+    let mut evaluations = 1;
+    let mut best = (x0, c0, p0);
+    for (x, c, p, n) in [Some(first), second].into_iter().flatten() {
+        evaluations += n;
         // Only a candidate that breaks no bound replaces the start (or one that breaks
         // less, when the start itself breaks one).
         let clean = p.is_some_and(|p| p.total() == 0.0);
@@ -1361,6 +1421,44 @@ mod tests {
             }
         }
         assert!(intruding > 0, "no point intrudes: the penalty is not tested");
+    }
+
+    #[test]
+    fn the_searchs_simulations_are_the_full_simulations_to_a_hair() {
+        // The simulated objectives' candidates are simulated coarser (Grade::Search) than
+        // every figure the tool reports (Grade::Full, the simulation held to MuJoCo in
+        // tests/clients): on both templates' joints legs and points about the rook's,
+        // the two take off together, at speeds within 1e-5 of each other (relative) and
+        // angles within 1e-4°. Measured: 2.7e-6 and 1.5e-5° at most. A table of 101
+        // nodes misses the speed (5.4e-5: the search's figure, |angle|/2 + |speed %|,
+        // would be off by 0.005, where legs differ by less).
+        let Rook { design, x0, .. } = rook();
+        let text = crate::templates::template("rook-initial").expect("the rook-initial template");
+        let initial = Design::from_toml_str(text, "rook-initial.toml").expect("rook-initial");
+        let an = crate::pipeline::analyse(&initial, &crate::pipeline::Options::default()).expect("its leg");
+        let mut legs: Vec<(&Design, [Synthesised; 3])> = vec![(&initial, an.linkage.fourbars)];
+        let problem = LegProblem::new(&design, Objective::Jump, &RefineSettings::default());
+        let mut points = points_about(&design, &x0, 30, 0.05);
+        points.push(x0);
+        legs.extend(points.iter().filter_map(|x| Some((&design, problem.fourbars(x)?))));
+        let (mut flown, mut speed, mut angle) = (0, 0.0f64, 0.0f64);
+        for (k, (d, fbs)) in legs.iter().enumerate() {
+            let leg = LegLinkage { segments: d.segments, gear: d.gear, fourbars: *fbs };
+            let full = simulated_at(d, Some(&leg), Grade::Full);
+            let coarse = simulated_at(d, Some(&leg), Grade::Search);
+            assert_eq!(full.is_some(), coarse.is_some(), "leg {k}: {full:?} against {coarse:?}");
+            if let (Some((v, a)), Some((vc, ac))) = (full, coarse) {
+                flown += 1;
+                speed = speed.max((vc / v - 1.0).abs());
+                angle = angle.max((ac - a).abs());
+            }
+        }
+        eprintln!(
+            "{flown} of {} legs lift off; speed within {speed:e}, angle within {angle:e} deg",
+            legs.len()
+        );
+        assert!(flown >= 10, "only {flown} legs lift off");
+        assert!(speed < 1e-5 && angle < 1e-4, "speed {speed:e}, angle {angle:e} deg");
     }
 
     /// The rook, its joints leg's nine choices, its reference and the default settings.

@@ -117,6 +117,7 @@ pub fn land(
         r: sim.contact_radius_m,
         outline_lift_m: design.fabrication.link_width_m / 2.0 - sim.contact_radius_m,
         mu: sim.friction,
+        tolerances: sim.tolerances,
         crouch_stop: Some(hc),
     };
     let beta = settings.pitch_rad;

@@ -239,6 +239,11 @@ impl Table {
     /// The table of a model; `massed`: every part with its mass (else only the body).
     /// `None` where the model does not assemble at the crouch or the extended posture.
     pub fn new(design: &Design, model: Model, massed: bool) -> Option<Table> {
+        Table::with_nodes(design, model, massed, TABLE_NODES)
+    }
+
+    /// [`Table::new`] on `nodes` nodes (at least 3) rather than [`TABLE_NODES`].
+    pub fn with_nodes(design: &Design, model: Model, massed: bool, nodes: usize) -> Option<Table> {
         let full = match model {
             Model::Gear => Parts::for_gear(design),
             Model::Linkage(l) => Parts::for_linkage(design, l.link_lengths()),
@@ -253,7 +258,7 @@ impl Table {
         let (lo, hi) = (hc.min(he), hc.max(he));
         let margin = 0.03 * (hi - lo);
         let (lo, hi) = (lo - margin, hi + margin);
-        let n = TABLE_NODES;
+        let n = nodes.max(3);
         let step = (hi - lo) / (n - 1) as f64;
         let fd = 1e-5;
         // The capsules that may meet the ground: their parts (the body's box needs no
@@ -568,6 +573,8 @@ pub struct Settings {
     pub clamp_toe: bool,
     /// Spacing of the recorded samples, s.
     pub sample_dt_s: f64,
+    /// Relative and absolute tolerance of the integrator ([`RTOL`], [`ATOL`]).
+    pub tolerances: (f64, f64),
 }
 
 impl Settings {
@@ -579,6 +586,7 @@ impl Settings {
             contact_radius_m: design.fabrication.link_width_m / 2.0,
             clamp_toe: false,
             sample_dt_s: 0.5e-3,
+            tolerances: (RTOL, ATOL),
         }
     }
 }
@@ -598,6 +606,8 @@ struct Dynamics<'a> {
     /// contact), the difference, m.
     outline_lift_m: f64,
     mu: f64,
+    /// The integrator's relative and absolute tolerance.
+    tolerances: (f64, f64),
     /// A landing's crouch stop, rad: the hip may reach it, and either stop lets go where
     /// its force would pull ([`landing`]). `None` in a take-off.
     crouch_stop: Option<f64>,
@@ -1130,6 +1140,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         r: settings.contact_radius_m,
         outline_lift_m: design.fabrication.link_width_m / 2.0 - settings.contact_radius_m,
         mu: settings.friction,
+        tolerances: settings.tolerances,
         crouch_stop: None,
     };
     let delay = settings.delay_s.max(0.0);
@@ -1349,14 +1360,15 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
 
 /// The integrator of one mode's segment from `t0` to `t1` (the module doc's settings).
 fn stepper<'a, 'b>(seg: Segment<'a, 'b>, t0: f64, t1: f64, y: State) -> Dopri5<f64, State, Segment<'a, 'b>> {
+    let (rtol, atol) = seg.dyn_.tolerances;
     Dopri5::from_param(
         seg,
         t0,
         t1,
         1e-3,
         y,
-        RTOL,
-        ATOL,
+        rtol,
+        atol,
         0.9,
         0.04,
         0.2,
