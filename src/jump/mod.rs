@@ -127,14 +127,14 @@ impl Spline {
             let k = n - 2;
             let (c, den) = (&sweep.c, &sweep.den);
             debug_assert_eq!(c.len(), k);
-            let mut d = vec![0.0; k];
+            // The forward sweep's d[i] is held in m[i + 1] until the back substitution.
             for i in 0..k {
                 let rhs = 6.0 * (y[i + 2] - 2.0 * y[i + 1] + y[i]) / (h * h);
                 let a = if i == 0 { 0.0 } else { 1.0 };
-                d[i] = (rhs - a * if i == 0 { 0.0 } else { d[i - 1] }) / den[i];
+                m[i + 1] = (rhs - a * if i == 0 { 0.0 } else { m[i] }) / den[i];
             }
             for i in (0..k).rev() {
-                m[i + 1] = d[i] - if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
+                m[i + 1] -= if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
             }
         }
         Spline { x0, h, y, m }
@@ -366,7 +366,8 @@ impl Table {
         world_at(design, model, hc)?;
         world_at(design, model, he)?;
         let sweep = Sweep::new(n);
-        let sp = |i: usize| Spline::on(&sweep, lo, step, cols[i].clone());
+        // Each column is one spline's: moved into it.
+        let mut sp = |i: usize| Spline::on(&sweep, lo, step, std::mem::take(&mut cols[i]));
         let mut outlines: Vec<Outline> = capsules
             .iter()
             .enumerate()
