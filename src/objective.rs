@@ -145,8 +145,10 @@ enum Grade {
     /// integrator at [`crate::jump::RTOL`] and [`crate::jump::ATOL`].
     Full,
     /// The leg-level search's candidates: a table of [`SEARCH_TABLE_NODES`] nodes, the
-    /// integrator at [`SEARCH_TOLERANCES`], no samples recorded (the take-off's figures
-    /// come from its events, not its samples). On the templates' legs the speed is
+    /// integrator at [`SEARCH_TOLERANCES`], events located to [`SEARCH_EVENT_TIME_S`],
+    /// no samples recorded and no flight after lift-off to the hip's stop (the
+    /// take-off's figures come from its events, not its samples, and end at lift-off).
+    /// On the templates' legs the speed is
     /// within 3e-6 of the full simulation's, relative, and the angle within 2e-5°
     /// (the test `the_searchs_simulations_are_the_full_simulations_to_a_hair`), in 0.43
     /// of its time on the rook (0.93 against 2.15 ms). The search's leg is measured in
@@ -158,6 +160,9 @@ enum Grade {
 const SEARCH_TABLE_NODES: usize = 151;
 /// Relative and absolute tolerance of [`Grade::Search`]'s integrator.
 const SEARCH_TOLERANCES: (f64, f64) = (1e-7, 1e-9);
+/// Time to which [`Grade::Search`] locates an event, s (the full simulation's
+/// [`crate::jump::EVENT_TIME_S`] is 1e-12 s).
+const SEARCH_EVENT_TIME_S: f64 = 1e-9;
 
 /// [`simulated`] at a grade.
 fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> Option<(f64, f64)> {
@@ -168,7 +173,9 @@ fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> 
         Grade::Full => TABLE_NODES,
         Grade::Search => {
             settings.tolerances = SEARCH_TOLERANCES;
+            settings.event_time_s = SEARCH_EVENT_TIME_S;
             settings.sample_dt_s = f64::INFINITY;
+            settings.follow_to_stop = false;
             SEARCH_TABLE_NODES
         }
     };

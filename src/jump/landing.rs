@@ -118,6 +118,7 @@ pub fn land(
         outline_lift_m: design.fabrication.link_width_m / 2.0 - sim.contact_radius_m,
         mu: sim.friction,
         tolerances: sim.tolerances,
+        event_time_s: sim.event_time_s,
         crouch_stop: Some(hc),
     };
     let beta = settings.pitch_rad;

@@ -36,7 +36,7 @@
 //!
 //! **Integration.** Dormand–Prince 5(4) with error control (`ode_solvers`), relative
 //! tolerance [`RTOL`], absolute [`ATOL`], steps of at most [`MAX_STEP_S`]; events are
-//! located by bisection on the dense output to 1e-12 s.
+//! located by bisection on the dense output to [`EVENT_TIME_S`], 1e-12 s.
 //!
 //! **Phases** (thesis Fig. 5.27): at rest in the crouch → tilt (hip held for `delay_s`) →
 //! extension (hip released) → take-off transition (the stop) → lift-off (no contact
@@ -72,6 +72,8 @@ pub const MAX_TIME_S: f64 = 2.0;
 /// Heel and toe tip leave "together" (a dynamically stable take-off) when they leave
 /// the ground within this time of each other, s.
 pub const TOGETHER_S: f64 = 1e-4;
+/// Time to which an event is located, s.
+pub const EVENT_TIME_S: f64 = 1e-12;
 /// Nodes of the kinematic table over the stroke.
 pub const TABLE_NODES: usize = 401;
 
@@ -576,6 +578,11 @@ pub struct Settings {
     pub sample_dt_s: f64,
     /// Relative and absolute tolerance of the integrator ([`RTOL`], [`ATOL`]).
     pub tolerances: (f64, f64),
+    /// Time to which an event is located, s ([`EVENT_TIME_S`]).
+    pub event_time_s: f64,
+    /// Whether a lift-off is followed through the flight to the hip's stop
+    /// ([`Jump::stop_impact`]); the take-off's own figures do not depend on it.
+    pub follow_to_stop: bool,
 }
 
 impl Settings {
@@ -588,6 +595,8 @@ impl Settings {
             clamp_toe: false,
             sample_dt_s: 0.5e-3,
             tolerances: (RTOL, ATOL),
+            event_time_s: EVENT_TIME_S,
+            follow_to_stop: true,
         }
     }
 }
@@ -609,6 +618,8 @@ struct Dynamics<'a> {
     mu: f64,
     /// The integrator's relative and absolute tolerance.
     tolerances: (f64, f64),
+    /// Time to which an event is located, s.
+    event_time_s: f64,
     /// A landing's crouch stop, rad: the hip may reach it, and either stop lets go where
     /// its force would pull ([`landing`]). `None` in a take-off.
     crouch_stop: Option<f64>,
@@ -1142,6 +1153,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
         outline_lift_m: design.fabrication.link_width_m / 2.0 - settings.contact_radius_m,
         mu: settings.friction,
         tolerances: settings.tolerances,
+        event_time_s: settings.event_time_s,
         crouch_stop: None,
     };
     let delay = settings.delay_s.max(0.0);
@@ -1346,7 +1358,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
                 jump.liftoff_s = t_now;
                 jump.hip_at_liftoff_rad = y[0];
                 jump.ending = Ending::LiftOff;
-                if !jump.reached_stop && !settings.clamp_toe {
+                if !jump.reached_stop && !settings.clamp_toe && settings.follow_to_stop {
                     jump.stop_impact = flight_to_stop(&dy, &y, tau, delay);
                 }
             } else {
@@ -1382,7 +1394,8 @@ fn stepper<'a, 'b>(seg: Segment<'a, 'b>, t0: f64, t1: f64, y: State) -> Dopri5<f
     )
 }
 
-/// The earliest event of a mode in (a, b], by bisection on the dense output to 1e-12 s:
+/// The earliest event of a mode in (a, b], by bisection on the dense output to the
+/// settings' event time ([`EVENT_TIME_S`]):
 /// (its time, the event).
 fn locate(
     dy: &Dynamics,
@@ -1413,7 +1426,7 @@ fn locate(
         } else {
             lo = mid;
         }
-        if hi - lo < 1e-12 {
+        if hi - lo < dy.event_time_s {
             break;
         }
     }
