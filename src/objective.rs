@@ -144,7 +144,8 @@ enum Grade {
     /// As every figure the tool reports: [`crate::jump::TABLE_NODES`] table nodes, the
     /// integrator at [`crate::jump::RTOL`] and [`crate::jump::ATOL`].
     Full,
-    /// The leg-level search's candidates: a table of [`SEARCH_TABLE_NODES`] nodes, the
+    /// The leg-level search's candidates: a table of [`SEARCH_TABLE_NODES`] nodes with
+    /// the parts' rates from its own nodes ([`crate::jump::Rates::Stencil`]), the
     /// integrator at [`SEARCH_TOLERANCES`], events located to [`SEARCH_EVENT_TIME_S`],
     /// no samples recorded and no flight after lift-off to the hip's stop (the
     /// take-off's figures come from its events, not its samples, and end at lift-off).
@@ -166,7 +167,7 @@ const SEARCH_EVENT_TIME_S: f64 = 1e-9;
 
 /// [`simulated`] at a grade.
 fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> Option<(f64, f64)> {
-    use crate::jump::{Ending, Model, Settings, TABLE_NODES, Table, simulate};
+    use crate::jump::{Ending, Model, Rates, Settings, TABLE_NODES, Table, simulate};
     let model = linkage.map_or(Model::Gear, Model::Linkage);
     let mut settings = Settings::of(design);
     let nodes = match grade {
@@ -179,7 +180,8 @@ fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> 
             SEARCH_TABLE_NODES
         }
     };
-    let table = Table::with_nodes(design, model, true, nodes)?;
+    let rates = if grade == Grade::Full { Rates::Central } else { Rates::Stencil };
+    let table = Table::with_nodes(design, model, true, nodes, rates)?;
     let j = simulate(design, &table, &settings).ok()?;
     (j.ending == Ending::LiftOff).then(|| (j.speed_mps(), j.angle_deg()))
 }

@@ -223,6 +223,24 @@ enum OutlineShape {
     Body { half_length_m: f64, half_height_m: f64 },
 }
 
+/// How a table takes the parts' rates over the hip angle (dr/dθ of each centre of mass
+/// and of each part's angle).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rates {
+    /// Central differences 1e-5 rad apart about every node: two poses a node besides
+    /// its own ([`Table::new`]).
+    Central,
+    /// The five-point stencil over the nodes themselves (an error of order h⁴ in the
+    /// node spacing h) where the four nodes about one assemble, central differences
+    /// elsewhere: one pose a node.
+    Stencil,
+}
+
+/// A part's centre of mass and angle at a pose.
+type Placed = (Point2<f64>, f64);
+/// A part's centre of mass and the rates of it and of its angle over the hip angle.
+type Rated = (Point2<f64>, Vector2<f64>, f64);
+
 /// The pose of a model at a hip angle.
 fn world_at(design: &Design, model: Model, hip_rad: f64) -> Option<WorldPose> {
     match model {
@@ -241,11 +259,18 @@ impl Table {
     /// The table of a model; `massed`: every part with its mass (else only the body).
     /// `None` where the model does not assemble at the crouch or the extended posture.
     pub fn new(design: &Design, model: Model, massed: bool) -> Option<Table> {
-        Table::with_nodes(design, model, massed, TABLE_NODES)
+        Table::with_nodes(design, model, massed, TABLE_NODES, Rates::Central)
     }
 
-    /// [`Table::new`] on `nodes` nodes (at least 3) rather than [`TABLE_NODES`].
-    pub fn with_nodes(design: &Design, model: Model, massed: bool, nodes: usize) -> Option<Table> {
+    /// [`Table::new`] on `nodes` nodes (at least 3) rather than [`TABLE_NODES`], the
+    /// parts' rates taken as `rates` says.
+    pub fn with_nodes(
+        design: &Design,
+        model: Model,
+        massed: bool,
+        nodes: usize,
+        rates: Rates,
+    ) -> Option<Table> {
         let full = match model {
             Model::Gear => Parts::for_gear(design),
             Model::Linkage(l) => Parts::for_linkage(design, l.link_lengths()),
@@ -275,15 +300,66 @@ impl Table {
                 .collect()
         };
         let mut cols: Vec<Vec<f64>> = (0..13 + 4 * capsules.len()).map(|_| Vec::with_capacity(n)).collect();
+        // For the stencil: the pose and every massed part's place at each node.
+        let at_nodes: Vec<Option<(WorldPose, Vec<Placed>)>> = match rates {
+            Rates::Central => vec![],
+            Rates::Stencil => (0..n)
+                .map(|k| {
+                    let w = world_at(design, model, lo + step * k as f64)?;
+                    Some((w, parts.iter().map(|p| place(&full, p, &w)).collect()))
+                })
+                .collect(),
+        };
         let mut assembled = false;
         for k in 0..n {
             let th = lo + step * k as f64;
-            let ws = (
-                world_at(design, model, th - fd),
-                world_at(design, model, th),
-                world_at(design, model, th + fd),
-            );
-            let (Some(wm), Some(w0), Some(wp)) = ws else {
+            // The stencil where the node and the two on each side of it assemble.
+            let inner = k >= 2
+                && k + 2 < n
+                && at_nodes.get(k - 2..k + 3).is_some_and(|w| w.iter().all(|w| w.is_some()));
+            let here = at_nodes.get(k).and_then(|w| w.as_ref()).filter(|_| inner);
+            // The pose, and each massed part's centre of mass, its rate and its angle's rate.
+            let kinematics: Option<(WorldPose, Vec<Rated>)> = if let Some((w0, here)) = here {
+                let rated = (0..parts.len())
+                    .map(|i| {
+                        let (r0, a0) = here[i];
+                        let off = |j: usize| {
+                            let (r, a) = at_nodes[j].as_ref().map_or((r0, a0), |(_, placed)| placed[i]);
+                            (r - r0, crate::numeric::wrap_pi(a - a0))
+                        };
+                        let ((r2, a2), (r1, a1)) = (off(k + 2), off(k + 1));
+                        let ((q1, b1), (q2, b2)) = (off(k - 1), off(k - 2));
+                        let dr = (8.0 * (r1 - q1) - (r2 - q2)) / (12.0 * step);
+                        let da = (8.0 * (a1 - b1) - (a2 - b2)) / (12.0 * step);
+                        (r0, dr, da)
+                    })
+                    .collect();
+                Some((*w0, rated))
+            } else {
+                let ws = (
+                    world_at(design, model, th - fd),
+                    world_at(design, model, th),
+                    world_at(design, model, th + fd),
+                );
+                match ws {
+                    (Some(wm), Some(w0), Some(wp)) => Some((
+                        w0,
+                        parts
+                            .iter()
+                            .map(|part| {
+                                let r0 = full.com_of(part, &w0);
+                                let (rp, ap) = place(&full, part, &wp);
+                                let (rm, am) = place(&full, part, &wm);
+                                let dr = (rp - rm) / (2.0 * fd);
+                                let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
+                                (r0, dr, da)
+                            })
+                            .collect(),
+                    )),
+                    _ => None,
+                }
+            };
+            let Some((w0, rated)) = kinematics else {
                 // Outside where the linkage assembles (beyond the stroke): hold the last values.
                 for c in cols.iter_mut() {
                     let v = c.last().copied();
@@ -294,12 +370,7 @@ impl Table {
             assembled = true;
             let (mut s, mut p) = (Vector2::zeros(), Vector2::zeros());
             let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
-            for part in &parts {
-                let r0 = full.com_of(part, &w0);
-                let (rp, ap) = place(&full, part, &wp);
-                let (rm, am) = place(&full, part, &wm);
-                let dr = (rp - rm) / (2.0 * fd);
-                let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
+            for (part, &(r0, dr, da)) in parts.iter().zip(&rated) {
                 let m = part.mass_kg;
                 s += m * r0.coords;
                 p += m * dr;
