@@ -47,7 +47,8 @@
 //!
 //! The landing runs on the same model: [`landing`].
 //!
-//! Entry points: [`Table::new`], [`simulate`], [`solve_delay`], [`landing::land`].
+//! Entry points: [`Table::new`] (and [`Table::with_nodes`], coarser for a search),
+//! [`simulate`], [`solve_delay`], [`landing::land`].
 
 use crate::design::Design;
 use crate::kinematics::LegLinkage;
