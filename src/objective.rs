@@ -149,11 +149,12 @@ enum Grade {
     /// integrator at [`SEARCH_TOLERANCES`], events located to [`SEARCH_EVENT_TIME_S`],
     /// no samples recorded and no flight after lift-off to the hip's stop (the
     /// take-off's figures come from its events, not its samples, and end at lift-off).
-    /// On the templates' legs the speed is
-    /// within 3e-6 of the full simulation's, relative, and the angle within 2e-5°
-    /// (the test `the_searchs_simulations_are_the_full_simulations_to_a_hair`), in 0.43
-    /// of its time on the rook (0.93 against 2.15 ms). The search's leg is measured in
-    /// full.
+    /// On the templates' legs the speed is within 3e-6 of the full simulation's,
+    /// relative, and the angle within 2e-5° (the test
+    /// `the_searchs_simulations_are_the_full_simulations_to_a_hair`). The table and the
+    /// integrator alone took a simulation of the rook's leg from 2.15 to 0.93 ms; the
+    /// events, the stop and the stencil took the `jump` run a further 0.84× and 0.87×.
+    /// The search's leg is measured in full.
     Search,
 }
 
@@ -170,17 +171,16 @@ fn simulated_at(design: &Design, linkage: Option<&LegLinkage>, grade: Grade) -> 
     use crate::jump::{Ending, Model, Rates, Settings, TABLE_NODES, Table, simulate};
     let model = linkage.map_or(Model::Gear, Model::Linkage);
     let mut settings = Settings::of(design);
-    let nodes = match grade {
-        Grade::Full => TABLE_NODES,
+    let (nodes, rates) = match grade {
+        Grade::Full => (TABLE_NODES, Rates::Central),
         Grade::Search => {
             settings.tolerances = SEARCH_TOLERANCES;
             settings.event_time_s = SEARCH_EVENT_TIME_S;
             settings.sample_dt_s = f64::INFINITY;
             settings.follow_to_stop = false;
-            SEARCH_TABLE_NODES
+            (SEARCH_TABLE_NODES, Rates::Stencil)
         }
     };
-    let rates = if grade == Grade::Full { Rates::Central } else { Rates::Stencil };
     let table = Table::with_nodes(design, model, true, nodes, rates)?;
     let j = simulate(design, &table, &settings).ok()?;
     (j.ending == Ending::LiftOff).then(|| (j.speed_mps(), j.angle_deg()))
@@ -1438,7 +1438,7 @@ mod tests {
         // every figure the tool reports (Grade::Full, the simulation held to MuJoCo in
         // tests/clients): on both templates' joints legs and points about the rook's,
         // the two take off together, at speeds within 1e-5 of each other (relative) and
-        // angles within 1e-4°. Measured: 2.7e-6 and 1.5e-5° at most. A table of 101
+        // angles within 1e-4°. Measured: 2.7e-6 and 1.2e-5° at most. A table of 101
         // nodes misses the speed (5.4e-5: the search's figure, |angle|/2 + |speed %|,
         // would be off by 0.005, where legs differ by less).
         let Rook { design, x0, .. } = rook();

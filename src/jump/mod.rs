@@ -228,8 +228,8 @@ enum OutlineShape {
 /// and of each part's angle).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Rates {
-    /// Central differences 1e-5 rad apart about every node: two poses a node besides
-    /// its own ([`Table::new`]).
+    /// Central differences, 1e-5 rad to either side of every node: two poses a node
+    /// besides its own ([`Table::new`]).
     Central,
     /// The five-point stencil over the nodes themselves (an error of order h⁴ in the
     /// node spacing h) where the four nodes about one assemble, central differences
@@ -315,51 +315,52 @@ impl Table {
         for k in 0..n {
             let th = lo + step * k as f64;
             // The stencil where the node and the two on each side of it assemble.
-            let inner = k >= 2
-                && k + 2 < n
-                && at_nodes.get(k - 2..k + 3).is_some_and(|w| w.iter().all(|w| w.is_some()));
-            let here = at_nodes.get(k).and_then(|w| w.as_ref()).filter(|_| inner);
+            let five = k.checked_sub(2).and_then(|first| at_nodes.get(first..k + 3));
             // The pose, and each massed part's centre of mass, its rate and its angle's rate.
-            let kinematics: Option<(WorldPose, Vec<Rated>)> = if let Some((w0, here)) = here {
-                let rated = (0..parts.len())
-                    .map(|i| {
-                        let (r0, a0) = here[i];
-                        let off = |j: usize| {
-                            let (r, a) = at_nodes[j].as_ref().map_or((r0, a0), |(_, placed)| placed[i]);
-                            (r - r0, crate::numeric::wrap_pi(a - a0))
-                        };
-                        let ((r2, a2), (r1, a1)) = (off(k + 2), off(k + 1));
-                        let ((q1, b1), (q2, b2)) = (off(k - 1), off(k - 2));
-                        let dr = (8.0 * (r1 - q1) - (r2 - q2)) / (12.0 * step);
-                        let da = (8.0 * (a1 - b1) - (a2 - b2)) / (12.0 * step);
-                        (r0, dr, da)
-                    })
-                    .collect();
-                Some((*w0, rated))
-            } else {
-                let ws = (
-                    world_at(design, model, th - fd),
-                    world_at(design, model, th),
-                    world_at(design, model, th + fd),
-                );
-                match ws {
-                    (Some(wm), Some(w0), Some(wp)) => Some((
-                        w0,
-                        parts
-                            .iter()
-                            .map(|part| {
-                                let r0 = full.com_of(part, &w0);
-                                let (rp, ap) = place(&full, part, &wp);
-                                let (rm, am) = place(&full, part, &wm);
-                                let dr = (rp - rm) / (2.0 * fd);
-                                let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
-                                (r0, dr, da)
-                            })
-                            .collect(),
-                    )),
-                    _ => None,
-                }
-            };
+            let kinematics: Option<(WorldPose, Vec<Rated>)> =
+                if let Some([Some((_, m2)), Some((_, m1)), Some((w0, here)), Some((_, p1)), Some((_, p2))]) =
+                    five
+                {
+                    let rated = here
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &(r0, a0))| {
+                            let off = |placed: &[Placed]| {
+                                let (r, a) = placed[i];
+                                (r - r0, crate::numeric::wrap_pi(a - a0))
+                            };
+                            let ((r2, a2), (r1, a1)) = (off(p2), off(p1));
+                            let ((q1, b1), (q2, b2)) = (off(m1), off(m2));
+                            let dr = (8.0 * (r1 - q1) - (r2 - q2)) / (12.0 * step);
+                            let da = (8.0 * (a1 - b1) - (a2 - b2)) / (12.0 * step);
+                            (r0, dr, da)
+                        })
+                        .collect();
+                    Some((*w0, rated))
+                } else {
+                    let ws = (
+                        world_at(design, model, th - fd),
+                        world_at(design, model, th),
+                        world_at(design, model, th + fd),
+                    );
+                    match ws {
+                        (Some(wm), Some(w0), Some(wp)) => Some((
+                            w0,
+                            parts
+                                .iter()
+                                .map(|part| {
+                                    let r0 = full.com_of(part, &w0);
+                                    let (rp, ap) = place(&full, part, &wp);
+                                    let (rm, am) = place(&full, part, &wm);
+                                    let dr = (rp - rm) / (2.0 * fd);
+                                    let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
+                                    (r0, dr, da)
+                                })
+                                .collect(),
+                        )),
+                        _ => None,
+                    }
+                };
             let Some((w0, rated)) = kinematics else {
                 // Outside where the linkage assembles (beyond the stroke): hold the last values.
                 for c in cols.iter_mut() {
