@@ -213,6 +213,11 @@ pub fn simplex_max(c: &[f64], a: &[f64], b: &[f64], max_pivots: usize) -> Option
 /// Wraps an angle into (−π, π].
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
+    // Already in range (most calls: a difference of two near angles): the remainder below
+    // would give `a` itself, without the remainder's cost.
+    if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        return a;
+    }
     let t = std::f64::consts::TAU;
     let mut x = a % t;
     if x > std::f64::consts::PI {
@@ -229,6 +234,32 @@ mod tests {
     fn wrap() {
         assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap_pi(-0.5) + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn wrap_gives_the_remainders_figures_to_the_bit() {
+        // The remainder form with no shortcut for an angle already in range: the in-range
+        // return must give its figure, at the ends of the range and a hair either side too.
+        let by_remainder = |a: f64| {
+            let (pi, tau) = (std::f64::consts::PI, std::f64::consts::TAU);
+            let x = a % tau;
+            if x > pi {
+                x - tau
+            } else if x <= -pi {
+                x + tau
+            } else {
+                x
+            }
+        };
+        let pi = std::f64::consts::PI;
+        let mut angles: Vec<f64> = (-4000..=4000).map(|k| k as f64 * 4.0 * pi / 4000.0 + 1e-3).collect();
+        for end in [-pi, pi] {
+            angles.extend([end, end.next_up(), end.next_down(), -0.0, 0.0]);
+        }
+        for a in angles {
+            assert_eq!(wrap_pi(a).to_bits(), by_remainder(a).to_bits(), "{a}");
+        }
+        assert!(wrap_pi(f64::NAN).is_nan());
     }
 
     use super::*;

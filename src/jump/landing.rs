@@ -122,7 +122,8 @@ pub fn land(
         crouch_stop: Some(hc),
     };
     let beta = settings.pitch_rad;
-    let low = (0..2).map(|k| dy.rc(beta, k).y).fold(f64::INFINITY, f64::min);
+    let turn = Turn::of(beta);
+    let low = (0..2).map(|k| dy.rc(&turn, k).y).fold(f64::INFINITY, f64::min);
     let q0 = [he, 0.0, dy.r - low, beta];
     let vz = -(2.0 * G_MPS2 * settings.drop_height_m).sqrt();
     let v0 = [0.0, settings.forward_speed_mps, vz, 0.0];
@@ -188,7 +189,7 @@ pub fn land(
             l.last = dy.events(&y, &mode, false).iter().map(|(v, _)| (*v, *v > ARM)).collect();
             l.last_t = tau;
         }
-        let seg = Segment { dyn_: &dy, mode, clamp: false, log: &log };
+        let seg = Segment::new(&dy, mode, false, &log);
         let mut st = stepper(seg, tau, LANDING_TIME_S, y);
         let mut cont = ContinuousOutputModel::default();
         if let Err(e) = st.integrate_with_continuous_output_model(&mut cont) {

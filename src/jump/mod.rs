@@ -55,10 +55,10 @@ use crate::kinematics::LegLinkage;
 use crate::kinematics::{Anchor, Rigid, WorldPose};
 use crate::parts::{Part, PartKind, Parts};
 use crate::takeoff::{G_MPS2, gear_pose};
-use nalgebra::{DMatrix, DVector, Point2, Vector2};
+use nalgebra::{Const, DimMin, Point2, SMatrix, SVector, Vector2};
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::{Dopri5, OutputType, System};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 
 pub mod landing;
 
@@ -85,7 +85,7 @@ type State = ode_solvers::SVector<f64, 8>;
 // ---------------------------------------------------------------------------------------
 
 /// A natural cubic spline on a uniform grid.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 struct Spline {
     x0: f64,
     h: f64,
@@ -118,44 +118,80 @@ impl Sweep {
 impl Spline {
     #[cfg(test)]
     fn new(x0: f64, h: f64, y: Vec<f64>) -> Spline {
-        Spline::on(&Sweep::new(y.len()), x0, h, y)
+        let n = y.len();
+        Spline::fit_all(&Sweep::new(n), x0, h, vec![y]).remove(0)
     }
 
-    /// The spline through `y` at nodes `x0 + k h`, with the sweep of `y.len()` nodes.
-    fn on(sweep: &Sweep, x0: f64, h: f64, y: Vec<f64>) -> Spline {
-        let n = y.len();
-        let mut m = vec![0.0; n];
-        if n > 2 {
+    /// The splines through each of `columns` (each of the sweep's node count) at nodes
+    /// `x0 + k h`. The columns are solved side by side, node by node: each column's
+    /// figures are its own, and the sweep's divisions of one column wait on none of
+    /// another's.
+    fn fit_all(sweep: &Sweep, x0: f64, h: f64, columns: Vec<Vec<f64>>) -> Vec<Spline> {
+        let mut ms: Vec<Vec<f64>> = columns.iter().map(|y| vec![0.0; y.len()]).collect();
+        let n = sweep.c.len() + 2;
+        if n > 2 && columns.iter().all(|y| y.len() == n) {
             // Tridiagonal system for the second derivatives (Thomas algorithm).
             let k = n - 2;
             let (c, den) = (&sweep.c, &sweep.den);
-            debug_assert_eq!(c.len(), k);
             // The forward sweep's d[i] is held in m[i + 1] until the back substitution.
             for i in 0..k {
-                let rhs = 6.0 * (y[i + 2] - 2.0 * y[i + 1] + y[i]) / (h * h);
-                let a = if i == 0 { 0.0 } else { 1.0 };
-                m[i + 1] = (rhs - a * if i == 0 { 0.0 } else { m[i] }) / den[i];
+                for (y, m) in columns.iter().zip(ms.iter_mut()) {
+                    let rhs = 6.0 * (y[i + 2] - 2.0 * y[i + 1] + y[i]) / (h * h);
+                    let a = if i == 0 { 0.0 } else { 1.0 };
+                    m[i + 1] = (rhs - a * if i == 0 { 0.0 } else { m[i] }) / den[i];
+                }
             }
             for i in (0..k).rev() {
-                m[i + 1] -= if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
+                for m in ms.iter_mut() {
+                    m[i + 1] -= if i + 1 < k { c[i] * m[i + 2] } else { 0.0 };
+                }
             }
         }
-        Spline { x0, h, y, m }
+        columns.into_iter().zip(ms).map(|(y, m)| Spline { x0, h, y, m }).collect()
     }
 
     /// Value and first derivative at x (linear extrapolation of the end cubic beyond).
     #[inline]
     fn eval(&self, x: f64) -> (f64, f64) {
+        self.eval_at(self.knot(x))
+    }
+
+    /// Where x falls among the nodes: the same for every spline on the same nodes, so a
+    /// table finds it once for all its columns.
+    #[inline]
+    fn knot(&self, x: f64) -> Knot {
         let n = self.y.len();
         let u = (x - self.x0) / self.h;
         let i = (u.floor().max(0.0) as usize).min(n - 2);
-        let t = u - i as f64;
+        Knot { i, t: u - i as f64 }
+    }
+
+    /// Value and first derivative at a knot of its own nodes.
+    #[inline]
+    fn eval_at(&self, k: Knot) -> (f64, f64) {
+        let (i, t) = (k.i, k.t);
         let (y0, y1, m0, m1, h) = (self.y[i], self.y[i + 1], self.m[i], self.m[i + 1], self.h);
         let a = 1.0 - t;
         let v = a * y0 + t * y1 + h * h / 6.0 * ((a * a * a - a) * m0 + (t * t * t - t) * m1);
         let d = (y1 - y0) / h + h / 6.0 * (-(3.0 * a * a - 1.0) * m0 + (3.0 * t * t - 1.0) * m1);
         (v, d)
     }
+
+    /// The value alone at a knot ([`Spline::eval_at`]'s first figure).
+    #[inline]
+    fn value_at(&self, k: Knot) -> f64 {
+        let (i, t) = (k.i, k.t);
+        let (y0, y1, m0, m1, h) = (self.y[i], self.y[i + 1], self.m[i], self.m[i + 1], self.h);
+        let a = 1.0 - t;
+        a * y0 + t * y1 + h * h / 6.0 * ((a * a * a - a) * m0 + (t * t * t - t) * m1)
+    }
+}
+
+/// A place among a spline's nodes: the interval's index and the fraction across it.
+#[derive(Debug, Clone, Copy)]
+struct Knot {
+    i: usize,
+    t: f64,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -440,9 +476,9 @@ impl Table {
         // The crouch and the extended posture must both be inside the assembled range.
         world_at(design, model, hc)?;
         world_at(design, model, he)?;
-        let sweep = Sweep::new(n);
         // Each column is one spline's: moved into it.
-        let mut sp = |i: usize| Spline::on(&sweep, lo, step, std::mem::take(&mut cols[i]));
+        let mut fitted = Spline::fit_all(&Sweep::new(n), lo, step, cols);
+        let mut sp = |i: usize| std::mem::take(&mut fitted[i]);
         let mut outlines: Vec<Outline> = capsules
             .iter()
             .enumerate()
@@ -488,13 +524,15 @@ impl Table {
     }
 
     fn at(&self, th: f64) -> Inertia {
-        let (sx, sx_d) = self.s[0].eval(th);
-        let (sy, sy_d) = self.s[1].eval(th);
-        let (px, px_d) = self.p[0].eval(th);
-        let (py, py_d) = self.p[1].eval(th);
-        let (a, a_d) = self.a.eval(th);
-        let (b, b_d) = self.b.eval(th);
-        let (c, c_d) = self.c.eval(th);
+        // Every column is on the same nodes.
+        let k = self.a.knot(th);
+        let (sx, sx_d) = self.s[0].eval_at(k);
+        let (sy, sy_d) = self.s[1].eval_at(k);
+        let (px, px_d) = self.p[0].eval_at(k);
+        let (py, py_d) = self.p[1].eval_at(k);
+        let (a, a_d) = self.a.eval_at(k);
+        let (b, b_d) = self.b.eval_at(k);
+        let (c, c_d) = self.c.eval_at(k);
         Inertia {
             s: Vector2::new(sx, sy),
             s_d: Vector2::new(sx_d, sy_d),
@@ -512,21 +550,24 @@ impl Table {
     /// The height above the ground of the lowest outline that may meet it, m, and its
     /// index in `outlines`, at q = (θ_hip, x, z, β): the ground is z = 0, where the
     /// contact circles' bottoms are.
-    fn lowest(&self, q: &[f64; 4]) -> (f64, usize) {
+    /// `turn` is q's β's.
+    fn lowest(&self, q: &[f64; 4], turn: &Turn) -> (f64, usize) {
         let origin = Vector2::new(q[1], q[2]);
-        let z = |x: f64, y: f64| origin.y + rot(q[3], Vector2::new(x, y)).y;
+        let z = |x: f64, y: f64| origin.y + turn.apply(Vector2::new(x, y)).y;
+        // Every column is on the same nodes.
+        let at = self.a.knot(q[0]);
         let mut low = (f64::INFINITY, usize::MAX);
         for (k, o) in self.outlines.iter().enumerate() {
             let h = match &o.shape {
                 OutlineShape::Capsule { ends, radius_m } => {
                     let [a, b] = &**ends;
-                    let za = z(a[0].eval(q[0]).0, a[1].eval(q[0]).0);
-                    let zb = z(b[0].eval(q[0]).0, b[1].eval(q[0]).0);
+                    let za = z(a[0].value_at(at), a[1].value_at(at));
+                    let zb = z(b[0].value_at(at), b[1].value_at(at));
                     za.min(zb) - radius_m
                 }
                 OutlineShape::Body { half_length_m, half_height_m } => {
-                    let c = z(self.cg[0].eval(q[0]).0, self.cg[1].eval(q[0]).0);
-                    let (sn, cs) = (q[3] + self.body_angle.eval(q[0]).0).sin_cos();
+                    let c = z(self.cg[0].value_at(at), self.cg[1].value_at(at));
+                    let (sn, cs) = (q[3] + self.body_angle.value_at(at)).sin_cos();
                     c - (half_length_m * sn.abs() + half_height_m * cs.abs())
                 }
             };
@@ -540,7 +581,7 @@ impl Table {
     /// The lowest part at a state, reached at `t_s`.
     fn grounded(&self, y: &State, t_s: f64) -> Grounded {
         let (q, _) = split(y);
-        let k = self.lowest(&q).1;
+        let k = self.lowest(&q, &Turn::of(q[3])).1;
         Grounded { part: self.outlines.get(k).map_or_else(String::new, |o| o.name.clone()), t_s }
     }
 
@@ -570,8 +611,29 @@ struct Inertia {
 /// `v` turned by `beta` (CCW).
 #[inline]
 pub(crate) fn rot(beta: f64, v: Vector2<f64>) -> Vector2<f64> {
-    let (s, c) = beta.sin_cos();
-    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+    Turn::of(beta).apply(v)
+}
+
+/// A turn by an angle, its sine and cosine taken once for the many vectors a state turns
+/// (the same figures as [`rot`] of each).
+#[derive(Debug, Clone, Copy)]
+struct Turn {
+    sin: f64,
+    cos: f64,
+}
+
+impl Turn {
+    #[inline]
+    fn of(angle_rad: f64) -> Turn {
+        let (sin, cos) = angle_rad.sin_cos();
+        Turn { sin, cos }
+    }
+
+    /// `v` turned (CCW).
+    #[inline]
+    fn apply(&self, v: Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(self.cos * v.x - self.sin * v.y, self.sin * v.x + self.cos * v.y)
+    }
 }
 
 /// `v` turned a quarter turn CCW (J v).
@@ -700,19 +762,69 @@ struct Dynamics<'a> {
 
 /// One constraint row: its Jacobian, the velocity-product term (ȧ·v), and the direction
 /// its force acts in (the row itself, or with friction for a sliding contact).
+#[derive(Clone, Copy)]
 struct Row {
     a: [f64; 4],
     bias: f64,
     force: [f64; 4],
 }
 
+/// At most four constraint rows: the hip's stop and three of the contacts' (flat on both
+/// points: two normal rows and one tangential, [`Dynamics::rows`]).
+const MAX_ROWS: usize = 4;
+
+/// A mode's constraint rows, held on the stack (the contact solve runs at every stage of
+/// every step).
+#[derive(Clone, Copy)]
+struct Rows {
+    rows: [Row; MAX_ROWS],
+    len: usize,
+}
+
+impl Rows {
+    const EMPTY: Row = Row { a: [0.0; 4], bias: 0.0, force: [0.0; 4] };
+
+    fn new() -> Rows {
+        Rows { rows: [Rows::EMPTY; MAX_ROWS], len: 0 }
+    }
+
+    fn push(&mut self, row: Row) {
+        self.rows[self.len] = row;
+        self.len += 1;
+    }
+}
+
+impl std::ops::Deref for Rows {
+    type Target = [Row];
+
+    fn deref(&self) -> &[Row] {
+        &self.rows[..self.len]
+    }
+}
+
 /// Solves [M −Fᵀ; A 0][x; λ] = [b; c]: the equations of motion with the rows as
 /// constraints (x the accelerations, λ the forces), or at the velocity level an impact
 /// (b = M v⁻, c = 0: x the velocities after it, λ the impulses). `None` where singular.
+/// The system is 4 to 8 square, solved on the stack by its size.
 fn kkt(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solved> {
-    let n = 4 + rows.len();
-    let mut k = DMatrix::<f64>::zeros(n, n);
-    let mut rhs = DVector::<f64>::zeros(n);
+    match rows.len() {
+        0 => kkt_sized::<4>(mm, b, rows, c),
+        1 => kkt_sized::<5>(mm, b, rows, c),
+        2 => kkt_sized::<6>(mm, b, rows, c),
+        3 => kkt_sized::<7>(mm, b, rows, c),
+        4 => kkt_sized::<8>(mm, b, rows, c),
+        _ => None,
+    }
+}
+
+/// [`kkt`] for `N` = 4 + the number of rows: nalgebra's LU with partial pivoting on a
+/// fixed-size matrix (the same operations, in the same order, as on a dynamic one).
+fn kkt_sized<const N: usize>(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solved>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    let mut k = SMatrix::<f64, N, N>::zeros();
+    let mut rhs = SVector::<f64, N>::zeros();
     for i in 0..4 {
         for j in 0..4 {
             k[(i, j)] = mm[i][j];
@@ -730,7 +842,11 @@ fn kkt(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solve
     if !x.iter().all(|v| v.is_finite()) {
         return None;
     }
-    Some(Solved { acc: [x[0], x[1], x[2], x[3]], lambda: (0..rows.len()).map(|r| x[4 + r]).collect() })
+    let mut lambda = [0.0; MAX_ROWS];
+    for (r, l) in lambda.iter_mut().enumerate().take(rows.len()) {
+        *l = x[4 + r];
+    }
+    Some(Solved { acc: [x[0], x[1], x[2], x[3]], lambda })
 }
 
 /// How far a sticking contact's force lies outside the friction cone, N (≤ 0 inside).
@@ -746,11 +862,16 @@ fn cone_excess(contacts: &[Contact; 2], f: &Forces, mu: f64, k: usize) -> Option
     Some(t.abs() - mu * n)
 }
 
+/// A mode's solve at a state: its accelerations and multipliers with its rows, `None`
+/// where singular ([`Dynamics::solve`]).
+type ModeSolve = Option<(Solved, Rows)>;
+
 /// The solved accelerations and the multipliers of a mode.
+#[derive(Clone, Copy)]
 struct Solved {
     acc: [f64; 4],
-    /// Per row, in the order of [`Dynamics::rows`].
-    lambda: Vec<f64>,
+    /// Per row, in the order of [`Dynamics::rows`] (0 past the last).
+    lambda: [f64; MAX_ROWS],
 }
 
 /// Heel and toe tip normal and tangential forces, N.
@@ -767,52 +888,51 @@ pub struct Forces {
 }
 
 impl Dynamics<'_> {
-    fn mass_matrix(&self, q: &[f64; 4], m: &Inertia) -> [[f64; 4]; 4] {
-        let beta = q[3];
-        let u = rot(beta, m.p);
-        let w = perp(rot(beta, m.s));
+    /// The mass matrix with the toe turned by `turn` (of q's β).
+    fn mass_matrix(&self, turn: &Turn, m: &Inertia) -> [[f64; 4]; 4] {
+        let u = turn.apply(m.p);
+        let w = perp(turn.apply(m.s));
         let mt = self.table.mass_kg;
         [[m.c, u.x, u.y, m.b], [u.x, mt, 0.0, w.x], [u.y, 0.0, mt, w.y], [m.b, w.x, w.y, m.a]]
     }
 
     /// Generalised forces less the velocity terms: Q − h.
-    fn rhs(&self, q: &[f64; 4], v: &[f64; 4], m: &Inertia) -> [f64; 4] {
+    fn rhs(&self, q: &[f64; 4], v: &[f64; 4], turn: &Turn, m: &Inertia) -> [f64; 4] {
         let (th_d, xd, zd, bd) = (v[0], v[1], v[2], v[3]);
-        let beta = q[3];
         let xdot = Vector2::new(xd, zd);
-        let rjp_minus = perp(rot(beta, m.p - m.s_d));
+        let rjp_minus = perp(turn.apply(m.p - m.s_d));
         let h_th = 0.5 * m.c_d * th_d * th_d - 0.5 * m.a_d * bd * bd + xdot.dot(&rjp_minus) * bd;
-        let hx = rot(beta, m.p_d) * th_d * th_d + perp(rot(beta, m.p + m.s_d)) * th_d * bd
-            - rot(beta, m.s) * bd * bd;
+        let hx = turn.apply(m.p_d) * th_d * th_d + perp(turn.apply(m.p + m.s_d)) * th_d * bd
+            - turn.apply(m.s) * bd * bd;
         let h_b = m.b_d * th_d * th_d + m.a_d * th_d * bd - xdot.dot(&rjp_minus) * th_d;
         let g = G_MPS2;
-        let q_th = -g * rot(beta, m.s_d).y - self.spring * (q[0] - self.hip_rest);
+        let q_th = -g * turn.apply(m.s_d).y - self.spring * (q[0] - self.hip_rest);
         let q_z = -self.table.mass_kg * g;
-        let q_b = -g * rot(beta, m.s).x;
+        let q_b = -g * turn.apply(m.s).x;
         [q_th - h_th, -hx.x, q_z - hx.y, q_b - h_b]
     }
 
     /// Contact point k's centre offset R(β)c_k.
-    fn rc(&self, beta: f64, k: usize) -> Vector2<f64> {
-        rot(beta, self.points[k])
+    fn rc(&self, turn: &Turn, k: usize) -> Vector2<f64> {
+        turn.apply(self.points[k])
     }
 
-    fn gap(&self, q: &[f64; 4], k: usize) -> f64 {
-        q[2] + self.rc(q[3], k).y - self.r
+    fn gap(&self, q: &[f64; 4], turn: &Turn, k: usize) -> f64 {
+        q[2] + self.rc(turn, k).y - self.r
     }
 
-    fn normal_row(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
-        let rc = self.rc(q[3], k);
+    fn normal_row(&self, turn: &Turn, v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
+        let rc = self.rc(turn, k);
         ([0.0, 0.0, 1.0, rc.x], -rc.y * v[3] * v[3])
     }
 
-    fn tangent_row(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
-        let rc = self.rc(q[3], k);
+    fn tangent_row(&self, turn: &Turn, v: &[f64; 4], k: usize) -> ([f64; 4], f64) {
+        let rc = self.rc(turn, k);
         ([0.0, 1.0, 0.0, self.r - rc.y], -rc.x * v[3] * v[3])
     }
 
-    fn rows(&self, q: &[f64; 4], v: &[f64; 4], mode: &Mode) -> Vec<Row> {
-        let mut rows = Vec::with_capacity(4);
+    fn rows(&self, turn: &Turn, v: &[f64; 4], mode: &Mode) -> Rows {
+        let mut rows = Rows::new();
         if mode.hip != Hip::Free {
             let e = [1.0, 0.0, 0.0, 0.0];
             rows.push(Row { a: e, bias: 0.0, force: e });
@@ -822,17 +942,17 @@ impl Dynamics<'_> {
             match mode.contacts[k] {
                 Contact::Off => {}
                 Contact::Stick => {
-                    let (n, nb) = self.normal_row(q, v, k);
+                    let (n, nb) = self.normal_row(turn, v, k);
                     rows.push(Row { a: n, bias: nb, force: n });
                     // Flat on both points, one tangential row (the two are the same).
                     if !both || k == 1 {
-                        let (t, tb) = self.tangent_row(q, v, k);
+                        let (t, tb) = self.tangent_row(turn, v, k);
                         rows.push(Row { a: t, bias: tb, force: t });
                     }
                 }
                 Contact::Slide(s) => {
-                    let (n, nb) = self.normal_row(q, v, k);
-                    let (t, _) = self.tangent_row(q, v, k);
+                    let (n, nb) = self.normal_row(turn, v, k);
+                    let (t, _) = self.tangent_row(turn, v, k);
                     let f = std::array::from_fn(|i| n[i] - self.mu * s * t[i]);
                     rows.push(Row { a: n, bias: nb, force: f });
                 }
@@ -842,13 +962,17 @@ impl Dynamics<'_> {
     }
 
     /// Accelerations and multipliers in a mode; `None` where the system is singular.
-    fn solve(&self, q: &[f64; 4], v: &[f64; 4], mode: &Mode) -> Option<(Solved, Vec<Row>)> {
+    fn solve(&self, q: &[f64; 4], v: &[f64; 4], mode: &Mode) -> ModeSolve {
         let m = self.table.at(q[0]);
-        let mm = self.mass_matrix(q, &m);
-        let f = self.rhs(q, v, &m);
-        let rows = self.rows(q, v, mode);
-        let rhs: Vec<f64> = rows.iter().map(|r| -r.bias).collect();
-        let s = kkt(&mm, f, &rows, &rhs)?;
+        let turn = Turn::of(q[3]);
+        let mm = self.mass_matrix(&turn, &m);
+        let f = self.rhs(q, v, &turn, &m);
+        let rows = self.rows(&turn, v, mode);
+        let mut rhs = [0.0; MAX_ROWS];
+        for (c, r) in rhs.iter_mut().zip(rows.iter()) {
+            *c = -r.bias;
+        }
+        let s = kkt(&mm, f, &rows, &rhs[..rows.len()])?;
         Some((s, rows))
     }
 
@@ -886,13 +1010,13 @@ impl Dynamics<'_> {
         f
     }
 
-    fn slip_velocity(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> f64 {
-        let (t, _) = self.tangent_row(q, v, k);
+    fn slip_velocity(&self, turn: &Turn, v: &[f64; 4], k: usize) -> f64 {
+        let (t, _) = self.tangent_row(turn, v, k);
         (0..4).map(|i| t[i] * v[i]).sum()
     }
 
-    fn normal_velocity(&self, q: &[f64; 4], v: &[f64; 4], k: usize) -> f64 {
-        let (n, _) = self.normal_row(q, v, k);
+    fn normal_velocity(&self, turn: &Turn, v: &[f64; 4], k: usize) -> f64 {
+        let (n, _) = self.normal_row(turn, v, k);
         (0..4).map(|i| n[i] * v[i]).sum()
     }
 
@@ -900,6 +1024,22 @@ impl Dynamics<'_> {
     /// zero where it ends. (value, what happens).
     fn events(&self, y: &State, mode: &Mode, clamp: bool) -> Vec<(f64, Event)> {
         let (q, v) = split(y);
+        self.events_solved(y, mode, clamp, || self.solve(&q, &v, mode))
+    }
+
+    /// [`Dynamics::events`] with the mode's solve at `y` given as `solve`, called at most
+    /// once (the integrator's last stage of a step is at the step's end, [`Segment`]).
+    fn events_solved(
+        &self,
+        y: &State,
+        mode: &Mode,
+        clamp: bool,
+        solve: impl FnOnce() -> ModeSolve,
+    ) -> Vec<(f64, Event)> {
+        let (q, v) = split(y);
+        let unstop = self.crouch_stop.is_some() && matches!(mode.hip, Hip::Stopped | Hip::Crouched);
+        let solved = if unstop || !clamp { solve() } else { None };
+        let turn = Turn::of(q[3]);
         let mut ev = Vec::with_capacity(6);
         if mode.hip == Hip::Free {
             ev.push((self.stop_sign * (q[0] - self.hip_stop), Event::Stop));
@@ -908,24 +1048,20 @@ impl Dynamics<'_> {
             }
         }
         // A landing's stop lets go where its force would pull the hip onto it.
-        if self.crouch_stop.is_some()
-            && matches!(mode.hip, Hip::Stopped | Hip::Crouched)
-            && let Some((s, _)) = self.solve(&q, &v, mode)
-        {
+        if unstop && let Some((s, _)) = &solved {
             let push = if mode.hip == Hip::Stopped { self.stop_sign } else { -self.stop_sign };
             ev.push((push * s.lambda[0], Event::Unstop));
         }
         // A part other than the toe comes down onto the ground (the body's box, a link's
         // capsule): the model's contacts are the heel and the toe tip alone.
-        ev.push((self.table.lowest(&q).0 + self.outline_lift_m, Event::Fell));
+        ev.push((self.table.lowest(&q, &turn).0 + self.outline_lift_m, Event::Fell));
         if clamp {
             return ev;
         }
-        let solved = self.solve(&q, &v, mode);
         let f = solved.as_ref().map(|(s, _)| self.forces(mode, s));
         for k in 0..2 {
             match mode.contacts[k] {
-                Contact::Off => ev.push((self.gap(&q, k), Event::Touchdown(k))),
+                Contact::Off => ev.push((self.gap(&q, &turn, k), Event::Touchdown(k))),
                 Contact::Stick | Contact::Slide(_) => {
                     let Some(f) = f else { continue };
                     let n = if k == 0 { f.heel_n } else { f.tip_n };
@@ -936,7 +1072,9 @@ impl Dynamics<'_> {
                                 ev.push((-e, Event::Slip));
                             }
                         }
-                        Contact::Slide(s) => ev.push((s * self.slip_velocity(&q, &v, k), Event::StopSliding)),
+                        Contact::Slide(s) => {
+                            ev.push((s * self.slip_velocity(&turn, &v, k), Event::StopSliding))
+                        }
                         Contact::Off => {}
                     }
                 }
@@ -981,6 +1119,20 @@ struct Segment<'a, 'b> {
     mode: Mode,
     clamp: bool,
     log: &'a RefCell<EventLog>,
+    /// The state of the last evaluation and the mode's solve there. The integrator's last
+    /// stage of a step is at the step's end, where the events are then taken: they reuse it.
+    last: Cell<Option<(State, ModeSolve)>>,
+}
+
+impl<'a, 'b> Segment<'a, 'b> {
+    fn new(dyn_: &'a Dynamics<'b>, mode: Mode, clamp: bool, log: &'a RefCell<EventLog>) -> Self {
+        Segment { dyn_, mode, clamp, log, last: Cell::new(None) }
+    }
+}
+
+/// Whether two states are the same to the bit.
+fn same_state(a: &State, b: &State) -> bool {
+    a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 #[derive(Debug, Default)]
@@ -997,7 +1149,9 @@ const ARM: f64 = 1e-9;
 impl System<f64, State> for Segment<'_, '_> {
     fn system(&self, _t: f64, y: &State, dy: &mut State) {
         let (q, v) = split(y);
-        let acc = match self.dyn_.solve(&q, &v, &self.mode) {
+        let solved = self.dyn_.solve(&q, &v, &self.mode);
+        self.last.set(Some((*y, solved)));
+        let acc = match solved {
             Some((s, _)) => s.acc,
             None => [f64::NAN; 4],
         };
@@ -1009,7 +1163,12 @@ impl System<f64, State> for Segment<'_, '_> {
 
     fn solout(&mut self, t: f64, y: &State, _dy: &State) -> bool {
         let mut log = self.log.borrow_mut();
-        let now = self.dyn_.events(y, &self.mode, self.clamp);
+        let (q, v) = split(y);
+        let last = self.last.get().filter(|(at, _)| same_state(at, y));
+        let now = self.dyn_.events_solved(y, &self.mode, self.clamp, || match last {
+            Some((_, solved)) => solved,
+            None => self.dyn_.solve(&q, &v, &self.mode),
+        });
         let mut hit = false;
         if log.last.len() == now.len() {
             for (i, (v, _)) in now.iter().enumerate() {
@@ -1204,8 +1363,9 @@ fn system_cg(table: &Table, y: &State) -> (Vector2<f64>, Vector2<f64>) {
     let m = table.at(y[0]);
     let x = Vector2::new(y[1], y[2]);
     let xd = Vector2::new(y[5], y[6]);
-    let pos = x + rot(y[3], m.s) / table.mass_kg;
-    let vel = xd + (perp(rot(y[3], m.s)) * y[7] + rot(y[3], m.p) * y[4]) / table.mass_kg;
+    let turn = Turn::of(y[3]);
+    let pos = x + turn.apply(m.s) / table.mass_kg;
+    let vel = xd + (perp(turn.apply(m.s)) * y[7] + turn.apply(m.p) * y[4]) / table.mass_kg;
     (pos, vel)
 }
 
@@ -1311,7 +1471,7 @@ pub fn simulate(design: &Design, table: &Table, settings: &Settings) -> Result<J
             .iter()
             .find(|(v, e)| e.always_armed() && *v <= 0.0)
             .map(|(_, e)| *e);
-        let seg = Segment { dyn_: &dy, mode, clamp: settings.clamp_toe, log: &log };
+        let seg = Segment::new(&dy, mode, settings.clamp_toe, &log);
         let mut stepper = stepper(seg, tau, t_end, y);
         let mut cont = ContinuousOutputModel::default();
         if due.is_none()
@@ -1520,7 +1680,7 @@ fn flight_to_stop(dy: &Dynamics, y: &State, tau: f64, delay: f64) -> Option<Stop
         l.last = dy.events(y, &mode, false).iter().map(|(v, e)| (*v, *v > ARM || e.always_armed())).collect();
         l.last_t = tau;
     }
-    let seg = Segment { dyn_: dy, mode, clamp: false, log: &log };
+    let seg = Segment::new(dy, mode, false, &log);
     let mut stepper = stepper(seg, tau, tau + FLIGHT_TO_STOP_S, *y);
     let mut cont = ContinuousOutputModel::default();
     stepper.integrate_with_continuous_output_model(&mut cont).ok()?;
@@ -1568,14 +1728,15 @@ impl Dynamics<'_> {
     fn energy(&self, y: &State) -> (f64, f64) {
         let (q, v) = split(y);
         let m = self.table.at(q[0]);
-        let mm = self.mass_matrix(&q, &m);
+        let turn = Turn::of(q[3]);
+        let mm = self.mass_matrix(&turn, &m);
         let mut t = 0.0;
         for i in 0..4 {
             for j in 0..4 {
                 t += 0.5 * v[i] * mm[i][j] * v[j];
             }
         }
-        let vg = G_MPS2 * (self.table.mass_kg * q[2] + rot(q[3], m.s).y);
+        let vg = G_MPS2 * (self.table.mass_kg * q[2] + turn.apply(m.s).y);
         (t, vg + 0.5 * self.spring * (q[0] - self.hip_rest).powi(2))
     }
 }
@@ -1640,10 +1801,11 @@ fn track_friction(dy: &Dynamics, jump: &mut Jump, y: &State, mode: &Mode, clamp:
 fn candidates(dy: &Dynamics, q: &[f64; 4], v: &[f64; 4], k: usize) -> Vec<Contact> {
     let tol_gap = 1e-9;
     let tol_v = 1e-7;
-    if dy.gap(q, k) > tol_gap || dy.normal_velocity(q, v, k) > tol_v {
+    let turn = Turn::of(q[3]);
+    if dy.gap(q, &turn, k) > tol_gap || dy.normal_velocity(&turn, v, k) > tol_v {
         return vec![Contact::Off];
     }
-    let vt = dy.slip_velocity(q, v, k);
+    let vt = dy.slip_velocity(&turn, v, k);
     if vt.abs() > tol_v {
         vec![Contact::Slide(vt.signum()), Contact::Off]
     } else {
@@ -1727,6 +1889,7 @@ fn choose_mode_or_best(
     if !dy.table.massed {
         modes.retain(|m| m.on_ground());
     }
+    let turn = Turn::of(q[3]);
     // Strict: at an event the state is just past the crossing (a force a hair below zero),
     // and only rounding is forgiven.
     let tol_f = 1e-12 * dy.table.mass_kg * G_MPS2;
@@ -1740,8 +1903,8 @@ fn choose_mode_or_best(
             match m.contacts[k] {
                 Contact::Off => {
                     // A point at the ground must not accelerate into it.
-                    if dy.gap(&q, k) <= 1e-9 && dy.normal_velocity(&q, &v, k) <= 1e-7 {
-                        let (row, bias) = dy.normal_row(&q, &v, k);
+                    if dy.gap(&q, &turn, k) <= 1e-9 && dy.normal_velocity(&turn, &v, k) <= 1e-7 {
+                        let (row, bias) = dy.normal_row(&turn, &v, k);
                         let an: f64 = (0..4).map(|i| row[i] * s.acc[i]).sum::<f64>() + bias;
                         viol += (-an - 1e-12).max(0.0) * dy.table.mass_kg;
                     }
@@ -1752,8 +1915,8 @@ fn choose_mode_or_best(
                 }
                 Contact::Slide(sg) => {
                     viol += (-n - tol_f).max(0.0);
-                    if dy.slip_velocity(&q, &v, k).abs() <= 1e-7 {
-                        let (row, bias) = dy.tangent_row(&q, &v, k);
+                    if dy.slip_velocity(&turn, &v, k).abs() <= 1e-7 {
+                        let (row, bias) = dy.tangent_row(&turn, &v, k);
                         let at: f64 = (0..4).map(|i| row[i] * s.acc[i]).sum::<f64>() + bias;
                         viol += (-sg * at - 1e-12).max(0.0) * dy.table.mass_kg;
                     }
@@ -1797,8 +1960,9 @@ fn next_mode(
 fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
     let (q, v) = split(y);
     let m = dy.table.at(q[0]);
-    let mm = dy.mass_matrix(&q, &m);
-    let at_ground: Vec<usize> = (0..2).filter(|k| dy.gap(&q, *k) <= 1e-9).collect();
+    let turn = Turn::of(q[3]);
+    let mm = dy.mass_matrix(&turn, &m);
+    let at_ground: Vec<usize> = (0..2).filter(|k| dy.gap(&q, &turn, *k) <= 1e-9).collect();
     let options = [Contact::Stick, Contact::Off, Contact::Slide(1.0), Contact::Slide(-1.0)];
     let mut combos: Vec<[Contact; 2]> = Vec::new();
     for a in options {
@@ -1825,9 +1989,9 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
     let mut best: Option<(f64, [f64; 4])> = None;
     for c in combos {
         let mode = Mode { hip, contacts: c };
-        let rows = dy.rows(&q, &v, &mode);
+        let rows = dy.rows(&turn, &v, &mode);
         let momentum: [f64; 4] = std::array::from_fn(|i| (0..4).map(|j| mm[i][j] * v[j]).sum());
-        let Some(s) = kkt(&mm, momentum, &rows, &vec![0.0; rows.len()]) else { continue };
+        let Some(s) = kkt(&mm, momentum, &rows, &[0.0; MAX_ROWS][..rows.len()]) else { continue };
         let vp = s.acc;
         let f = dy.forces(&mode, &s);
         let mut viol = 0.0_f64;
@@ -1836,7 +2000,7 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
             match c[kk] {
                 Contact::Off => {
                     if at_ground.contains(&kk) {
-                        viol += (-dy.normal_velocity(&q, &vp, kk)).max(0.0);
+                        viol += (-dy.normal_velocity(&turn, &vp, kk)).max(0.0);
                     }
                 }
                 Contact::Stick => {
@@ -1845,7 +2009,7 @@ fn impact(dy: &Dynamics, y: &State, hip: Hip, clamp: bool) -> State {
                 }
                 Contact::Slide(sg) => {
                     viol += (-nn).max(0.0);
-                    viol += (-sg * dy.slip_velocity(&q, &vp, kk)).max(0.0);
+                    viol += (-sg * dy.slip_velocity(&turn, &vp, kk)).max(0.0);
                 }
             }
         }
@@ -1987,6 +2151,57 @@ pub fn world_point(design: &Design, model: Model, sample: &Sample, a: Anchor) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_stack_contact_solve_is_nalgebras_dynamic_lu_to_the_bit() {
+        // The independent construction: the same system as a heap matrix, solved by
+        // nalgebra's LU with partial pivoting, at every size the contact modes give (4 to
+        // 8), with rows that need pivoting (a zero block on the diagonal).
+        let mm =
+            [[2.0, 0.3, -0.1, 0.05], [0.3, 1.7, 0.0, 0.2], [-0.1, 0.0, 1.7, -0.4], [0.05, 0.2, -0.4, 0.9]];
+        let b = [0.7, -1.1, -16.7, 0.25];
+        let all = [
+            Row { a: [1.0, 0.0, 0.0, 0.0], bias: 0.0, force: [1.0, 0.0, 0.0, 0.0] },
+            Row { a: [0.0, 0.0, 1.0, 0.031], bias: 0.2, force: [0.0, 0.0, 1.0, 0.031] },
+            Row { a: [0.0, 1.0, 0.0, 0.004], bias: -0.3, force: [0.0, 0.3, 1.0, 0.031] },
+            Row { a: [0.0, 0.0, 1.0, -0.012], bias: 0.1, force: [0.0, 0.0, 1.0, -0.012] },
+        ];
+        for len in 0..=MAX_ROWS {
+            let rows = &all[..len];
+            let c: Vec<f64> = rows.iter().map(|r| -r.bias).collect();
+            let n = 4 + len;
+            // [M −Fᵀ; A 0] and [b; c], entry by entry.
+            let k = nalgebra::DMatrix::<f64>::from_fn(n, n, |i, j| match (i < 4, j < 4) {
+                (true, true) => mm[i][j],
+                (true, false) => -rows[j - 4].force[i],
+                (false, true) => rows[i - 4].a[j],
+                (false, false) => 0.0,
+            });
+            let rhs = nalgebra::DVector::<f64>::from_fn(n, |i, _| if i < 4 { b[i] } else { c[i - 4] });
+            let x = k.lu().solve(&rhs).unwrap();
+            let s = kkt(&mm, b, rows, &c).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&s.acc), bits(&x.as_slice()[..4]), "{len} rows");
+            assert_eq!(bits(&s.lambda[..len]), bits(&x.as_slice()[4..]), "{len} rows");
+            assert!(s.lambda[len..].iter().all(|l| *l == 0.0));
+        }
+    }
+
+    #[test]
+    fn splines_fitted_side_by_side_are_each_columns_own() {
+        // Each column's spline is the one fitted to it alone, to the bit.
+        let h = 0.02;
+        let cols: Vec<Vec<f64>> = (0..3)
+            .map(|c| (0..41).map(|k| ((c + 1) as f64 * k as f64 * h).cos() + c as f64).collect())
+            .collect();
+        let sweep = Sweep::new(41);
+        let together = Spline::fit_all(&sweep, -0.4, h, cols.clone());
+        for (col, fitted) in cols.into_iter().zip(&together) {
+            let alone = Spline::fit_all(&sweep, -0.4, h, vec![col]);
+            assert_eq!(&alone[0], fitted);
+            assert!(fitted.m.iter().any(|m| *m != 0.0));
+        }
+    }
 
     #[test]
     fn the_spline_interpolates_a_cubic_exactly_inside() {
