@@ -134,6 +134,69 @@ pub fn nelder_mead_bounded<const N: usize>(
     (pts[0].0, pts[0].1, evals)
 }
 
+/// Solves `a x = b` for a small square system by LU with partial (row) pivoting, on the
+/// stack; `None` where a pivot is zero. The operations are nalgebra's `LU` and its
+/// `solve`, in the same order (the first largest |entry| of a column as its pivot, the
+/// multipliers by the pivot's reciprocal, unit-lower then upper substitution), so the
+/// answer is theirs to the bit; without the generic views' work, which for the systems of
+/// a contact solve (4 to 8 square) costs more than the arithmetic.
+pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    let mut swaps = [(0, 0); N];
+    let mut n_swaps = 0;
+    for i in 0..N {
+        let mut piv = i;
+        let mut largest = a[i][i].abs();
+        for (r, row) in a.iter().enumerate().skip(i + 1) {
+            if row[i].abs() > largest {
+                largest = row[i].abs();
+                piv = r;
+            }
+        }
+        let diag = a[piv][i];
+        if diag == 0.0 {
+            // A zero column below the diagonal: left as it is (the solve then fails).
+            continue;
+        }
+        if piv != i {
+            swaps[n_swaps] = (i, piv);
+            n_swaps += 1;
+            a.swap(i, piv);
+        }
+        let inv_diag = 1.0 / diag;
+        for row in a.iter_mut().skip(i + 1) {
+            row[i] *= inv_diag;
+        }
+        let pivot_row = a[i];
+        for row in a.iter_mut().skip(i + 1) {
+            let coeff = row[i];
+            for k in i + 1..N {
+                row[k] += -pivot_row[k] * coeff;
+            }
+        }
+    }
+    for &(i, piv) in &swaps[..n_swaps] {
+        b.swap(i, piv);
+    }
+    for i in 0..N.saturating_sub(1) {
+        let coeff = b[i];
+        for j in i + 1..N {
+            b[j] += -coeff * a[j][i];
+        }
+    }
+    for i in (0..N).rev() {
+        let diag = a[i][i];
+        if diag == 0.0 {
+            return None;
+        }
+        let coeff = b[i] / diag;
+        b[i] = coeff;
+        for j in 0..i {
+            b[j] += -coeff * a[j][i];
+        }
+    }
+    Some(b)
+}
+
 /// Maximises c·y subject to A·y ≤ b and y ≥ 0, where every b ≥ 0 (so y = 0 is feasible):
 /// the simplex method on a condensed dense tableau, with Bland's rule (so it cannot
 /// cycle on a degenerate vertex). `a` holds the m = b.len() rows of n = c.len()
@@ -234,6 +297,59 @@ mod tests {
     fn wrap() {
         assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap_pi(-0.5) + 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lu_solve_is_nalgebras_lu_to_the_bit() {
+        // The independent construction: nalgebra's own LU and solve on a heap matrix, over
+        // 400 systems of every size a contact solve takes, with entries of mixed scale,
+        // a zero block on the diagonal (a constraint system's, which needs pivoting), and
+        // ties of magnitude; a singular system is `None` in both.
+        fn check<const N: usize>(seed: &mut u64) {
+            let mut next = || {
+                *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+            };
+            for case in 0..50 {
+                let mut a = [[0.0; N]; N];
+                for (r, row) in a.iter_mut().enumerate() {
+                    for (c, v) in row.iter_mut().enumerate() {
+                        *v = match case % 5 {
+                            // The lower-right block zero, as a constraint system's.
+                            0 if r >= N / 2 && c >= N / 2 => 0.0,
+                            // Entries of one magnitude and two signs: ties for the pivot.
+                            1 => next().signum(),
+                            _ => next() * 10f64.powi((r as i32 - c as i32) * 2),
+                        };
+                    }
+                }
+                if case == 7 {
+                    // A repeated row: singular.
+                    a[N - 1] = a[0];
+                }
+                let b: [f64; N] = std::array::from_fn(|_| next());
+                let m = nalgebra::DMatrix::<f64>::from_fn(N, N, |r, c| a[r][c]);
+                let theirs = m.lu().solve(&nalgebra::DVector::<f64>::from_column_slice(&b));
+                let ours = lu_solve(a, b);
+                match (ours, theirs) {
+                    (Some(x), Some(y)) => {
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&x), bits(y.as_slice()), "{N}: case {case}");
+                    }
+                    (None, None) => {}
+                    (x, y) => panic!("{N}: case {case}: {x:?} against {y:?}"),
+                }
+            }
+        }
+        let mut seed = 7;
+        check::<1>(&mut seed);
+        check::<2>(&mut seed);
+        check::<3>(&mut seed);
+        check::<4>(&mut seed);
+        check::<5>(&mut seed);
+        check::<6>(&mut seed);
+        check::<7>(&mut seed);
+        check::<8>(&mut seed);
     }
 
     #[test]

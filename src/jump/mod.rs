@@ -55,7 +55,7 @@ use crate::kinematics::LegLinkage;
 use crate::kinematics::{Anchor, Rigid, WorldPose};
 use crate::parts::{Part, PartKind, Parts};
 use crate::takeoff::{G_MPS2, gear_pose};
-use nalgebra::{Const, DimMin, Point2, SMatrix, SVector, Vector2};
+use nalgebra::{Point2, Vector2};
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::{Dopri5, OutputType, System};
 use std::cell::{Cell, RefCell};
@@ -817,35 +817,28 @@ fn kkt(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solve
     }
 }
 
-/// [`kkt`] for `N` = 4 + the number of rows: nalgebra's LU with partial pivoting on a
-/// fixed-size matrix (the same operations, in the same order, as on a dynamic one).
-fn kkt_sized<const N: usize>(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solved>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
-    let mut k = SMatrix::<f64, N, N>::zeros();
-    let mut rhs = SVector::<f64, N>::zeros();
-    for i in 0..4 {
-        for j in 0..4 {
-            k[(i, j)] = mm[i][j];
-        }
-        rhs[i] = b[i];
+/// [`kkt`] for `N` = 4 + the number of rows, by [`crate::numeric::lu_solve`] (nalgebra's
+/// LU with partial pivoting, to the bit).
+fn kkt_sized<const N: usize>(mm: &[[f64; 4]; 4], b: [f64; 4], rows: &[Row], c: &[f64]) -> Option<Solved> {
+    let mut k = [[0.0; N]; N];
+    let mut rhs = [0.0; N];
+    for (k_row, m_row) in k.iter_mut().zip(mm) {
+        k_row[..4].copy_from_slice(m_row);
     }
+    rhs[..4].copy_from_slice(&b);
     for (r, row) in rows.iter().enumerate() {
-        for i in 0..4 {
-            k[(i, 4 + r)] = -row.force[i];
-            k[(4 + r, i)] = row.a[i];
+        for (k_row, f) in k.iter_mut().zip(row.force) {
+            k_row[4 + r] = -f;
         }
+        k[4 + r][..4].copy_from_slice(&row.a);
         rhs[4 + r] = c[r];
     }
-    let x = k.lu().solve(&rhs)?;
+    let x = crate::numeric::lu_solve(k, rhs)?;
     if !x.iter().all(|v| v.is_finite()) {
         return None;
     }
     let mut lambda = [0.0; MAX_ROWS];
-    for (r, l) in lambda.iter_mut().enumerate().take(rows.len()) {
-        *l = x[4 + r];
-    }
+    lambda[..rows.len()].copy_from_slice(&x[4..]);
     Some(Solved { acc: [x[0], x[1], x[2], x[3]], lambda })
 }
 
