@@ -1,6 +1,6 @@
 //! Small numerical kernels shared by the modules.
 //!
-//! Entry points: [`golden_section_min`], [`nelder_mead`], [`simplex_max`], [`wrap_pi`].
+//! Entry points: [`golden_section_min`], [`nelder_mead`], [`lu_solve`], [`simplex_max`], [`wrap_pi`].
 
 /// Minimises a unimodal function on [lo, hi] by golden-section search, for at most
 /// `iterations` steps or until the bracket is narrower than `tolerance`. Returns the
