@@ -550,7 +550,7 @@ impl Table {
     /// The height above the ground of the lowest outline that may meet it, m, and its
     /// index in `outlines`, at q = (θ_hip, x, z, β): the ground is z = 0, where the
     /// contact circles' bottoms are.
-    /// `turn` is q's β's.
+    /// `turn` is the turn by q's β ([`Turn::of`]).
     fn lowest(&self, q: &[f64; 4], turn: &Turn) -> (f64, usize) {
         let origin = Vector2::new(q[1], q[2]);
         let z = |x: f64, y: f64| origin.y + turn.apply(Vector2::new(x, y)).y;
