@@ -141,8 +141,6 @@ pub fn nelder_mead_bounded<const N: usize>(
 /// answer is theirs to the bit; without the generic views' work, which for the systems of
 /// a contact solve (4 to 8 square) costs more than the arithmetic.
 pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
-    let mut swaps = [(0, 0); N];
-    let mut n_swaps = 0;
     for i in 0..N {
         let mut piv = i;
         let mut largest = a[i][i].abs();
@@ -158,9 +156,10 @@ pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
             continue;
         }
         if piv != i {
-            swaps[n_swaps] = (i, piv);
-            n_swaps += 1;
+            // b takes the same swaps in the same order (nalgebra's permutation of it
+            // after the factorisation).
             a.swap(i, piv);
+            b.swap(i, piv);
         }
         let inv_diag = 1.0 / diag;
         for row in a.iter_mut().skip(i + 1) {
@@ -173,9 +172,6 @@ pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
                 row[k] += -pivot_row[k] * coeff;
             }
         }
-    }
-    for &(i, piv) in &swaps[..n_swaps] {
-        b.swap(i, piv);
     }
     for i in 0..N.saturating_sub(1) {
         let coeff = b[i];
@@ -302,10 +298,13 @@ mod tests {
     #[test]
     fn lu_solve_is_nalgebras_lu_to_the_bit() {
         // The independent construction: nalgebra's own LU and solve on a heap matrix, over
-        // 400 systems of every size a contact solve takes, with entries of mixed scale,
-        // a zero block on the diagonal (a constraint system's, which needs pivoting), and
-        // ties of magnitude; a singular system is `None` in both.
-        fn check<const N: usize>(seed: &mut u64) {
+        // 400 systems of 1 to 8 unknowns (a contact solve takes 4 to 8), with entries of
+        // mixed scale, a zero block on the diagonal (a constraint system's, which needs
+        // pivoting), ties of magnitude, and a repeated row: `None` in both where the
+        // elimination leaves an exact zero pivot, the same answer where rounding leaves a
+        // tiny one. Returns how many systems were `None`.
+        fn check<const N: usize>(seed: &mut u64) -> usize {
+            let mut singular = 0;
             let mut next = || {
                 *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
@@ -336,20 +335,23 @@ mod tests {
                         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                         assert_eq!(bits(&x), bits(y.as_slice()), "{N}: case {case}");
                     }
-                    (None, None) => {}
+                    (None, None) => singular += 1,
                     (x, y) => panic!("{N}: case {case}: {x:?} against {y:?}"),
                 }
             }
+            singular
         }
         let mut seed = 7;
-        check::<1>(&mut seed);
-        check::<2>(&mut seed);
-        check::<3>(&mut seed);
-        check::<4>(&mut seed);
-        check::<5>(&mut seed);
-        check::<6>(&mut seed);
-        check::<7>(&mut seed);
-        check::<8>(&mut seed);
+        let singular = check::<1>(&mut seed)
+            + check::<2>(&mut seed)
+            + check::<3>(&mut seed)
+            + check::<4>(&mut seed)
+            + check::<5>(&mut seed)
+            + check::<6>(&mut seed)
+            + check::<7>(&mut seed)
+            + check::<8>(&mut seed);
+        // The repeated row leaves an exact zero pivot at 2, 3, 4, 5 and 8 unknowns.
+        assert!(singular >= 5, "{singular} singular systems: the `None` answer is not tested");
     }
 
     #[test]

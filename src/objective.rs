@@ -1439,7 +1439,7 @@ mod tests {
         // tests/clients): on both templates' joints legs and points about the rook's,
         // the two take off together, at speeds within 1e-5 of each other (relative) and
         // angles within 1e-4°. Measured: 2.7e-6 and 1.2e-5° at most. A table of 101
-        // nodes misses the speed (5.4e-5: the search's figure, |angle|/2 + |speed %|,
+        // nodes misses the speed (5.3e-5: the search's figure, |angle|/2 + |speed %|,
         // would be off by 0.005, where legs differ by less).
         let Rook { design, x0, .. } = rook();
         let text = crate::templates::template("rook-initial").expect("the rook-initial template");

@@ -129,6 +129,7 @@ impl Spline {
     fn fit_all(sweep: &Sweep, x0: f64, h: f64, columns: Vec<Vec<f64>>) -> Vec<Spline> {
         let mut ms: Vec<Vec<f64>> = columns.iter().map(|y| vec![0.0; y.len()]).collect();
         let n = sweep.c.len() + 2;
+        debug_assert!(columns.iter().all(|y| y.len() == n), "a column is not of the sweep's {n} nodes");
         if n > 2 && columns.iter().all(|y| y.len() == n) {
             // Tridiagonal system for the second derivatives (Thomas algorithm).
             let k = n - 2;
@@ -172,12 +173,11 @@ impl Spline {
         let (i, t) = (k.i, k.t);
         let (y0, y1, m0, m1, h) = (self.y[i], self.y[i + 1], self.m[i], self.m[i + 1], self.h);
         let a = 1.0 - t;
-        let v = a * y0 + t * y1 + h * h / 6.0 * ((a * a * a - a) * m0 + (t * t * t - t) * m1);
         let d = (y1 - y0) / h + h / 6.0 * (-(3.0 * a * a - 1.0) * m0 + (3.0 * t * t - 1.0) * m1);
-        (v, d)
+        (self.value_at(k), d)
     }
 
-    /// The value alone at a knot ([`Spline::eval_at`]'s first figure).
+    /// The value alone at a knot.
     #[inline]
     fn value_at(&self, k: Knot) -> f64 {
         let (i, t) = (k.i, k.t);
