@@ -233,8 +233,11 @@ impl LegGeometry {
     }
 }
 
+/// Parts [`Layout::intrusion_walk`] places on the stack.
+const ON_STACK: usize = 32;
+
 /// A part placed at one hip angle.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 enum Placed {
     Capsule(Capsule),
     Outline(Pose),
@@ -368,21 +371,21 @@ impl Layout {
     }
 
     fn place(&self, g: &LegGeometry) -> Option<Vec<Placed>> {
-        // Pushed into a vector of the final size: collecting into `Option<Vec>` cannot
-        // know it and grows the vector as it goes.
-        let mut placed = Vec::with_capacity(self.parts.len());
-        for p in &self.parts {
-            placed.push(match p.place {
-                Where::Link(a, b) => {
-                    let (a, b) = (g.point(a)?, g.point(b)?);
-                    Placed::Capsule(Capsule::new(Vector::new(a.x, a.y), Vector::new(b.x, b.y), self.radius_m))
-                }
-                Where::BodyOutline => {
-                    Placed::Outline(Pose::new(Vector::new(g.leg.cg.x, g.leg.cg.y), g.leg.dir.body_rad))
-                }
-            });
-        }
-        Some(placed)
+        self.parts.iter().map(|p| self.place_part(p, g)).collect()
+    }
+
+    /// One part placed at a geometry.
+    #[inline]
+    fn place_part(&self, p: &Shape, g: &LegGeometry) -> Option<Placed> {
+        Some(match p.place {
+            Where::Link(a, b) => {
+                let (a, b) = (g.point(a)?, g.point(b)?);
+                Placed::Capsule(Capsule::new(Vector::new(a.x, a.y), Vector::new(b.x, b.y), self.radius_m))
+            }
+            Where::BodyOutline => {
+                Placed::Outline(Pose::new(Vector::new(g.leg.cg.x, g.leg.cg.y), g.leg.dir.body_rad))
+            }
+        })
     }
 
     fn vertices(&self, placed: &Placed, out: &mut Vec<Point2<f64>>) {
@@ -453,27 +456,41 @@ impl Layout {
     /// Each pair's intrusion at one geometry, `each(pair index, intrusion ≥ 0)`, for the
     /// pairs that can intrude (the others intrude 0).
     fn intrusion_walk(&self, g: &LegGeometry, margin_m: f64, mut each: impl FnMut(usize, f64)) -> Option<()> {
-        let placed = self.place(g)?;
-        let circles: Vec<(Vector, f64)> = placed.iter().map(|p| self.circle(p)).collect();
+        // Each part placed, with its bounding circle, on the stack (a leg has fewer parts
+        // than the buffer holds; a layout with more takes the heap).
+        let unplaced = (Placed::Outline(Pose::IDENTITY), (Vector::ZERO, 0.0));
+        let mut on_stack = [unplaced; ON_STACK];
+        let mut on_heap = Vec::new();
+        let n = self.parts.len();
+        let placed: &mut [(Placed, (Vector, f64))] = if n <= ON_STACK {
+            &mut on_stack[..n]
+        } else {
+            on_heap.resize(n, unplaced);
+            &mut on_heap
+        };
+        for (p, slot) in self.parts.iter().zip(placed.iter_mut()) {
+            let part = self.place_part(p, g)?;
+            *slot = (part, self.circle(&part));
+        }
         let c = self.clearance_m + margin_m;
         for (p, &(i, j)) in self.pairs.iter().enumerate() {
             // Two parts whose bounding circles are further apart than c (by far more than
             // any rounding) add exactly nothing: not measured.
-            let ((ma, ra), (mb, rb)) = (circles[i], circles[j]);
+            let ((pa, (ma, ra)), (pb, (mb, rb))) = (&placed[i], &placed[j]);
             let reach = ra + rb + c + 1e-12;
-            if (ma - mb).length_squared() > reach * reach {
+            if (*ma - *mb).length_squared() > reach * reach {
                 continue;
             }
-            each(p, (c - self.distance(&placed[i], &placed[j])).max(0.0));
+            each(p, (c - self.distance(pa, pb)).max(0.0));
         }
         let n = self.pairs.len();
         for (q, &i) in self.grounded.iter().enumerate() {
             // Likewise a part whose bounding circle is higher above the ground line than c.
-            let (m, r) = circles[i];
+            let (part, (m, r)) = &placed[i];
             if m.y - r + self.radius_m > c + 1e-12 {
                 continue;
             }
-            each(n + q, (c - self.ground_distance(&self.parts[i], &placed[i])).max(0.0));
+            each(n + q, (c - self.ground_distance(&self.parts[i], part)).max(0.0));
         }
         Some(())
     }
@@ -620,7 +637,18 @@ pub fn linkage_geometry(leg: &LegLinkage, hip_rad: f64) -> Option<LegGeometry> {
 
 /// [`linkage_geometry`] of a state the leg is already solved in at `hip_rad`.
 pub fn geometry_of_state(leg: &LegLinkage, st: &crate::kinematics::LinkagePins, hip_rad: f64) -> LegGeometry {
-    let w = leg.pose_of(st);
+    geometry_of_pose(leg, crate::kinematics::pose(&leg.segments, &st.posture), st, hip_rad)
+}
+
+/// [`geometry_of_state`] with the leg's pose at the state already made
+/// ([`crate::kinematics::pose`] of its posture): the same bits.
+pub fn geometry_of_pose(
+    leg: &LegLinkage,
+    pose: crate::kinematics::LegPose,
+    st: &crate::kinematics::LinkagePins,
+    hip_rad: f64,
+) -> LegGeometry {
+    let w = leg.pose_of_leg(pose, st);
     LegGeometry { leg: w.leg, fourbars: w.pins.map(Some), heel_m: leg.segments.heel_m, hip_rad }
 }
 

@@ -982,7 +982,13 @@ impl LegLinkage {
 
     /// Leg pose and every four-bar pin in the leg frame, where the parts are.
     pub fn pose_of(&self, at: &LinkagePins) -> WorldPose {
-        let leg = pose(&self.segments, &at.posture);
+        self.pose_of_leg(pose(&self.segments, &at.posture), at)
+    }
+
+    /// [`LegLinkage::pose_of`] with the leg's pose at `at` already made ([`pose`] of its
+    /// posture): the same bits.
+    #[inline]
+    pub fn pose_of_leg(&self, leg: LegPose, at: &LinkagePins) -> WorldPose {
         let mut pins = [FourBarPins { o_in: leg.tmt, o_out: leg.tmt, a: leg.tmt, b: leg.tmt }; 3];
         for (i, spec) in FOURBARS.iter().enumerate() {
             let iso = spec.frame(&leg);

@@ -39,10 +39,10 @@
 //! Entry points: [`refine`], [`figures`], [`front`].
 
 use crate::design::{Design, Objective};
-use crate::interference::{Layout, geometry_of_state, linkage_geometry};
+use crate::interference::{Layout, geometry_of_pose, geometry_of_state, linkage_geometry};
 use crate::kinematics::FOURBARS;
 use crate::kinematics::LegLinkage;
-use crate::kinematics::pose;
+use crate::kinematics::{LegPose, pose};
 use crate::numeric::nelder_mead_bounded;
 use crate::numeric::wrap_pi;
 use crate::parts::Parts;
@@ -220,6 +220,11 @@ impl Figures {
 }
 
 /// What a leg's figures need of the gear model, sampled once.
+/// What [`Stroke::measure`] calls at each hip: (the hip's index, the leg's state there,
+/// what the stroke has measured so far, the leg's pose there when the stroke made it);
+/// `false` ends the stroke.
+type HipVisit<'a> = dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar, Option<&LegPose>) -> bool + 'a;
+
 struct Stroke {
     hips: Vec<f64>,
     ideal: Vec<crate::kinematics::Posture>,
@@ -244,8 +249,9 @@ impl Stroke {
 
     /// Joint errors, Cg and pitch deviations, hip by hip. `each(k, state, so_far)` sees
     /// the leg's state at each hip `hips[k]`, in the order `order` gives (every index
-    /// once; `None`: in order), with what the hips visited so far have measured, and ends
-    /// the stroke there by returning `false`. The figures are largest values, so the
+    /// once; `None`: in order), with what the hips visited so far have measured (and the
+    /// leg's pose there when `body` has made it), and ends the stroke there by returning
+    /// `false`. The figures are largest values, so the
     /// order does not change a bit of them. The Cg and pitch deviations are only measured
     /// when `body` is set (NaN otherwise).
     #[allow(clippy::too_many_arguments)]
@@ -256,7 +262,7 @@ impl Stroke {
         body: bool,
         order: Option<&[usize]>,
         held: Option<&Held>,
-        each: &mut dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar) -> bool,
+        each: &mut HipVisit,
     ) -> Result<SoFar, Cut> {
         let mut m = SoFar::NONE;
         let n = self.hips.len();
@@ -268,8 +274,9 @@ impl Stroke {
                 None => leg.solve_pins(self.hips[k]),
             }
             .ok_or(Cut::Unassembled)?;
-            m = m.and(&self.at(design, k, &st, body));
-            if !each(k, &st, &m) {
+            let (here, pose) = self.at(design, k, &st, body);
+            m = m.and(&here);
+            if !each(k, &st, &m, pose.as_ref()) {
                 return Err(Cut::Stopped);
             }
         }
@@ -279,18 +286,25 @@ impl Stroke {
         Ok(m)
     }
 
-    /// What hip `hips[k]` alone measures of a leg in state `st`.
-    fn at(&self, design: &Design, k: usize, st: &crate::kinematics::LinkagePins, body: bool) -> SoFar {
+    /// What hip `hips[k]` alone measures of a leg in state `st`, and the leg's pose when
+    /// `body` asks for it.
+    fn at(
+        &self,
+        design: &Design,
+        k: usize,
+        st: &crate::kinematics::LinkagePins,
+        body: bool,
+    ) -> (SoFar, Option<LegPose>) {
         let mut m = SoFar::NONE;
         for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
             m.joints_rad[i] = (st.posture.get(j) - self.ideal[k].get(j)).abs();
         }
-        if body {
-            let p = pose(&design.segments, &st.posture);
+        let p = body.then(|| pose(&design.segments, &st.posture));
+        if let Some(p) = &p {
             m.cg_m = (p.cg - self.gear_cg[k]).norm();
             m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
         }
-        m
+        (m, p)
     }
 }
 
@@ -386,7 +400,7 @@ fn figures_on(
     gear_parts: &Parts,
     wants: Wants,
 ) -> Option<Figures> {
-    let m = stroke.measure(design, leg, wants.body, None, None, &mut |_, _, _| true).ok()?;
+    let m = stroke.measure(design, leg, wants.body, None, None, &mut |_, _, _, _| true).ok()?;
     Some(partial(
         &m,
         if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
@@ -684,15 +698,16 @@ impl<'a> Problem<'a> {
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut intrusions = vec![0.0; if shared.is_some() { self.stroke.hips.len() } else { 0 }];
         let (mut so_far, mut placed, mut bound) = (0.0, true, f64::NAN);
-        let mut each = |k: usize, st: &crate::kinematics::LinkagePins, m: &SoFar| {
+        let mut each = |k: usize, st: &crate::kinematics::LinkagePins, m: &SoFar, p: Option<&LegPose>| {
             if let Some(((layout, _, margin), at)) = shared
                 && at[k]
             {
-                match layout.intrusion_beyond(
-                    &geometry_of_state(&leg, st, self.stroke.hips[k]),
-                    *margin,
-                    self.allowed_at(k),
-                ) {
+                // The pose the body's figures made, when they made it: the same bits.
+                let g = match p {
+                    Some(p) => geometry_of_pose(&leg, *p, st, self.stroke.hips[k]),
+                    None => geometry_of_state(&leg, st, self.stroke.hips[k]),
+                };
+                match layout.intrusion_beyond(&g, *margin, self.allowed_at(k)) {
                     Some(d) => {
                         intrusions[k] = d / self.d_ref_m;
                         so_far += intrusions[k];
@@ -786,7 +801,7 @@ impl<'a> Problem<'a> {
                 }
                 _ => 0.0,
             };
-            let m = self.stroke.at(self.design, k, &st, body);
+            let (m, _) = self.stroke.at(self.design, k, &st, body);
             let near = (0..3).map(|i| m.joints_rad[i] / self.joint_bound_rad[i]).fold(0.0, f64::max);
             hips.push((k, m, d, near));
         }

@@ -337,42 +337,52 @@ impl Table {
                 .collect()
         };
         let mut cols: Vec<Vec<f64>> = (0..13 + 4 * capsules.len()).map(|_| Vec::with_capacity(n)).collect();
-        // For the stencil: the pose and every massed part's place at each node.
-        let at_nodes: Vec<Option<(WorldPose, Vec<Placed>)>> = match rates {
-            Rates::Central => vec![],
-            Rates::Stencil => (0..n)
-                .map(|k| {
-                    let w = world_at(design, model, lo + step * k as f64)?;
-                    Some((w, parts.iter().map(|p| place(&full, p, &w)).collect()))
-                })
-                .collect(),
+        // For the stencil: the pose at each node and every massed part's place there (node
+        // k's places at `placed[k * np..(k + 1) * np]`).
+        let np = parts.len();
+        let (poses, placed): (Vec<Option<WorldPose>>, Vec<Placed>) = match rates {
+            Rates::Central => (vec![], vec![]),
+            Rates::Stencil => {
+                let mut placed = Vec::with_capacity(n * np);
+                let poses = (0..n)
+                    .map(|k| {
+                        let w = world_at(design, model, lo + step * k as f64);
+                        match &w {
+                            Some(w) => placed.extend(parts.iter().map(|p| place(&full, p, w))),
+                            None => placed.extend(std::iter::repeat_n((Point2::origin(), 0.0), np)),
+                        }
+                        w
+                    })
+                    .collect();
+                (poses, placed)
+            }
         };
+        let at_node = |k: usize| &placed[k * np..(k + 1) * np];
+        let mut rated: Vec<Rated> = Vec::with_capacity(np);
+        let mut vals: Vec<f64> = Vec::with_capacity(cols.len());
         let mut assembled = false;
         for k in 0..n {
             let th = lo + step * k as f64;
             // The stencil where the node and the two on each side of it assemble.
-            let five = k.checked_sub(2).and_then(|first| at_nodes.get(first..k + 3));
+            let five = k.checked_sub(2).and_then(|first| poses.get(first..k + 3));
             // The pose, and each massed part's centre of mass, its rate and its angle's rate.
-            let kinematics: Option<(WorldPose, Vec<Rated>)> =
-                if let Some([Some((_, m2)), Some((_, m1)), Some((w0, here)), Some((_, p1)), Some((_, p2))]) =
-                    five
-                {
-                    let rated = here
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &(r0, a0))| {
-                            let off = |placed: &[Placed]| {
-                                let (r, a) = placed[i];
-                                (r - r0, crate::numeric::wrap_pi(a - a0))
-                            };
-                            let ((r2, a2), (r1, a1)) = (off(p2), off(p1));
-                            let ((q1, b1), (q2, b2)) = (off(m1), off(m2));
-                            let dr = (8.0 * (r1 - q1) - (r2 - q2)) / (12.0 * step);
-                            let da = (8.0 * (a1 - b1) - (a2 - b2)) / (12.0 * step);
-                            (r0, dr, da)
-                        })
-                        .collect();
-                    Some((*w0, rated))
+            rated.clear();
+            let kinematics: Option<WorldPose> =
+                if let Some([Some(_), Some(_), Some(w0), Some(_), Some(_)]) = five {
+                    let (m2, m1, here, p1, p2) =
+                        (at_node(k - 2), at_node(k - 1), at_node(k), at_node(k + 1), at_node(k + 2));
+                    rated.extend(here.iter().enumerate().map(|(i, &(r0, a0))| {
+                        let off = |placed: &[Placed]| {
+                            let (r, a) = placed[i];
+                            (r - r0, crate::numeric::wrap_pi(a - a0))
+                        };
+                        let ((r2, a2), (r1, a1)) = (off(p2), off(p1));
+                        let ((q1, b1), (q2, b2)) = (off(m1), off(m2));
+                        let dr = (8.0 * (r1 - q1) - (r2 - q2)) / (12.0 * step);
+                        let da = (8.0 * (a1 - b1) - (a2 - b2)) / (12.0 * step);
+                        (r0, dr, da)
+                    }));
+                    Some(*w0)
                 } else {
                     let ws = (
                         world_at(design, model, th - fd),
@@ -380,24 +390,21 @@ impl Table {
                         world_at(design, model, th + fd),
                     );
                     match ws {
-                        (Some(wm), Some(w0), Some(wp)) => Some((
-                            w0,
-                            parts
-                                .iter()
-                                .map(|part| {
-                                    let r0 = full.com_of(part, &w0);
-                                    let (rp, ap) = place(&full, part, &wp);
-                                    let (rm, am) = place(&full, part, &wm);
-                                    let dr = (rp - rm) / (2.0 * fd);
-                                    let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
-                                    (r0, dr, da)
-                                })
-                                .collect(),
-                        )),
+                        (Some(wm), Some(w0), Some(wp)) => {
+                            rated.extend(parts.iter().map(|part| {
+                                let r0 = full.com_of(part, &w0);
+                                let (rp, ap) = place(&full, part, &wp);
+                                let (rm, am) = place(&full, part, &wm);
+                                let dr = (rp - rm) / (2.0 * fd);
+                                let da = crate::numeric::wrap_pi(ap - am) / (2.0 * fd);
+                                (r0, dr, da)
+                            }));
+                            Some(w0)
+                        }
                         _ => None,
                     }
                 };
-            let Some((w0, rated)) = kinematics else {
+            let Some(w0) = kinematics else {
                 // Outside where the linkage assembles (beyond the stroke): hold the last values.
                 for c in cols.iter_mut() {
                     let v = c.last().copied();
@@ -427,7 +434,8 @@ impl Table {
                     fa += part.mass_kg * r0.coords.norm_squared() + part.inertia_kgm2;
                 }
             }
-            let mut vals = vec![
+            vals.clear();
+            vals.extend([
                 s.x,
                 s.y,
                 p.x,
@@ -441,14 +449,14 @@ impl Table {
                 fs.x,
                 fs.y,
                 fa,
-            ];
+            ]);
             for part in &capsules {
                 let (pa, pb) = (part.a.at(&w0, full.heel_m), part.b.at(&w0, full.heel_m));
                 // A rigid part's bar keeps its length, so its stretch exists at every pose.
                 let (ga, gb) = part.ground_stretch(pa, pb, lw).unwrap_or((pa, pb));
                 vals.extend([ga.x, ga.y, gb.x, gb.y]);
             }
-            for (col, v) in cols.iter_mut().zip(vals) {
+            for (col, &v) in cols.iter_mut().zip(&vals) {
                 col.push(v);
             }
         }
