@@ -847,7 +847,10 @@ fn search_paired(
     memo: Option<&FreeSearches>,
 ) -> Result<(Candidate, Option<Refined>), PipelineError> {
     let knee_label = FOURBARS[0].label;
-    let (own, mut legs) = candidate_legs(design, opts, memo, true, true)?;
+    // The four-bars' first searches, made once: for the candidate legs, and for the leg
+    // of `paired = false` an objective's search may start from.
+    let searches = first_searches(design, opts, memo, &search_hips(design, opts))?;
+    let (own, mut legs) = candidate_legs_from(design, opts, memo, true, true, searches.clone())?;
     // The legs by tally, each checked whole (its verification and its plate stack's
     // whole-stroke interference check, which the sampled check of the search can miss)
     // until one is clean: at most MAX_CHECKED, then the four-bars' own leg.
@@ -917,7 +920,7 @@ fn search_paired(
         let (r, r2) = rayon::join(
             || from(&chosen.linkage.fourbars),
             || {
-                let (own, _) = own_fourbars(design, opts, memo).ok()?;
+                let (own, _) = own_fourbars_from(design, opts, searches.clone()).ok()?;
                 let own_leg = [own[0].best, own[1].best, own[2].best];
                 (own_leg != chosen.linkage.fourbars).then(|| from(&own_leg))
             },
@@ -962,6 +965,20 @@ fn candidate_legs(
     share_tmt: bool,
 ) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
     let hips = search_hips(design, opts);
+    let first = first_searches(design, opts, memo, &hips)?;
+    candidate_legs_from(design, opts, memo, rung, share_tmt, first)
+}
+
+/// [`candidate_legs`] from the design's [`first_searches`], made already.
+fn candidate_legs_from(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+    rung: bool,
+    share_tmt: bool,
+    (free, knee, ankle_alone): FirstSearches,
+) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
+    let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). A four-bar often has optima of equal error (mirror
     // images, for one): one may leave the next four-bar no room, and the errors of one
@@ -969,7 +986,6 @@ fn candidate_legs(
     // adds to them. The leg is made from up to MAX_OPTIONS of each four-bar's options.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
     let in_series = design.linkage.in_series;
-    let (free, knee, ankle_alone) = first_searches(design, opts, memo, &hips)?;
     let steered_knee = knee.1;
     let knee_options = options_of(design, knee_spec, &[None; 3], knee, opts, &hips);
     // The leg from the four-bars' candidate sets: each four-bar's best and its distinct
@@ -1156,6 +1172,16 @@ fn own_fourbars(
     opts: &Options,
     memo: Option<&FreeSearches>,
 ) -> Result<(Vec<Outcome>, [bool; 3]), PipelineError> {
+    let first = first_searches(design, opts, memo, &search_hips(design, opts))?;
+    own_fourbars_from(design, opts, first)
+}
+
+/// [`own_fourbars`] from the design's [`first_searches`], made already.
+fn own_fourbars_from(
+    design: &Design,
+    opts: &Options,
+    (free, knee, ankle_alone): FirstSearches,
+) -> Result<(Vec<Outcome>, [bool; 3]), PipelineError> {
     let hips = search_hips(design, opts);
     // The knee four-bar first; the ankle and tmt four-bars are made against it (the
     // knee and tmt share a layer). The knee has mirror-image optima of equal error, and
@@ -1164,7 +1190,6 @@ fn own_fourbars(
     // combination that is clean wins; if none is, the least bad.
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
     let in_series = design.linkage.in_series;
-    let (free, knee, ankle_alone) = first_searches(design, opts, memo, &hips)?;
     let mut knee_options = vec![(knee.0.clone(), knee.1)];
     for (e, alt) in &knee.0.alternatives {
         if knee_options.len() >= MAX_KNEE_TRIES {
