@@ -1073,3 +1073,35 @@ pub fn search_geometry(
     }
     Some(LegGeometry { leg, fourbars: pins, heel_m: design.segments.heel_m, hip_rad })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A layout with more parts than [`Layout::intrusion_walk`] places on the stack
+    /// takes the heap, with the same figures: the rook's layout with its parts repeated
+    /// past the buffer (the pairs and the grounded parts those of the first copy),
+    /// against the layout itself, to the bit, at 25 hips with a margin wide enough that
+    /// pairs intrude.
+    #[test]
+    fn a_layout_past_the_stack_buffer_measures_the_same() {
+        let text = crate::templates::template("rook").expect("the rook template");
+        let design = Design::from_toml_str(text, "rook.toml").expect("the rook");
+        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+        let layout = Layout::new(&design, [true; 3]);
+        assert!(layout.parts.len() <= ON_STACK, "the rook's parts fit the buffer");
+        let mut big = layout.clone();
+        while big.parts.len() <= ON_STACK {
+            big.parts.extend(layout.parts.iter().cloned());
+        }
+        let mut intruding = 0;
+        for k in 0..=24 {
+            let hip = design.gear.hip_at_fraction(k as f64 / 24.0);
+            let g = linkage_geometry(&an.linkage, hip).expect("the rook's leg assembles");
+            let (a, b) = (layout.intrusion_beyond(&g, 5e-3, &[]), big.intrusion_beyond(&g, 5e-3, &[]));
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "at hip {k} of 24");
+            intruding += usize::from(a.is_some_and(|d| d > 0.0));
+        }
+        assert!(intruding > 0, "the margin makes pairs intrude");
+    }
+}
