@@ -371,7 +371,13 @@ impl Layout {
     }
 
     fn place(&self, g: &LegGeometry) -> Option<Vec<Placed>> {
-        self.parts.iter().map(|p| self.place_part(p, g)).collect()
+        // Pushed into a vector of the final size: collecting into `Option<Vec>` cannot
+        // know it and grows the vector as it goes.
+        let mut placed = Vec::with_capacity(self.parts.len());
+        for p in &self.parts {
+            placed.push(self.place_part(p, g)?);
+        }
+        Some(placed)
     }
 
     /// One part placed at a geometry.
