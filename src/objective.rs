@@ -251,13 +251,11 @@ impl Stroke {
     /// the leg's state at each hip `hips[k]`, in the order `order` gives (every index
     /// once; `None`: in order), with what the hips visited so far have measured (and the
     /// leg's pose there when `body` has made it), and ends the stroke there by returning
-    /// `false`. The figures are largest values, so the
-    /// order does not change a bit of them. The Cg and pitch deviations are only measured
+    /// `false`. The figures are largest values, so the order does not change a bit of
+    /// them. The Cg and pitch deviations are only measured
     /// when `body` is set (NaN otherwise).
-    #[allow(clippy::too_many_arguments)]
     fn measure(
         &self,
-        design: &Design,
         leg: &LegLinkage,
         body: bool,
         order: Option<&[usize]>,
@@ -274,7 +272,7 @@ impl Stroke {
                 None => leg.solve_pins(self.hips[k]),
             }
             .ok_or(Cut::Unassembled)?;
-            let (here, pose) = self.at(design, k, &st, body);
+            let (here, pose) = self.at(&leg.segments, k, &st, body);
             m = m.and(&here);
             if !each(k, &st, &m, pose.as_ref()) {
                 return Err(Cut::Stopped);
@@ -287,10 +285,11 @@ impl Stroke {
     }
 
     /// What hip `hips[k]` alone measures of a leg in state `st`, and the leg's pose when
-    /// `body` asks for it.
+    /// `body` asks for it (of the leg's segments, so that the interference penalty can
+    /// place the leg's parts from it).
     fn at(
         &self,
-        design: &Design,
+        segments: &crate::kinematics::Segments,
         k: usize,
         st: &crate::kinematics::LinkagePins,
         body: bool,
@@ -299,7 +298,7 @@ impl Stroke {
         for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
             m.joints_rad[i] = (st.posture.get(j) - self.ideal[k].get(j)).abs();
         }
-        let p = body.then(|| pose(&design.segments, &st.posture));
+        let p = body.then(|| pose(segments, &st.posture));
         if let Some(p) = &p {
             m.cg_m = (p.cg - self.gear_cg[k]).norm();
             m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
@@ -400,7 +399,7 @@ fn figures_on(
     gear_parts: &Parts,
     wants: Wants,
 ) -> Option<Figures> {
-    let m = stroke.measure(design, leg, wants.body, None, None, &mut |_, _, _, _| true).ok()?;
+    let m = stroke.measure(leg, wants.body, None, None, &mut |_, _, _, _| true).ok()?;
     Some(partial(
         &m,
         if wants.toe_flat { toe_flat_of(design, leg, reference, gear_parts) } else { None },
@@ -726,7 +725,7 @@ impl<'a> Problem<'a> {
             }
             true
         };
-        let m = match self.stroke.measure(self.design, &leg, wants.body, order, held, &mut each) {
+        let m = match self.stroke.measure(&leg, wants.body, order, held, &mut each) {
             Ok(m) => m,
             Err(Cut::Stopped) if placed => return (bound, None, None),
             Err(_) => return (INFEASIBLE, None, None),
@@ -801,7 +800,7 @@ impl<'a> Problem<'a> {
                 }
                 _ => 0.0,
             };
-            let (m, _) = self.stroke.at(self.design, k, &st, body);
+            let (m, _) = self.stroke.at(&leg.segments, k, &st, body);
             let near = (0..3).map(|i| m.joints_rad[i] / self.joint_bound_rad[i]).fold(0.0, f64::max);
             hips.push((k, m, d, near));
         }
