@@ -219,12 +219,12 @@ impl Figures {
     }
 }
 
-/// What a leg's figures need of the gear model, sampled once.
 /// What [`Stroke::measure`] calls at each hip: (the hip's index, the leg's state there,
 /// what the stroke has measured so far, the leg's pose there when the stroke made it);
 /// `false` ends the stroke.
 type HipVisit<'a> = dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar, Option<&LegPose>) -> bool + 'a;
 
+/// What a leg's figures need of the gear model, sampled once.
 struct Stroke {
     hips: Vec<f64>,
     ideal: Vec<crate::kinematics::Posture>,
@@ -247,13 +247,13 @@ impl Stroke {
         }
     }
 
-    /// Joint errors, Cg and pitch deviations, hip by hip. `each(k, state, so_far)` sees
-    /// the leg's state at each hip `hips[k]`, in the order `order` gives (every index
-    /// once; `None`: in order), with what the hips visited so far have measured (and the
-    /// leg's pose there when `body` has made it), and ends the stroke there by returning
-    /// `false`. The figures are largest values, so the order does not change a bit of
-    /// them. The Cg and pitch deviations are only measured
-    /// when `body` is set (NaN otherwise).
+    /// Joint errors, Cg and pitch deviations, hip by hip. `each(k, state, so_far, pose)`
+    /// sees the leg's state at each hip `hips[k]`, in the order `order` gives (every
+    /// index once; `None`: in order), with what the hips visited so far have measured and
+    /// the leg's pose there when `body` has made it, and ends the stroke there by
+    /// returning `false`. The figures are largest values, so the order does not change a
+    /// bit of them. The Cg and pitch deviations are only measured when `body` is set (NaN
+    /// otherwise).
     fn measure(
         &self,
         leg: &LegLinkage,

@@ -920,7 +920,7 @@ fn search_paired(
         let (r, r2) = rayon::join(
             || from(&chosen.linkage.fourbars),
             || {
-                let (own, _) = own_fourbars_from(design, opts, searches.clone()).ok()?;
+                let (own, _) = own_fourbars_from(design, opts, searches).ok()?;
                 let own_leg = [own[0].best, own[1].best, own[2].best];
                 (own_leg != chosen.linkage.fourbars).then(|| from(&own_leg))
             },
