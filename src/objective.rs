@@ -71,12 +71,20 @@ pub struct RefineSettings {
     /// Objective evaluations of each Nelder–Mead stage of a simulated objective (each a
     /// simulation).
     pub simulated_evals_per_stage: usize,
+    /// Objective evaluations of each stage of the toe-flat search a simulated objective's
+    /// second start comes from.
+    pub toe_flat_evals_per_stage: usize,
     /// Rounds of the block search over the three four-bars (the objectives that do not
     /// simulate).
     pub block_rounds: usize,
     /// Objective evaluations of each of the block search's Nelder–Mead runs: the first
     /// and the smaller restart after it.
     pub block_evals: [usize; 2],
+    /// The grid over a four-bar's (a, φ₁, t) the block search ranks its starts on.
+    pub block_grid: [usize; 3],
+    /// The block search's Nelder–Mead runs from the best distinct grid points (besides
+    /// the one from where the four-bar is).
+    pub block_starts: usize,
 }
 
 impl Default for RefineSettings {
@@ -88,9 +96,18 @@ impl Default for RefineSettings {
             interference_pair_by_pair: false,
             joint_slack_rad: 0.02f64.to_radians(),
             evals_per_stage: 1500,
-            simulated_evals_per_stage: 250,
+            // The budgets below were chosen on the 24 generated designs of
+            // tests/no_worse.rs and the templates, each with each objective
+            // (docs/performance.md): the coarser block grid with two starts finds better
+            // `body` and `takeoff` legs in sum than a 6 × 18 × 12 grid with six did, in
+            // 0.6 of the time; `jump`'s 170 simulations a stage (from 250) and its
+            // toe-flat start's 500 evaluations a stage (from 1500) take 0.68 of its time.
+            simulated_evals_per_stage: 170,
+            toe_flat_evals_per_stage: 500,
             block_rounds: 2,
             block_evals: [400, 200],
+            block_grid: [4, 12, 8],
+            block_starts: 2,
         }
     }
 }
@@ -98,13 +115,15 @@ impl Default for RefineSettings {
 impl RefineSettings {
     /// The leg-level search of `--effort quick`: one round of the block search instead
     /// of two, its Nelder–Mead runs of 150 and 75 evaluations instead of 400 and 200,
-    /// and a third of the evaluations of each stage of the nine together (a third of the
-    /// simulations, for `jump`). The same figures and bounds, so its legs are real legs;
-    /// the full search may find a better one.
+    /// and a third of the evaluations of each stage of the nine together (for `jump`, a
+    /// third of the simulations and of its toe-flat start's evaluations). The same
+    /// figures and bounds, so its legs are real legs; the full search may find a better
+    /// one.
     pub fn quick() -> RefineSettings {
         RefineSettings {
             evals_per_stage: 500,
-            simulated_evals_per_stage: 83,
+            simulated_evals_per_stage: 57,
+            toe_flat_evals_per_stage: 167,
             block_rounds: 1,
             block_evals: [150, 75],
             ..Self::default()
@@ -1149,8 +1168,13 @@ fn search(
         let (s, mut n) = if goal.simulates() {
             (s, 0)
         } else {
-            let (y, _, n) =
-                problem.block_search(s, settings.block_rounds, [6, 18, 12], 6, settings.block_evals);
+            let (y, _, n) = problem.block_search(
+                s,
+                settings.block_rounds,
+                settings.block_grid,
+                settings.block_starts,
+                settings.block_evals,
+            );
             (y, n)
         };
         let (x, _, m) = problem.minimise(s, evals, scales);
@@ -1173,7 +1197,7 @@ fn search(
                     joint_bound_rad,
                 );
                 tf.allow(&x0);
-                let (x, _, n) = tf.minimise(x0, settings.evals_per_stage, &[0.1, 0.03, 0.01]);
+                let (x, _, n) = tf.minimise(x0, settings.toe_flat_evals_per_stage, &[0.1, 0.03, 0.01]);
                 let (x, c, p, m) = from(x);
                 (x, c, p, n + m)
             })
