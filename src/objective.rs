@@ -65,6 +65,9 @@ pub struct RefineSettings {
     pub interference_pair_by_pair: bool,
     /// Slack kept under the joint bound, rad, so that the sampled bound holds densely.
     pub joint_slack_rad: f64,
+    /// How far under the start's sampled error a joint the start already breaks is held,
+    /// rad (0: at it; the search's second try when the dense check saw such a joint rise).
+    pub broken_joint_margin_rad: f64,
     /// Objective evaluations of each Nelder–Mead stage of the nine together (and of the
     /// toe-flat search the simulated objectives start from).
     pub evals_per_stage: usize,
@@ -95,6 +98,7 @@ impl Default for RefineSettings {
             interference_margin_m: crate::interference::SEARCH_MARGIN_M,
             interference_pair_by_pair: false,
             joint_slack_rad: 0.02f64.to_radians(),
+            broken_joint_margin_rad: 0.0,
             evals_per_stage: 1500,
             // The budgets below were chosen on the 24 generated designs of
             // tests/no_worse.rs and the templates, each with each objective
@@ -537,6 +541,8 @@ struct Problem<'a> {
     tasks: [Task; 3],
     limits: [Limits; 3],
     joint_bound_rad: [f64; 3],
+    /// [`RefineSettings::broken_joint_margin_rad`].
+    broken_joint_margin_rad: f64,
     /// What the start breaks already (limits, interference in sum): only more than that
     /// counts.
     allowance: (f64, f64),
@@ -587,6 +593,7 @@ impl<'a> Problem<'a> {
             tasks,
             limits: design.fourbars.map(|f| f.limits),
             joint_bound_rad: [joint_bound_rad - settings.joint_slack_rad; 3],
+            broken_joint_margin_rad: settings.broken_joint_margin_rad,
             allowance: (0.0, 0.0),
             allowed: settings.interference_pair_by_pair.then(Vec::new),
             stroke,
@@ -607,7 +614,8 @@ impl<'a> Problem<'a> {
                 figures_on(self.design, &leg, &self.reference, &self.stroke, &self.gear_parts, Wants::JOINTS)
         {
             for i in 0..3 {
-                self.joint_bound_rad[i] = self.joint_bound_rad[i].max(f.joints_rad[i] + 1e-9);
+                self.joint_bound_rad[i] =
+                    self.joint_bound_rad[i].max(f.joints_rad[i] + 1e-9 - self.broken_joint_margin_rad);
             }
         }
         if let (_, _, Some(p)) = self.evaluate(x0) {
@@ -1044,8 +1052,52 @@ pub struct Refined {
 /// The checks a leg fails ([`crate::failure::Failure::check`]): the verification's
 /// bounds and, when the design asks for it, the whole-stroke interference check.
 fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, tolerance_m: f64) -> Vec<String> {
-    let mut out: Vec<String> =
-        crate::verify::verify(design, leg, verify_samples).failures.iter().map(|f| f.check()).collect();
+    checked(design, leg, verify_samples, tolerance_m).0
+}
+
+/// Whether `leg` keeps the rules an objective's leg keeps against `base` (the joints
+/// leg): it fails no check `base` passes, and no joint `base` already breaks comes higher
+/// on the dense check ([`JOINT_RISE_RAD`]).
+pub fn keeps_the_rules(
+    design: &Design,
+    base: &[Synthesised; 3],
+    leg: &[Synthesised; 3],
+    verify_samples: usize,
+    tolerance_m: f64,
+) -> bool {
+    let of = |f: &[Synthesised; 3]| {
+        checked(
+            design,
+            &LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f },
+            verify_samples,
+            tolerance_m,
+        )
+    };
+    let ((base_fails, base_joints), (fails, joints)) = (of(base), of(leg));
+    let bound = design.linkage.max_error_rad;
+    fails.iter().all(|c| base_fails.contains(c))
+        && (0..3).all(|k| !(base_joints[k] > bound && joints[k] > base_joints[k] + JOINT_RISE_RAD))
+}
+
+/// How far above the joints leg's error a joint it already breaks may come on the dense
+/// check, rad: where the search holds that joint at its bound, the dense check sees it a
+/// few ulps higher (far below the report's 1e-4°).
+const JOINT_RISE_RAD: f64 = 1e-7;
+
+/// The checks a leg fails, as [`failed_checks`] names them, and the worst error of each
+/// of its driven joints on the same dense verification, rad.
+fn checked(
+    design: &Design,
+    leg: &LegLinkage,
+    verify_samples: usize,
+    tolerance_m: f64,
+) -> (Vec<String>, [f64; 3]) {
+    let v = crate::verify::verify(design, leg, verify_samples);
+    let mut joints = [0.0; 3];
+    for (j, c) in joints.iter_mut().zip(&v.joints) {
+        *j = c.worst_error_rad;
+    }
+    let mut out: Vec<String> = v.failures.iter().map(|f| f.check()).collect();
     if design.linkage.interference_in_search {
         let g = &design.gear;
         let i = crate::interference::check_stroke(
@@ -1059,7 +1111,7 @@ fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, toler
     }
     out.sort();
     out.dedup();
-    out
+    (out, joints)
 }
 
 /// Searches the three four-bars together from `start` for `objective` (see the module
@@ -1089,17 +1141,34 @@ pub fn refine(
             .and_then(|x| goal.figure(&x))
     };
     let before = dense_figure(start);
-    let start_fails = failed_checks(design, &leg_of(start), verify_samples, tolerance_m);
-    // Why a searched leg is not adopted, if it is not, and whether only the whole-stroke
-    // interference check stands in its way.
-    let judge = |x: &[Synthesised; 3], after: Option<f64>| -> (Option<String>, bool) {
+    let (start_fails, start_joints) = checked(design, &leg_of(start), verify_samples, tolerance_m);
+    // Why a searched leg is not adopted, if it is not; whether only the whole-stroke
+    // interference check stands in its way; and how far a joint the joints leg breaks
+    // already rose on the dense check (0 when none did), rad.
+    let judge = |x: &[Synthesised; 3], after: Option<f64>| -> (Option<String>, bool, f64) {
         match (before, after) {
-            (_, None) => (Some("the search's leg has no figure (it does not take off)".to_string()), false),
+            (_, None) => {
+                (Some("the search's leg has no figure (it does not take off)".to_string()), false, 0.0)
+            }
             (Some(b), Some(a)) if a >= b => {
-                (Some(format!("no lower figure than the joints leg's ({b:.4})")), false)
+                (Some(format!("no lower figure than the joints leg's ({b:.4})")), false, 0.0)
             }
             _ => {
-                let fx = failed_checks(design, &leg_of(x), verify_samples, tolerance_m);
+                let (fx, joints) = checked(design, &leg_of(x), verify_samples, tolerance_m);
+                // A joint the joints leg already breaks may stay as broken, no more (the
+                // search bounds it at its sampled hips; the dense check sees between them).
+                let bound = design.linkage.max_error_rad;
+                if let Some(k) =
+                    (0..3).find(|&k| start_joints[k] > bound && joints[k] > start_joints[k] + JOINT_RISE_RAD)
+                {
+                    let why = format!(
+                        "its {} joint's error rises above the joints leg's ({:.4}° against {:.4}°)",
+                        crate::kinematics::Joint::DRIVEN[k].name(),
+                        joints[k].to_degrees(),
+                        start_joints[k].to_degrees()
+                    );
+                    return (Some(why), false, joints[k] - start_joints[k]);
+                }
                 let new: Vec<&String> = fx.iter().filter(|c| !start_fails.contains(c)).collect();
                 let only_interference = new.iter().all(|c| c.starts_with("interference "));
                 let why = (!new.is_empty()).then(|| {
@@ -1108,23 +1177,35 @@ pub fn refine(
                         new.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ")
                     )
                 });
-                (why, only_interference)
+                (why, only_interference, 0.0)
             }
         }
     };
     let mut after = dense_figure(&x);
-    let (mut rejected, only_interference) = judge(&x, after);
-    if rejected.is_some() && only_interference {
+    let (mut rejected, only_interference, rise_rad) = judge(&x, after);
+    // The second try, when only the sampled checks let the leg through.
+    let stricter = if rejected.is_none() {
+        None
+    } else if rise_rad > 0.0 {
+        // The search holds a joint the start already breaks at the start's error on its
+        // sampled hips, and the dense check saw it rise between them: hold that joint
+        // under it by twice the rise.
+        Some(RefineSettings { broken_joint_margin_rad: 2.0 * rise_rad, ..*settings })
+    } else if only_interference {
         // The sampled interference penalty let a contact through: between its hips, or
-        // paid for by less of a contact the start has. Search again with the penalty at
-        // every hip of the figures, twice the margin and the start's intrusions allowed
-        // pair by pair, and take that leg if it passes.
-        let stricter = RefineSettings {
+        // paid for by less of a contact the start has. The penalty at every hip of the
+        // figures, twice the margin and the start's intrusions allowed pair by pair.
+        Some(RefineSettings {
             interference_samples: settings.samples.max(settings.interference_samples),
             interference_margin_m: 2.0 * settings.interference_margin_m,
             interference_pair_by_pair: true,
             ..*settings
-        };
+        })
+    } else {
+        None
+    };
+    if let Some(stricter) = stricter {
+        // Search again so, and take that leg if it passes.
         let (x2, n2, binding2) =
             search(design, &reference, start, goal, design.linkage.max_error_rad, &stricter);
         evaluations += n2;
@@ -1205,15 +1286,19 @@ fn search(
     );
     let mut evaluations = 1;
     let mut best = (x0, c0, p0);
-    for (x, c, p, n) in [Some(first), second].into_iter().flatten() {
+    // Only a candidate that breaks no bound replaces the best so far (or one that breaks
+    // less, when that itself breaks one).
+    type Point = ([f64; 9], f64, Option<Penalty>);
+    let mut take = |best: &mut Point, (x, c, p, n): ([f64; 9], f64, Option<Penalty>, usize)| {
         evaluations += n;
-        // Only a candidate that breaks no bound replaces the start (or one that breaks
-        // less, when the start itself breaks one).
         let clean = p.is_some_and(|p| p.total() == 0.0);
-        let start_clean = best.2.is_some_and(|p| p.total() == 0.0);
-        if (clean && (!start_clean || c < best.1)) || (!start_clean && c < best.1) {
-            best = (x, c, p);
+        let best_clean = best.2.is_some_and(|p| p.total() == 0.0);
+        if (clean && (!best_clean || c < best.1)) || (!best_clean && c < best.1) {
+            *best = (x, c, p);
         }
+    };
+    for r in [Some(first), second].into_iter().flatten() {
+        take(&mut best, r);
     }
     let fourbars = problem.leg(&best.0).map_or(*start, |l| l.fourbars);
     let binding = binding(&problem, &best.0);
@@ -1468,6 +1553,41 @@ mod tests {
             }
         }
         assert!(intruding > 0, "no point intrudes: the penalty is not tested");
+    }
+
+    #[test]
+    fn a_leg_keeps_the_rules_only_where_no_broken_joint_rises() {
+        // rook-initial's joints leg breaks its ankle joint (6.68° against max_error 4°,
+        // docs/synthesis.md): the leg itself keeps the rules, and the same leg with the
+        // ankle four-bar's input turned by 0.01 rad moves that joint's error; the rule
+        // holds exactly when the dense verification (an independent walk of 2000 hips)
+        // puts it no higher than the joints leg's.
+        let text = crate::templates::template("rook-initial").expect("the rook-initial template");
+        let design = Design::from_toml_str(text, "rook-initial.toml").expect("rook-initial");
+        let opts = crate::pipeline::Options::default();
+        let base = crate::pipeline::analyse(&design, &opts).expect("its leg").linkage.fourbars;
+        let tol = opts.interference_tolerance_m;
+        let worst = |f: &[Synthesised; 3]| {
+            let leg = LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
+            crate::verify::verify(&design, &leg, opts.samples).joints[1].worst_error_rad
+        };
+        let e0 = worst(&base);
+        assert!(e0 > design.linkage.max_error_rad, "the ankle is not broken: {}", e0.to_degrees());
+        assert!(keeps_the_rules(&design, &base, &base, opts.samples, tol));
+        let (mut raised, mut lowered) = (0, 0);
+        for dphi in [-0.01, 0.01] {
+            let mut leg = base;
+            leg[1].phi1_rad += dphi;
+            let e = worst(&leg);
+            let keeps = keeps_the_rules(&design, &base, &leg, opts.samples, tol);
+            if e > e0 + JOINT_RISE_RAD {
+                raised += 1;
+                assert!(!keeps, "the ankle rose {} -> {} deg, yet kept", e0.to_degrees(), e.to_degrees());
+            } else {
+                lowered += 1;
+            }
+        }
+        assert!(raised >= 1, "no turn raised the ankle's error ({lowered} lowered it)");
     }
 
     #[test]

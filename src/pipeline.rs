@@ -927,8 +927,19 @@ fn search_paired(
         );
         let Some(r2) = r2 else { return r };
         let figure = |r: &Refined| if r.adopted { r.figure_after } else { r.figure_before };
+        // The leg from `paired = false` keeps the joints leg's rules too: no check it
+        // passes failed, no joint it breaks already higher.
+        let keeps = |r2: &Refined| {
+            crate::objective::keeps_the_rules(
+                design,
+                &chosen.linkage.fourbars,
+                &r2.fourbars,
+                opts.samples,
+                opts.interference_tolerance_m,
+            )
+        };
         match (figure(&r), figure(&r2), r.figure_before) {
-            (Some(a), Some(b), Some(before)) if b < a && b < before => {
+            (Some(a), Some(b), Some(before)) if b < a && b < before && keeps(&r2) => {
                 Refined { adopted: true, figure_before: r.figure_before, ..r2 }
             }
             _ => r,
