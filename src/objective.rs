@@ -68,8 +68,8 @@ pub struct RefineSettings {
     /// How far under the start's sampled error a joint the start already breaks is held,
     /// rad (0: at it; the search's second try when the dense check saw such a joint rise).
     pub broken_joint_margin_rad: f64,
-    /// Objective evaluations of each Nelder–Mead stage of the nine together (and of the
-    /// toe-flat search the simulated objectives start from).
+    /// Objective evaluations of each Nelder–Mead stage of the nine together, after the
+    /// block search (the objectives that do not simulate).
     pub evals_per_stage: usize,
     /// Objective evaluations of each Nelder–Mead stage of a simulated objective (each a
     /// simulation).
@@ -1074,15 +1074,23 @@ pub fn keeps_the_rules(
         )
     };
     let ((base_fails, base_joints), (fails, joints)) = (of(base), of(leg));
-    let bound = design.linkage.max_error_rad;
-    fails.iter().all(|c| base_fails.contains(c))
-        && (0..3).all(|k| !(base_joints[k] > bound && joints[k] > base_joints[k] + JOINT_RISE_RAD))
+    fails.iter().all(|c| base_fails.contains(c)) && broken_joint_rise(design, &base_joints, &joints).is_none()
 }
 
 /// How far above the joints leg's error a joint it already breaks may come on the dense
-/// check, rad: where the search holds that joint at its bound, the dense check sees it a
-/// few ulps higher (far below the report's 1e-4°).
+/// check, rad: where the search holds that joint at its bound, the dense check can see it
+/// higher by a hair (under this on the 24 generated designs of tests/no_worse.rs; far
+/// below the report's 1e-4°).
 const JOINT_RISE_RAD: f64 = 1e-7;
+
+/// The first joint `base` breaks (above `max_error`) whose dense worst error (`joints`,
+/// rad) comes higher than `base`'s by more than [`JOINT_RISE_RAD`], and by how much, rad.
+fn broken_joint_rise(design: &Design, base: &[f64; 3], joints: &[f64; 3]) -> Option<(usize, f64)> {
+    let bound = design.linkage.max_error_rad;
+    (0..3)
+        .find(|&k| base[k] > bound && joints[k] > base[k] + JOINT_RISE_RAD)
+        .map(|k| (k, joints[k] - base[k]))
+}
 
 /// The checks a leg fails, as [`failed_checks`] names them, and the worst error of each
 /// of its driven joints on the same dense verification, rad.
@@ -1157,17 +1165,14 @@ pub fn refine(
                 let (fx, joints) = checked(design, &leg_of(x), verify_samples, tolerance_m);
                 // A joint the joints leg already breaks may stay as broken, no more (the
                 // search bounds it at its sampled hips; the dense check sees between them).
-                let bound = design.linkage.max_error_rad;
-                if let Some(k) =
-                    (0..3).find(|&k| start_joints[k] > bound && joints[k] > start_joints[k] + JOINT_RISE_RAD)
-                {
+                if let Some((k, rise_rad)) = broken_joint_rise(design, &start_joints, &joints) {
                     let why = format!(
                         "its {} joint's error rises above the joints leg's ({:.4}° against {:.4}°)",
                         crate::kinematics::Joint::DRIVEN[k].name(),
                         joints[k].to_degrees(),
                         start_joints[k].to_degrees()
                     );
-                    return (Some(why), false, joints[k] - start_joints[k]);
+                    return (Some(why), false, rise_rad);
                 }
                 let new: Vec<&String> = fx.iter().filter(|c| !start_fails.contains(c)).collect();
                 let only_interference = new.iter().all(|c| c.starts_with("interference "));

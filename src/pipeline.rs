@@ -927,8 +927,8 @@ fn search_paired(
         );
         let Some(r2) = r2 else { return r };
         let figure = |r: &Refined| if r.adopted { r.figure_after } else { r.figure_before };
-        // The leg from `paired = false` keeps the joints leg's rules too: no check it
-        // passes failed, no joint it breaks already higher.
+        // The leg from `paired = false` keeps the joints leg's rules too: it fails no
+        // check the joints leg passes, and no joint the joints leg breaks comes higher.
         let keeps = |r2: &Refined| {
             crate::objective::keeps_the_rules(
                 design,
