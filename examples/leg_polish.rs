@@ -26,8 +26,15 @@ fn main() {
     }
     for (name, start) in starts {
         let t = std::time::Instant::now();
-        let r =
-            refine(&d, &start, Objective::Joints, &opts.refine, opts.samples, opts.interference_tolerance_m);
+        let r = refine(
+            &d,
+            &start,
+            &start,
+            Objective::Joints,
+            &opts.refine,
+            opts.samples,
+            opts.interference_tolerance_m,
+        );
         println!(
             "{name}: worst joint error {:?} -> {:?} deg (adopted {}, {} evaluations, {:.2} s; binding {:?})",
             r.figure_before,

@@ -1055,28 +1055,6 @@ fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, toler
     checked(design, leg, verify_samples, tolerance_m).0
 }
 
-/// Whether `leg` keeps the rules an objective's leg keeps against `base` (the joints
-/// leg): it fails no check `base` passes, and no joint `base` already breaks comes higher
-/// on the dense check ([`JOINT_RISE_RAD`]).
-pub fn keeps_the_rules(
-    design: &Design,
-    base: &[Synthesised; 3],
-    leg: &[Synthesised; 3],
-    verify_samples: usize,
-    tolerance_m: f64,
-) -> bool {
-    let of = |f: &[Synthesised; 3]| {
-        checked(
-            design,
-            &LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f },
-            verify_samples,
-            tolerance_m,
-        )
-    };
-    let ((base_fails, base_joints), (fails, joints)) = (of(base), of(leg));
-    fails.iter().all(|c| base_fails.contains(c)) && broken_joint_rise(design, &base_joints, &joints).is_none()
-}
-
 /// How far above the joints leg's error a joint it already breaks may come on the dense
 /// check, rad: where the search holds that joint at its bound, the dense check can see it
 /// higher by a hair (under this on the 24 generated designs of tests/no_worse.rs; far
@@ -1125,14 +1103,18 @@ fn checked(
 /// Searches the three four-bars together from `start` for `objective` (see the module
 /// doc), under the design's joint bound `max_error`. The search's leg is re-measured at
 /// `verify_samples` hip intervals and checked over the whole stroke (interference to
-/// `tolerance_m`); it is adopted when its figure is lower than the start's and it fails
-/// no check the start passes. When only the whole-stroke interference check rejects it,
-/// the search runs once more with the stricter sampled penalty (every hip of the figures,
-/// twice the margin, [`RefineSettings::interference_pair_by_pair`]), whose leg is judged
-/// the same way.
+/// `tolerance_m`); it is adopted when its figure is lower than the start's, it fails no
+/// check `rules` (the joints leg: `start` itself, or the leg the objective's other start
+/// was searched from) passes, and no joint `rules` breaks already comes higher on the
+/// dense check. When only the whole-stroke interference check rejects it, the search runs
+/// once more with the stricter sampled penalty (every hip of the figures, twice the
+/// margin, [`RefineSettings::interference_pair_by_pair`]); when a broken joint rose, once
+/// more with that joint held under the start's error by twice the rise
+/// ([`RefineSettings::broken_joint_margin_rad`]). That leg is judged the same way.
 pub fn refine(
     design: &Design,
     start: &[Synthesised; 3],
+    rules: &[Synthesised; 3],
     objective: Objective,
     settings: &RefineSettings,
     verify_samples: usize,
@@ -1149,7 +1131,7 @@ pub fn refine(
             .and_then(|x| goal.figure(&x))
     };
     let before = dense_figure(start);
-    let (start_fails, start_joints) = checked(design, &leg_of(start), verify_samples, tolerance_m);
+    let (rules_fails, rules_joints) = checked(design, &leg_of(rules), verify_samples, tolerance_m);
     // Why a searched leg is not adopted, if it is not; whether only the whole-stroke
     // interference check stands in its way; and how far a joint the joints leg breaks
     // already rose on the dense check (0 when none did), rad.
@@ -1165,16 +1147,16 @@ pub fn refine(
                 let (fx, joints) = checked(design, &leg_of(x), verify_samples, tolerance_m);
                 // A joint the joints leg already breaks may stay as broken, no more (the
                 // search bounds it at its sampled hips; the dense check sees between them).
-                if let Some((k, rise_rad)) = broken_joint_rise(design, &start_joints, &joints) {
+                if let Some((k, rise_rad)) = broken_joint_rise(design, &rules_joints, &joints) {
                     let why = format!(
                         "its {} joint's error rises above the joints leg's ({:.4}° against {:.4}°)",
                         crate::kinematics::Joint::DRIVEN[k].name(),
                         joints[k].to_degrees(),
-                        start_joints[k].to_degrees()
+                        rules_joints[k].to_degrees()
                     );
                     return (Some(why), false, rise_rad);
                 }
-                let new: Vec<&String> = fx.iter().filter(|c| !start_fails.contains(c)).collect();
+                let new: Vec<&String> = fx.iter().filter(|c| !rules_fails.contains(c)).collect();
                 let only_interference = new.iter().all(|c| c.starts_with("interference "));
                 let why = (!new.is_empty()).then(|| {
                     format!(
@@ -1495,7 +1477,7 @@ pub fn front(
         [Objective::Body, Objective::Takeoff, Objective::Jump]
             .par_iter()
             .filter_map(|&o| {
-                let r = refine(design, joints_leg, o, settings, verify_samples, tolerance_m);
+                let r = refine(design, joints_leg, joints_leg, o, settings, verify_samples, tolerance_m);
                 tick();
                 measure(&r.fourbars).map(|f| FrontPoint {
                     source: o.name().into(),
@@ -1561,38 +1543,40 @@ mod tests {
     }
 
     #[test]
-    fn a_leg_keeps_the_rules_only_where_no_broken_joint_rises() {
+    fn a_broken_joint_that_comes_higher_on_the_dense_check_breaks_the_rule() {
         // rook-initial's joints leg breaks its ankle joint (6.68° against max_error 4°,
-        // docs/synthesis.md): the leg itself keeps the rules, and the same leg with the
-        // ankle four-bar's input turned by 0.01 rad moves that joint's error; the rule
-        // holds exactly when the dense verification (an independent walk of 2000 hips)
-        // puts it no higher than the joints leg's.
+        // docs/synthesis.md). The same leg with the ankle four-bar's input turned by
+        // ±0.01 rad moves that joint's error; the rule is broken exactly where the dense
+        // verification (an independent walk of 2000 hips) puts it higher than the joints
+        // leg's, and the leg itself keeps it.
         let text = crate::templates::template("rook-initial").expect("the rook-initial template");
         let design = Design::from_toml_str(text, "rook-initial.toml").expect("rook-initial");
         let opts = crate::pipeline::Options::default();
         let base = crate::pipeline::analyse(&design, &opts).expect("its leg").linkage.fourbars;
-        let tol = opts.interference_tolerance_m;
-        let worst = |f: &[Synthesised; 3]| {
-            let leg = LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
-            crate::verify::verify(&design, &leg, opts.samples).joints[1].worst_error_rad
+        let leg =
+            |f: &[Synthesised; 3]| LegLinkage { segments: design.segments, gear: design.gear, fourbars: *f };
+        let joints =
+            |f: &[Synthesised; 3]| checked(&design, &leg(f), opts.samples, opts.interference_tolerance_m).1;
+        let ankle = |f: &[Synthesised; 3]| {
+            crate::verify::verify(&design, &leg(f), opts.samples).joints[1].worst_error_rad
         };
-        let e0 = worst(&base);
+        let (j0, e0) = (joints(&base), ankle(&base));
         assert!(e0 > design.linkage.max_error_rad, "the ankle is not broken: {}", e0.to_degrees());
-        assert!(keeps_the_rules(&design, &base, &base, opts.samples, tol));
-        let (mut raised, mut lowered) = (0, 0);
+        assert_eq!(broken_joint_rise(&design, &j0, &j0), None);
+        let mut raised = 0;
         for dphi in [-0.01, 0.01] {
-            let mut leg = base;
-            leg[1].phi1_rad += dphi;
-            let e = worst(&leg);
-            let keeps = keeps_the_rules(&design, &base, &leg, opts.samples, tol);
+            let mut turned = base;
+            turned[1].phi1_rad += dphi;
+            let e = ankle(&turned);
+            let rise = broken_joint_rise(&design, &j0, &joints(&turned));
             if e > e0 + JOINT_RISE_RAD {
                 raised += 1;
-                assert!(!keeps, "the ankle rose {} -> {} deg, yet kept", e0.to_degrees(), e.to_degrees());
-            } else {
-                lowered += 1;
+                let (k, by) = rise.expect("the ankle rose, yet the rule holds");
+                assert_eq!(k, 1, "the ankle is joint 1");
+                assert!((by - (e - e0)).abs() < 1e-12, "the rise {by} against {}", e - e0);
             }
         }
-        assert!(raised >= 1, "no turn raised the ankle's error ({lowered} lowered it)");
+        assert!(raised >= 1, "no turn raised the ankle's error");
     }
 
     #[test]

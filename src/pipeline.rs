@@ -913,8 +913,11 @@ fn search_paired(
     // want): the lower figure of the two wins, so the figure is never worse than
     // `paired = false` gives.
     let refined = (objective != crate::design::Objective::Joints).then(|| {
+        // Each search's leg keeps the joints leg's rules: it fails no check the joints leg
+        // passes, and no joint the joints leg breaks comes higher.
+        let rules = &chosen.linkage.fourbars;
         let from = |start: &[Synthesised; 3]| {
-            refine(design, start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
+            refine(design, start, rules, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
         };
         // The two searches side by side (each is its own, whatever the threads).
         let (r, r2) = rayon::join(
@@ -927,19 +930,8 @@ fn search_paired(
         );
         let Some(r2) = r2 else { return r };
         let figure = |r: &Refined| if r.adopted { r.figure_after } else { r.figure_before };
-        // The leg from `paired = false` keeps the joints leg's rules too: it fails no
-        // check the joints leg passes, and no joint the joints leg breaks comes higher.
-        let keeps = |r2: &Refined| {
-            crate::objective::keeps_the_rules(
-                design,
-                &chosen.linkage.fourbars,
-                &r2.fourbars,
-                opts.samples,
-                opts.interference_tolerance_m,
-            )
-        };
         match (figure(&r), figure(&r2), r.figure_before) {
-            (Some(a), Some(b), Some(before)) if b < a && b < before && keeps(&r2) => {
+            (Some(a), Some(b), Some(before)) if b < a && b < before => {
                 Refined { adopted: true, figure_before: r.figure_before, ..r2 }
             }
             _ => r,
@@ -1166,7 +1158,7 @@ fn search_own(
     let objective = design.linkage.objective;
     let refined = (objective != crate::design::Objective::Joints).then(|| {
         let start = [outcomes[0].best, outcomes[1].best, outcomes[2].best];
-        refine(design, &start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
+        refine(design, &start, &start, objective, &opts.refine, opts.samples, opts.interference_tolerance_m)
     });
     if let Some(r) = refined.as_ref().filter(|r| r.adopted) {
         for (i, (o, s)) in outcomes.iter_mut().zip(r.fourbars).enumerate() {
