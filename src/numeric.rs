@@ -68,70 +68,110 @@ pub fn nelder_mead_bounded<const N: usize>(
     step: [f64; N],
     max_evals: usize,
 ) -> ([f64; N], f64, usize) {
-    let mut pts: Vec<([f64; N], f64)> = Vec::with_capacity(N + 1);
-    let mut evals = 0;
-    let mut eval = |x: &[f64; N], above: f64, evals: &mut usize| {
-        *evals += 1;
-        f(x, above)
-    };
-    const EXACT: f64 = f64::INFINITY;
-    pts.push((x0, eval(&x0, EXACT, &mut evals)));
-    for i in 0..N {
-        let mut x = x0;
-        x[i] += step[i];
-        let v = eval(&x, EXACT, &mut evals);
-        pts.push((x, v));
+    let mut run = NelderMead::new(f, x0, step);
+    run.run(f, max_evals);
+    let (x, v) = run.best();
+    (x, v, run.evaluations())
+}
+
+/// A [`nelder_mead_bounded`] run that can stop and go on: [`NelderMead::run`] to a
+/// budget, then to a larger one, walks the same points as one run to the larger budget
+/// (the state between is the simplex and the count, nothing else).
+#[derive(Debug, Clone)]
+pub struct NelderMead<const N: usize> {
+    pts: Vec<([f64; N], f64)>,
+    step: [f64; N],
+    evals: usize,
+    done: bool,
+}
+
+impl<const N: usize> NelderMead<N> {
+    /// The first simplex about `x0` (N + 1 evaluations of the true value).
+    pub fn new(f: &mut dyn FnMut(&[f64; N], f64) -> f64, x0: [f64; N], step: [f64; N]) -> NelderMead<N> {
+        let mut pts: Vec<([f64; N], f64)> = Vec::with_capacity(N + 1);
+        pts.push((x0, f(&x0, f64::INFINITY)));
+        for i in 0..N {
+            let mut x = x0;
+            x[i] += step[i];
+            let v = f(&x, f64::INFINITY);
+            pts.push((x, v));
+        }
+        NelderMead { pts, step, evals: N + 1, done: false }
     }
-    let lerp = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
-        std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
-    };
-    while evals < max_evals {
-        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let spread = (pts[N].1 - pts[0].1).abs();
-        let size: f64 =
-            (0..N).map(|i| (pts[N].0[i] - pts[0].0[i]).abs() / step[i].abs().max(1e-300)).fold(0.0, f64::max);
-        if spread < 1e-13 && size < 1e-9 {
-            break;
-        }
-        let mut c = [0.0; N];
-        for p in &pts[..N] {
-            for (ci, xi) in c.iter_mut().zip(p.0) {
-                *ci += xi / N as f64;
+
+    /// Evaluations spent so far.
+    pub fn evaluations(&self) -> usize {
+        self.evals
+    }
+
+    /// The best vertex and its value.
+    pub fn best(&self) -> ([f64; N], f64) {
+        self.pts.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or(([0.0; N], f64::INFINITY))
+    }
+
+    /// Goes on until `max_evals` evaluations in all, or until the simplex has shrunk.
+    pub fn run(&mut self, f: &mut dyn FnMut(&[f64; N], f64) -> f64, max_evals: usize) {
+        const EXACT: f64 = f64::INFINITY;
+        let step = self.step;
+        let pts = &mut self.pts;
+        let mut evals = self.evals;
+        let mut eval = |x: &[f64; N], above: f64, evals: &mut usize| {
+            *evals += 1;
+            f(x, above)
+        };
+        let lerp = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
+            std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
+        };
+        while !self.done && evals < max_evals {
+            pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let spread = (pts[N].1 - pts[0].1).abs();
+            let size: f64 = (0..N)
+                .map(|i| (pts[N].0[i] - pts[0].0[i]).abs() / step[i].abs().max(1e-300))
+                .fold(0.0, f64::max);
+            if spread < 1e-13 && size < 1e-9 {
+                self.done = true;
+                break;
             }
-        }
-        let worst = pts[N];
-        let xr = lerp(&c, &worst.0, -1.0);
-        // At or above the worst vertex, a reflection only sends the run to the inside
-        // contraction, which compares against the worst vertex alone.
-        let fr = eval(&xr, worst.1, &mut evals);
-        if fr < pts[0].1 {
-            let xe = lerp(&c, &worst.0, -2.0);
-            let fe = eval(&xe, fr, &mut evals);
-            pts[N] = if fe < fr { (xe, fe) } else { (xr, fr) };
-        } else if fr < pts[N - 1].1 {
-            pts[N] = (xr, fr);
-        } else {
-            let bar = worst.1.min(fr);
-            let (xc, fc) = if fr < worst.1 {
-                let x = lerp(&c, &worst.0, -0.5);
-                (x, eval(&x, bar, &mut evals))
+            let mut c = [0.0; N];
+            for p in &pts[..N] {
+                for (ci, xi) in c.iter_mut().zip(p.0) {
+                    *ci += xi / N as f64;
+                }
+            }
+            let worst = pts[N];
+            let xr = lerp(&c, &worst.0, -1.0);
+            // At or above the worst vertex, a reflection only sends the run to the inside
+            // contraction, which compares against the worst vertex alone.
+            let fr = eval(&xr, worst.1, &mut evals);
+            if fr < pts[0].1 {
+                let xe = lerp(&c, &worst.0, -2.0);
+                let fe = eval(&xe, fr, &mut evals);
+                pts[N] = if fe < fr { (xe, fe) } else { (xr, fr) };
+            } else if fr < pts[N - 1].1 {
+                pts[N] = (xr, fr);
             } else {
-                let x = lerp(&c, &worst.0, 0.5);
-                (x, eval(&x, bar, &mut evals))
-            };
-            if fc < bar {
-                pts[N] = (xc, fc);
-            } else {
-                let best = pts[0].0;
-                for p in pts.iter_mut().skip(1) {
-                    p.0 = lerp(&best, &p.0, 0.5);
-                    p.1 = eval(&p.0, EXACT, &mut evals);
+                let bar = worst.1.min(fr);
+                let (xc, fc) = if fr < worst.1 {
+                    let x = lerp(&c, &worst.0, -0.5);
+                    (x, eval(&x, bar, &mut evals))
+                } else {
+                    let x = lerp(&c, &worst.0, 0.5);
+                    (x, eval(&x, bar, &mut evals))
+                };
+                if fc < bar {
+                    pts[N] = (xc, fc);
+                } else {
+                    let best = pts[0].0;
+                    for p in pts.iter_mut().skip(1) {
+                        p.0 = lerp(&best, &p.0, 0.5);
+                        p.1 = eval(&p.0, EXACT, &mut evals);
+                    }
                 }
             }
         }
+        self.evals = evals;
+        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
     }
-    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-    (pts[0].0, pts[0].1, evals)
 }
 
 /// Solves `a x = b` for a small square system by LU with partial (row) pivoting, on the
@@ -414,6 +454,46 @@ mod tests {
         };
         let (_, _, evals) = nelder_mead(&mut f, [5.0; 3], [1.0; 3], 40);
         assert!(evals <= 40 + 3, "{evals}");
+    }
+
+    #[test]
+    fn a_run_that_stops_and_goes_on_walks_the_points_of_one_run() {
+        // Rosenbrock's valley from the classic start, stopped at 37, 100 and 150
+        // evaluations and gone on to 400 (or its convergence), against one run to 400: the same points
+        // asked, in the same order, and the same answer to the bit. The bounded form
+        // too: asked with a bar, the valley answers the bar plus one when it is past it.
+        let rosenbrock = |x: &[f64; 2]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
+        let mut one: Vec<[f64; 2]> = Vec::new();
+        let mut f = |x: &[f64; 2], above: f64| {
+            one.push(*x);
+            let v = rosenbrock(x);
+            if v >= above { above + 1.0 } else { v }
+        };
+        let whole = nelder_mead_bounded(&mut f, [-1.2, 1.0], [0.1, 0.1], 400);
+        let mut split: Vec<[f64; 2]> = Vec::new();
+        let mut g = |x: &[f64; 2], above: f64| {
+            split.push(*x);
+            let v = rosenbrock(x);
+            if v >= above { above + 1.0 } else { v }
+        };
+        let mut run = NelderMead::new(&mut g, [-1.2, 1.0], [0.1, 0.1]);
+        for budget in [37, 100, 150] {
+            run.run(&mut g, budget);
+            // An iteration takes at most N + 2 evaluations (a reflection, a contraction, a shrink).
+            assert!(run.evaluations() >= budget && run.evaluations() <= budget + 3, "{budget}");
+        }
+        run.run(&mut g, 400);
+        let (x, v) = run.best();
+        assert_eq!((x, v, run.evaluations()), whole);
+        assert_eq!(split, one);
+        // A run that has converged stays where it is.
+        let mut q = |x: &[f64; 1], _: f64| (x[0] - 2.0).powi(2);
+        let mut small = NelderMead::new(&mut q, [0.0], [1.0]);
+        small.run(&mut q, 10_000);
+        let n = small.evaluations();
+        assert!(n < 10_000 && (small.best().0[0] - 2.0).abs() < 1e-8, "{n}");
+        small.run(&mut q, 20_000);
+        assert_eq!(small.evaluations(), n);
     }
 
     #[test]

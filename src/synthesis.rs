@@ -22,7 +22,7 @@
 
 use crate::fourbar::{Branch, FourBar};
 use crate::numeric::wrap_pi;
-use crate::numeric::{nelder_mead_bounded, simplex_max};
+use crate::numeric::{NelderMead, nelder_mead_bounded, simplex_max};
 use nalgebra::{Point2, Rotation2, Vector2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -530,6 +530,13 @@ pub struct SearchSettings {
     pub starts: usize,
     /// Objective evaluations of each coarse Nelder–Mead run.
     pub coarse_evals: usize,
+    /// The coarse evaluations after which the runs are compared: a run whose best point
+    /// has come within `merge_radius` grid steps of a better run's (in each of a, φ₁ and
+    /// t) stops there, the better going on alone ([`runs_to_stop`]). At or past
+    /// `coarse_evals`, no run stops early.
+    pub merge_after: usize,
+    /// How near two coarse runs' best points must be, in grid steps, for the worse to stop.
+    pub merge_radius: f64,
     /// How many of the coarse optima are polished.
     pub polished: usize,
     /// Error samples over the stroke during the coarse stages.
@@ -562,6 +569,8 @@ impl SearchSettings {
             grid,
             starts,
             coarse_evals,
+            merge_after,
+            merge_radius,
             polished,
             coarse_samples,
             fine_samples,
@@ -569,9 +578,18 @@ impl SearchSettings {
             polish_scales,
             polish_evals,
         } = *self;
-        let counts =
-            [starts, coarse_evals, polished, coarse_samples, fine_samples, final_samples, polish_evals];
+        let counts = [
+            starts,
+            coarse_evals,
+            merge_after,
+            polished,
+            coarse_samples,
+            fine_samples,
+            final_samples,
+            polish_evals,
+        ];
         let mut k: Vec<u64> = grid.iter().chain(&counts).map(|&n| n as u64).collect();
+        k.push(merge_radius.to_bits());
         // The restarts' count first, so two schedules cannot run into the fields after them.
         k.push(polish_scales.len() as u64);
         k.extend(polish_scales.iter().map(|x| x.to_bits()));
@@ -580,7 +598,8 @@ impl SearchSettings {
 
     /// The quick search for exploring a design space (`--effort quick`): a lighter
     /// polish (on 48 samples, for the best coarse optimum only, its Nelder–Mead run of
-    /// 150 evaluations) and half the coarse evaluations. It keeps the grid and the starts,
+    /// 150 evaluations) and half the coarse evaluations (compared after 100, within half a
+    /// grid step: its runs move less far before they are compared). It keeps the grid and the starts,
     /// which find the basins clear of interference. About three quarters of the time of a
     /// whole run (the checks and the files are the same work, and the full search's
     /// polish by linear programming is cheap already); its legs are real legs,
@@ -588,6 +607,8 @@ impl SearchSettings {
     pub fn quick() -> SearchSettings {
         SearchSettings {
             coarse_evals: 200,
+            merge_after: 100,
+            merge_radius: 0.5,
             polished: 1,
             coarse_samples: 16,
             fine_samples: 48,
@@ -644,6 +665,8 @@ impl Default for SearchSettings {
             grid: [6, 18, 12],
             starts: 8,
             coarse_evals: 400,
+            merge_after: 150,
+            merge_radius: 0.3,
             polished: 2,
             coarse_samples: 24,
             fine_samples: 96,
@@ -652,6 +675,25 @@ impl Default for SearchSettings {
             polish_evals: 300,
         }
     }
+}
+
+/// Which of a multistart's runs stop, from each run's best point and value so far: taken
+/// from the best value up (ties by the run's place), a run stops when a run before it
+/// has its best point within `radius` grid `step`s in every coordinate (φ₁ the short way
+/// round). Both are in one basin then, and the better run finds its optimum alone.
+pub fn runs_to_stop(bests: &[([f64; 3], f64)], step: [f64; 3], radius: f64) -> Vec<bool> {
+    let mut order: Vec<usize> = (0..bests.len()).collect();
+    order.sort_by(|&i, &j| bests[i].1.total_cmp(&bests[j].1).then(i.cmp(&j)));
+    let near = |x: &[f64; 3], y: &[f64; 3]| {
+        (x[0] - y[0]).abs() <= radius * step[0]
+            && wrap_pi(x[1] - y[1]).abs() <= radius * step[1]
+            && (x[2] - y[2]).abs() <= radius * step[2]
+    };
+    let mut stop = vec![false; bests.len()];
+    for (rank, &i) in order.iter().enumerate() {
+        stop[i] = order[..rank].iter().any(|&k| near(&bests[k].0, &bests[i].0));
+    }
+    stop
 }
 
 /// An extra check on a candidate (interference, for one): `extra(s, stop)` is how far `s`
@@ -898,17 +940,32 @@ impl<'a> Search<'a> {
             }
         }
         // The starts are independent: run them in parallel, collect in start order
-        // (the same bits as a serial run).
-        let runs: Vec<((f64, Choice), usize)> = starts
+        // (the same bits as a serial run). After `merge_after` evaluations, a run that has
+        // come into a better run's basin stops (the two would polish to one optimum).
+        let coarse_cost = |x: &[f64; 3], above: f64| self.cost(&at(x), settings.coarse_samples, true, above);
+        let mut walks: Vec<NelderMead<3>> = starts
             .par_iter()
-            .map(|st| {
-                let mut f =
-                    |x: &[f64; 3], above: f64| self.cost(&at(x), settings.coarse_samples, true, above);
-                let (x, _, n) =
-                    nelder_mead_bounded(&mut f, [st.a_m, st.phi1_rad, st.t_m], step, settings.coarse_evals);
-                let ch = at(&x);
+            .map(|st| NelderMead::new(&mut { coarse_cost }, [st.a_m, st.phi1_rad, st.t_m], step))
+            .collect();
+        let mut going = vec![true; walks.len()];
+        let checkpoint = Some(settings.merge_after).filter(|&n| n < settings.coarse_evals);
+        for budget in checkpoint.into_iter().chain([settings.coarse_evals]) {
+            walks.par_iter_mut().zip(&going).filter(|(_, go)| **go).for_each(|(w, _)| {
+                w.run(&mut { coarse_cost }, budget);
+            });
+            if budget < settings.coarse_evals {
+                let bests: Vec<([f64; 3], f64)> = walks.iter().map(NelderMead::best).collect();
+                for (go, stop) in going.iter_mut().zip(runs_to_stop(&bests, step, settings.merge_radius)) {
+                    *go &= !stop;
+                }
+            }
+        }
+        let runs: Vec<((f64, Choice), usize)> = walks
+            .par_iter()
+            .map(|w| {
+                let ch = at(&w.best().0);
                 // Rank the local optima by the true objective (the maximum, not the p-norm).
-                ((self.cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch), n)
+                ((self.cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch), w.evaluations())
             })
             .collect();
         evaluations += runs.iter().map(|r| r.1).sum::<usize>();
@@ -1232,6 +1289,28 @@ mod tests {
 
     fn rook_knee() -> Task {
         Task { d_m: 0.053, dphi_rad: 110f64.to_radians(), dpsi_rad: 110f64.to_radians() }
+    }
+
+    #[test]
+    fn a_run_in_a_better_runs_basin_stops() {
+        let step = [0.002, 0.1, 0.004];
+        let (pi, r) = (std::f64::consts::PI, 0.3);
+        let bests = [
+            ([0.03, 1.0, 0.01], 2.0),
+            // Within 0.3 steps of run 0 in every coordinate, and better: run 0 stops.
+            ([0.03 + 0.2 * 0.002, 1.0 - 0.25 * 0.1, 0.01 + 0.1 * 0.004], 1.0),
+            ([0.04, 2.0, 0.02], 3.0),
+            // Across ±π from each other (0.02 rad apart, a fifth of a step): the worse stops.
+            ([0.05, pi - 0.01, 0.0], 0.5),
+            ([0.05, -pi + 0.01, 0.0], 0.6),
+            // Run 2's point and value again: the later run stops.
+            ([0.04, 2.0, 0.02], 3.0),
+            // 0.31 steps from run 1 in t alone: it goes on.
+            ([0.03 + 0.2 * 0.002, 1.0 - 0.25 * 0.1, 0.01 + 0.41 * 0.004], 1.5),
+        ];
+        assert_eq!(runs_to_stop(&bests, step, r), [true, false, false, false, true, true, false]);
+        // A radius of 0 stops only a run on the very point of a better one.
+        assert_eq!(runs_to_stop(&bests, step, 0.0), [false, false, false, false, false, true, false]);
     }
 
     #[test]

@@ -165,16 +165,19 @@ fn a_thin_fast_part_between_samples_is_caught() {
 }
 
 #[test]
-fn the_unconstrained_search_needs_a_thicker_stack() {
+fn the_unconstrained_search_is_built_clear_by_the_plate_stack() {
     // With interference left out of the search (docs/synthesis.md#interference), the
-    // rook's best four-bars run into each other in the search's layers (knee and tmt
-    // share +1). The plate stack still builds them clear of each other, but only in more
-    // layers: measured, 5 where the constrained search's leg takes 3. Whatever the stack
-    // cannot part stays a finding, and it can only be against the ground (the search
-    // that left out interference once gave an ankle four-bar that dipped 74 mm below it;
-    // its search now finds the mirror optimum, above the ground, and that leg passes).
-    // Both are the four-bars' own legs (`paired = false`): the candidate sets check
-    // their legs whole and keep the clean one, interference in the search or not.
+    // rook's best four-bars may run into each other in the search's layers (knee and tmt
+    // share +1); the plate stack then builds them clear of each other in more layers.
+    // Whatever the stack cannot part stays a finding, and it can only be against the
+    // ground (the search that left out interference once gave an ankle four-bar that
+    // dipped 74 mm below it; its search now finds the mirror optimum, above the ground,
+    // and that leg passes). Measured: this leg took 5 layers until the search's
+    // coarse runs merged in their basins; its tmt four-bar is now the other optimum of the
+    // same error (0.796068°), whose coupler clears the knee's, in 3 layers as the
+    // constrained leg does. Both are the four-bars' own legs (`paired = false`): the
+    // candidate sets check their legs whole and keep the clean one, interference in the
+    // search or not.
     let own = ("max_error = 4.0", "max_error = 4.0\npaired = false");
     let d = rook_with("", &[("max_error = 4.0", "max_error = 4.0\ninterference = false\npaired = false")]);
     let free = analyse(&d, &Options::default()).unwrap();
@@ -183,7 +186,7 @@ fn the_unconstrained_search_needs_a_thicker_stack() {
     let f = &free.interference.interference;
     assert!(f.iter().all(|f| f.parts[1] == "ground"), "{f:?}");
     assert!(constrained.interference.interference.is_empty() && constrained.passed());
-    assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (5, 3));
+    assert_eq!((free.stack.layer_count(), constrained.stack.layer_count()), (3, 3));
 }
 
 #[test]
