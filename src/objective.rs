@@ -1273,19 +1273,15 @@ fn search(
     );
     let mut evaluations = 1;
     let mut best = (x0, c0, p0);
-    // Only a candidate that breaks no bound replaces the best so far (or one that breaks
-    // less, when that itself breaks one).
-    type Point = ([f64; 9], f64, Option<Penalty>);
-    let mut take = |best: &mut Point, (x, c, p, n): ([f64; 9], f64, Option<Penalty>, usize)| {
+    for (x, c, p, n) in [Some(first), second].into_iter().flatten() {
         evaluations += n;
+        // Only a candidate that breaks no bound replaces the best so far (or one that
+        // breaks less, when that itself breaks one).
         let clean = p.is_some_and(|p| p.total() == 0.0);
         let best_clean = best.2.is_some_and(|p| p.total() == 0.0);
         if (clean && (!best_clean || c < best.1)) || (!best_clean && c < best.1) {
-            *best = (x, c, p);
+            best = (x, c, p);
         }
-    };
-    for r in [Some(first), second].into_iter().flatten() {
-        take(&mut best, r);
     }
     let fourbars = problem.leg(&best.0).map_or(*start, |l| l.fourbars);
     let binding = binding(&problem, &best.0);
