@@ -154,32 +154,43 @@ fn run_csv(
     )
     .map_err(fail)?;
     if let Some(j) = run {
-        let pins = |k: usize| -> Vec<String> {
-            let w = pin_loads.and_then(|l| l.get(k)).and_then(|(_, w)| w.as_ref());
-            (0..crate::loads::PINS.len())
-                .map(|i| w.map_or(String::new(), |w| format!("{}", w.pins[i].norm())))
-                .collect()
+        // Each field formatted into one buffer and written from it (a String a field
+        // made most of the file's time): the same text as `format!("{x}")`.
+        let mut buf = String::new();
+        let mut field = |w: &mut csv::Writer<Vec<u8>>, x: Option<f64>| {
+            use std::fmt::Write as _;
+            buf.clear();
+            if let Some(x) = x {
+                let _ = write!(buf, "{x}");
+            }
+            w.write_field(&buf)
         };
         for (k, s) in j.samples.iter().enumerate() {
             let phase = j.phases.get(s.phase).map_or("", |p| p.0.as_str());
-            let row = [
-                format!("{}", s.t_s),
-                phase.to_string(),
-                format!("{}", s.hip_rad.to_degrees()),
-                format!("{}", s.tilt_rad.to_degrees()),
-                format!("{}", s.cg_m.x),
-                format!("{}", s.cg_m.y),
-                format!("{}", s.cg_v_mps.x),
-                format!("{}", s.cg_v_mps.y),
-                format!("{}", s.omega_body_radps),
-                format!("{}", s.forces.heel_n),
-                format!("{}", s.forces.heel_t),
-                format!("{}", s.forces.tip_n),
-                format!("{}", s.forces.tip_t),
-                format!("{}", s.kinetic_j),
-                format!("{}", s.potential_j),
-            ];
-            w.write_record(row.into_iter().chain(pins(k))).map_err(fail)?;
+            field(&mut w, Some(s.t_s)).map_err(fail)?;
+            w.write_field(phase).map_err(fail)?;
+            for x in [
+                s.hip_rad.to_degrees(),
+                s.tilt_rad.to_degrees(),
+                s.cg_m.x,
+                s.cg_m.y,
+                s.cg_v_mps.x,
+                s.cg_v_mps.y,
+                s.omega_body_radps,
+                s.forces.heel_n,
+                s.forces.heel_t,
+                s.forces.tip_n,
+                s.forces.tip_t,
+                s.kinetic_j,
+                s.potential_j,
+            ] {
+                field(&mut w, Some(x)).map_err(fail)?;
+            }
+            let loads = pin_loads.and_then(|l| l.get(k)).and_then(|(_, w)| w.as_ref());
+            for i in 0..crate::loads::PINS.len() {
+                field(&mut w, loads.map(|l| l.pins[i].norm())).map_err(fail)?;
+            }
+            w.write_record(None::<&[u8]>).map_err(fail)?;
         }
     }
     crate::output::csv_text(w).map_err(fail)
@@ -344,8 +355,10 @@ pub fn files(an: &Analysis) -> Made {
             _ => f,
         }
     };
+    // One file a task (the makers take from 0.1 to 10 ms: in rayon's default halves,
+    // one thread is left with the long ones while the other idles), kept in order.
     let results: Vec<(String, Result<OutputFile, ExportError>)> =
-        makers.par_iter().map(|(n, m)| (n.clone(), m())).collect();
+        makers.par_iter().with_max_len(1).map(|(n, m)| (n.clone(), m())).collect();
     for (file, r) in results {
         match r {
             Ok(f) => made.files.push(flag(f)),

@@ -54,7 +54,18 @@ fn joints(w: &WorldPose, heel_m: f64) -> Value {
         let q = a.at(w, heel_m);
         json!([mm(q.x), mm(q.y)])
     };
-    json!({ "hip": p(Anchor::Hip), "knee": p(Anchor::Knee), "ankle": p(Anchor::Ankle), "tmt": p(Anchor::Tmt) })
+    obj([
+        ("hip", p(Anchor::Hip)),
+        ("knee", p(Anchor::Knee)),
+        ("ankle", p(Anchor::Ankle)),
+        ("tmt", p(Anchor::Tmt)),
+    ])
+}
+
+/// An object of values moved in (`json!` would copy each interpolated value whole, and
+/// the page's frames are most of its making). The keys come out sorted either way.
+fn obj<const N: usize>(entries: [(&str, Value); N]) -> Value {
+    Value::Object(entries.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
 }
 
 /// The page for an analysis.
@@ -77,17 +88,24 @@ pub fn view_html(an: &Analysis) -> String {
         let closest =
             path.closest[k].as_ref().map_or(Value::Null, |(n, dist)| json!([n[0], n[1], mm(*dist)]));
         hips.push((h.to_degrees() * 1e4).round() / 1e4);
-        frames.push(json!({
-            "bars": bars(parts, w),
-            "joints": joints(w, d.segments.heel_m),
-            "cg": [mm(w.leg.cg.x), mm(w.leg.cg.y)],
-            "body": [mm(w.leg.cg.x), mm(w.leg.cg.y), (w.leg.dir.body_rad.to_degrees() * 100.0).round() / 100.0],
-            "gear": bars(gear_parts, &gw),
-            "gear_cg": [mm(gw.leg.cg.x), mm(gw.leg.cg.y)],
-            "err": err,
-            "mu": mu,
-            "closest": closest,
-        }));
+        frames.push(obj([
+            ("bars", bars(parts, w)),
+            ("joints", joints(w, d.segments.heel_m)),
+            ("cg", json!([mm(w.leg.cg.x), mm(w.leg.cg.y)])),
+            (
+                "body",
+                json!([
+                    mm(w.leg.cg.x),
+                    mm(w.leg.cg.y),
+                    (w.leg.dir.body_rad.to_degrees() * 100.0).round() / 100.0
+                ]),
+            ),
+            ("gear", bars(gear_parts, &gw)),
+            ("gear_cg", json!([mm(gw.leg.cg.x), mm(gw.leg.cg.y)])),
+            ("err", json!(err)),
+            ("mu", json!(mu)),
+            ("closest", closest),
+        ]));
     }
     let r = d.fabrication.link_width_m / 2.0;
     let jump = an.jump.linkage_massed.as_ref().ok().map(|run| {
@@ -110,42 +128,56 @@ pub fn view_html(an: &Analysis) -> String {
                 .zip(&parts.parts)
                 .map(|((_, a, b), p)| json!([mm(a.x), mm(a.y - r), mm(b.x), mm(b.y - r), kind(p.kind)]))
                 .collect();
-            let contacts: Vec<Value> = [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)]
-                .iter()
-                .map(|(x, f)| {
-                    let p = s.toe_xz_m + nalgebra::Rotation2::new(s.tilt_rad) * nalgebra::Vector2::new(*x, 0.0);
-                    json!([mm(p.x), mm(p.y - r), *f > 1e-6])
-                })
-                .collect();
+            let contacts: Vec<Value> =
+                [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)]
+                    .iter()
+                    .map(|(x, f)| {
+                        let p = s.toe_xz_m
+                            + nalgebra::Rotation2::new(s.tilt_rad) * nalgebra::Vector2::new(*x, 0.0);
+                        json!([mm(p.x), mm(p.y - r), *f > 1e-6])
+                    })
+                    .collect();
             let body = crate::jump::world_point(d, model, s, Anchor::Cg);
             let angle = s.tilt_rad.to_degrees()
                 + l.solve(s.hip_rad).map_or(0.0, |st| l.pose_world(&st).leg.dir.body_rad.to_degrees());
             times.push((s.t_s * 1e6).round() / 1e3);
             phases.push(j.phases.get(s.phase).map_or(String::new(), |p| p.0.clone()));
-            out.push(json!({
-                "bars": b,
-                "cg": [mm(s.cg_m.x), mm(s.cg_m.y - r)],
-                "contacts": contacts,
-                "body": body.map_or(Value::Null, |p| json!([mm(p.x), mm(p.y - r), (angle * 100.0).round() / 100.0])),
-                "v": (s.cg_v_mps.norm() * 1e3).round() / 1e3,
-            }));
+            out.push(obj([
+                ("bars", Value::Array(b)),
+                ("cg", json!([mm(s.cg_m.x), mm(s.cg_m.y - r)])),
+                ("contacts", Value::Array(contacts)),
+                (
+                    "body",
+                    body.map_or(Value::Null, |p| {
+                        json!([mm(p.x), mm(p.y - r), (angle * 100.0).round() / 100.0])
+                    }),
+                ),
+                ("v", json!((s.cg_v_mps.norm() * 1e3).round() / 1e3)),
+            ]));
         }
-        json!({
-            "t_ms": times,
-            "phase": phases,
-            "frames": out,
-            "liftoff": (j.ending == crate::jump::Ending::LiftOff).then(|| json!({
-                "v_mps": (j.speed_mps() * 1e3).round() / 1e3,
-                "angle_deg": (j.angle_deg() * 100.0).round() / 100.0,
-                "omega_radps": (j.omega_radps * 100.0).round() / 100.0,
-                "vx": j.v_mps.x, "vz": j.v_mps.y,
-                "t_ms": (j.liftoff_s * 1e6).round() / 1e3,
-                "hip_deg": (j.hip_at_liftoff_rad.to_degrees() * 100.0).round() / 100.0,
-            })),
-            "delay_s": run.solved_delay_s.unwrap_or(j.delay_s),
-        })
+        obj([
+            ("t_ms", json!(times)),
+            ("phase", json!(phases)),
+            ("frames", Value::Array(out)),
+            (
+                "liftoff",
+                if j.ending == crate::jump::Ending::LiftOff {
+                    json!({
+                        "v_mps": (j.speed_mps() * 1e3).round() / 1e3,
+                        "angle_deg": (j.angle_deg() * 100.0).round() / 100.0,
+                        "omega_radps": (j.omega_radps * 100.0).round() / 100.0,
+                        "vx": j.v_mps.x, "vz": j.v_mps.y,
+                        "t_ms": (j.liftoff_s * 1e6).round() / 1e3,
+                        "hip_deg": (j.hip_at_liftoff_rad.to_degrees() * 100.0).round() / 100.0,
+                    })
+                } else {
+                    Value::Null
+                },
+            ),
+            ("delay_s", json!(run.solved_delay_s.unwrap_or(j.delay_s))),
+        ])
     });
-    let data = json!({
+    let mut data = json!({
         "name": d.name,
         "fourbars": FOURBARS.iter().map(|s| s.label).collect::<Vec<_>>(),
         "ground_z": mm(-r),
@@ -156,9 +188,11 @@ pub fn view_html(an: &Analysis) -> String {
         "max_error_deg": d.linkage.max_error_rad.to_degrees(),
         "verdict": super::cut::fails_line(an),
         "fails_colour": super::svg::FAILS_COLOUR,
-        "stroke": { "hip_deg": hips, "frames": frames },
-        "jump": jump.unwrap_or(Value::Null),
     });
+    if let Value::Object(m) = &mut data {
+        m.insert("stroke".into(), obj([("hip_deg", json!(hips)), ("frames", Value::Array(frames))]));
+        m.insert("jump".into(), jump.unwrap_or(Value::Null));
+    }
     // `</` cannot end the data block early: JSON has no such sequence but a name could.
     let data = data.to_string().replace("</", "<\\/");
     PAGE.replace("{{NAME}}", &html_escape(&d.name))
