@@ -346,8 +346,11 @@ pub type Series = Vec<(f64, Option<Wrenches>)>;
 
 /// The forces at every sample of a simulated motion.
 fn series(linkage: &LegLinkage, parts: &Parts, samples: &[Sample]) -> Series {
+    use rayon::prelude::*;
+    // Each sample's solve is its own (thousands of them): side by side, in chunks, in order.
     samples
-        .iter()
+        .par_iter()
+        .with_min_len(64)
         .map(|s| {
             let w = s
                 .qdd
@@ -413,10 +416,12 @@ pub fn pin_loads(
     let rest = Kinematics::at(linkage, &parts, hc)?;
     let q0 = [hc, 0.0, design.fabrication.link_width_m / 2.0, 0.0];
     let crouch_hold = rest.solve(&q0, &[0.0; 4], &[0.0; 4])?;
-    let takeoff = series(linkage, &parts, &jump.samples);
+    let (takeoff, landing_series) = rayon::join(
+        || series(linkage, &parts, &jump.samples),
+        || landing.map_or(vec![], |l| series(linkage, &parts, &l.run.samples)),
+    );
     let stop =
         jump.stop_impact.as_ref().and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));
-    let landing_series = landing.map_or(vec![], |l| series(linkage, &parts, &l.run.samples));
     let crouch_stop = landing
         .and_then(|l| l.crouch_impact.as_ref())
         .and_then(|imp| stop_loads(linkage, &parts, imp, stop_stiffness_nm_per_rad));

@@ -213,28 +213,35 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
     }
     let mut worst: Vec<Option<PartStrength>> = Vec::new();
     let mut names: Vec<String> = Vec::new();
-    // Parts first (in the layout's order), then the pins: reserve their rows.
-    for p in parts.parts.iter().filter(|p| !p.is_body()) {
-        slot(&p.name, &mut names, &mut worst);
-    }
-    for pin in &PINS {
-        slot(&format!("{} pin", pin.name()), &mut names, &mut worst);
-    }
+    // The rows, parts first (in the layout's order, the body left out), then the pins;
+    // and every hole's name, once: the loop below offers each part tens of loads at each
+    // of thousands of instants.
+    let part_slot: Vec<Option<usize>> =
+        parts.parts.iter().map(|p| (!p.is_body()).then(|| slot(&p.name, &mut names, &mut worst))).collect();
+    let pin_names: Vec<String> = PINS.iter().map(|pin| format!("{} pin", pin.name())).collect();
+    let pin_slot: Vec<usize> = pin_names.iter().map(|n| slot(n, &mut names, &mut worst)).collect();
+    let holes: Vec<String> = PINS.iter().map(|pin| pin.name()).collect();
+    // The segment each rigid's horns are fixed to (its index in the layout).
+    let segment_of: Vec<Option<usize>> = parts
+        .parts
+        .iter()
+        .map(|p| parts.parts.iter().position(|s| s.kind == PartKind::Segment && s.rigid == p.rigid))
+        .collect();
     let pin_shear = pin_shear_n(f.pin_material.shear_pa, d);
     let (bear, net) = (bearing_n(props.bearing_pa, d, t), net_tension_n(props.strength_pa, w_m, hole, t));
     for ins in &instants {
         let at = |a: Anchor| -> Option<Vector2<f64>> { pin_index(a).map(|i| ins.w.pin_at_m[i]) };
-        let mut offer = |name: &str, mode: Mode, where_: Option<String>, load: f64, cap: f64| {
+        // A load on row `i` (named `name`), kept when it is the row's worst so far.
+        let mut offer = |i: usize, name: &str, mode: Mode, where_: Option<&str>, load: f64, cap: f64| {
             if !(load > 1e-9) || !cap.is_finite() {
                 return;
             }
-            let i = slot(name, &mut names, &mut worst);
             let factor = cap / load;
             if worst[i].as_ref().is_none_or(|w| factor < w.factor) {
                 worst[i] = Some(PartStrength {
                     part: name.to_string(),
                     mode,
-                    at: where_,
+                    at: where_.map(str::to_string),
                     load_n: load,
                     capacity_n: cap,
                     factor,
@@ -244,8 +251,8 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
             }
         };
         // Pins.
-        for (i, pin) in PINS.iter().enumerate() {
-            offer(&format!("{} pin", pin.name()), Mode::PinShear, None, ins.w.pins[i].norm(), pin_shear);
+        for i in 0..PINS.len() {
+            offer(pin_slot[i], &pin_names[i], Mode::PinShear, None, ins.w.pins[i].norm(), pin_shear);
         }
         // The coupler force each horn carries, on the horn, at its horn pin.
         let horn_force =
@@ -259,7 +266,8 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                     Some((Anchor::PinB(fb), on_body(i, spec.output_body, ins.w)?))
                 }
             };
-        for p in &parts.parts {
+        for (k, p) in parts.parts.iter().enumerate() {
+            let Some(row) = part_slot[k] else { continue };
             match p.kind {
                 PartKind::Body => {}
                 PartKind::Coupler(fb) => {
@@ -270,9 +278,8 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                         continue;
                     };
                     for (i, fv) in [(ia, fa), (ib, fbv)] {
-                        let hn = PINS[i].name();
-                        offer(&p.name, Mode::Bearing, Some(hn.clone()), fv.norm(), bear);
-                        offer(&p.name, Mode::NetTension, Some(hn), fv.norm(), net);
+                        offer(row, &p.name, Mode::Bearing, Some(&holes[i]), fv.norm(), bear);
+                        offer(row, &p.name, Mode::NetTension, Some(&holes[i]), fv.norm(), net);
                     }
                     if let (Some(a), Some(b)) = (at(Anchor::PinA(fb)), at(Anchor::PinB(fb))) {
                         let l = (b - a).norm();
@@ -280,6 +287,7 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                             let u = (b - a) / l;
                             let c = (fa.dot(&u)).max(-fbv.dot(&u));
                             offer(
+                                row,
                                 &p.name,
                                 Mode::Buckling,
                                 None,
@@ -295,24 +303,25 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                     let spec = fb.spec();
                     let pivot = Anchor::joint(if input { spec.input } else { spec.output });
                     let (Some(root), Some(tip)) = (at(pivot), at(pin_a)) else { continue };
-                    let hn = pin_a.hole_name().unwrap_or_default();
-                    let root_name = pivot.hole_name().unwrap_or_default();
+                    // Both are pins (`at` found them), so their names are the pins'.
+                    let (Some(ih), Some(ir)) = (pin_index(pin_a), pin_index(pivot)) else { continue };
+                    let (hn, root_name) = (holes[ih].as_str(), holes[ir].as_str());
                     // The horn takes the coupler's force at its pin and passes it to its root.
-                    offer(&p.name, Mode::Bearing, Some(hn.clone()), fv.norm(), bear);
-                    offer(&p.name, Mode::NetTension, Some(hn), fv.norm(), net);
-                    offer(&p.name, Mode::Bearing, Some(root_name.clone()), fv.norm(), bear);
-                    offer(&p.name, Mode::NetTension, Some(root_name.clone()), fv.norm(), net);
+                    offer(row, &p.name, Mode::Bearing, Some(hn), fv.norm(), bear);
+                    offer(row, &p.name, Mode::NetTension, Some(hn), fv.norm(), net);
+                    offer(row, &p.name, Mode::Bearing, Some(root_name), fv.norm(), bear);
+                    offer(row, &p.name, Mode::NetTension, Some(root_name), fv.norm(), net);
                     let l = (tip - root).norm();
                     if l > 0.0 {
                         let u = (tip - root) / l;
                         let across = (u.x * fv.y - u.y * fv.x).abs();
                         let cap = bending_tip_force_n(props.strength_pa, w_m, t, l);
-                        offer(&p.name, Mode::Bending, Some(root_name.clone()), across, cap);
+                        offer(row, &p.name, Mode::Bending, Some(root_name), across, cap);
                         // The segment the horn is fixed to carries its root moment there.
-                        if let Some(seg) =
-                            parts.parts.iter().find(|s| s.kind == PartKind::Segment && s.rigid == p.rigid)
+                        if let Some(j) = segment_of[k]
+                            && let Some(seg_row) = part_slot[j]
                         {
-                            offer(&seg.name, Mode::Bending, Some(root_name), across, cap);
+                            offer(seg_row, &parts.parts[j].name, Mode::Bending, Some(root_name), across, cap);
                         }
                     }
                 }
@@ -338,9 +347,8 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                                 }
                             }
                         }
-                        let hn = PINS[i].name();
-                        offer(&p.name, Mode::Bearing, Some(hn.clone()), ins.w.pins[i].norm(), bear);
-                        offer(&p.name, Mode::NetTension, Some(hn), fv.norm(), net);
+                        offer(row, &p.name, Mode::Bearing, Some(&holes[i]), ins.w.pins[i].norm(), bear);
+                        offer(row, &p.name, Mode::NetTension, Some(&holes[i]), fv.norm(), net);
                         ends.push((a, fv));
                     }
                     if let [(a0, f0), (a1, f1)] = ends[..]
@@ -351,6 +359,7 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
                             let u = (p1 - p0) / l;
                             let c = f0.dot(&u).min(-f1.dot(&u));
                             offer(
+                                row,
                                 &p.name,
                                 Mode::Buckling,
                                 None,
