@@ -283,6 +283,10 @@ struct Solver<'a> {
     /// that cannot be completed, sooner than the checks alone would, and finds the same
     /// stack in fewer nodes. Off only to test that it does.
     look_ahead: bool,
+    /// Whether a branch ends once even its fewest plates cannot beat the best stack so
+    /// far ([`Solver::plates_at_least`]), not only the plates it has: the same stack (no
+    /// completion of a branch it ends is better), in fewer nodes. Off only to test that.
+    bound: bool,
     /// The parts whose layer is fixed relative to the body bracket's bar.
     fixed_bits: u128,
 }
@@ -311,6 +315,14 @@ impl Solver<'_> {
 
     fn plate_count(&self) -> usize {
         (0..self.rigids.len()).map(|r| self.layers_of(r).count_ones() as usize).sum()
+    }
+
+    /// The fewest plates any completion of the parts set so far has: their plates, and
+    /// one more for each body none of whose parts is set yet (every part takes a layer,
+    /// so each such body brings a plate; spacers only add).
+    fn plates_at_least(&self) -> usize {
+        let unstarted = self.parts_of.iter().filter(|&&m| m != 0 && m & self.set == 0).count();
+        self.plate_count() + unstarted
     }
 
     /// Whether part `i`, just set, keeps its layer clear of the other bodies there.
@@ -418,7 +430,8 @@ impl Solver<'_> {
         if self.nodes > NODE_BUDGET {
             return;
         }
-        if self.best.as_ref().is_some_and(|(b, _)| self.plate_count() >= *b) {
+        let least = if self.bound { self.plates_at_least() } else { self.plate_count() };
+        if self.best.as_ref().is_some_and(|(b, _)| least >= *b) {
             return;
         }
         if k == self.order.len() {
@@ -540,15 +553,16 @@ impl Solver<'_> {
 /// (`[linkage.<fourbar>] layer`) and the room the fixing holes need; the layers of
 /// [`Parts`] are the fallback.
 pub fn solve(design: &Design, parts: &Parts, conflict: &dyn Fn(usize, usize) -> bool) -> Stack {
-    solve_with(design, parts, conflict, true)
+    solve_with(design, parts, conflict, true, true)
 }
 
-/// [`solve`], with the search's look-ahead on or off.
+/// [`solve`], with the search's look-ahead and its bound on the plates on or off.
 fn solve_with(
     design: &Design,
     parts: &Parts,
     conflict: &dyn Fn(usize, usize) -> bool,
     look_ahead: bool,
+    bound: bool,
 ) -> Stack {
     let coupler_layers = design.linkage.layers_given;
     let rigids = rigids(parts);
@@ -654,6 +668,7 @@ fn solve_with(
         blocked: [0; MAX_LAYERS],
         set: 0,
         look_ahead,
+        bound,
         fixed_bits,
     };
     for span in 1..=MAX_LAYERS as i64 {
@@ -790,12 +805,14 @@ mod tests {
     }
 
     #[test]
-    fn the_look_ahead_finds_the_stack_the_plain_search_finds() {
-        // The look-ahead only prunes branches no stack completes, so on any clash
-        // relation it gives the stack of the plain depth-first search (the checks alone,
-        // every rule checked again on the complete assignment): 24 random relations on
-        // the rook's 14 parts and 10 spacers, from sparse (a stack of 3 layers) to dense
-        // (none within 9 layers), each solved both ways.
+    fn the_look_ahead_and_the_bound_find_the_stack_the_plain_search_finds() {
+        // The look-ahead only prunes branches no stack completes, and the bound only
+        // branches no better stack completes, so on any clash relation they give the
+        // stack of the plain depth-first search (the checks alone, every rule checked
+        // again on the complete assignment, a branch ended only by the plates it has):
+        // 24 random relations on the rook's 14 parts and 10 spacers, from sparse (a stack
+        // of 3 layers) to dense (none within 9 layers), each solved with both, with the
+        // look-ahead alone, and plain.
         let (design, parts) = rook();
         let n = parts.parts.len() + pin_anchors(&parts).len();
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
@@ -818,9 +835,11 @@ mod tests {
                 }
             }
             let conflict = |i: usize, j: usize| pairs[i * n + j];
-            let with = solve_with(&design, &parts, &conflict, true);
-            let plain = solve_with(&design, &parts, &conflict, false);
+            let with = solve_with(&design, &parts, &conflict, true, true);
+            let ahead = solve_with(&design, &parts, &conflict, true, false);
+            let plain = solve_with(&design, &parts, &conflict, false, false);
             assert_eq!(with, plain, "case {case} (density {density})");
+            assert_eq!(ahead, plain, "case {case} (density {density}), the look-ahead alone");
             if with.solved { solved += 1 } else { unsolved += 1 }
         }
         // Both kinds of case are among them.
