@@ -26,7 +26,9 @@
 //! The depth-first search looks ahead (forward checking on bit masks): a branch ends once
 //! a part left has no layer that the parts set leave it, or the last part of a pin has no
 //! layer in which the pin's rule holds. That cuts only branches no stack completes, so
-//! the stack is the plain search's, in far fewer nodes where there is none.
+//! the stack is the plain search's, in far fewer nodes where there is none. Once it has
+//! a stack, a branch also ends when its fewest plates (`Solver::plates_at_least`)
+//! cannot beat it: that cuts only branches no better stack completes.
 //!
 //! Entry points: [`solve`], [`Stack`].
 
