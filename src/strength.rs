@@ -218,9 +218,9 @@ pub fn check(design: &Design, linkage: &LegLinkage, loads: &PinLoads) -> Option<
     // of thousands of instants.
     let part_slot: Vec<Option<usize>> =
         parts.parts.iter().map(|p| (!p.is_body()).then(|| slot(&p.name, &mut names, &mut worst))).collect();
-    let pin_names: Vec<String> = PINS.iter().map(|pin| format!("{} pin", pin.name())).collect();
-    let pin_slot: Vec<usize> = pin_names.iter().map(|n| slot(n, &mut names, &mut worst)).collect();
     let holes: Vec<String> = PINS.iter().map(|pin| pin.name()).collect();
+    let pin_names: Vec<String> = holes.iter().map(|h| format!("{h} pin")).collect();
+    let pin_slot: Vec<usize> = pin_names.iter().map(|n| slot(n, &mut names, &mut worst)).collect();
     // The segment each rigid's horns are fixed to (its index in the layout).
     let segment_of: Vec<Option<usize>> = parts
         .parts
