@@ -35,7 +35,11 @@ use crate::kinematics::LegLinkage;
 use crate::kinematics::{Anchor, CHAIN, CHAIN_JOINTS, FOURBARS, FourBarName, Rigid, WorldPose};
 use crate::parts::Parts;
 use crate::takeoff::G_MPS2;
-use nalgebra::{DMatrix, DVector, Vector2};
+use nalgebra::Vector2;
+
+/// The unknowns of an instant's system, one for each body's force and moment balance:
+/// each pin's force, the ground's wrench and the hip torque.
+const UNKNOWNS: usize = 3 * BODIES.len();
 
 /// The rigid bodies, in the order of the equations.
 pub const BODIES: [Rigid; 8] = [
@@ -211,9 +215,10 @@ impl Kinematics {
     /// the toe frame's origin, world frame).
     fn system(&self, q: &[f64; 4], load: impl Fn(&PartKin) -> (Vector2<f64>, f64)) -> Option<Wrenches> {
         let beta = q[3];
-        let n = 3 * BODIES.len();
-        let mut k = DMatrix::<f64>::zeros(n, n);
-        let mut rhs = DVector::<f64>::zeros(n);
+        // On the stack, solved by `numeric::lu_solve`: nalgebra's LU to the bit, without
+        // a heap matrix per instant (thousands of instants a run).
+        let mut k = [[0.0; UNKNOWNS]; UNKNOWNS];
+        let mut rhs = [0.0; UNKNOWNS];
         for p in &self.parts {
             let (f, m) = load(p);
             rhs[3 * p.body] += f.x;
@@ -224,26 +229,26 @@ impl Kinematics {
         for (i, pin) in PINS.iter().enumerate() {
             let at = rot(beta, self.pins[i]);
             for (body, sign) in [(body_index(pin.first), 1.0), (body_index(pin.second), -1.0)] {
-                k[(3 * body, 2 * i)] += sign;
-                k[(3 * body + 1, 2 * i + 1)] += sign;
+                k[3 * body][2 * i] += sign;
+                k[3 * body + 1][2 * i + 1] += sign;
                 // Moment of (fx, fz) at `at`: at.x fz − at.y fx.
-                k[(3 * body + 2, 2 * i)] += -sign * at.y;
-                k[(3 * body + 2, 2 * i + 1)] += sign * at.x;
+                k[3 * body + 2][2 * i] += -sign * at.y;
+                k[3 * body + 2][2 * i + 1] += sign * at.x;
             }
         }
         // The ground's wrench on the toe.
         let toe = body_index(Rigid::Toe);
-        k[(3 * toe, 20)] = 1.0;
-        k[(3 * toe + 1, 21)] = 1.0;
-        k[(3 * toe + 2, 22)] = 1.0;
+        k[3 * toe][20] = 1.0;
+        k[3 * toe + 1][21] = 1.0;
+        k[3 * toe + 2][22] = 1.0;
         // The hip torque: τ on the thigh, −τ on the body; τ = Q_θ / hip_rate.
         if self.hip_rate.abs() < 1e-9 {
             return None;
         }
         let (thigh, body) = (body_index(Rigid::Thigh), body_index(Rigid::Body));
-        k[(3 * thigh + 2, 23)] = 1.0 / self.hip_rate;
-        k[(3 * body + 2, 23)] = -1.0 / self.hip_rate;
-        let x = k.lu().solve(&rhs)?;
+        k[3 * thigh + 2][23] = 1.0 / self.hip_rate;
+        k[3 * body + 2][23] = -1.0 / self.hip_rate;
+        let x = crate::numeric::lu_solve(k, rhs)?;
         if !x.iter().all(|v| v.is_finite()) {
             return None;
         }

@@ -338,7 +338,8 @@ mod tests {
     #[test]
     fn lu_solve_is_nalgebras_lu_to_the_bit() {
         // The independent construction: nalgebra's own LU and solve on a heap matrix, over
-        // 400 systems of 1 to 8 unknowns (a contact solve takes 4 to 8), with entries of
+        // 450 systems of 1 to 8 and of 24 unknowns (a contact solve takes 4 to 8, the pins'
+        // loads of an instant 24: `loads`), with entries of
         // mixed scale, a zero block on the diagonal (a constraint system's, which needs
         // pivoting), ties of magnitude, and a repeated row: `None` in both where the
         // elimination leaves an exact zero pivot, the same answer where rounding leaves a
@@ -389,7 +390,8 @@ mod tests {
             + check::<5>(&mut seed)
             + check::<6>(&mut seed)
             + check::<7>(&mut seed)
-            + check::<8>(&mut seed);
+            + check::<8>(&mut seed)
+            + check::<24>(&mut seed);
         // The repeated row leaves an exact zero pivot at 2, 3, 4, 5 and 8 unknowns.
         assert!(singular >= 5, "{singular} singular systems: the `None` answer is not tested");
     }
