@@ -10,8 +10,10 @@
 //! Both postures are then exact: B₂ = rotate B₁ about O_out by Δψ is at distance c from A₂.
 //!
 //! The free choices (a, φ₁, t) are searched ([`synthesise`]): a coarse grid, then
-//! Nelder–Mead from the best starts, then a polish with more samples (sequential linear
-//! programming on the minimax, then a small Nelder–Mead simplex). The objective
+//! Nelder–Mead from the best starts, then a polish with more samples of the best that
+//! meet every rule (sequential linear programming on the minimax, then a small
+//! Nelder–Mead simplex; a polished point past a rule its start met is drawn back to the
+//! last point that meets them). The objective
 //! is the worst structural error |ψ(φ) − ψ_ideal(φ)| over the stroke, ψ_ideal linear in φ;
 //! the constraints (assembly over the whole stroke, no branch defect, transmission angle,
 //! makeable link lengths, and any extra check such as interference) enter as an exact
@@ -878,6 +880,15 @@ struct Search<'a> {
     step: [f64; 3],
 }
 
+/// The bisection steps that draw a polished point back to the rules
+/// ([`Search::drawn_back`]): to 2⁻³⁰ of the way the polish went.
+const RESTORE_STEPS: usize = 30;
+
+/// The point a fraction `f` of the way from `x` to `y`.
+fn lerp3(x: &[f64; 3], y: &[f64; 3], f: f64) -> [f64; 3] {
+    std::array::from_fn(|i| x[i] + f * (y[i] - x[i]))
+}
+
 /// A choice from the search's coordinates (a, φ₁, t).
 fn at(x: &[f64; 3]) -> Choice {
     Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }
@@ -971,9 +982,21 @@ impl<'a> Search<'a> {
         evaluations += runs.iter().map(|r| r.1).sum::<usize>();
         let mut coarse: Vec<(f64, Choice)> = runs.into_iter().map(|r| r.0).collect();
         coarse.sort_by(|x, y| x.0.total_cmp(&y.0));
-        // Stage 3: polish the best few with more samples.
-        let polished: Vec<((f64, Choice), usize)> =
-            coarse.par_iter().take(settings.polished).map(|(_, ch)| self.polish(ch)).collect();
+        // Stage 3: polish the best few with more samples: the best that meet every rule
+        // (the final choice takes no other, and a polish keeps to the rules only from a
+        // start that meets them), or the best few when none does.
+        let meeting: Vec<&Choice> = coarse
+            .iter()
+            .filter(|(_, ch)| self.meets_every_rule(&[ch.a_m, ch.phi1_rad, ch.t_m]))
+            .take(settings.polished)
+            .map(|(_, ch)| ch)
+            .collect();
+        let to_polish: Vec<&Choice> = if meeting.is_empty() {
+            coarse.iter().take(settings.polished).map(|(_, ch)| ch).collect()
+        } else {
+            meeting
+        };
+        let polished: Vec<((f64, Choice), usize)> = to_polish.par_iter().map(|ch| self.polish(ch)).collect();
         evaluations += polished.iter().map(|r| r.1).sum::<usize>();
         let mut refined: Vec<(f64, Choice)> = polished.into_iter().map(|r| r.0).collect();
         refined.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -992,10 +1015,30 @@ impl<'a> Search<'a> {
     /// The polish of one local optimum `ch` at the fine samples: sequential linear
     /// programming on the minimax problem ([`Search::polish_linear`]), then Nelder–Mead
     /// from its point with a simplex of each of the settings' `polish_scales` of the
-    /// grid's step. Returns (cost, choice) and the evaluations spent.
+    /// grid's step ([`Search::polish_penalised`]), the point drawn back to the rules
+    /// where it ends past one `ch` meets ([`Search::drawn_back`]). Returns (cost,
+    /// choice) and the evaluations spent.
     fn polish(&self, ch: &Choice) -> ((f64, Choice), usize) {
-        let mut g = |x: &[f64; 3], above: f64| self.cost(&at(x), self.settings.fine_samples, false, above);
         let x0 = [ch.a_m, ch.phi1_rad, ch.t_m];
+        let (mut x, mut v, mut evals) = self.polish_penalised(&x0);
+        // The polish minimises the penalised cost, whose optimum can lie a hair past a
+        // limit or into the clearance (where the penalty's weight is below the constraint's
+        // price), and the final choice takes only a point that meets every rule: from a
+        // start that meets them, the polished point is drawn back along the way it came to
+        // the last point that does.
+        if let Some(back) = self.drawn_back(&x0, &x) {
+            x = back;
+            v = self.cost(&at(&x), self.settings.fine_samples, false, f64::INFINITY);
+            evals += RESTORE_STEPS + 1;
+        }
+        ((v, at(&x)), evals)
+    }
+
+    /// [`Search::polish`] of the penalised cost alone, from `x0`: (point, cost,
+    /// evaluations).
+    fn polish_penalised(&self, x0: &[f64; 3]) -> ([f64; 3], f64, usize) {
+        let mut g = |x: &[f64; 3], above: f64| self.cost(&at(x), self.settings.fine_samples, false, above);
+        let x0 = *x0;
         let f0 = g(&x0, f64::INFINITY);
         let (mut x, mut v, mut evals) = self.polish_linear(x0, f0, &mut g);
         evals += 1;
@@ -1011,7 +1054,34 @@ impl<'a> Search<'a> {
                 v = vn;
             }
         }
-        ((v, at(&x)), evals)
+        (x, v, evals)
+    }
+
+    /// A polished point `x` that breaks a rule its start `x0` meets, drawn back along the
+    /// line from `x0` to the last point that meets every rule (bisection, to 2⁻³⁰ of the
+    /// way); `None` when `x` meets them, or `x0` does not.
+    fn drawn_back(&self, x0: &[f64; 3], x: &[f64; 3]) -> Option<[f64; 3]> {
+        if self.meets_every_rule(x) || !self.meets_every_rule(x0) {
+            return None;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..RESTORE_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if self.meets_every_rule(&lerp3(x0, x, mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(lerp3(x0, x, lo))
+    }
+
+    /// Whether the four-bar at `x` meets every limit and the extra check, as the final
+    /// choice asks ([`Search::finish`]).
+    fn meets_every_rule(&self, x: &[f64; 3]) -> bool {
+        construct(self.task, &at(x)).is_some_and(|s| {
+            violation(&s, self.limits) == Some(0.0) && (self.extra)(&s, f64::INFINITY) == 0.0
+        })
     }
 
     /// The legs (sin, cos) of the errors the fine cost takes the largest |·| of, into
@@ -1414,6 +1484,72 @@ mod tests {
         let (factor, plus) = ALTERNATIVES_WITHIN;
         let alts = alternatives.iter().map(|a| a.0).filter(|e| *e <= rank * factor + plus).collect();
         Some((best, err, feasible, alts))
+    }
+
+    #[test]
+    fn a_polished_point_past_a_rule_is_drawn_back_to_the_rules() {
+        // From grid cells that meet every rule (μ's bound and the link lengths, and an
+        // extra check of a smooth clearance: the coupler at least 0.9 d), the polish of the
+        // penalised cost can end a hair past one, where the penalty's weight is below the
+        // constraint's price. Drawn back, the point meets every rule and lies on the way
+        // from its start; the polish the search uses ends where the rules are met. The
+        // cases drawn back are counted: 5 of 92 when measured; at least 3, or this would
+        // hardly test anything.
+        let tasks = [
+            rook_knee(),
+            Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() },
+            Task { d_m: 0.102, dphi_rad: -81.25f64.to_radians(), dpsi_rad: -125f64.to_radians() },
+        ];
+        let settings = SearchSettings::default();
+        let (mut starts, mut drawn) = (0, 0);
+        for task in &tasks {
+            for mu_deg in [40.0, 45.0, 50.0] {
+                let limits = Limits {
+                    min_link_m: 9e-3,
+                    max_link_m: 1.5 * task.d_m,
+                    min_transmission_rad: f64::to_radians(mu_deg),
+                };
+                for extra_on in [false, true] {
+                    let d = task.d_m;
+                    let extra = move |s: &Synthesised, _stop: f64| {
+                        if extra_on { (0.9 * d - s.fourbar.c_m).max(0.0) / d } else { 0.0 }
+                    };
+                    let search = Search::new(task, &limits, &settings, &extra, None).unwrap();
+                    let coords = |ch: &Choice| [ch.a_m, ch.phi1_rad, ch.t_m];
+                    let mut cells: Vec<(f64, Choice)> = grid_choices(task, &limits, settings.grid)
+                        .into_iter()
+                        .filter(|ch| search.meets_every_rule(&coords(ch)))
+                        .map(|ch| (search.cost(&ch, settings.coarse_samples, false, f64::INFINITY), ch))
+                        .collect();
+                    cells.sort_by(|x, y| x.0.total_cmp(&y.0));
+                    for (_, ch) in cells.iter().take(12) {
+                        starts += 1;
+                        let x0 = coords(ch);
+                        let (x, _, _) = search.polish_penalised(&x0);
+                        if let Some(back) = search.drawn_back(&x0, &x) {
+                            drawn += 1;
+                            assert!(search.meets_every_rule(&back), "{back:?} from {x0:?}");
+                            // On the line from the start to the polished point, short of it.
+                            let f = (0..3)
+                                .map(|i| (back[i] - x0[i]) / (x[i] - x0[i]))
+                                .find(|f| f.is_finite())
+                                .unwrap();
+                            assert!((0.0..1.0).contains(&f), "{f}");
+                            for i in 0..3 {
+                                assert!(
+                                    (x0[i] + f * (x[i] - x0[i]) - back[i]).abs()
+                                        <= 1e-9 * x0[i].abs().max(1e-3)
+                                );
+                            }
+                        }
+                        let ((_, polished), _) = search.polish(ch);
+                        assert!(search.meets_every_rule(&coords(&polished)), "{polished:?} from {ch:?}");
+                    }
+                }
+            }
+        }
+        println!("{drawn} of {starts} polishes drawn back to the rules");
+        assert!(drawn >= 3 && starts >= 80, "{drawn} of {starts}");
     }
 
     #[test]

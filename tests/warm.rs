@@ -81,14 +81,14 @@ fn warm_sweeps_of_the_bounds_are_monotonic_and_never_worse_than_alone() {
 #[test]
 fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     // The rook at min_transmission 45° alone, each four-bar's own best (`paired =
-    // false`): 8.501° at max_link 1.2, 5.599° at 1.8, measured. The knee's and the ankle's
-    // four-bar errors add in the ankle joint at both: each four-bar's own error is
-    // 4.2551° at 1.2, and whether its mirror optimum cancels the knee's is luck. (The
-    // figures that opened this work, 4.255° at 1.2, were the same four-bars' errors
-    // cancelling; the polish by linear programming finds the ankle's other optimum,
-    // 7·10⁻⁷° lower on its own. Alone, the sweep is now monotonic by itself (8.501,
-    // 6.747, 5.599, 4.787, 4.182, 3.713, 3.339°): what the warm rounds must repair on the
-    // bounds is held by the grid test above.)
+    // false`): 4.2551° at max_link 1.2, 6.747° at 1.5, 5.599° at 1.8, measured. The knee's
+    // and the ankle's four-bars each have mirror optima of one error (4.2551208° at 1.2),
+    // and which of them ranks first is luck: their errors cancel in the ankle joint (at
+    // 1.2 now, the knee's optimum with φ₁ = −156.8°: the ankle joint 0.356°) or add (at 1.5
+    // and 1.8; at 1.2 too before the polish kept to the rules from a start that meets
+    // them, when the knee's other optimum, φ₁ = 46.8°, ranked first and the ankle joint
+    // took 8.501°). The sweep alone: 4.255, 6.747, 5.599, 4.787, 4.182, 3.713, 3.339°,
+    // which the warm rounds must repair.
     let text = ROOK.replace("min_transmission = 40", "min_transmission = 45").replacen(
         "[linkage]",
         "[linkage]\npaired = false",
@@ -97,7 +97,10 @@ fn the_rook_at_45_degrees_no_longer_gets_worse_with_more_room() {
     let vary = ["linkage.max_link=1.2:3:7"];
     let alone = sweep(&text, &vary, Execution::default());
     let a: Vec<f64> = alone.iter().map(worst_deg).collect();
-    assert!((a[0] - 8.501).abs() < 5e-4 && (a[2] - 5.599).abs() < 5e-4, "{a:?}");
+    assert!(
+        (a[0] - 4.2551).abs() < 5e-4 && (a[1] - 6.747).abs() < 5e-4 && (a[2] - 5.599).abs() < 5e-4,
+        "{a:?}"
+    );
     let warm = sweep(&text, &vary, WARM);
     assert_never_worse("rook μ 45", &alone, &warm);
     let w: Vec<f64> = warm.iter().map(worst_deg).collect();
