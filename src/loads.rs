@@ -37,8 +37,8 @@ use crate::parts::Parts;
 use crate::takeoff::G_MPS2;
 use nalgebra::Vector2;
 
-/// The unknowns of an instant's system, one for each body's force and moment balance:
-/// each pin's force, the ground's wrench and the hip torque.
+/// The size of an instant's system: as many unknowns (each pin's force, the ground's
+/// wrench and the hip torque) as equations (each body's force and moment balance).
 const UNKNOWNS: usize = 3 * BODIES.len();
 
 /// The rigid bodies, in the order of the equations.

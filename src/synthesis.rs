@@ -894,6 +894,11 @@ fn at(x: &[f64; 3]) -> Choice {
     Choice { a_m: x[0], phi1_rad: x[1], t_m: x[2] }
 }
 
+/// The search's coordinates (a, φ₁, t) of a choice: [`at`]'s inverse.
+fn coords(ch: &Choice) -> [f64; 3] {
+    [ch.a_m, ch.phi1_rad, ch.t_m]
+}
+
 impl<'a> Search<'a> {
     /// The search of a task, or `None` when the task cannot be searched (a ground
     /// segment of no length, or an input turn that is zero or not finite).
@@ -954,10 +959,8 @@ impl<'a> Search<'a> {
         // (the same bits as a serial run). After `merge_after` evaluations, a run that has
         // come into a better run's basin stops (the two would polish to one optimum).
         let coarse_cost = |x: &[f64; 3], above: f64| self.cost(&at(x), settings.coarse_samples, true, above);
-        let mut walks: Vec<NelderMead<3>> = starts
-            .par_iter()
-            .map(|st| NelderMead::new(&mut { coarse_cost }, [st.a_m, st.phi1_rad, st.t_m], step))
-            .collect();
+        let mut walks: Vec<NelderMead<3>> =
+            starts.par_iter().map(|st| NelderMead::new(&mut { coarse_cost }, coords(st), step)).collect();
         let mut going = vec![true; walks.len()];
         let checkpoint = Some(settings.merge_after).filter(|&n| n < settings.coarse_evals);
         for budget in checkpoint.into_iter().chain([settings.coarse_evals]) {
@@ -987,7 +990,7 @@ impl<'a> Search<'a> {
         // start that meets them), or the best few when none does.
         let meeting: Vec<&Choice> = coarse
             .iter()
-            .filter(|(_, ch)| self.meets_every_rule(&[ch.a_m, ch.phi1_rad, ch.t_m]))
+            .filter(|(_, ch)| self.meets_every_rule(&coords(ch)))
             .take(settings.polished)
             .map(|(_, ch)| ch)
             .collect();
@@ -1019,7 +1022,7 @@ impl<'a> Search<'a> {
     /// where it ends past one `ch` meets ([`Search::drawn_back`]). Returns (cost,
     /// choice) and the evaluations spent.
     fn polish(&self, ch: &Choice) -> ((f64, Choice), usize) {
-        let x0 = [ch.a_m, ch.phi1_rad, ch.t_m];
+        let x0 = coords(ch);
         let (mut x, mut v, mut evals) = self.polish_penalised(&x0);
         // The polish minimises the penalised cost, whose optimum can lie a hair past a
         // limit or into the clearance (where the penalty's weight is below the constraint's
@@ -1028,7 +1031,7 @@ impl<'a> Search<'a> {
         // the last point that does.
         if let Some(back) = self.drawn_back(&x0, &x) {
             x = back;
-            v = self.cost(&at(&x), self.settings.fine_samples, false, f64::INFINITY);
+            v = self.fine_cost(&x, f64::INFINITY);
             evals += RESTORE_STEPS + 1;
         }
         ((v, at(&x)), evals)
@@ -1037,7 +1040,7 @@ impl<'a> Search<'a> {
     /// [`Search::polish`] of the penalised cost alone, from `x0`: (point, cost,
     /// evaluations).
     fn polish_penalised(&self, x0: &[f64; 3]) -> ([f64; 3], f64, usize) {
-        let mut g = |x: &[f64; 3], above: f64| self.cost(&at(x), self.settings.fine_samples, false, above);
+        let mut g = |x: &[f64; 3], above: f64| self.fine_cost(x, above);
         let x0 = *x0;
         let f0 = g(&x0, f64::INFINITY);
         let (mut x, mut v, mut evals) = self.polish_linear(x0, f0, &mut g);
@@ -1076,12 +1079,21 @@ impl<'a> Search<'a> {
         Some(lerp3(x0, x, lo))
     }
 
+    /// The polish's cost at `x`: the fine samples, unsmoothed, asked up to `above`.
+    fn fine_cost(&self, x: &[f64; 3], above: f64) -> f64 {
+        self.cost(&at(x), self.settings.fine_samples, false, above)
+    }
+
     /// Whether the four-bar at `x` meets every limit and the extra check, as the final
     /// choice asks ([`Search::finish`]).
     fn meets_every_rule(&self, x: &[f64; 3]) -> bool {
-        construct(self.task, &at(x)).is_some_and(|s| {
-            violation(&s, self.limits) == Some(0.0) && (self.extra)(&s, f64::INFINITY) == 0.0
-        })
+        construct(self.task, &at(x))
+            .is_some_and(|s| violation(&s, self.limits) == Some(0.0) && self.clear(&s))
+    }
+
+    /// Whether `s` meets the extra check (interference, in a steered search) whole.
+    fn clear(&self, s: &Synthesised) -> bool {
+        (self.extra)(s, f64::INFINITY) == 0.0
     }
 
     /// The legs (sin, cos) of the errors the fine cost takes the largest |·| of, into
@@ -1274,7 +1286,7 @@ impl<'a> Search<'a> {
                 Some((i, s, violation(&s, self.limits) == Some(0.0)))
             })
             .collect();
-        let clear = |s: &Synthesised| (self.extra)(s, f64::INFINITY) == 0.0;
+        let clear = |s: &Synthesised| self.clear(s);
         // (ranking error, own structural error, where), or None past `stop` (or where it
         // does not assemble).
         let score = |s: &Synthesised, stop: f64| -> Option<(f64, f64, f64)> {
@@ -1356,6 +1368,16 @@ impl<'a> Search<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rook's knee, a four-bar of ratio 0.45, and one of negative strokes at ratio
+    /// 1.54: the tasks the search's unit tests range over.
+    fn three_tasks() -> [Task; 3] {
+        [
+            rook_knee(),
+            Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() },
+            Task { d_m: 0.102, dphi_rad: -81.25f64.to_radians(), dpsi_rad: -125f64.to_radians() },
+        ]
+    }
 
     fn rook_knee() -> Task {
         Task { d_m: 0.053, dphi_rad: 110f64.to_radians(), dpsi_rad: 110f64.to_radians() }
@@ -1495,11 +1517,7 @@ mod tests {
         // from its start; the polish the search uses ends where the rules are met. The
         // cases drawn back are counted: 5 of 92 when measured; at least 3, or this would
         // hardly test anything.
-        let tasks = [
-            rook_knee(),
-            Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() },
-            Task { d_m: 0.102, dphi_rad: -81.25f64.to_radians(), dpsi_rad: -125f64.to_radians() },
-        ];
+        let tasks = three_tasks();
         let settings = SearchSettings::default();
         let (mut starts, mut drawn) = (0, 0);
         for task in &tasks {
@@ -1515,7 +1533,6 @@ mod tests {
                         if extra_on { (0.9 * d - s.fourbar.c_m).max(0.0) / d } else { 0.0 }
                     };
                     let search = Search::new(task, &limits, &settings, &extra, None).unwrap();
-                    let coords = |ch: &Choice| [ch.a_m, ch.phi1_rad, ch.t_m];
                     let mut cells: Vec<(f64, Choice)> = grid_choices(task, &limits, settings.grid)
                         .into_iter()
                         .filter(|ch| search.meets_every_rule(&coords(ch)))
@@ -1558,11 +1575,7 @@ mod tests {
         // alternatives: the knee's ratio of 1 has mirror-image optima of one error), the
         // optima first (a tight bar) and last (the bar of a poor cell); an extra check
         // that fails some; a schedule or none; limits that some or none meet.
-        let tasks = [
-            rook_knee(),
-            Task { d_m: 0.069, dphi_rad: 110f64.to_radians(), dpsi_rad: 50f64.to_radians() },
-            Task { d_m: 0.102, dphi_rad: -81.25f64.to_radians(), dpsi_rad: -125f64.to_radians() },
-        ];
+        let tasks = three_tasks();
         let settings = SearchSettings { final_samples: 400, ..SearchSettings::default() };
         let (mut compared, mut with_alternatives, mut infeasible) = (0, 0, 0);
         for task in &tasks {
