@@ -553,7 +553,8 @@ pub const MAX_KNEE_TRIES: usize = 3;
 pub const MAX_OPTIONS: usize = 3;
 
 /// The share of `max_link` of the tighter design whose legs are candidates too when the
-/// knee four-bar had to be steered clear of the leg (see `candidate_legs`).
+/// knee four-bar had to be steered clear of the leg or the best leg fails (see
+/// `candidate_legs`).
 pub const RUNG: f64 = 0.8;
 
 /// How many of the legs of the candidate sets are checked whole, best tally first,
@@ -957,7 +958,9 @@ type Leg = (Tally, [(Outcome, bool); 3]);
 
 /// The legs of the four-bars' candidate sets that the branch and bound of [`search`]
 /// makes, and the leg of each four-bar's first option (the four-bars' own leg). With
-/// `rung`, when the knee had to be steered clear of the leg, the legs of the design with
+/// `rung`, when the knee had to be steered clear of the leg, or the best leg fails (a
+/// four-bar past a limit or the sampled check, or a joint past `max_error`) where the
+/// four-bars' unconstrained optima make a leg that passes, the legs of the design with
 /// every `max_link` at [`RUNG`] of its own are added: their four-bars meet this design's
 /// bounds too, and keep further in from the leg.
 fn candidate_legs(
@@ -1062,7 +1065,15 @@ fn candidate_legs_from(
         }
     }
     let own = legs.first().cloned();
-    if rung && steered_knee {
+    // A leg that fails here may pass with shorter links, when it is the room that fails
+    // it: a looser bound's longer knee can leave the tmt no room the tighter bound's knee
+    // leaves it (docs/synthesis.md). It is the room when the four-bars' unconstrained
+    // optima (the interference left out) make a leg that passes; where they do not, the
+    // tasks themselves are past the bounds, and shorter links cannot help.
+    let free_leg: Option<Vec<&Outcome>> = free.iter().map(Option::as_ref).collect();
+    let failing = best_tally(&legs).is_some_and(|b| b.bad > 0)
+        && free_leg.is_some_and(|f| Tally::of(design, &f).bad == 0);
+    if rung && (steered_knee || failing) {
         let mut tighter = design.clone();
         for f in &mut tighter.fourbars {
             f.limits.max_link_m = (f.limits.max_link_m * RUNG).max(f.limits.min_link_m);

@@ -8,9 +8,12 @@
 //! This is measured, not guaranteed (the candidate sets are local optima): on four
 //! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
 //! grids are printed, and the steps where a looser bound gives a worse leg counted; at
-//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 4, by 0.69 to 2.23°;
+//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 4, by 0.079 to 1.248°;
 //! each four-bar's own leg, `paired = false`, gives 6 of these 32 worse, by 0.009 to
-//! 2.49°, and none of the rook's 8).
+//! 2.49°, and none of the rook's 8). On no design may a looser bound give a leg with a
+//! joint past `max_error` that the tighter bound's leg keeps within it: a check the
+//! designer saw pass must not fail when the bound is eased (one of these steps once went
+//! from 3.376° to 9.906° against the 4° bound; the rung of docs/synthesis.md mends it).
 
 mod common;
 
@@ -20,8 +23,9 @@ use synth::pipeline::{Options, analyse};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
 
-/// How many steps of the generated designs' grids may give a worse leg (measured: 4; 6 when the bound was set).
-const WORSE_STEPS_AT_MOST: usize = 6;
+/// How many steps of the generated designs' grids may give a worse leg (measured: 4,
+/// where it was 5 before a failing leg tried the rung; 6 when the bound was set).
+const WORSE_STEPS_AT_MOST: usize = 4;
 
 /// The rook with its segments scaled, at a bound, its leg made paired.
 fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> String {
@@ -31,12 +35,14 @@ fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> Stri
     text.replacen("\n[linkage]\n", "\n[linkage]\npaired = true\n", 1)
 }
 
-/// (interference findings, worst joint error °) of a design.
-fn figure(text: &str) -> (usize, f64) {
+/// (interference findings, worst joint error °) of a design, and how many of its joints
+/// are past `max_error`.
+fn figure(text: &str) -> ((usize, f64), usize) {
     let d = Design::from_toml_str(text, "d.toml").unwrap();
     let an = analyse(&d, &Options::default()).unwrap();
     let worst = an.verification.joints.iter().map(|j| j.worst_error_rad).fold(0.0, f64::max);
-    (an.interference.interference.len(), worst.to_degrees())
+    let over = an.verification.joints.iter().filter(|j| j.worst_error_rad > d.linkage.max_error_rad).count();
+    ((an.interference.interference.len(), worst.to_degrees()), over)
 }
 
 #[test]
@@ -47,15 +53,27 @@ fn a_looser_bound_never_gives_a_worse_leg() {
         let scales = ["toe", "foot", "shin", "thigh"].iter().map(|&s| (s, rng.range(0.88, 1.12))).collect();
         designs.push((format!("gen-{k}"), scales));
     }
-    let (mut worse, mut generated_worse) = (Vec::new(), Vec::new());
+    let (mut worse, mut generated_worse, mut failing) = (Vec::new(), Vec::new(), Vec::new());
     for (name, scales) in &designs {
         let grids: [(&str, Vec<(f64, f64)>); 2] = [
             ("max_link", [1.2, 1.5, 1.8, 2.4, 3.0].map(|m| (m, 45.0)).to_vec()),
             ("min_transmission", [50.0, 45.0, 40.0, 35.0, 30.0].map(|t| (1.5, t)).to_vec()),
         ];
         for (key, grid) in grids {
-            let figs: Vec<(usize, f64)> = grid.iter().map(|&(m, t)| figure(&variant(scales, m, t))).collect();
-            println!("{name} along {key}: {figs:?}");
+            let (figs, over): (Vec<(usize, f64)>, Vec<usize>) =
+                grid.iter().map(|&(m, t)| figure(&variant(scales, m, t))).unzip();
+            println!("{name} along {key}: {figs:?}, joints past max_error {over:?}");
+            for (i, w) in over.windows(2).enumerate() {
+                if w[1] > w[0] {
+                    failing.push(format!(
+                        "{name}: {key} {:?} → {:?}: {} → {} joints",
+                        grid[i],
+                        grid[i + 1],
+                        w[0],
+                        w[1]
+                    ));
+                }
+            }
             for (i, w) in figs.windows(2).enumerate() {
                 let (tight, loose) = (w[0], w[1]);
                 if loose.0 > tight.0 || (loose.0 == tight.0 && loose.1 > tight.1 + 1e-9) {
@@ -68,5 +86,6 @@ fn a_looser_bound_never_gives_a_worse_leg() {
     }
     println!("generated designs, steps worse:\n{}", generated_worse.join("\n"));
     assert!(worse.is_empty(), "a looser bound gave the rook a worse leg:\n{}", worse.join("\n"));
+    assert!(failing.is_empty(), "a looser bound gave more joints past max_error:\n{}", failing.join("\n"));
     assert!(generated_worse.len() <= WORSE_STEPS_AT_MOST, "{} steps worse", generated_worse.len());
 }
