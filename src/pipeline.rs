@@ -553,9 +553,16 @@ pub const MAX_KNEE_TRIES: usize = 3;
 pub const MAX_OPTIONS: usize = 3;
 
 /// The share of `max_link` of the tighter design whose legs are candidates too when the
-/// knee four-bar had to be steered clear of the leg or the best leg fails (see
-/// `candidate_legs`).
+/// knee four-bar had to be steered clear of the leg, the best leg fails, or its errors
+/// add (see `candidate_legs`).
 pub const RUNG: f64 = 0.8;
+
+/// A leg whose worst joint error is past this many times its four-bars' largest own
+/// error has their errors adding in its joints, not cancelling (the ankle joint's error
+/// is the knee four-bar's and the ankle four-bar's together): its design tries the
+/// [`RUNG`]. (1.5: between a joint of one four-bar's error and one of two equal errors
+/// added, 2.)
+pub const ADDING: f64 = 1.5;
 
 /// How many of the legs of the candidate sets are checked whole, best tally first,
 /// when the best has an interference the search's sampled check missed.
@@ -958,11 +965,12 @@ type Leg = (Tally, [(Outcome, bool); 3]);
 
 /// The legs of the four-bars' candidate sets that the branch and bound of [`search`]
 /// makes, and the leg of each four-bar's first option (the four-bars' own leg). With
-/// `rung`, when the knee had to be steered clear of the leg, or the best leg fails (a
+/// `rung`, when the knee had to be steered clear of the leg, when the best leg fails (a
 /// four-bar past a limit or the sampled check, or a joint past `max_error`) where the
-/// four-bars' unconstrained optima make a leg that passes, the legs of the design with
-/// every `max_link` at [`RUNG`] of its own are added: their four-bars meet this design's
-/// bounds too, and keep further in from the leg.
+/// four-bars' unconstrained optima make a leg that passes, or when the best leg's
+/// four-bars' errors add in its joints ([`ADDING`]), the legs of the design with every
+/// `max_link` at [`RUNG`] of its own are added: their four-bars meet this design's bounds
+/// too, and keep further in from the leg.
 fn candidate_legs(
     design: &Design,
     opts: &Options,
@@ -1071,9 +1079,16 @@ fn candidate_legs_from(
     // optima (the interference left out) make a leg that passes; where they do not, the
     // tasks themselves are past the bounds, and shorter links cannot help.
     let free_leg: Option<Vec<&Outcome>> = free.iter().map(Option::as_ref).collect();
-    let failing = best_tally(&legs).is_some_and(|b| b.bad > 0)
-        && free_leg.is_some_and(|f| Tally::of(design, &f).bad == 0);
-    if rung && (steered_knee || failing) {
+    let best = legs.iter().min_by(|x, y| x.0.cmp(&y.0));
+    let failing =
+        best.is_some_and(|b| b.0.bad > 0) && free_leg.is_some_and(|f| Tally::of(design, &f).bad == 0);
+    // And where the best leg's four-bars' errors add in its joints: the pairs the
+    // shorter links give can cancel there.
+    let adding = best.is_some_and(|b| {
+        let own = b.1.iter().map(|l| l.0.worst_error_rad).fold(0.0, f64::max);
+        b.0.worst_joint_rad > ADDING * own
+    });
+    if rung && (steered_knee || failing || adding) {
         let mut tighter = design.clone();
         for f in &mut tighter.fourbars {
             f.limits.max_link_m = (f.limits.max_link_m * RUNG).max(f.limits.min_link_m);
