@@ -1058,13 +1058,19 @@ fn candidate_legs_from(
                 t
             }
         };
+        // Whether the tmt four-bar made alone found room: an option within `max_error`.
+        let room = tmt_options.iter().any(|t| t.0.worst_error_rad <= design.linkage.max_error_rad);
         for to in tmt_options {
             let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
             legs.push((leg, [ko.clone(), ao.clone(), to]));
         }
         // The tmt four-bar searched in series too, unless a leg is already as good as the
-        // pair lets any leg be.
-        if !in_series && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+        // pair lets any leg be, or the tmt made alone found no room: the search in series
+        // meets the same knee and leg (the ankle changes only the input it is driven by),
+        // and where the one alone found no tmt within `max_error` clear of them, the one in
+        // series found none either on the 74 designs measured (docs/synthesis.md); on the
+        // rook this leaves out two of its six searches steered clear of the leg.
+        if !in_series && room && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
             let o = make_fourbar(design, tmt_spec, &made, opts, &hips, None, true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
                 let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
