@@ -557,6 +557,11 @@ pub const MAX_OPTIONS: usize = 3;
 /// add (see `candidate_legs`).
 pub const RUNG: f64 = 0.8;
 
+/// The share of `max_link` of a second tighter design whose legs are candidates too when
+/// the best leg fails for want of room (see `candidate_legs`): the longest links that
+/// leave the leg room, between the design's and the [`RUNG`]'s.
+pub const HALF_RUNG: f64 = 0.9;
+
 /// A leg whose worst joint error is past this many times its four-bars' largest own
 /// error has their errors adding in its joints, not cancelling (the ankle joint's error
 /// is the knee four-bar's and the ankle four-bar's together): its design tries the
@@ -1094,10 +1099,17 @@ fn candidate_legs_from(
         let own = b.1.iter().map(|l| l.0.worst_error_rad).fold(0.0, f64::max);
         b.0.worst_joint_rad > ADDING * own
     });
-    if rung && (steered_knee || failing || adding) {
+    // Where the leg fails for want of room, the longest links that leave it some are
+    // wanted: the half rung too.
+    let rungs: &[f64] = match (rung, failing, steered_knee || adding) {
+        (false, _, _) | (true, false, false) => &[],
+        (true, true, _) => &[HALF_RUNG, RUNG],
+        (true, false, true) => &[RUNG],
+    };
+    for &share in rungs {
         let mut tighter = design.clone();
         for f in &mut tighter.fourbars {
-            f.limits.max_link_m = (f.limits.max_link_m * RUNG).max(f.limits.min_link_m);
+            f.limits.max_link_m = (f.limits.max_link_m * share).max(f.limits.min_link_m);
         }
         if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, false, share_tmt) {
             for (_, leg) in more {
