@@ -863,7 +863,7 @@ fn search_paired(
     // The four-bars' first searches, made once: for the candidate legs, and for the leg
     // of `paired = false` an objective's search may start from.
     let searches = first_searches(design, opts, memo, &search_hips(design, opts))?;
-    let (own, mut legs) = candidate_legs_from(design, opts, memo, true, true, searches.clone())?;
+    let (own, mut legs) = candidate_legs_from(design, opts, memo, Rungs::Every, true, searches.clone())?;
     // The legs by tally, each checked whole (its verification and its plate stack's
     // whole-stroke interference check, which the sampled check of the search can miss)
     // until one is clean: at most MAX_CHECKED, then the four-bars' own leg.
@@ -960,6 +960,28 @@ fn search_paired(
     Ok((chosen, refined))
 }
 
+/// Which tighter designs' legs [`candidate_legs`] adds to a design's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rungs {
+    /// None.
+    None,
+    /// The rungs of a leg that fails for want of room only ([`HALF_RUNG`], [`RUNG`]).
+    WhereRoomFails,
+    /// Those, and the [`RUNG`] of a steered knee or of errors that add.
+    Every,
+}
+
+impl Rungs {
+    /// The rungs the tighter design's own search adds: a leg that fails for want of room
+    /// tries shorter links at the rung below too, and no further.
+    fn below(self) -> Rungs {
+        match self {
+            Rungs::Every => Rungs::WhereRoomFails,
+            Rungs::WhereRoomFails | Rungs::None => Rungs::None,
+        }
+    }
+}
+
 /// A knee option and an ankle option of the candidate sets: their tally, the two, and the
 /// knee option's index.
 type Pair = (Tally, [(Outcome, bool); 2], usize);
@@ -980,7 +1002,7 @@ fn candidate_legs(
     design: &Design,
     opts: &Options,
     memo: Option<&FreeSearches>,
-    rung: bool,
+    rung: Rungs,
     share_tmt: bool,
 ) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
     let hips = search_hips(design, opts);
@@ -993,7 +1015,7 @@ fn candidate_legs_from(
     design: &Design,
     opts: &Options,
     memo: Option<&FreeSearches>,
-    rung: bool,
+    rung: Rungs,
     share_tmt: bool,
     (free, knee, ankle_alone): FirstSearches,
 ) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
@@ -1102,16 +1124,17 @@ fn candidate_legs_from(
     // Where the leg fails for want of room, the longest links that leave it some are
     // wanted: the half rung too.
     let rungs: &[f64] = match (rung, failing, steered_knee || adding) {
-        (false, _, _) | (true, false, false) => &[],
-        (true, true, _) => &[HALF_RUNG, RUNG],
-        (true, false, true) => &[RUNG],
+        (Rungs::None, _, _) => &[],
+        (_, true, _) => &[HALF_RUNG, RUNG],
+        (Rungs::Every, false, true) => &[RUNG],
+        (_, false, _) => &[],
     };
     for &share in rungs {
         let mut tighter = design.clone();
         for f in &mut tighter.fourbars {
             f.limits.max_link_m = (f.limits.max_link_m * share).max(f.limits.min_link_m);
         }
-        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, false, share_tmt) {
+        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, rung.below(), share_tmt) {
             for (_, leg) in more {
                 let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
                 legs.push((Tally::of(design, &outcomes), leg));
@@ -1627,8 +1650,8 @@ mod tests {
         for (name, text) in variants {
             assert!(name.starts_with("rook") || text != rook, "{name}: the edit did not apply");
             let d = Design::from_toml_str(&text, &format!("{name}.toml")).unwrap();
-            let a = candidate_legs(&d, &opts, None, true, true).unwrap();
-            let b = candidate_legs(&d, &opts, None, true, false).unwrap();
+            let a = candidate_legs(&d, &opts, None, Rungs::Every, true).unwrap();
+            let b = candidate_legs(&d, &opts, None, Rungs::Every, false).unwrap();
             assert_eq!(a, b, "{name}");
             let hips = search_hips(&d, &opts);
             shared_any |= a.1.iter().any(|l| tmt_shared_across_ankles(&d, &l.1[1].0.best, &hips));

@@ -8,7 +8,7 @@
 //! This is measured, not guaranteed (the candidate sets are local optima): on four
 //! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
 //! grids are printed, and the steps where a looser bound gives a worse leg counted; at
-//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 2, by 0.079 to 1.012°;
+//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 1, by 0.079°;
 //! each four-bar's own leg, `paired = false`, gives 6 of these 32 worse, by 0.009 to
 //! 2.49°, and none of the rook's 8). On no design may a looser bound give a leg with a
 //! joint past `max_error` that the tighter bound's leg keeps within it: a check the
@@ -23,10 +23,10 @@ use synth::pipeline::{Options, analyse};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
 
-/// How many steps of the generated designs' grids may give a worse leg (measured: 2,
+/// How many steps of the generated designs' grids may give a worse leg (measured: 1,
 /// where it was 5 before a failing leg and a leg whose errors add tried the rungs; 6 when
 /// the bound was set).
-const WORSE_STEPS_AT_MOST: usize = 2;
+const WORSE_STEPS_AT_MOST: usize = 1;
 
 /// The rook with its segments scaled, at a bound, its leg made paired.
 fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> String {
