@@ -992,12 +992,14 @@ type Leg = (Tally, [(Outcome, bool); 3]);
 
 /// The legs of the four-bars' candidate sets that the branch and bound of [`search`]
 /// makes, and the leg of each four-bar's first option (the four-bars' own leg). With
-/// `rung`, when the knee had to be steered clear of the leg, when the best leg fails (a
-/// four-bar past a limit or the sampled check, or a joint past `max_error`) where the
-/// four-bars' unconstrained optima make a leg that passes, or when the best leg's
-/// four-bars' errors add in its joints ([`ADDING`]), the legs of the design with every
-/// `max_link` at [`RUNG`] of its own are added: their four-bars meet this design's bounds
-/// too, and keep further in from the leg.
+/// `rung` ([`Rungs`]), the legs of tighter designs are added, each with every `max_link`
+/// at a share of its own: their four-bars meet this design's bounds too, and keep further
+/// in from the leg. At [`RUNG`] when the knee had to be steered clear of the leg or the
+/// best leg's four-bars' errors add in its joints ([`ADDING`]); at [`HALF_RUNG`] and
+/// [`RUNG`] when the best leg fails (a four-bar past a limit or the sampled check, or a
+/// joint past `max_error`) where the four-bars' unconstrained optima make a leg that
+/// passes: for want of room. (Made in series, a design has no unconstrained optima of
+/// its ankle and tmt four-bars to tell that by, and its failing leg tries no rung.)
 fn candidate_legs(
     design: &Design,
     opts: &Options,
