@@ -84,9 +84,11 @@ fn parallel_and_serial_sweeps_write_the_same_bytes() {
 #[test]
 fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
     // A thigh of 0 mm is unusable (a row with the reason, no figures); 4.5 mm cannot
-    // carry links of at least 3 × pin = 9 mm within max_link × d = 6.75 mm; 9 mm leaves
-    // no knee four-bar that keeps μ ≥ 40°. The sweep goes on through all of them and
-    // exits 0 unless --fail-on-any.
+    // carry links of at least 3 × pin = 9 mm within max_link × d = 6.75 mm. At 9 mm the
+    // knee's search within max_link × d = 13.5 mm finds no four-bar that meets every
+    // limit, and the leg's rung at 0.9 of max_link finds one (12.15 mm horns, μ
+    // 40–140°): the row passes (it failed 13 checks before the rung). The sweep goes on
+    // through all of them and exits 0 unless --fail-on-any.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
     let args = ["sweep", "templates/rook.toml", "--vary", "segments.thigh=0:9:3"];
@@ -97,7 +99,7 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
     assert!(rows[1].last().unwrap().contains("segments.thigh = 0"), "{:?}", rows[1]);
     assert_eq!(rows[2][15], "false");
     assert!(!rows[2].last().unwrap().is_empty());
-    assert_eq!(rows[3][15], "false");
+    assert_eq!(rows[3][15], "true", "{:?}", rows[3]);
     // 53 mm, the design itself, passes.
     let ok = dir.path().join("ok");
     synth()
