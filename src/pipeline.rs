@@ -1125,11 +1125,11 @@ fn candidate_legs_from(
     });
     // Where the leg fails for want of room, the longest links that leave it some are
     // wanted: the half rung too.
-    let rungs: &[f64] = match (rung, failing, steered_knee || adding) {
-        (Rungs::None, _, _) => &[],
-        (_, true, _) => &[HALF_RUNG, RUNG],
-        (Rungs::Every, false, true) => &[RUNG],
-        (_, false, _) => &[],
+    let rungs: &[f64] = match rung {
+        Rungs::None => &[],
+        _ if failing => &[HALF_RUNG, RUNG],
+        Rungs::Every if steered_knee || adding => &[RUNG],
+        _ => &[],
     };
     for &share in rungs {
         let mut tighter = design.clone();

@@ -100,6 +100,18 @@ fn an_impossible_region_keeps_its_rows_and_fails_only_when_asked() {
     assert_eq!(rows[2][15], "false");
     assert!(!rows[2].last().unwrap().is_empty());
     assert_eq!(rows[3][15], "true", "{:?}", rows[3]);
+    // And by its own figures, against the template's bounds (max_error 4°,
+    // min_transmission 40°): every joint within 4°, every four-bar's μ at 40° or more, no
+    // interference.
+    let fig = |name: &str| {
+        let i = rows[0].iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+        rows[3][i].parse::<f64>().unwrap()
+    };
+    for fb in ["knee", "ankle", "tmt"] {
+        assert!(fig(&format!("{fb}_worst_error_deg")) <= 4.0, "{fb}: {:?}", rows[3]);
+        assert!(fig(&format!("{fb}_mu_min_deg")) >= 40.0 - 1e-6, "{fb}: {:?}", rows[3]);
+    }
+    assert_eq!(fig("interferences"), 0.0);
     // 53 mm, the design itself, passes.
     let ok = dir.path().join("ok");
     synth()
