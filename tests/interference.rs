@@ -71,17 +71,59 @@ fn crossing_capsules_are_apart_by_minus_the_radii_and_the_shorter_way_out() {
     assert!((distance_capsule_capsule(&a, &d) * 1e3 + 6.0).abs() < 1e-12);
 }
 
+/// The kernel against parry2d: its contact query on the capsules (GJK, to about 1e-9 m at
+/// these sizes where they are apart; EPA where they overlap, to about 1e-7 m), and, where
+/// the centre lines are apart, its closed-form distance of the two segments less the
+/// radii, to rounding.
+fn agrees_with_parry(a: &Capsule, b: &Capsule) -> Result<(), String> {
+    let id = Pose::IDENTITY;
+    let kernel = distance_capsule_capsule(a, b);
+    let parry = query::contact(&id, a, &id, b, 1.0).unwrap().unwrap().dist;
+    let within = if parry < 0.0 { 1e-6 } else { 1e-8 };
+    if (kernel - parry).abs() >= within {
+        return Err(format!("{kernel} against parry's contact {parry}"));
+    }
+    let lines = query::distance(&id, &a.segment, &id, &b.segment).unwrap().distance;
+    // (Lines that cross or touch are 0 apart, to rounding: those are parry's contact's.)
+    if lines > 1e-9 && (kernel - (lines - a.radius - b.radius)).abs() > 1e-12 {
+        return Err(format!("{kernel} against parry's segment distance {lines} less the radii"));
+    }
+    Ok(())
+}
+
 proptest! {
-    /// The closed-form kernel and parry2d's contact query agree.
+    /// The closed-form kernel and parry2d agree ([`agrees_with_parry`]).
     #[test]
     fn kernel_agrees_with_parry(p in prop::array::uniform8(-0.1f64..0.1), r in 0.001f64..0.01) {
         let a = Capsule::new(Vector::new(p[0], p[1]), Vector::new(p[2], p[3]), r);
         let b = Capsule::new(Vector::new(p[4], p[5]), Vector::new(p[6], p[7]), r);
-        let id = Pose::IDENTITY;
-        let parry = query::contact(&id, &a, &id, &b, 1.0).unwrap().unwrap().dist;
-        // parry's GJK converges to about 1e-9 m at these sizes.
-        prop_assert!((distance_capsule_capsule(&a, &b) - parry).abs() < 1e-8, "{} vs {parry}", distance_capsule_capsule(&a, &b));
+        prop_assert!(agrees_with_parry(&a, &b).is_ok(), "{:?}", agrees_with_parry(&a, &b));
     }
+}
+
+#[test]
+fn overlapping_capsules_whose_lines_are_apart_are_apart_by_the_lines_less_the_radii() {
+    // A case the property test once drew, where parry's contact query (EPA, the capsules
+    // overlapping) is 1.2e-7 m off: -0.0098196369 m. Its centre lines do not cross; their
+    // distance, in rational arithmetic over the inputs' exact binary values (the Minkowski
+    // difference of the two segments is a parallelogram, the origin outside it, and the
+    // distance is the origin's to its nearest edge), is 0.003647531504793599 m, so the
+    // signed distance is that less 2 r: -0.009819756024004687 m.
+    let p = [
+        0.09786700102610656,
+        0.07529420504364367,
+        0.08839478275387981,
+        0.013134900417344969,
+        -0.044375094382756025,
+        0.08621882715480421,
+        0.08620482938777389,
+        0.010217951612044605,
+    ];
+    let r = 0.006733643764399143;
+    let a = Capsule::new(Vector::new(p[0], p[1]), Vector::new(p[2], p[3]), r);
+    let b = Capsule::new(Vector::new(p[4], p[5]), Vector::new(p[6], p[7]), r);
+    assert!((distance_capsule_capsule(&a, &b) + 0.009819756024004687).abs() < 1e-15);
+    agrees_with_parry(&a, &b).unwrap();
 }
 
 #[test]
