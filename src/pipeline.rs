@@ -960,6 +960,28 @@ fn search_paired(
     Ok((chosen, refined))
 }
 
+/// Of the `new` legs that only the sampled check marks (every four-bar they fail meets
+/// its limits, `Tally::unclear`), the best, when it would beat `before` (the best leg so
+/// far) as a clean leg: checked whole (`Candidate::new`: the plate stack and its
+/// whole-stroke interference check), and given the tally of a clean leg if it is clean.
+/// The pairs after it whose tally it beats are then left out, as they are for a clean
+/// leg: the relaxed legs the design's search checks whole in the end
+/// (`search_paired`) are checked here as soon as they are made. On 75 designs the legs
+/// are the same bytes, and 70 of them take 0.88× the processor time (docs/performance.md).
+fn check_unclear_whole(design: &Design, opts: &Options, new: &mut [Leg], before: Option<Tally>) {
+    let clean = |t: &Tally| Tally { bad: t.bad - t.unclear, unclear: 0, ..*t };
+    let best = (0..new.len())
+        .filter(|&i| new[i].0.unclear > 0 && new[i].0.bad == new[i].0.unclear)
+        .filter(|&i| before.is_none_or(|b| clean(&new[i].0).cmp(&b).is_lt()))
+        .min_by(|&x, &y| clean(&new[x].0).cmp(&clean(&new[y].0)));
+    let Some(i) = best else { return };
+    let leg = &new[i].1;
+    let c = Candidate::new(design, opts, leg.iter().map(|l| l.0.clone()).collect(), leg.clone().map(|l| l.1));
+    if c.stack.solved && c.rank.interferences == 0 {
+        new[i].0 = clean(&new[i].0);
+    }
+}
+
 /// Which tighter designs' legs [`candidate_legs`] adds to a design's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Rungs {
@@ -1070,6 +1092,7 @@ fn candidate_legs_from(
         if best_tally(&legs).is_some_and(|b| tally.cmp(&b).is_ge()) {
             continue;
         }
+        let from = legs.len();
         let made = [Some(ko.0.best), Some(ao.0.best), None];
         let shared = share_tmt && tmt_shared_across_ankles(design, &ao.0.best, &hips);
         let memo_hit = if shared { tmt_of_knee.get(*k).cloned().flatten() } else { None };
@@ -1106,6 +1129,11 @@ fn candidate_legs_from(
                 legs.push((leg, [ko.clone(), ao.clone(), to]));
             }
         }
+        // A leg of this pair that only the sampled check marks, and that would beat every
+        // leg so far, is checked whole now: clean, it bounds the pairs after it as a clean
+        // leg does.
+        let before = best_tally(&legs[..from]);
+        check_unclear_whole(design, opts, &mut legs[from..], before);
     }
     let own = legs.first().cloned();
     // A leg that fails here may pass with shorter links, when it is the room that fails
