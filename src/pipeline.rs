@@ -967,7 +967,8 @@ fn search_paired(
 /// The pairs after it whose tally it beats are then left out, as they are for a clean
 /// leg: the relaxed legs the design's search checks whole in the end
 /// (`search_paired`) are checked here as soon as they are made. On 75 designs the legs
-/// are the same bytes, and 70 of them take 0.88× the processor time (docs/performance.md).
+/// are the same bytes, and 70 of them take 0.88–0.91× the processor time
+/// (docs/performance.md).
 fn check_unclear_whole(design: &Design, opts: &Options, new: &mut [Leg], before: Option<Tally>) {
     let clean = |t: &Tally| Tally { bad: t.bad - t.unclear, unclear: 0, ..*t };
     let best = (0..new.len())
