@@ -621,6 +621,12 @@ impl Tally {
         }
     }
 
+    /// The tally the leg has when the four-bars only the sampled check marks
+    /// ([`Tally::unclear`]) are clear after all (the whole-stroke check's verdict).
+    fn cleared(&self) -> Tally {
+        Tally { bad: self.bad - self.unclear, unclear: 0, ..*self }
+    }
+
     fn cmp(&self, other: &Tally) -> std::cmp::Ordering {
         self.bad.cmp(&other.bad).then(self.worst_joint_rad.total_cmp(&other.worst_joint_rad))
     }
@@ -877,11 +883,12 @@ fn search_paired(
     // that meets the limits and only comes within the search's margin of the leg
     // somewhere): one clean over the whole stroke beats every leg after it, and its
     // four-bars are then taken as meeting every rule, as the whole-stroke check says.
-    let loose = |t: &Tally| (t.bad - t.unclear, t.worst_joint_rad);
-    let first = legs.first().map(|f| loose(&f.0));
-    let mut relaxed: Vec<&Leg> =
-        legs.iter().filter(|l| first.is_some_and(|f| l.0.unclear > 0 && loose(&l.0) < f)).collect();
-    relaxed.sort_by(|x, y| loose(&x.0).partial_cmp(&loose(&y.0)).unwrap_or(std::cmp::Ordering::Equal));
+    let first = legs.first().map(|f| f.0.cleared());
+    let mut relaxed: Vec<&Leg> = legs
+        .iter()
+        .filter(|l| first.is_some_and(|f| l.0.unclear > 0 && l.0.cleared().cmp(&f).is_lt()))
+        .collect();
+    relaxed.sort_by(|x, y| x.0.cleared().cmp(&y.0.cleared()));
     let mut chosen: Option<Candidate> = None;
     for l in relaxed.into_iter().take(MAX_CHECKED) {
         let mut c = build(&l.1);
@@ -970,16 +977,15 @@ fn search_paired(
 /// are the same bytes, and 70 of them take 0.88–0.91× the processor time
 /// (docs/performance.md).
 fn check_unclear_whole(design: &Design, opts: &Options, new: &mut [Leg], before: Option<Tally>) {
-    let clean = |t: &Tally| Tally { bad: t.bad - t.unclear, unclear: 0, ..*t };
     let best = (0..new.len())
         .filter(|&i| new[i].0.unclear > 0 && new[i].0.bad == new[i].0.unclear)
-        .filter(|&i| before.is_none_or(|b| clean(&new[i].0).cmp(&b).is_lt()))
-        .min_by(|&x, &y| clean(&new[x].0).cmp(&clean(&new[y].0)));
+        .filter(|&i| before.is_none_or(|b| new[i].0.cleared().cmp(&b).is_lt()))
+        .min_by(|&x, &y| new[x].0.cleared().cmp(&new[y].0.cleared()));
     let Some(i) = best else { return };
     let leg = &new[i].1;
     let c = Candidate::new(design, opts, leg.iter().map(|l| l.0.clone()).collect(), leg.clone().map(|l| l.1));
     if c.stack.solved && c.rank.interferences == 0 {
-        new[i].0 = clean(&new[i].0);
+        new[i].0 = new[i].0.cleared();
     }
 }
 
