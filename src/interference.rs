@@ -33,7 +33,9 @@
 //! comes closer than the clearance is walked one grid point at a time, which gives the
 //! hip range of the contact.
 //!
-//! Entry points: [`Layout::new`], [`check_stroke`], [`SearchScene`] (the sampled check the search uses).
+//! Entry points: [`Layout::new`], [`check_stroke`], [`plate_stack`] (the plate stack of a
+//! leg and the whole-stroke check of it as built), [`SearchScene`] (the sampled check the
+//! search uses).
 
 use crate::design::{BodyShape, Design};
 use crate::kinematics::LegLinkage;
@@ -1078,6 +1080,45 @@ pub fn search_geometry(
         });
     }
     Some(LegGeometry { leg, fourbars: pins, heel_m: design.segments.heel_m, hip_rad })
+}
+
+/// The plate stack of a synthesised leg ([`crate::stack`]) and the whole-stroke
+/// interference check of its plates.
+///
+/// Every pair of parts is first checked as if in one layer ([`Layout::every_pair`]): a
+/// pair that comes within the clearance (plus the check's tolerance, so that the second
+/// check cannot find it at fault by rounding) must not share a layer. The stack solved
+/// from that is then checked as built ([`Layout::of_stack`]).
+pub fn plate_stack(
+    design: &Design,
+    linkage: &LegLinkage,
+    parts: &Parts,
+    tolerance_m: f64,
+) -> (Stack, StrokeCheck) {
+    let g = &design.gear;
+    let geometry = |h| linkage_geometry(linkage, h);
+    let (from, to) = (g.crouch.hip_rad, g.extended.hip_rad);
+    let within_m = design.fabrication.clearance_m + tolerance_m;
+    let near = pairs_within(&Layout::every_pair(design, parts), from, to, &geometry, within_m, tolerance_m);
+    let pins = crate::stack::pin_anchors(parts);
+    let n = parts.parts.len() + pins.len();
+    let index = |name: &str| {
+        parts.parts.iter().position(|p| p.name == name).or_else(|| {
+            let k =
+                pins.iter().position(|x| format!("spacer {}", x.hole_name().unwrap_or_default()) == name)?;
+            Some(parts.parts.len() + k)
+        })
+    };
+    let mut close = vec![vec![false; n]; n];
+    for c in near.clearances.iter().filter(|c| c.min_m < within_m) {
+        if let (Some(i), Some(j)) = (index(&c.parts[0]), index(&c.parts[1])) {
+            close[i][j] = true;
+            close[j][i] = true;
+        }
+    }
+    let stack = crate::stack::solve(design, parts, &|i, j| close[i][j]);
+    let check = check_stroke(&Layout::of_stack(design, parts, &stack), from, to, &geometry, tolerance_m);
+    (stack, check)
 }
 
 #[cfg(test)]

@@ -758,42 +758,46 @@ mod topology_tests {
 
     #[test]
     fn solve_pins_is_solve_where_the_parts_are() {
-        // LegLinkage::solve_pins against LegLinkage::solve on the rook's leg, to the bit,
-        // over its stroke and 3 rad past either end (where the leg stops assembling); and
-        // solve_pins split after its first n four-bars (solve_pins_upto, then
-        // solve_pins_after) against solve_pins whole, for every n.
-        let text = crate::templates::template("rook").expect("the rook template");
-        let design = crate::design::Design::from_toml_str(text, "rook.toml").expect("the rook");
-        let an = crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-        let leg = &an.linkage;
-        let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
+        // LegLinkage::solve_pins against LegLinkage::solve on both templates' legs, to the
+        // bit, over the stroke and 3 rad past either end (where a leg may stop
+        // assembling); and solve_pins split after its first n four-bars (solve_pins_upto,
+        // then solve_pins_after) against solve_pins whole, for every n.
         let (mut solved, mut not) = (0, 0);
         // Hips where the first n four-bars already fail, n = 1, 2: the split is None there.
         let mut upstream_fails = [0; 3];
-        for k in 0..=4000 {
-            let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
-            let (full, lean) = (leg.solve(hip), leg.solve_pins(hip));
-            assert_eq!(full.map(|st| st.pins()), lean, "hip {hip}");
-            for n in 0..=3 {
-                let upto = leg.solve_pins_upto(hip, n);
-                if let Some(fails) = upstream_fails.get_mut(n).filter(|_| upto.is_none()) {
-                    *fails += 1;
+        for name in ["rook", "rook-initial"] {
+            let text = crate::templates::template(name).expect("the template");
+            let design = crate::design::Design::from_toml_str(text, name).expect("the design");
+            let an =
+                crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+            let leg = &an.linkage;
+            let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
+            for k in 0..=4000 {
+                let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
+                let (full, lean) = (leg.solve(hip), leg.solve_pins(hip));
+                assert_eq!(full.map(|st| st.pins()), lean, "{name}, hip {hip}");
+                for n in 0..=3 {
+                    let upto = leg.solve_pins_upto(hip, n);
+                    if let Some(fails) = upstream_fails.get_mut(n).filter(|_| upto.is_none()) {
+                        *fails += 1;
+                    }
+                    assert_eq!(
+                        upto.and_then(|u| leg.solve_pins_after(&u, n)),
+                        lean,
+                        "{name}, hip {hip}, split after {n}"
+                    );
                 }
-                assert_eq!(
-                    upto.and_then(|u| leg.solve_pins_after(&u, n)),
-                    lean,
-                    "hip {hip}, split after {n}"
-                );
-            }
-            if let (Some(st), Some(p)) = (full, lean) {
-                assert_eq!(leg.pose_world(&st), leg.pose_of(&p));
-                solved += 1;
-            } else {
-                not += 1;
+                if let (Some(st), Some(p)) = (full, lean) {
+                    assert_eq!(leg.pose_world(&st), leg.pose_of(&p));
+                    solved += 1;
+                } else {
+                    not += 1;
+                }
             }
         }
+        // Both branches are met: the rook's leg assembles at every hip here, the initial
+        // rook's stops assembling past its stroke, already in its first two four-bars.
         assert!(solved > 0 && not > 0, "{solved} solved, {not} not");
-        // (The rook's knee four-bar assembles at every hip here; its ankle's does not.)
         assert!(upstream_fails[2] > 0, "{upstream_fails:?}");
     }
 

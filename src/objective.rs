@@ -1050,7 +1050,9 @@ pub struct Refined {
 }
 
 /// The checks a leg fails ([`crate::failure::Failure::check`]): the verification's
-/// bounds and, when the design asks for it, the whole-stroke interference check.
+/// bounds and, when the design asks for it, the whole-stroke interference check of the
+/// leg as built (its plate stack solved, [`crate::interference::plate_stack`]: the check
+/// the leg's analysis reports).
 fn failed_checks(design: &Design, leg: &LegLinkage, verify_samples: usize, tolerance_m: f64) -> Vec<String> {
     checked(design, leg, verify_samples, tolerance_m).0
 }
@@ -1085,14 +1087,11 @@ fn checked(
     }
     let mut out: Vec<String> = v.failures.iter().map(|f| f.check()).collect();
     if design.linkage.interference_in_search {
-        let g = &design.gear;
-        let i = crate::interference::check_stroke(
-            &Layout::new(design, [true; 3]),
-            g.crouch.hip_rad,
-            g.extended.hip_rad,
-            &|h| linkage_geometry(leg, h),
-            tolerance_m,
-        );
+        // Checked in the search's own layers (`Layout::new`), a leg whose plates the
+        // stack moves apart (the rook's, its tmt coupler a layer past the knee's four-bar)
+        // was held to contacts its analysis does not have.
+        let parts = Parts::for_linkage(design, leg.link_lengths());
+        let (_, i) = crate::interference::plate_stack(design, leg, &parts, tolerance_m);
         out.extend(i.interference.iter().map(|f| format!("interference {} {}", f.parts[0], f.parts[1])));
     }
     out.sort();

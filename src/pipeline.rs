@@ -8,10 +8,8 @@
 
 use crate::design::Design;
 use crate::failure::Failure;
-use crate::interference::{
-    DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, check_stroke, linkage_geometry, pairs_within,
-    search_geometry,
-};
+pub use crate::interference::plate_stack;
+use crate::interference::{DEFAULT_TOLERANCE_M, Layout, SearchScene, StrokeCheck, search_geometry};
 use crate::jump::JumpError;
 use crate::kinematics::Joint;
 use crate::kinematics::{FOURBARS, FourBarSpec};
@@ -1117,20 +1115,38 @@ fn candidate_legs_from(
                 t
             }
         };
-        // Whether the tmt four-bar made alone found room: an option within `max_error`.
+        // Whether the tmt four-bar made alone found room (an option within `max_error`),
+        // and whether it was steered clear of the leg to find it.
         let room = tmt_options.iter().any(|t| t.0.worst_error_rad <= design.linkage.max_error_rad);
+        let steered = tmt_options.first().is_some_and(|t| t.1);
         for to in tmt_options {
             let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
             legs.push((leg, [ko.clone(), ao.clone(), to]));
         }
         // The tmt four-bar searched in series too, unless a leg is already as good as the
-        // pair lets any leg be, or the tmt made alone found no room: the search in series
-        // meets the same knee and leg (the ankle changes only the input it is driven by),
-        // and where the one alone found no tmt within `max_error` clear of them, the one in
-        // series found none either on the 74 designs measured (docs/synthesis.md); on the
-        // rook this leaves out two of its six searches steered clear of the leg.
-        if !in_series && room && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
-            let o = make_fourbar(design, tmt_spec, &made, opts, &hips, None, true)?;
+        // pair lets any leg be, or the tmt made alone found no room even unconstrained.
+        // The search in series meets the same knee and leg (the ankle changes only the
+        // input it is driven by). Where the one alone was steered clear of them and found
+        // no tmt within `max_error`, the one in series takes a second look, on the
+        // coarser grid of [`SearchSettings::second_look`]: the finer grid's best points
+        // can all lie where the parts meet, and its starts then find no room (on the
+        // rook, against the first knee option: 27.3° alone, 11.515° in series; on the
+        // coarser grid 0.798°, a leg clean over the whole stroke).
+        let looked_again = steered && !room;
+        if !in_series && (room || looked_again) && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+            let second = Options { search: opts.search.second_look(), ..*opts };
+            let o =
+                make_fourbar(design, tmt_spec, &made, if room { opts } else { &second }, &hips, None, true)?;
+            for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
+                let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
+                legs.push((leg, [ko.clone(), ao.clone(), to]));
+            }
+        }
+        // Made in series (`in_series`), the tmt's own search is the one in series: its
+        // second look, likewise.
+        if in_series && looked_again && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+            let second = Options { search: opts.search.second_look(), ..*opts };
+            let o = make_fourbar(design, tmt_spec, &made, &second, &hips, free[2].as_ref(), true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
                 let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
                 legs.push((leg, [ko.clone(), ao.clone(), to]));
@@ -1367,45 +1383,6 @@ fn mechanism_checks(
             plate_stack(design, linkage, &parts, opts.interference_tolerance_m)
         },
     )
-}
-
-/// The plate stack of a synthesised leg ([`crate::stack`]) and the whole-stroke
-/// interference check of its plates.
-///
-/// Every pair of parts is first checked as if in one layer ([`Layout::every_pair`]): a
-/// pair that comes within the clearance (plus the check's tolerance, so that the second
-/// check cannot find it at fault by rounding) must not share a layer. The stack solved
-/// from that is then checked as built ([`Layout::of_stack`]).
-pub fn plate_stack(
-    design: &Design,
-    linkage: &LegLinkage,
-    parts: &Parts,
-    tolerance_m: f64,
-) -> (Stack, StrokeCheck) {
-    let g = &design.gear;
-    let geometry = |h| linkage_geometry(linkage, h);
-    let (from, to) = (g.crouch.hip_rad, g.extended.hip_rad);
-    let within_m = design.fabrication.clearance_m + tolerance_m;
-    let near = pairs_within(&Layout::every_pair(design, parts), from, to, &geometry, within_m, tolerance_m);
-    let pins = crate::stack::pin_anchors(parts);
-    let n = parts.parts.len() + pins.len();
-    let index = |name: &str| {
-        parts.parts.iter().position(|p| p.name == name).or_else(|| {
-            let k =
-                pins.iter().position(|x| format!("spacer {}", x.hole_name().unwrap_or_default()) == name)?;
-            Some(parts.parts.len() + k)
-        })
-    };
-    let mut close = vec![vec![false; n]; n];
-    for c in near.clearances.iter().filter(|c| c.min_m < within_m) {
-        if let (Some(i), Some(j)) = (index(&c.parts[0]), index(&c.parts[1])) {
-            close[i][j] = true;
-            close[j][i] = true;
-        }
-    }
-    let stack = crate::stack::solve(design, parts, &|i, j| close[i][j]);
-    let check = check_stroke(&Layout::of_stack(design, parts, &stack), from, to, &geometry, tolerance_m);
-    (stack, check)
 }
 
 /// A leg with the checks that rank it ([`LegRank`]), the rest of its analysis still to

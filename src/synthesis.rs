@@ -564,6 +564,14 @@ impl SearchSettings {
         SearchSettings { starts: self.starts * 3 / 2, polished: self.polished * 2, ..*self }
     }
 
+    /// The settings of a second look where a search steered clear of the leg found no
+    /// four-bar within `max_error`: the coarser 4 × 12 × 8 grid (the leg-level search's
+    /// block grid), whose points lie elsewhere than the finer grid's, so that its best
+    /// distinct points start the coarse runs in other basins.
+    pub fn second_look(&self) -> SearchSettings {
+        SearchSettings { grid: [4, 12, 8], ..*self }
+    }
+
     /// Every setting as bits, for keying searches by their settings (every field: a
     /// field added to the settings must be added here, or this does not compile).
     pub fn bits(&self) -> Vec<u64> {

@@ -180,7 +180,7 @@ fn a_part_too_big_for_the_stock_gets_a_sheet_of_its_own() {
     // Every part is larger than a 60 × 40 mm stock: each gets a sheet of its own, as
     // large as it needs, and says so.
     let f = fabrication(&an).unwrap();
-    assert_eq!(f.sheets.len(), 8);
+    assert_eq!(f.sheets.len(), an.stack.plates.len());
     for s in &f.sheets {
         assert!(s.oversize.is_some() && s.placed.len() == 1);
         assert!(s.size_mm.0 >= 60.0 && s.size_mm.1 >= 40.0);
@@ -284,9 +284,11 @@ fn every_cut_contour_is_its_plates_collision_outline() {
 
 #[test]
 fn the_bill_of_materials_holds_every_plate_and_pin_at_its_length() {
-    // The rook's stack (3 mm plates, 0.5 mm washers, 3 mm pins: the template): every
-    // joint pin joins two neighbouring layers, so it is 3 + 0.5 + 3 mm of grip plus 1 mm
-    // for each e-clip, 8.5 mm, with one washer; each plate is one row of its material.
+    // The rook's stack (3 mm plates, 0.5 mm washers, 3 mm pins: the template): a joint
+    // pin from layer lo to hi grips hi − lo + 1 layers of 3 mm and the hi − lo washers of
+    // 0.5 mm between them, plus 1 mm for each e-clip (two neighbouring layers: 3 + 0.5 +
+    // 3 + 2 = 8.5 mm, with one washer); a layer it passes with no plate of its own there
+    // holds a spacer sleeve one plate thick. Each plate is one row of its material.
     let an = design("rook");
     let bom = &an.bom;
     use synth::bom::Item;
@@ -294,12 +296,31 @@ fn the_bill_of_materials_holds_every_plate_and_pin_at_its_length() {
     assert_eq!(count(Item::Plate), an.stack.plates.len());
     assert_eq!(count(Item::Pin), an.stack.pins.iter().filter(|p| p.turning).count());
     assert_eq!(count(Item::Pin), 10, "4 joints and 2 pins a four-bar");
+    let quantity =
+        |i: Item, name: &str| bom.rows.iter().find(|r| r.item == i && r.name == name).map(|r| r.quantity);
+    let mut spanning = 0;
     for r in bom.rows.iter().filter(|r| r.item == Item::Pin) {
         let (lo, hi) = r.layers.unwrap();
-        assert_eq!(hi - lo, 1, "{}", r.name);
-        assert!((r.length_mm.unwrap() - 8.5).abs() < 1e-12, "{}: {:?}", r.name, r.length_mm);
+        let n = (hi - lo) as f64;
+        let grip_mm = 3.0 * (n + 1.0) + 0.5 * n;
+        assert!((r.length_mm.unwrap() - (grip_mm + 2.0)).abs() < 1e-12, "{}: {:?}", r.name, r.length_mm);
+        let stem = r.name.trim_start_matches("pin ");
+        assert_eq!(
+            quantity(Item::Washer, &format!("washers {stem}")),
+            Some((hi - lo) as usize),
+            "{}",
+            r.name
+        );
+        // The layers between with no plate of this pin: one spacer each.
+        let pin = an.stack.pins.iter().find(|p| p.name == stem).expect("the pin's stack");
+        let held: Vec<i64> = pin.plates.iter().map(|&k| an.stack.plates[k].layer).collect();
+        let empty = (lo..=hi).filter(|l| !held.contains(l)).count();
+        assert_eq!(quantity(Item::Spacer, &format!("spacers {stem}")).unwrap_or(0), empty, "{}", r.name);
+        spanning += usize::from(hi - lo > 1);
     }
-    assert!(bom.rows.iter().filter(|r| r.item == Item::Washer).all(|r| r.quantity == 1));
+    // (The rook's Tmt pin and tmt A pin span three layers: its toe is two plates, L+2 and
+    // L+3, and tmt A passes L+3 on a spacer.)
+    assert!(spanning > 0);
     assert_eq!(count(Item::Spring), 1);
     // n layers: n plates of 3 mm and n − 1 washers of 0.5 mm between them.
     let n = an.stack.layer_count() as f64;

@@ -2,7 +2,10 @@
 //! and its own physics (energy, the effect of a hold, the delay for a target angle).
 
 use synth::design::Design;
-use synth::jump::{DelaySolve, Ending, Model, Settings, Table, simulate, solve_delay, world_bars};
+use synth::jump::{
+    DelaySolve, Ending, Model, Settings, Table, simulate, solve_delay, world_bars, world_point,
+};
+use synth::kinematics::Anchor;
 use synth::parts::Parts;
 use synth::pipeline::{Options, analyse};
 use synth::takeoff::{G_MPS2, Kinematics, estimate};
@@ -266,37 +269,37 @@ fn a_slip_from_the_release_on_is_reported() {
 
 #[test]
 fn a_part_that_comes_down_onto_the_ground_ends_the_run_there() {
-    // The rook with a 40 mm toe held 0.3 s tips until the thigh's horn (the ankle
-    // four-bar's input horn) comes down onto the ground, 14.2 ms before the release in
-    // MuJoCo on synth's own MJCF (tests/clients/test_jump.py). The run ends there, naming
-    // the part; an independent construction (the linkage solved at the last sample, the
-    // horn's bar placed in the world) puts the horn's capsule on the ground.
-    let d = short_toe();
+    // The rook with a 36 mm toe held 0.3 s tips until its body comes down onto the
+    // ground, 10.7 ms before the release, in MuJoCo on synth's own MJCF too
+    // (tests/clients/test_jump.py). The run ends there, naming the part; an independent
+    // construction (the linkage solved at the last sample, the body's box placed in the
+    // world about its Cg along the hip-Cg line) puts the box's lowest corner on the
+    // ground, and every link above it.
+    let d = design("rook", &[("toe = 54", "toe = 36")]);
     let an = analyse(&d, &Options::default()).unwrap();
-    let table = Table::new(&d, Model::Linkage(&an.linkage), true).unwrap();
+    let model = Model::Linkage(&an.linkage);
+    let table = Table::new(&d, model, true).unwrap();
     let mut s = Settings::of(&d);
     s.delay_s = 0.3;
     let j = simulate(&d, &table, &s).unwrap();
     assert_eq!(j.ending, Ending::Fell);
     let g = j.grounded.clone().unwrap();
-    assert_eq!(g.part, "ankle_in_horn");
-    assert!((g.t_s - -0.0142).abs() < 5e-4, "{}", g.t_s);
+    assert_eq!(g.part, "body");
+    assert!((g.t_s - -0.0107).abs() < 5e-4, "{}", g.t_s);
     let last = j.samples.last().unwrap();
     assert_eq!(last.t_s, g.t_s);
-    let parts = Parts::for_linkage(&d, an.linkage.link_lengths());
-    let bars = world_bars(&d, Model::Linkage(&an.linkage), &parts, last).unwrap();
-    let k = parts.parts.iter().position(|p| p.name == "ankle_in_horn").unwrap();
-    let (_, a, b) = bars[k];
-    let low_m = a.y.min(b.y) - d.fabrication.link_width_m / 2.0;
+    let at = |a| world_point(&d, model, last, a).unwrap();
+    let (hip, cg) = (at(Anchor::Hip), at(Anchor::Cg));
+    let along = (cg - hip).y.atan2((cg - hip).x);
+    let (sn, cs) = along.sin_cos();
+    let low_m = cg.y - (d.body.length_m / 2.0 * sn.abs() + d.body.height_m / 2.0 * cs.abs());
     assert!(low_m.abs() < 1e-6, "{low_m}");
-    // Every other part is above the ground there.
+    // Every link is above the ground there.
+    let parts = Parts::for_linkage(&d, an.linkage.link_lengths());
+    let bars = world_bars(&d, model, &parts, last).unwrap();
     for (i, (_, a, b)) in bars.iter().enumerate() {
         let p = &parts.parts[i];
-        if i != k
-            && !p.is_body()
-            && p.rigid != synth::kinematics::Rigid::Toe
-            && !p.pins.contains(&synth::kinematics::Anchor::Tmt)
-        {
+        if !p.is_body() && p.rigid != synth::kinematics::Rigid::Toe && !p.pins.contains(&Anchor::Tmt) {
             assert!(a.y.min(b.y) - d.fabrication.link_width_m / 2.0 > 0.0, "{}", p.name);
         }
     }

@@ -68,9 +68,10 @@ fn the_landings_loads_carry_its_own_ground_force() {
 
 #[test]
 fn a_drop_that_reaches_the_crouch_stop_is_a_load_case() {
-    // From 1 m the rook's hip reaches its crouch stop: the impact there is a load case of
-    // the strength check, and the robot tips forward.
-    let an = rook_landing(1.0);
+    // From 5 m the rook's hip reaches its crouch stop: the impact there is a load case of
+    // the strength check, and the robot tips forward. (From 1 m its hip turns to 155°,
+    // 9° short of the stop; from 2 m it reaches the stop and rebounds without tipping.)
+    let an = rook_landing(5.0);
     let l = an.jump.landing.as_ref().unwrap();
     assert!(l.crouch_impact.is_some());
     assert_eq!(l.tips, synth::jump::landing::Tips::Forward);
@@ -134,7 +135,7 @@ fn bad_landing_keys_name_their_key() {
 fn a_landing_that_folds_onto_a_link_ends_there_without_tipping() {
     // Dropped 1 m with the toe pitched 5° up, the rook folds until a link (not the body)
     // meets the ground, its pitch within the tipping limit: the landing `falls` there,
-    // does not tip, and the report names the part. Pitched 5° down it comes down onto
+    // does not tip, and the report names the part. Pitched 15° down it comes down onto
     // its body, pitched past the limit: a fall forward. (Where a part meets the ground is
     // the take-off's event, checked against MuJoCo in tests/clients/test_jump.py.)
     let report_of = |pitch_deg: f64| {
@@ -152,7 +153,7 @@ fn a_landing_that_folds_onto_a_link_ends_there_without_tipping() {
     assert_ne!(part, "body");
     assert_eq!((l["ending"].as_str(), l["tips"].as_str()), (Some("falls"), Some("no")), "{l}");
     assert!(md.contains(&format!("It comes down onto {part}, where the simulation ends")), "{md}");
-    let (l, md) = report_of(-5.0);
+    let (l, md) = report_of(-15.0);
     assert_eq!(l["grounded"], "body", "{l}");
     assert_eq!((l["ending"].as_str(), l["tips"].as_str()), (Some("falls"), Some("forward")), "{l}");
     assert!(md.contains("It falls forward."), "{md}");

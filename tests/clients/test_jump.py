@@ -161,14 +161,14 @@ def first_part_on_floor(xml, delay, tmax=0.5):
     return None
 
 
-@pytest.mark.parametrize("toe_mm,delay", [(40, 0.3), (44, 0.34)])
+@pytest.mark.parametrize("toe_mm,delay", [(36, 0.3), (40, 0.34)])
 def test_a_part_that_meets_the_ground_ends_the_run_where_mujoco_sees_it(toe_mm, delay, tmp_path):
     # Held long enough, the leg tips until a part other than the toe comes down onto the
     # ground. synth's jump models the heel and toe-tip contacts alone, so its run ends
     # there ("fell", naming the part); MuJoCo's collision geometry is the same outlines
     # (docs/jump.md), so its first contact of the floor with a part is that part, at that
-    # time. Measured: the thigh's horn (ankle_in_horn_end_b) at -14.2 ms (40 mm, within
-    # the hold) and 6.3 ms (44 mm), synth to 0.1 ms.
+    # time. Measured: the body (body_outline_box) at -10.7 ms (36 mm, within the hold)
+    # and 12.6 ms (40 mm, after a 0.34 s hold), synth to 0.1 ms.
     out, report = synth_run(short_toe(delay, toe_mm=toe_mm), "short", tmp_path)
     sim = report["jump"]["linkage_massed"]
     first = first_part_on_floor((out / "short.xml").read_text(), delay)

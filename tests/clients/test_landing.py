@@ -116,14 +116,14 @@ def test_the_landing_is_mujocos(case, drop_m, tmp_path):
 
 
 def test_a_drop_to_the_crouch_stop_tips_forward_in_both(tmp_path):
-    # From 1 m the rook's hip reaches its crouch stop and the robot pitches forward past
+    # From 5 m the rook's hip reaches its crouch stop and the robot pitches forward past
     # 30 deg: synth and MuJoCo agree on both.
-    text = (ROOT / "templates" / "rook.toml").read_text() + "\n[landing]\ndrop_height_m = 1.0\n"
+    text = (ROOT / "templates" / "rook.toml").read_text() + "\n[landing]\ndrop_height_m = 5.0\n"
     out, report = synth_run(text, "rook", tmp_path)
     land = report["landing"]
     mj = mujoco_landing((out / "rook.xml").read_text(), 0.35)
     hc = report["input"]["postures_deg"]["crouch"]["hip"]
-    record("landing.rook_1.0.synth", land)
-    record("landing.rook_1.0.mujoco", {"max_pitch_deg": mj["max_pitch_deg"], "deepest_hip_deg": max(mj["hips_deg"])})
+    record("landing.rook_5.0.synth", land)
+    record("landing.rook_5.0.mujoco", {"max_pitch_deg": mj["max_pitch_deg"], "deepest_hip_deg": max(mj["hips_deg"])})
     assert land["hits_crouch_stop"] and land["tips"] == "forward", land
     assert abs(max(mj["hips_deg"]) - hc) < 0.5 and mj["max_pitch_deg"] < -30.0, mj["max_pitch_deg"]
