@@ -1064,27 +1064,28 @@ fn candidate_legs_from(
     // by the worst of the knee and ankle joints' errors, which no tmt four-bar can
     // lower: the pairs are then taken in that order, each with its tmt options, until
     // no pair left can beat the best leg (a branch and bound on the candidate sets).
-    let mut pairs: Vec<Pair> = Vec::new();
-    for (k, ko) in knee_options.into_iter().enumerate() {
+    // Each knee option's ankle options come from two searches (stages): the ankle's own
+    // (or the one shared by every knee option), and, made alone, the one in series with
+    // the knee option. Each pair is a knee option and one of its ankle options.
+    let ankle_stage = |k: usize, series: bool| -> Result<Vec<Pair>, PipelineError> {
+        let ko = &knee_options[k];
         let made = [Some(ko.0.best), None, None];
-        let ankle = match &ankle_alone {
-            Some(a) => a.clone(),
-            None => make_fourbar(design, ankle_spec, &made, opts, &hips, free[1].as_ref(), in_series)?,
+        let ankle = if series {
+            make_fourbar(design, ankle_spec, &made, opts, &hips, None, true)?
+        } else {
+            match &ankle_alone {
+                Some(a) => a.clone(),
+                None => make_fourbar(design, ankle_spec, &made, opts, &hips, free[1].as_ref(), in_series)?,
+            }
         };
-        let mut ankles = options_of(design, ankle_spec, &made, ankle, opts, &hips);
-        if !in_series {
-            let o = make_fourbar(design, ankle_spec, &made, opts, &hips, None, true)?;
-            ankles.extend(options_of(design, ankle_spec, &made, o, opts, &hips));
-        }
-        for ao in ankles {
-            let tally = Tally::of(design, &[&ko.0, &ao.0]);
-            pairs.push((tally, [ko.clone(), ao], k));
-        }
-    }
-    // The pair of each four-bar's first option goes first: its first leg is the leg of
-    // the four-bars' own searches, which every other must beat.
-    let mut order: Vec<usize> = (0..pairs.len()).collect();
-    order[1..].sort_by(|&x, &y| pairs[x].0.cmp(&pairs[y].0));
+        Ok(options_of(design, ankle_spec, &made, ankle, opts, &hips)
+            .into_iter()
+            .map(|ao| (Tally::of(design, &[&ko.0, &ao.0]), [ko.clone(), ao], k))
+            .collect())
+    };
+    let stages: Vec<(usize, bool)> = (0..knee_options.len())
+        .flat_map(|k| std::iter::once((k, false)).chain((!in_series).then_some((k, true))))
+        .collect();
     let mut legs: Vec<Leg> = Vec::new();
     let best_tally = |legs: &[(Tally, _)]| legs.iter().map(|l: &(Tally, _)| l.0).min_by(|x, y| x.cmp(y));
     // The tmt four-bar's own options, made against a pair, meet the ankle's parts only
@@ -1092,10 +1093,15 @@ fn candidate_legs_from(
     // where it fails to assemble (a sample dropped): otherwise they are those of every
     // pair with the same knee option, made once ([`tmt_shared_across_ankles`]).
     let mut tmt_of_knee: Vec<Option<Vec<(Outcome, bool)>>> = Vec::new();
-    for &i in &order {
-        let (tally, [ko, ao], k) = &pairs[i];
-        if best_tally(&legs).is_some_and(|b| tally.cmp(&b).is_ge()) {
-            continue;
+    // One pair's legs: its tmt options, each a leg, unless a leg so far is as good as the
+    // pair lets any leg be.
+    let process = |pair: &Pair,
+                   legs: &mut Vec<Leg>,
+                   tmt_of_knee: &mut Vec<Option<Vec<(Outcome, bool)>>>|
+     -> Result<(), PipelineError> {
+        let (tally, [ko, ao], k) = pair;
+        if best_tally(legs).is_some_and(|b| tally.cmp(&b).is_ge()) {
+            return Ok(());
         }
         let from = legs.len();
         let made = [Some(ko.0.best), Some(ao.0.best), None];
@@ -1133,7 +1139,7 @@ fn candidate_legs_from(
         // rook, against the first knee option: 27.3° alone, 11.515° in series; on the
         // coarser grid 0.798°, a leg clean over the whole stroke).
         let looked_again = steered && !room;
-        if !in_series && (room || looked_again) && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+        if !in_series && (room || looked_again) && best_tally(legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
             let second = Options { search: opts.search.second_look(), ..*opts };
             let o =
                 make_fourbar(design, tmt_spec, &made, if room { opts } else { &second }, &hips, None, true)?;
@@ -1144,7 +1150,7 @@ fn candidate_legs_from(
         }
         // Made in series (`in_series`), the tmt's own search is the one in series: its
         // second look, likewise.
-        if in_series && looked_again && best_tally(&legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+        if in_series && looked_again && best_tally(legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
             let second = Options { search: opts.search.second_look(), ..*opts };
             let o = make_fourbar(design, tmt_spec, &made, &second, &hips, free[2].as_ref(), true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
@@ -1157,6 +1163,47 @@ fn candidate_legs_from(
         // leg does.
         let before = best_tally(&legs[..from]);
         check_unclear_whole(design, opts, &mut legs[from..], before);
+        Ok(())
+    };
+    // The pair of each four-bar's first option goes first: its first leg is the leg of
+    // the four-bars' own searches, which every other must beat. The other pairs follow,
+    // ranked by the worst of the knee and ankle joints' errors (ties in the order they
+    // are made: knee option, stage, ankle option). A knee option's tally alone bounds
+    // every pair of its stages, so a stage is searched only when its turn in that order
+    // comes (a pair of it could come no sooner) and a leg so far does not already match
+    // the bound; otherwise its pairs would all be passed over. On the rook this leaves
+    // out three of the four ankle searches: the first pair's leg is at its knee
+    // four-bar's own error.
+    let mut first = ankle_stage(stages[0].0, stages[0].1)?;
+    let rest = first.split_off(1);
+    process(&first[0], &mut legs, &mut tmt_of_knee)?;
+    type Key = (usize, bool, usize);
+    let mut ready: Vec<(Key, Pair)> =
+        rest.into_iter().enumerate().map(|(j, p)| ((stages[0].0, stages[0].1, j + 1), p)).collect();
+    let mut waiting: Vec<(Tally, Key)> =
+        stages[1..].iter().map(|&(k, s)| (Tally::of(design, &[&knee_options[k].0]), (k, s, 0))).collect();
+    let first_of = |items: &mut dyn Iterator<Item = (usize, Tally, Key)>| {
+        items.min_by(|x, y| x.1.cmp(&y.1).then(x.2.cmp(&y.2)))
+    };
+    loop {
+        let r = first_of(&mut ready.iter().enumerate().map(|(i, (key, p))| (i, p.0, *key)));
+        let w = first_of(&mut waiting.iter().enumerate().map(|(i, (t, key))| (i, *t, *key)));
+        match (r, w) {
+            (None, None) => break,
+            (Some(r), w) if w.is_none_or(|w| r.1.cmp(&w.1).then(r.2.cmp(&w.2)).is_lt()) => {
+                let (_, pair) = ready.remove(r.0);
+                process(&pair, &mut legs, &mut tmt_of_knee)?;
+            }
+            (_, w) => {
+                let Some((i, ..)) = w else { break };
+                let (bound, (k, series, _)) = waiting.remove(i);
+                if best_tally(&legs).is_some_and(|b| bound.cmp(&b).is_ge()) {
+                    continue;
+                }
+                let made = ankle_stage(k, series)?;
+                ready.extend(made.into_iter().enumerate().map(|(j, p)| ((k, series, j), p)));
+            }
+        }
     }
     let own = legs.first().cloned();
     // A leg that fails here may pass with shorter links, when it is the room that fails
