@@ -873,9 +873,13 @@ fn search_paired(
     // until one is clean: at most MAX_CHECKED, then the four-bars' own leg.
     let own = own.ok_or(PipelineError::NoCandidate(knee_label))?;
     legs.sort_by(|x, y| x.0.cmp(&y.0));
-    let build = |leg: &[(Outcome, bool); 3]| {
-        let outcomes = leg.iter().map(|l| l.0.clone()).collect();
-        Candidate::new(design, opts, outcomes, leg.clone().map(|l| l.1))
+    // A leg already checked whole as it was made is not checked again.
+    let build = |l: &Leg| match &l.2 {
+        Some(c) => (**c).clone(),
+        None => {
+            let outcomes = l.1.iter().map(|o| o.0.clone()).collect();
+            Candidate::new(design, opts, outcomes, l.1.clone().map(|o| o.1))
+        }
     };
     // First the legs that rank better once the sampled check is left out (a four-bar
     // that meets the limits and only comes within the search's margin of the leg
@@ -889,7 +893,7 @@ fn search_paired(
     relaxed.sort_by(|x, y| x.0.cleared().cmp(&y.0.cleared()));
     let mut chosen: Option<Candidate> = None;
     for l in relaxed.into_iter().take(MAX_CHECKED) {
-        let mut c = build(&l.1);
+        let mut c = build(l);
         if !c.stack.solved {
             break;
         }
@@ -903,7 +907,7 @@ fn search_paired(
     }
     let strict: Vec<&Leg> =
         if chosen.is_some() { vec![] } else { legs.iter().take(MAX_CHECKED).chain([&own]).collect() };
-    for (_, leg) in strict {
+    for leg in strict {
         let c = build(leg);
         // A leg whose plates no stack of MAX_LAYERS layers keeps apart cost the stack
         // solver its every layer count (a minute on the hardening's extreme designs):
@@ -985,6 +989,7 @@ fn check_unclear_whole(design: &Design, opts: &Options, new: &mut [Leg], before:
     if c.stack.solved && c.rank.interferences == 0 {
         new[i].0 = new[i].0.cleared();
     }
+    new[i].2 = Some(Box::new(c));
 }
 
 /// Which tighter designs' legs [`candidate_legs`] adds to a design's.
@@ -1013,9 +1018,10 @@ impl Rungs {
 /// knee option's index.
 type Pair = (Tally, [(Outcome, bool); 2], usize);
 
-/// A leg of the candidate sets: its tally, and each four-bar's outcome and whether it
-/// was steered.
-type Leg = (Tally, [(Outcome, bool); 3]);
+/// A leg of the candidate sets: its tally, each four-bar's outcome and whether it was
+/// steered, and the leg checked whole when it has been (by [`check_unclear_whole`], for
+/// the design the leg was made for), so that it is not checked twice.
+type Leg = (Tally, [(Outcome, bool); 3], Option<Box<Candidate>>);
 
 /// The legs of the four-bars' candidate sets that the branch and bound of [`search`]
 /// makes, and the leg of each four-bar's first option (the four-bars' own leg). With
@@ -1087,7 +1093,7 @@ fn candidate_legs_from(
         .flat_map(|k| std::iter::once((k, false)).chain((!in_series).then_some((k, true))))
         .collect();
     let mut legs: Vec<Leg> = Vec::new();
-    let best_tally = |legs: &[(Tally, _)]| legs.iter().map(|l: &(Tally, _)| l.0).min_by(|x, y| x.cmp(y));
+    let best_tally = |legs: &[Leg]| legs.iter().map(|l| l.0).min_by(|x, y| x.cmp(y));
     // The tmt four-bar's own options, made against a pair, meet the ankle's parts only
     // when they share a layer, and the ankle changes the search's scene only there and
     // where it fails to assemble (a sample dropped): otherwise they are those of every
@@ -1127,7 +1133,7 @@ fn candidate_legs_from(
         let steered = tmt_options.first().is_some_and(|t| t.1);
         for to in tmt_options {
             let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
-            legs.push((leg, [ko.clone(), ao.clone(), to]));
+            legs.push((leg, [ko.clone(), ao.clone(), to], None));
         }
         // The tmt four-bar searched in series too, unless a leg is already as good as the
         // pair lets any leg be, or the tmt made alone found no room even unconstrained.
@@ -1145,7 +1151,7 @@ fn candidate_legs_from(
                 make_fourbar(design, tmt_spec, &made, if room { opts } else { &second }, &hips, None, true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
                 let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
-                legs.push((leg, [ko.clone(), ao.clone(), to]));
+                legs.push((leg, [ko.clone(), ao.clone(), to], None));
             }
         }
         // Made in series (`in_series`), the tmt's own search is the one in series: its
@@ -1155,7 +1161,7 @@ fn candidate_legs_from(
             let o = make_fourbar(design, tmt_spec, &made, &second, &hips, free[2].as_ref(), true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
                 let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
-                legs.push((leg, [ko.clone(), ao.clone(), to]));
+                legs.push((leg, [ko.clone(), ao.clone(), to], None));
             }
         }
         // A leg of this pair that only the sampled check marks, and that would beat every
@@ -1235,9 +1241,10 @@ fn candidate_legs_from(
             f.limits.max_link_m = (f.limits.max_link_m * share).max(f.limits.min_link_m);
         }
         if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, rung.below(), share_tmt) {
-            for (_, leg) in more {
+            for (_, leg, _) in more {
                 let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
-                legs.push((Tally::of(design, &outcomes), leg));
+                // (Checked whole, if at all, for the tighter design: not kept.)
+                legs.push((Tally::of(design, &outcomes), leg, None));
             }
         }
     }
@@ -1713,7 +1720,12 @@ mod tests {
             let d = Design::from_toml_str(&text, &format!("{name}.toml")).unwrap();
             let a = candidate_legs(&d, &opts, None, Rungs::Every, true).unwrap();
             let b = candidate_legs(&d, &opts, None, Rungs::Every, false).unwrap();
-            assert_eq!(a, b, "{name}");
+            // The legs, and which of them were checked whole as they were made.
+            let strip = |(own, legs): &(Option<Leg>, Vec<Leg>)| {
+                let one = |l: &Leg| (l.0, l.1.clone(), l.2.is_some());
+                (own.as_ref().map(one), legs.iter().map(one).collect::<Vec<_>>())
+            };
+            assert_eq!(strip(&a), strip(&b), "{name}");
             let hips = search_hips(&d, &opts);
             shared_any |= a.1.iter().any(|l| tmt_shared_across_ankles(&d, &l.1[1].0.best, &hips));
         }
