@@ -319,12 +319,19 @@ impl Solver<'_> {
         (0..self.rigids.len()).map(|r| self.layers_of(r).count_ones() as usize).sum()
     }
 
-    /// The fewest plates any completion of the parts set so far has: their plates, and
-    /// one more for each body none of whose parts is set yet (every part takes a layer,
-    /// so each such body brings a plate; spacers only add).
+    /// The fewest plates and spacers any completion of the parts set so far has: their
+    /// plates, one more for each body none of whose parts is set yet (every part takes a
+    /// layer, so each such body brings a plate), and the spacers of each pin whose plates
+    /// are all set (the layers between them that hold none: no part set later changes
+    /// them; the other pins' spacers only add).
     fn plates_at_least(&self) -> usize {
         let unstarted = self.parts_of.iter().filter(|&&m| m != 0 && m & self.set == 0).count();
-        self.plate_count() + unstarted
+        let spacers: usize = (0..self.anchors.len())
+            .filter(|&k| self.pin_deps[k] & !self.set == 0)
+            .filter_map(|k| self.pin_layers(k))
+            .map(|l| Solver::gap_layers(l).count_ones() as usize)
+            .sum();
+        self.plate_count() + unstarted + spacers
     }
 
     /// Whether part `i`, just set, keeps its layer clear of the other bodies there.
