@@ -167,8 +167,8 @@ def test_a_part_that_meets_the_ground_ends_the_run_where_mujoco_sees_it(toe_mm, 
     # ground. synth's jump models the heel and toe-tip contacts alone, so its run ends
     # there ("fell", naming the part); MuJoCo's collision geometry is the same outlines
     # (docs/jump.md), so its first contact of the floor with a part is that part, at that
-    # time. Measured: the body (body_outline_box) at -10.7 ms (36 mm, within the hold)
-    # and 12.6 ms (40 mm, after a 0.34 s hold), synth to 0.1 ms.
+    # time. Measured: the body (body_outline_box) at -10.77 ms (36 mm, within the hold;
+    # synth -10.73) and 12.43 ms (40 mm, after a 0.34 s hold; synth 12.65).
     out, report = synth_run(short_toe(delay, toe_mm=toe_mm), "short", tmp_path)
     sim = report["jump"]["linkage_massed"]
     first = first_part_on_floor((out / "short.xml").read_text(), delay)
