@@ -874,13 +874,7 @@ fn search_paired(
     let own = own.ok_or(PipelineError::NoCandidate(knee_label))?;
     legs.sort_by(|x, y| x.0.cmp(&y.0));
     // A leg already checked whole as it was made is not checked again.
-    let build = |l: &Leg| match &l.2 {
-        Some(c) => (**c).clone(),
-        None => {
-            let outcomes = l.1.iter().map(|o| o.0.clone()).collect();
-            Candidate::new(design, opts, outcomes, l.1.clone().map(|o| o.1))
-        }
-    };
+    let build = |l: &Leg| l.2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &l.1));
     // First the legs that rank better once the sampled check is left out (a four-bar
     // that meets the limits and only comes within the search's margin of the leg
     // somewhere): one clean over the whole stroke beats every leg after it, and its
@@ -984,12 +978,17 @@ fn check_unclear_whole(design: &Design, opts: &Options, new: &mut [Leg], before:
         .filter(|&i| before.is_none_or(|b| new[i].0.cleared().cmp(&b).is_lt()))
         .min_by(|&x, &y| new[x].0.cleared().cmp(&new[y].0.cleared()));
     let Some(i) = best else { return };
-    let leg = &new[i].1;
-    let c = Candidate::new(design, opts, leg.iter().map(|l| l.0.clone()).collect(), leg.clone().map(|l| l.1));
+    let c = checked_whole(design, opts, &new[i].1);
     if c.stack.solved && c.rank.interferences == 0 {
         new[i].0 = new[i].0.cleared();
     }
     new[i].2 = Some(Box::new(c));
+}
+
+/// A leg of the candidate sets checked whole: its verification, its plate stack and the
+/// stack's whole-stroke interference check (`Candidate::new`).
+fn checked_whole(design: &Design, opts: &Options, leg: &[(Outcome, bool); 3]) -> Candidate {
+    Candidate::new(design, opts, leg.iter().map(|l| l.0.clone()).collect(), leg.clone().map(|l| l.1))
 }
 
 /// Which tighter designs' legs [`candidate_legs`] adds to a design's.
@@ -1145,20 +1144,14 @@ fn candidate_legs_from(
         // rook, against the first knee option: 27.3° alone, 11.515° in series; on the
         // coarser grid 0.798°, a leg clean over the whole stroke).
         let looked_again = steered && !room;
-        if !in_series && (room || looked_again) && best_tally(legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
+        // Made in series (`in_series`), the tmt's own search is the one in series: only
+        // its second look is left to make.
+        let in_series_too = if in_series { looked_again } else { room || looked_again };
+        if in_series_too && best_tally(legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
             let second = Options { search: opts.search.second_look(), ..*opts };
-            let o =
-                make_fourbar(design, tmt_spec, &made, if room { opts } else { &second }, &hips, None, true)?;
-            for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
-                let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
-                legs.push((leg, [ko.clone(), ao.clone(), to], None));
-            }
-        }
-        // Made in series (`in_series`), the tmt's own search is the one in series: its
-        // second look, likewise.
-        if in_series && looked_again && best_tally(legs).is_none_or(|b| tally.cmp(&b).is_lt()) {
-            let second = Options { search: opts.search.second_look(), ..*opts };
-            let o = make_fourbar(design, tmt_spec, &made, &second, &hips, free[2].as_ref(), true)?;
+            let search = if room { opts } else { &second };
+            let free_tmt = free[2].as_ref().filter(|_| in_series);
+            let o = make_fourbar(design, tmt_spec, &made, search, &hips, free_tmt, true)?;
             for to in options_of(design, tmt_spec, &made, o, opts, &hips) {
                 let leg = Tally::of(design, &[&ko.0, &ao.0, &to.0]);
                 legs.push((leg, [ko.clone(), ao.clone(), to], None));
@@ -1183,31 +1176,36 @@ fn candidate_legs_from(
     let mut first = ankle_stage(stages[0].0, stages[0].1)?;
     let rest = first.split_off(1);
     process(&first[0], &mut legs, &mut tmt_of_knee)?;
-    type Key = (usize, bool, usize);
-    let mut ready: Vec<(Key, Pair)> =
-        rest.into_iter().enumerate().map(|(j, p)| ((stages[0].0, stages[0].1, j + 1), p)).collect();
-    let mut waiting: Vec<(Tally, Key)> =
-        stages[1..].iter().map(|&(k, s)| (Tally::of(design, &[&knee_options[k].0]), (k, s, 0))).collect();
-    let first_of = |items: &mut dyn Iterator<Item = (usize, Tally, Key)>| {
-        items.min_by(|x, y| x.1.cmp(&y.1).then(x.2.cmp(&y.2)))
-    };
-    loop {
-        let r = first_of(&mut ready.iter().enumerate().map(|(i, (key, p))| (i, p.0, *key)));
-        let w = first_of(&mut waiting.iter().enumerate().map(|(i, (t, key))| (i, *t, *key)));
-        match (r, w) {
-            (None, None) => break,
-            (Some(r), w) if w.is_none_or(|w| r.1.cmp(&w.1).then(r.2.cmp(&w.2)).is_lt()) => {
-                let (_, pair) = ready.remove(r.0);
-                process(&pair, &mut legs, &mut tmt_of_knee)?;
-            }
-            (_, w) => {
-                let Some((i, ..)) = w else { break };
-                let (bound, (k, series, _)) = waiting.remove(i);
+    // What comes next: a pair to take, or a stage to search (keyed by its knee option's
+    // bound and its first pair's place).
+    enum Next {
+        Pair(Box<Pair>),
+        Stage(usize, bool),
+    }
+    let mut queue: Vec<(Tally, (usize, bool, usize), Next)> = rest
+        .into_iter()
+        .enumerate()
+        .map(|(j, p)| (p.0, (stages[0].0, stages[0].1, j + 1), Next::Pair(Box::new(p))))
+        .chain(
+            stages[1..]
+                .iter()
+                .map(|&(k, s)| (Tally::of(design, &[&knee_options[k].0]), (k, s, 0), Next::Stage(k, s))),
+        )
+        .collect();
+    while let Some(i) =
+        (0..queue.len()).min_by(|&x, &y| queue[x].0.cmp(&queue[y].0).then(queue[x].1.cmp(&queue[y].1)))
+    {
+        let (bound, _, next) = queue.remove(i);
+        match next {
+            Next::Pair(pair) => process(&pair, &mut legs, &mut tmt_of_knee)?,
+            Next::Stage(k, series) => {
                 if best_tally(&legs).is_some_and(|b| bound.cmp(&b).is_ge()) {
                     continue;
                 }
                 let made = ankle_stage(k, series)?;
-                ready.extend(made.into_iter().enumerate().map(|(j, p)| ((k, series, j), p)));
+                queue.extend(
+                    made.into_iter().enumerate().map(|(j, p)| (p.0, (k, series, j), Next::Pair(Box::new(p)))),
+                );
             }
         }
     }
