@@ -33,7 +33,7 @@ fn quick_costs_less_than_two_thirds_and_stays_close_on_the_templates() {
     // Where the rook's tmt comes from the second look on the coarser grid (the same grid
     // in both efforts), both fell (full 17,782 to 11,400, quick 10,224 to 7,195) and the
     // ratio rose from 0.575 to 0.631; rook-initial's stays 0.577. As processes, quick
-    // takes 0.81x the full search's wall time on the rook (docs/studies.md).
+    // takes 0.85x the full search's wall time on the rook (21 pairs, docs/studies.md).
     for name in ["rook", "rook-initial"] {
         let (full, quick) = (run(name, Effort::Full), run(name, Effort::Quick));
         let (ef, eq) = (evaluations(&full), evaluations(&quick));
