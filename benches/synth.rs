@@ -1,6 +1,7 @@
 //! Benchmarks (`cargo bench`): four-bar position solves, one four-bar's full synthesis,
 //! the whole-stroke interference check, `synth templates/rook.toml` end to end as a
-//! process and a sweep (each at both efforts), and the take-off simulation (one take-off; the hold for an angle).
+//! process and a sweep (each at both efforts), the take-off simulation (one take-off; the hold for an
+//! angle), and the pins' loads over a take-off and a landing.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -130,5 +131,18 @@ fn jump(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep, jump);
+fn loads(c: &mut Criterion) {
+    // The pins' loads at every instant of the rook's massed take-off and landing (a
+    // 24-unknown system an instant), as the analysis and each sweep point make them.
+    let d = rook();
+    let an = analyse(&d, &Options::default()).unwrap();
+    let (jump, landing) = synth::pipeline::massed_runs(&d, &an.linkage);
+    let (jump, landing) = (jump.unwrap(), landing.unwrap());
+    let k = d.actuator.stop_stiffness_nm_per_rad;
+    c.bench_function("loads: rook pins over the massed take-off and landing", |b| {
+        b.iter(|| synth::loads::pin_loads(&d, &an.linkage, &jump.jump, Some(&landing), k).unwrap())
+    });
+}
+
+criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep, jump, loads);
 criterion_main!(benches);

@@ -104,6 +104,38 @@ pub struct FourBarPose {
     pub mu_rad: f64,
 }
 
+/// A four-bar's pins at one input direction ([`FourBar::pins_at`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PinsAt {
+    /// Output angle ψ, rad, as [`FourBar::output_angle`] gives it.
+    pub psi_rad: f64,
+    /// Input pin A.
+    pub a_pin: Point2<f64>,
+    /// Output pin B.
+    pub b_pin: Point2<f64>,
+    /// The output rocker's direction (cos ψ, sin ψ), to rounding.
+    pub rocker_dir: Vector2<f64>,
+}
+
+/// What the pins at one input are made of: v = A − O_out, cos β, the pins and the
+/// output rocker's direction.
+#[derive(Debug, Clone, Copy)]
+struct Placed {
+    v: Vector2<f64>,
+    cos_beta: f64,
+    a_pin: Point2<f64>,
+    b_pin: Point2<f64>,
+    dir: Vector2<f64>,
+}
+
+impl Placed {
+    /// ψ = atan2(v) + σ·acos(cos β), as [`FourBar::output_angle`] makes it.
+    #[inline]
+    fn psi_rad(&self, branch: Branch) -> f64 {
+        self.v.y.atan2(self.v.x) + branch.sign() * self.cos_beta.acos()
+    }
+}
+
 impl FourBar {
     /// Whether every length is positive and finite.
     pub fn is_valid(&self) -> bool {
@@ -132,6 +164,15 @@ impl FourBar {
     #[inline]
     pub fn output_angle(&self, phi_rad: f64, branch: Branch) -> Option<f64> {
         let (s, c) = phi_rad.sin_cos();
+        let (vx, vy, _, cos_beta) = self.output_triangle(c, s)?;
+        Some(vy.atan2(vx) + branch.sign() * cos_beta.acos())
+    }
+
+    /// The triangle A, O_out, B at input direction (cos φ, sin φ): v = A − O_out, its
+    /// length r and cos β, β the angle at O_out from v to the output rocker; `None` where
+    /// it does not close (the linkage does not assemble).
+    #[inline]
+    fn output_triangle(&self, c: f64, s: f64) -> Option<(f64, f64, f64, f64)> {
         let vx = self.a_m * c - self.d_m;
         let vy = self.a_m * s;
         let r_sq = vx * vx + vy * vy;
@@ -143,7 +184,7 @@ impl FourBar {
         if !(cos_beta.abs() <= 1.0) {
             return None;
         }
-        Some(vy.atan2(vx) + branch.sign() * cos_beta.acos())
+        Some((vx, vy, r, cos_beta))
     }
 
     /// The full position at input φ on a branch.
@@ -168,16 +209,58 @@ impl FourBar {
 
     /// The output angle ψ and the pins A and B of [`FourBar::solve`], the same bits,
     /// without the coupler angle and μ; `None` where `solve` is `None`.
+    ///
+    /// ψ is [`FourBar::output_angle`]'s, to the bit. B is placed without the sine and
+    /// cosine of ψ: the output rocker's direction is that of v = A − O_out turned by σβ,
+    /// v̂·cos β + σ·v̂⊥·sin β (the same direction, to rounding).
     #[inline]
     pub fn pins(&self, phi_rad: f64, branch: Branch) -> Option<(f64, Point2<f64>, Point2<f64>)> {
+        let p = self.placed(phi_rad, branch)?;
+        Some((p.psi_rad(branch), p.a_pin, p.b_pin))
+    }
+
+    /// The pins A and B of [`FourBar::pins`], the same bits, without ψ (an atan2 and an
+    /// acos): for a check that only places the parts.
+    #[inline]
+    pub fn pin_points(&self, phi_rad: f64, branch: Branch) -> Option<(Point2<f64>, Point2<f64>)> {
+        self.placed(phi_rad, branch).map(|p| (p.a_pin, p.b_pin))
+    }
+
+    /// [`FourBar::pins`] at the input direction (cos φ, sin φ) rather than the angle:
+    /// ψ, A, B and the output rocker's direction (cos ψ, sin ψ, to rounding). For a solve
+    /// that turns directions rather than taking the sine and cosine of each angle.
+    #[inline]
+    pub fn pins_at(&self, (cos_phi, sin_phi): (f64, f64), branch: Branch) -> Option<PinsAt> {
+        let p = self.placed_at(cos_phi, sin_phi, branch)?;
+        Some(PinsAt { psi_rad: p.psi_rad(branch), a_pin: p.a_pin, b_pin: p.b_pin, rocker_dir: p.dir })
+    }
+
+    /// [`FourBar::placed_at`] at the angle, as output_angle takes its sine and cosine.
+    #[inline]
+    fn placed(&self, phi_rad: f64, branch: Branch) -> Option<Placed> {
+        let (s, c) = phi_rad.sin_cos();
+        self.placed_at(c, s, branch)
+    }
+
+    /// What [`FourBar::pins`] is made of, at (cos φ, sin φ); `None` where `solve` is
+    /// `None`.
+    #[inline]
+    fn placed_at(&self, c: f64, s: f64, branch: Branch) -> Option<Placed> {
         if !self.is_valid() {
             return None;
         }
-        let psi = self.output_angle(phi_rad, branch)?;
-        let a_pin = Point2::new(self.a_m * phi_rad.cos(), self.a_m * phi_rad.sin());
-        let b_pin = self.o_out() + self.b_m * Vector2::new(psi.cos(), psi.sin());
-        // Where μ does not exist, solve has no pose.
-        (self.cos_mu(self.r_sq(phi_rad)).abs() <= 1.0).then_some((psi, a_pin, b_pin))
+        // As output_angle, to the bit.
+        let (vx, vy, r, cos_beta) = self.output_triangle(c, s)?;
+        // Where μ does not exist, solve has no pose (r² as `r_sq` makes it).
+        let r_sq_mu = self.a_m * self.a_m + self.d_m * self.d_m - 2.0 * self.a_m * self.d_m * c;
+        if !(self.cos_mu(r_sq_mu).abs() <= 1.0) {
+            return None;
+        }
+        let sin_beta = branch.sign() * (1.0 - cos_beta * cos_beta).sqrt();
+        let (ux, uy) = (vx / r, vy / r);
+        let dir = Vector2::new(ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
+        let a_pin = Point2::new(self.a_m * c, self.a_m * s);
+        Some(Placed { v: Vector2::new(vx, vy), cos_beta, a_pin, b_pin: self.o_out() + self.b_m * dir, dir })
     }
 
     /// Transmission angle μ ∈ [0, π] at input φ, or `None` where it does not assemble.

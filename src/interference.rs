@@ -51,10 +51,16 @@ use parry2d_f64::shape::{Capsule, ConvexPolygon, HalfSpace};
 /// Distance from point p to segment [a, b].
 #[inline]
 pub fn distance_point_segment(p: Vector, a: Vector, b: Vector) -> f64 {
+    distance_point_segment_sq(p, a, b).sqrt()
+}
+
+/// The square of [`distance_point_segment`] (its root is that distance, to the bit).
+#[inline]
+fn distance_point_segment_sq(p: Vector, a: Vector, b: Vector) -> f64 {
     let ab = b - a;
     let len_sq = ab.length_squared();
     let t = if len_sq > 0.0 { ((p - a).dot(ab) / len_sq).clamp(0.0, 1.0) } else { 0.0 };
-    (p - (a + ab * t)).length()
+    (p - (a + ab * t)).length_squared()
 }
 
 /// Whether segments [a0, a1] and [b0, b1] cross or touch.
@@ -73,10 +79,13 @@ pub fn distance_segment_segment(a0: Vector, a1: Vector, b0: Vector, b1: Vector) 
     if segments_meet(a0, a1, b0, b1) {
         return 0.0;
     }
-    distance_point_segment(a0, b0, b1)
-        .min(distance_point_segment(a1, b0, b1))
-        .min(distance_point_segment(b0, a0, a1))
-        .min(distance_point_segment(b1, a0, a1))
+    // One root of the least square: the root is correctly rounded and so never falls as
+    // its argument grows, and the root of the least is the least of the roots.
+    distance_point_segment_sq(a0, b0, b1)
+        .min(distance_point_segment_sq(a1, b0, b1))
+        .min(distance_point_segment_sq(b0, a0, a1))
+        .min(distance_point_segment_sq(b1, a0, a1))
+        .sqrt()
 }
 
 /// Signed distance between two capsules of radii `r1`, `r2` (negative when they overlap),
@@ -1000,7 +1009,7 @@ impl SearchScene {
         let mut total = 0.0;
         for fr in &self.samples {
             // The candidate's input at this sample: φ₁ plus the input's turn from the crouch.
-            let Some((_, pa, pb)) = s.fourbar.pins(s.phi1_rad + fr.dphi_rad, s.branch) else {
+            let Some((pa, pb)) = s.fourbar.pin_points(s.phi1_rad + fr.dphi_rad, s.branch) else {
                 total += 2.0 * r;
                 if total > stop_m {
                     break;

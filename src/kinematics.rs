@@ -53,6 +53,12 @@
 //! joint ([`FourBarSpec::output_joint`]).
 //!
 //! Entry points: [`LegLinkage::solve`], [`LegLinkage::pose_world`].
+//!
+//! For the leg-level searches, which solve a leg at every hip of the stroke for each of
+//! thousands of candidates, [`LegLinkage::solve_directions_upto`] solves it in
+//! directions: each four-bar's input direction is turned from the joint that drives it
+//! and each joint's from its output rocker, and [`pose_from_units`] makes the pose from
+//! them, without the sine and cosine of each angle (the same legs to rounding).
 
 use crate::fourbar::FourBarPose;
 use crate::synthesis::{Synthesised, Task};
@@ -632,7 +638,11 @@ impl FourBarSpec {
     pub fn frame(&self, p: &LegPose) -> Isometry2<f64> {
         let (o_in, o_out) = (p.joint(self.input), p.joint(self.output));
         let v = o_out - o_in;
-        Isometry2::new(o_in.coords, v.y.atan2(v.x))
+        let n = v.norm();
+        Isometry2::from_parts(
+            nalgebra::Translation2::from(o_in.coords),
+            nalgebra::UnitComplex::from_cos_sin_unchecked(v.x / n, v.y / n),
+        )
     }
 
     /// The four-bars before this one in the series (whose outputs drive its input).
@@ -855,6 +865,66 @@ pub struct LinkagePins {
     pub pins: [(Point2<f64>, Point2<f64>); 3],
 }
 
+/// The direction (cos θ, sin θ) of each joint angle of a posture: hip, knee, ankle, tmt.
+pub type JointUnits = [Vector2<f64>; 4];
+
+/// A joint's place in [`JointUnits`].
+#[inline]
+fn unit_slot(j: Joint) -> usize {
+    match j {
+        Joint::Hip => 0,
+        Joint::Knee => 1,
+        Joint::Ankle => 2,
+        Joint::Tmt => 3,
+    }
+}
+
+/// Direction `z` turned by the angle of direction `w` (`sign` > 0) or back by it (< 0):
+/// the product of the two as complex numbers, `w` conjugated for the turn back.
+#[inline]
+fn turn(z: Vector2<f64>, w: Vector2<f64>, sign: f64) -> Vector2<f64> {
+    let wy = sign * w.y;
+    Vector2::new(z.x * w.x - z.y * wy, z.x * wy + z.y * w.x)
+}
+
+/// What a leg turns by when it is solved in directions ([`LegLinkage::solve_directions_upto`]):
+/// four-bar i's input direction is `input[i]` turned by σ·θ_in (φ = φ₁ + σ(θ_in − θ_in,crouch)),
+/// its output joint's direction `output[i]` turned by σ·ψ (θ_out = θ_out,crouch + σ(ψ − ψ₁)),
+/// and `crouch` holds the joints' directions at the crouch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectionTurns {
+    input: [Vector2<f64>; 3],
+    output: [Vector2<f64>; 3],
+    crouch: JointUnits,
+}
+
+/// [`LinkagePins`] with the direction of each joint angle it makes ([`JointUnits`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkageDirections {
+    /// The joint angles and the pins.
+    pub pins: LinkagePins,
+    /// The joint angles' directions, to rounding (cos θ, sin θ).
+    pub units: JointUnits,
+}
+
+/// [`pose`] of a posture from its joints' directions: the same joint angles and, to
+/// rounding, the same points, with the segments' directions turned from the joints'
+/// rather than taken as the sine and cosine of each sum.
+pub fn pose_from_units(s: &Segments, p: &Posture, u: &JointUnits) -> LegPose {
+    let dir = directions(p);
+    // foot = θ_tmt, shin = foot − θ_ankle, thigh = shin + θ_knee, body = thigh − θ_hip.
+    let foot = u[3];
+    let shin = turn(foot, u[2], -1.0);
+    let thigh = turn(shin, u[1], 1.0);
+    let body = turn(thigh, u[0], -1.0);
+    let tmt = Point2::origin();
+    let ankle = tmt + s.foot_m * foot;
+    let knee = ankle + s.shin_m * shin;
+    let hip = knee + s.thigh_m * thigh;
+    let cg = hip + s.hip_cg_m * body;
+    LegPose { dir, toe_tip: Point2::new(s.toe_m, 0.0), tmt, ankle, knee, hip, cg }
+}
+
 /// Solves the four-bars `made` in series at a hip angle, starting from the crouch, and
 /// returns the posture they make (joints of missing four-bars stay at the crouch).
 /// `None` where one fails to assemble.
@@ -972,6 +1042,85 @@ impl LegLinkage {
             self.fourbars[i].fourbar.ratio_exists(psi, a_pin, b_pin).then_some(())
         })?;
         Some(LinkagePins { posture, pins })
+    }
+
+    /// The turns of [`LegLinkage::solve_directions_upto`] for these four-bars.
+    pub fn direction_turns(&self) -> DirectionTurns {
+        let c = &self.gear.crouch;
+        DirectionTurns {
+            input: std::array::from_fn(|i| {
+                unit(self.fourbars[i].phi1_rad - FOURBARS[i].sign * c.get(FOURBARS[i].input))
+            }),
+            output: std::array::from_fn(|i| {
+                unit(c.get(FOURBARS[i].output) - FOURBARS[i].sign * self.fourbars[i].psi1_rad)
+            }),
+            crouch: [c.hip_rad, c.knee_rad, c.ankle_rad, c.tmt_rad].map(unit),
+        }
+    }
+
+    /// [`LegLinkage::solve_pins_upto`] in directions, from the hip's `hip_unit` (unit(hip)):
+    /// each four-bar's input direction is turned from the joint that drives it, and its
+    /// output joint's direction from its output rocker's ([`FourBar::pins_at`]), rather
+    /// than each taken as the sine and cosine of an angle. The angles, pins and the
+    /// cases where it is `None` are `solve_pins_upto`'s to rounding (`turns` from
+    /// [`LegLinkage::direction_turns`]).
+    ///
+    /// [`FourBar::pins_at`]: crate::fourbar::FourBar::pins_at
+    pub fn solve_directions_upto(
+        &self,
+        hip_rad: f64,
+        hip_unit: Vector2<f64>,
+        turns: &DirectionTurns,
+        n: usize,
+    ) -> Option<LinkageDirections> {
+        let [_, knee, ankle, tmt] = turns.crouch;
+        let start = LinkageDirections {
+            pins: LinkagePins {
+                posture: self.start(hip_rad),
+                pins: [(Point2::origin(), Point2::origin()); 3],
+            },
+            units: [hip_unit, knee, ankle, tmt],
+        };
+        self.directions_over(start, turns, 0..n.min(3))
+    }
+
+    /// [`LegLinkage::solve_directions_upto`] of all three from what it gave for the first
+    /// `n` at the same hip (with these four-bars there): the same bits as all three at once.
+    pub fn solve_directions_after(
+        &self,
+        upto: &LinkageDirections,
+        turns: &DirectionTurns,
+        n: usize,
+    ) -> Option<LinkageDirections> {
+        self.directions_over(*upto, turns, n.min(3)..3)
+    }
+
+    /// The series of [`LegLinkage::solve_directions_upto`] over the four-bars `range`.
+    #[inline]
+    fn directions_over(
+        &self,
+        start: LinkageDirections,
+        turns: &DirectionTurns,
+        range: std::ops::Range<usize>,
+    ) -> Option<LinkageDirections> {
+        let c = &self.gear.crouch;
+        let LinkageDirections { pins: LinkagePins { mut posture, mut pins }, mut units } = start;
+        for i in range {
+            let (spec, s) = (&FOURBARS[i], &self.fourbars[i]);
+            // φ as an angle for the output's unwrapping, its direction turned.
+            let phi = spec.input_angle(s.phi1_rad, &posture, c);
+            let u_phi = turn(turns.input[i], units[unit_slot(spec.input)], spec.sign);
+            let at = s.fourbar.pins_at((u_phi.x, u_phi.y), s.branch)?;
+            let ideal = s.ideal_psi(phi);
+            let psi = ideal + crate::numeric::wrap_pi(at.psi_rad - ideal);
+            if !s.fourbar.ratio_exists(psi, at.a_pin, at.b_pin) {
+                return None;
+            }
+            pins[i] = (at.a_pin, at.b_pin);
+            posture.set(spec.output, spec.output_joint(psi, s.psi1_rad, c));
+            units[unit_slot(spec.output)] = turn(turns.output[i], at.rocker_dir, spec.sign);
+        }
+        Some(LinkageDirections { pins: LinkagePins { posture, pins }, units })
     }
 
     /// Leg pose and every four-bar pin in the leg frame, at a solved state.

@@ -39,7 +39,7 @@
 //! Entry points: [`refine`], [`figures`], [`front`].
 
 use crate::design::{Design, Objective};
-use crate::interference::{Layout, geometry_of_pose, geometry_of_state, linkage_geometry};
+use crate::interference::{Layout, geometry_of_pose};
 use crate::kinematics::FOURBARS;
 use crate::kinematics::LegLinkage;
 use crate::kinematics::{LegPose, pose};
@@ -245,11 +245,14 @@ impl Figures {
 /// What [`Stroke::measure`] calls at each hip: (the hip's index, the leg's state there,
 /// what the stroke has measured so far, the leg's pose there when the stroke made it);
 /// `false` ends the stroke.
-type HipVisit<'a> = dyn FnMut(usize, &crate::kinematics::LinkagePins, &SoFar, Option<&LegPose>) -> bool + 'a;
+type HipVisit<'a> =
+    dyn FnMut(usize, &crate::kinematics::LinkageDirections, &SoFar, Option<&LegPose>) -> bool + 'a;
 
 /// What a leg's figures need of the gear model, sampled once.
 struct Stroke {
     hips: Vec<f64>,
+    /// Each hip's direction (cos, sin), for the leg solved in directions.
+    hip_units: Vec<nalgebra::Vector2<f64>>,
     ideal: Vec<crate::kinematics::Posture>,
     gear_cg: Vec<nalgebra::Point2<f64>>,
     gear_body: Vec<f64>,
@@ -263,6 +266,7 @@ impl Stroke {
         let ideal: Vec<_> = hips.iter().map(|&h| g.posture_at(h)).collect();
         let poses: Vec<_> = ideal.iter().map(|p| pose(&design.segments, p)).collect();
         Stroke {
+            hip_units: hips.iter().map(|&h| crate::kinematics::unit(h)).collect(),
             hips,
             gear_cg: poses.iter().map(|p| p.cg).collect(),
             gear_body: poses.iter().map(|p| p.dir.body_rad).collect(),
@@ -287,12 +291,13 @@ impl Stroke {
     ) -> Result<SoFar, Cut> {
         let mut m = SoFar::NONE;
         let n = self.hips.len();
+        let turns = leg.direction_turns();
         for j in 0..n {
             let k = order.map_or(j, |o| o[j]);
             let st = match held {
                 // The four-bars held solved once for the stroke: the rest from there.
-                Some(h) => h.at[k].as_ref().and_then(|up| leg.solve_pins_after(up, h.n)),
-                None => leg.solve_pins(self.hips[k]),
+                Some(h) => h.at[k].as_ref().and_then(|up| leg.solve_directions_after(up, &turns, h.n)),
+                None => leg.solve_directions_upto(self.hips[k], self.hip_units[k], &turns, 3),
             }
             .ok_or(Cut::Unassembled)?;
             let (here, pose) = self.at(&leg.segments, k, &st, body);
@@ -314,14 +319,15 @@ impl Stroke {
         &self,
         segments: &crate::kinematics::Segments,
         k: usize,
-        st: &crate::kinematics::LinkagePins,
+        st: &crate::kinematics::LinkageDirections,
         body: bool,
     ) -> (SoFar, Option<LegPose>) {
         let mut m = SoFar::NONE;
+        let posture = &st.pins.posture;
         for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
-            m.joints_rad[i] = (st.posture.get(j) - self.ideal[k].get(j)).abs();
+            m.joints_rad[i] = (posture.get(j) - self.ideal[k].get(j)).abs();
         }
-        let p = body.then(|| pose(segments, &st.posture));
+        let p = body.then(|| crate::kinematics::pose_from_units(segments, posture, &st.units));
         if let Some(p) = &p {
             m.cg_m = (p.cg - self.gear_cg[k]).norm();
             m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
@@ -330,19 +336,42 @@ impl Stroke {
     }
 }
 
+/// The leg's parts at hip `h` as the leg-level search places them: solved in
+/// directions ([`LegLinkage::solve_directions_upto`], `turns` the leg's own), its pose
+/// made from them. The penalty's hips that are among the figures' take these bits from
+/// the figures' states ([`Stroke::measure`]).
+fn placed_at(
+    leg: &LegLinkage,
+    turns: &crate::kinematics::DirectionTurns,
+    h: f64,
+) -> Option<crate::interference::LegGeometry> {
+    let st = leg.solve_directions_upto(h, crate::kinematics::unit(h), turns, 3)?;
+    let p = crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units);
+    Some(geometry_of_pose(leg, p, &st.pins, h))
+}
+
 /// The leg solved at each hip of a [`Stroke`] as far as its first `n` four-bars
 /// ([`LegLinkage::solve_pins_upto`]), for a search that holds them and changes the others:
 /// the stroke then solves only the rest ([`LegLinkage::solve_pins_after`]), to the bit.
 struct Held {
     n: usize,
-    at: Vec<Option<crate::kinematics::LinkagePins>>,
+    at: Vec<Option<crate::kinematics::LinkageDirections>>,
 }
 
 impl Held {
     /// The first `n` four-bars of `leg` at the stroke's hips; `None` for n = 0, which
     /// holds nothing.
     fn of(stroke: &Stroke, leg: &LegLinkage, n: usize) -> Option<Held> {
-        (n > 0).then(|| Held { n, at: stroke.hips.iter().map(|&h| leg.solve_pins_upto(h, n)).collect() })
+        let turns = leg.direction_turns();
+        (n > 0).then(|| Held {
+            n,
+            at: stroke
+                .hips
+                .iter()
+                .zip(&stroke.hip_units)
+                .map(|(&h, &u)| leg.solve_directions_upto(h, u, &turns, n))
+                .collect(),
+        })
     }
 }
 
@@ -625,9 +654,10 @@ impl<'a> Problem<'a> {
             return;
         }
         if let (Some(leg), Some((layout, hips, margin))) = (self.leg(x0), &self.interference) {
+            let turns = leg.direction_turns();
             let parts = |h: f64| {
                 let mut v = Vec::new();
-                layout.intrusion_parts(&linkage_geometry(&leg, h)?, *margin, &mut v)?;
+                layout.intrusion_parts(&placed_at(&leg, &turns, h)?, *margin, &mut v)?;
                 Some(v)
             };
             // By the penalty's hip slots (see `allowed`); none when the start cannot be placed.
@@ -724,34 +754,35 @@ impl<'a> Problem<'a> {
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut intrusions = vec![0.0; if shared.is_some() { self.stroke.hips.len() } else { 0 }];
         let (mut so_far, mut placed, mut bound) = (0.0, true, f64::NAN);
-        let mut each = |k: usize, st: &crate::kinematics::LinkagePins, m: &SoFar, p: Option<&LegPose>| {
-            if let Some(((layout, _, margin), at)) = shared
-                && at[k]
-            {
-                // The pose the body's figures made, when they made it: the same bits.
-                let g = match p {
-                    Some(p) => geometry_of_pose(&leg, *p, st, self.stroke.hips[k]),
-                    None => geometry_of_state(&leg, st, self.stroke.hips[k]),
-                };
-                match layout.intrusion_beyond(&g, *margin, self.allowed_at(k)) {
-                    Some(d) => {
-                        intrusions[k] = d / self.d_ref_m;
-                        so_far += intrusions[k];
+        let mut each =
+            |k: usize, st: &crate::kinematics::LinkageDirections, m: &SoFar, p: Option<&LegPose>| {
+                if let Some(((layout, _, margin), at)) = shared
+                    && at[k]
+                {
+                    // The pose the body's figures made, when they made it: the same bits.
+                    let p = p.copied().unwrap_or_else(|| {
+                        crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units)
+                    });
+                    let g = geometry_of_pose(&leg, p, &st.pins, self.stroke.hips[k]);
+                    match layout.intrusion_beyond(&g, *margin, self.allowed_at(k)) {
+                        Some(d) => {
+                            intrusions[k] = d / self.d_ref_m;
+                            so_far += intrusions[k];
+                        }
+                        None => {
+                            placed = false;
+                            return false;
+                        }
                     }
-                    None => {
-                        placed = false;
+                }
+                if stops {
+                    bound = self.floor(limits, toe_flat, m, so_far * (1.0 - 1e-9));
+                    if bound >= above {
                         return false;
                     }
                 }
-            }
-            if stops {
-                bound = self.floor(limits, toe_flat, m, so_far * (1.0 - 1e-9));
-                if bound >= above {
-                    return false;
-                }
-            }
-            true
-        };
+                true
+            };
         let m = match self.stroke.measure(&leg, wants.body, order, held, &mut each) {
             Ok(m) => m,
             Err(Cut::Stopped) if placed => return (bound, None, None),
@@ -762,8 +793,9 @@ impl<'a> Problem<'a> {
         if let Some((layout, hips, margin)) = &self.interference
             && shared.is_none()
         {
+            let turns = leg.direction_turns();
             for (q, &h) in hips.iter().enumerate() {
-                match linkage_geometry(&leg, h)
+                match placed_at(&leg, &turns, h)
                     .and_then(|g| layout.intrusion_beyond(&g, *margin, self.allowed_at(q)))
                 {
                     Some(d) => interference += d / self.d_ref_m,
@@ -818,12 +850,18 @@ impl<'a> Problem<'a> {
         let body = self.goal.wants().body;
         let shared = self.interference.as_ref().zip(self.interference_at_stroke.as_ref());
         let mut hips = Vec::with_capacity(self.stroke.hips.len());
+        let turns = leg.direction_turns();
         for (k, &h) in self.stroke.hips.iter().enumerate() {
-            let st = leg.solve_pins(h)?;
+            // As the evaluation solves and places the leg.
+            let st = leg.solve_directions_upto(h, self.stroke.hip_units[k], &turns, 3)?;
             let d = match shared {
                 Some(((layout, _, margin), at)) if at[k] => {
-                    layout.intrusion_beyond(&geometry_of_state(&leg, &st, h), *margin, self.allowed_at(k))?
-                        / self.d_ref_m
+                    let p = crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units);
+                    layout.intrusion_beyond(
+                        &geometry_of_pose(&leg, p, &st.pins, h),
+                        *margin,
+                        self.allowed_at(k),
+                    )? / self.d_ref_m
                 }
                 _ => 0.0,
             };
@@ -1349,9 +1387,10 @@ fn binding(problem: &Problem, x: &[f64; 9]) -> Vec<String> {
     }
     if let Some((layout, hips, margin)) = &problem.interference {
         // Within 0.1 mm of the clearance plus margin somewhere.
+        let turns = leg.direction_turns();
         let near = hips
             .iter()
-            .filter_map(|&h| linkage_geometry(&leg, h).and_then(|g| layout.intrusion(&g, margin + 0.1e-3)))
+            .filter_map(|&h| placed_at(&leg, &turns, h).and_then(|g| layout.intrusion(&g, margin + 0.1e-3)))
             .any(|d| d > 0.0);
         if near {
             out.push(format!(
@@ -1669,7 +1708,7 @@ mod tests {
             hips.iter()
                 .map(|&h| {
                     let mut v = Vec::new();
-                    layout.intrusion_parts(&linkage_geometry(&leg, h)?, *margin, &mut v)?;
+                    layout.intrusion_parts(&placed_at(&leg, &leg.direction_turns(), h)?, *margin, &mut v)?;
                     Some(v)
                 })
                 .collect()

@@ -282,6 +282,24 @@ pub struct Synthesised {
     pub construction: Construction,
 }
 
+/// `Rotation2::new(−Δψ)` and `Rotation2::new(Δψ)`, the same bits: a search builds
+/// thousands of four-bars of one task, so the last task's pair is kept (one a thread).
+#[inline]
+fn task_turns(dpsi_rad: f64) -> [Rotation2<f64>; 2] {
+    use std::cell::Cell;
+    thread_local! {
+        static LAST: Cell<Option<(u64, [Rotation2<f64>; 2])>> = const { Cell::new(None) };
+    }
+    LAST.with(|last| match last.get() {
+        Some((bits, turns)) if bits == dpsi_rad.to_bits() => turns,
+        _ => {
+            let turns = [Rotation2::new(-dpsi_rad), Rotation2::new(dpsi_rad)];
+            last.set(Some((dpsi_rad.to_bits(), turns)));
+            turns
+        }
+    })
+}
+
 /// Builds the four-bar for a choice, or `None` for degenerate geometry
 /// (A₁ = A₂′, B₁ on a pivot, non-finite numbers).
 pub fn construct(task: &Task, ch: &Choice) -> Option<Synthesised> {
@@ -289,7 +307,8 @@ pub fn construct(task: &Task, ch: &Choice) -> Option<Synthesised> {
     let u = |a: f64| Vector2::new(a.cos(), a.sin());
     let a1 = Point2::origin() + ch.a_m * u(ch.phi1_rad);
     let a2 = Point2::origin() + ch.a_m * u(ch.phi1_rad + task.dphi_rad);
-    let a2_inv = o_out + Rotation2::new(-task.dpsi_rad) * (a2 - o_out);
+    let [back, forth] = task_turns(task.dpsi_rad);
+    let a2_inv = o_out + back * (a2 - o_out);
     let chord = a2_inv - a1;
     let len = chord.norm();
     if !(len > 1e-12 * task.d_m) {
@@ -304,7 +323,7 @@ pub fn construct(task: &Task, ch: &Choice) -> Option<Synthesised> {
     if !(b_m > 0.0 && c_m > 0.0 && ch.a_m > 0.0) {
         return None;
     }
-    let b2 = o_out + Rotation2::new(task.dpsi_rad) * rb;
+    let b2 = o_out + forth * rb;
     let branch = FourBar::branch_of(o_out, a1, b1)?;
     let branch_ext = FourBar::branch_of(o_out, a2, b2);
     let fourbar = FourBar { a_m: ch.a_m, b_m, c_m, d_m: task.d_m };

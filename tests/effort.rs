@@ -73,7 +73,8 @@ fn quick_searches_a_leg_level_objective_at_a_third_of_the_evaluations() {
     let (ff, fq) = (rf.figure_after.unwrap(), rq.figure_after.unwrap());
     println!("body figure: quick {fq:.4}, full {ff:.4}, joints leg {:?}", rq.figure_before);
     // Within 2 %: from the rook's joints leg (5.144), quick reaches 3.7188 and full
-    // 3.6513 (+1.8 %); summed over the 24 generated designs quick is 11 % higher
+    // 3.6969 (+0.6 %; before the leg-level search solved the leg in directions, 3.6513
+    // and +1.8 %); summed over the 24 generated designs quick is 11 % higher
     // (docs/studies.md), so this is the template's own mark, not the aggregate's.
     assert!(fq <= ff * 1.02, "quick's figure {fq} against full's {ff}");
     assert!(fq < rq.figure_before.unwrap(), "quick's leg is no better than its joints leg");
