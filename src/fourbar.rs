@@ -107,7 +107,8 @@ pub struct FourBarPose {
 /// A four-bar's pins at one input direction ([`FourBar::pins_at`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinsAt {
-    /// Output angle ψ, rad, as [`FourBar::output_angle`] gives it.
+    /// Output angle ψ, rad, in (−π, π]: [`FourBar::output_angle`]'s to rounding, or
+    /// another turn of it (compare with [`crate::numeric::wrap_pi`]).
     pub psi_rad: f64,
     /// Input pin A.
     pub a_pin: Point2<f64>,
@@ -228,11 +229,13 @@ impl FourBar {
 
     /// [`FourBar::pins`] at the input direction (cos φ, sin φ) rather than the angle:
     /// ψ, A, B and the output rocker's direction (cos ψ, sin ψ, to rounding). For a solve
-    /// that turns directions rather than taking the sine and cosine of each angle.
+    /// that turns directions rather than taking the sine and cosine of each angle. ψ is
+    /// the angle of that direction (one atan2, where `pins` takes an atan2 and an acos):
+    /// the same angle to rounding, or another turn of it.
     #[inline]
     pub fn pins_at(&self, (cos_phi, sin_phi): (f64, f64), branch: Branch) -> Option<PinsAt> {
         let p = self.placed_at(cos_phi, sin_phi, branch)?;
-        Some(PinsAt { psi_rad: p.psi_rad(branch), a_pin: p.a_pin, b_pin: p.b_pin, rocker_dir: p.dir })
+        Some(PinsAt { psi_rad: p.dir.y.atan2(p.dir.x), a_pin: p.a_pin, b_pin: p.b_pin, rocker_dir: p.dir })
     }
 
     /// [`FourBar::placed_at`] at the angle, as output_angle takes its sine and cosine.

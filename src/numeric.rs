@@ -179,8 +179,13 @@ impl<const N: usize> NelderMead<N> {
 /// `solve`, in the same order (the first largest |entry| of a column as its pivot, the
 /// multipliers by the pivot's reciprocal, unit-lower then upper substitution), so the
 /// answer is theirs to the bit; without the generic views' work, which for the systems of
-/// a contact solve (4 to 8 square) costs more than the arithmetic.
+/// a contact solve (4 to 8 square) costs more than the arithmetic. Where every entry of
+/// `a` is finite, a row whose multiplier is an exact zero is not eliminated: it would only
+/// add signed zeros (the systems of the pins' loads are mostly zeros, each pin meeting
+/// two of the eight bodies).
 pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    // With an infinity in `a`, 0 · ∞ is NaN: every row is then eliminated.
+    let sparse = a.iter().all(|row| row.iter().all(|v| v.is_finite()));
     for i in 0..N {
         let mut piv = i;
         let mut largest = a[i][i].abs();
@@ -208,6 +213,10 @@ pub fn lu_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option
         let pivot_row = a[i];
         for row in a.iter_mut().skip(i + 1) {
             let coeff = row[i];
+            // A zero multiplier adds a signed zero to each entry (`a` finite): left out.
+            if sparse && coeff == 0.0 {
+                continue;
+            }
             for k in i + 1..N {
                 row[k] += -pivot_row[k] * coeff;
             }
@@ -341,7 +350,7 @@ mod tests {
         // 450 systems of 1 to 8 and of 24 unknowns (a contact solve takes 4 to 8, the pins'
         // loads of an instant 24: `loads`), with entries of
         // mixed scale, a zero block on the diagonal (a constraint system's, which needs
-        // pivoting), ties of magnitude, and a repeated row: `None` in both where the
+        // pivoting), ties of magnitude, mostly zeros, and a repeated row: `None` in both where the
         // elimination leaves an exact zero pivot, the same answer where rounding leaves a
         // tiny one. Returns how many systems were `None`.
         fn check<const N: usize>(seed: &mut u64) -> usize {
@@ -359,6 +368,9 @@ mod tests {
                             0 if r >= N / 2 && c >= N / 2 => 0.0,
                             // Entries of one magnitude and two signs: ties for the pivot.
                             1 => next().signum(),
+                            // Two thirds zeros, as the pins' loads' systems: the rows
+                            // whose multiplier is zero, left out.
+                            3 if r != c && (r + 2 * c + case) % 3 != 0 => 0.0,
                             _ => next() * 10f64.powi((r as i32 - c as i32) * 2),
                         };
                     }
@@ -373,7 +385,11 @@ mod tests {
                 let ours = lu_solve(a, b);
                 match (ours, theirs) {
                     (Some(x), Some(y)) => {
-                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        // The bits, but for the sign of an exact zero (a row left out for
+                        // its zero multiplier would only have added zeros).
+                        let bits = |v: &[f64]| {
+                            v.iter().map(|x| if *x == 0.0 { 0 } else { x.to_bits() }).collect::<Vec<_>>()
+                        };
                         assert_eq!(bits(&x), bits(y.as_slice()), "{N}: case {case}");
                     }
                     (None, None) => singular += 1,
