@@ -395,6 +395,46 @@ mod tests {
     }
 
     #[test]
+    fn the_pins_by_rotation_are_the_pins_at_the_output_angle() {
+        // B placed by turning v = A − O_out by σβ (pins) against B at the output angle,
+        // O_out + b·(cos ψ, sin ψ) (the independent construction), and pins_at from
+        // (cos φ, sin φ) against pins from φ: ψ the same angle (pins_at's may be another
+        // turn of it), the pins within 1e-15 m, the rocker's direction a unit vector along
+        // B − O_out; pin_points pins' own bits; all `None` alike. Four-bars of Grashof's
+        // classes, a scan of φ over the whole turn on both branches.
+        let bars = [
+            FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 },
+            FourBar { a_m: 0.02, b_m: 0.045, c_m: 0.05, d_m: 0.055 },
+            FourBar { a_m: 0.05, b_m: 0.03, c_m: 0.04, d_m: 0.045 },
+        ];
+        let (mut placed, mut none) = (0, 0);
+        for f in bars {
+            for br in [Branch::Plus, Branch::Minus] {
+                for k in 0..720 {
+                    let phi = -PI + 2.0 * PI * k as f64 / 720.0;
+                    let (s, c) = phi.sin_cos();
+                    let (pins, at, points) = (f.pins(phi, br), f.pins_at((c, s), br), f.pin_points(phi, br));
+                    let (Some((psi, a, b)), Some(at)) = (pins, at) else {
+                        assert!(pins.is_none() && at.is_none() && points.is_none(), "{f:?}, φ {phi}");
+                        none += 1;
+                        continue;
+                    };
+                    assert_eq!(points, Some((a, b)));
+                    assert_eq!(f.output_angle(phi, br), Some(psi));
+                    let at_psi = f.o_out() + f.b_m * Vector2::new(psi.cos(), psi.sin());
+                    assert!((b - at_psi).norm() < 1e-15, "{f:?}, φ {phi}: {b:?} against {at_psi:?}");
+                    assert!(crate::numeric::wrap_pi(at.psi_rad - psi).abs() < 1e-12, "{f:?}, φ {phi}");
+                    assert!((at.a_pin - a).norm() < 1e-15 && (at.b_pin - b).norm() < 1e-15);
+                    assert!((at.rocker_dir.norm() - 1.0).abs() < 1e-15);
+                    assert!((f.o_out() + f.b_m * at.rocker_dir - b).norm() < 1e-15);
+                    placed += 1;
+                }
+            }
+        }
+        assert!(placed > 0 && none > 0, "{placed} placed, {none} not");
+    }
+
+    #[test]
     fn ratio_exists_where_ratio_at_is_some() {
         // FourBar::ratio_exists against FourBar::ratio_at on the pose solve gives, at every
         // point of a scan of φ and at points bisected to 10⁻¹⁵ rad of the assembly limits

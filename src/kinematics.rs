@@ -812,6 +812,70 @@ mod topology_tests {
     }
 
     #[test]
+    fn the_leg_solved_in_directions_is_the_leg_solved_in_angles() {
+        // LegLinkage::solve_directions_upto (each direction turned from the one before)
+        // against solve_pins (each the sine and cosine of its angle), the independent
+        // construction, on both templates' legs over the stroke and 3 rad past either end:
+        // `None` at the same hips (but within 1e-9 rad of where a four-bar stops
+        // assembling), the joint angles within 1e-12 rad, each joint's direction within
+        // 1e-12 of the unit vector at its angle, and the pose from the directions
+        // (pose_from_units) within 1e-12 m of pose's; split after its first n four-bars,
+        // the same bits as whole.
+        let (mut compared, mut none) = (0, 0);
+        for name in ["rook", "rook-initial"] {
+            let text = crate::templates::template(name).expect("the template");
+            let design = crate::design::Design::from_toml_str(text, name).expect("the design");
+            let an =
+                crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+            let leg = &an.linkage;
+            let turns = leg.direction_turns();
+            let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
+            for k in 0..=4000 {
+                let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
+                let whole = leg.solve_directions_upto(hip, unit(hip), &turns, 3);
+                for n in 0..=3 {
+                    let split = leg
+                        .solve_directions_upto(hip, unit(hip), &turns, n)
+                        .and_then(|u| leg.solve_directions_after(&u, &turns, n));
+                    assert_eq!(split, whole, "{name}, hip {hip}, split after {n}");
+                }
+                let (angles, dirs) = match (leg.solve_pins(hip), whole) {
+                    (Some(a), Some(d)) => (a, d),
+                    (a, d) => {
+                        // Only at an assembly limit: a hair away, both agree.
+                        let near = [-1e-9, 1e-9].iter().any(|e| {
+                            leg.solve_pins(hip + e).is_some()
+                                != leg.solve_directions_upto(hip + e, unit(hip + e), &turns, 3).is_some()
+                        });
+                        assert!(a.is_none() == d.is_none() || near, "{name}, hip {hip}");
+                        none += 1;
+                        continue;
+                    }
+                };
+                let p = &dirs.pins.posture;
+                for (j, u) in [(Joint::Hip, 0), (Joint::Knee, 1), (Joint::Ankle, 2), (Joint::Tmt, 3)] {
+                    assert!((p.get(j) - angles.posture.get(j)).abs() < 1e-12, "{name}, hip {hip}, {j:?}");
+                    assert!((dirs.units[u] - unit(p.get(j))).norm() < 1e-12, "{name}, hip {hip}, {j:?}");
+                }
+                for i in 0..3 {
+                    let ((a0, b0), (a1, b1)) = (angles.pins[i], dirs.pins.pins[i]);
+                    assert!(
+                        (a0 - a1).norm() < 1e-12 && (b0 - b1).norm() < 1e-12,
+                        "{name}, hip {hip}, pins {i}"
+                    );
+                }
+                let (x, y) =
+                    (pose(&leg.segments, &angles.posture), pose_from_units(&leg.segments, p, &dirs.units));
+                for (q, r) in [(x.ankle, y.ankle), (x.knee, y.knee), (x.hip, y.hip), (x.cg, y.cg)] {
+                    assert!((q - r).norm() < 1e-12, "{name}, hip {hip}: {q:?} against {r:?}");
+                }
+                compared += 1;
+            }
+        }
+        assert!(compared > 0 && none > 0, "{compared} compared, {none} not assembled");
+    }
+
+    #[test]
     fn the_series_is_chained() {
         // Each four-bar's input joint is the output joint of the one before it, and its
         // input horn is fixed to the body on the far side of its input joint.
