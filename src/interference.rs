@@ -498,6 +498,13 @@ impl Layout {
             if (*ma - *mb).length_squared() > reach * reach {
                 continue;
             }
+            // Likewise two capsules whose centre lines' boxes lie further apart than c and
+            // their radii along x or z: the lines are at least that far apart.
+            if let (Placed::Capsule(x), Placed::Capsule(y)) = (pa, pb)
+                && boxes_apart(x, y, x.radius + y.radius + c + 1e-12)
+            {
+                continue;
+            }
             each(p, (c - self.distance(pa, pb)).max(0.0));
         }
         let n = self.pairs.len();
@@ -929,6 +936,17 @@ struct SceneSample {
     circles: Vec<Option<(Vector, f64)>>,
 }
 
+/// Whether the boxes about two capsules' centre lines lie more than `gap` apart along x
+/// or along z (then so do the lines).
+#[inline]
+fn boxes_apart(x: &Capsule, y: &Capsule, gap: f64) -> bool {
+    let (p, q) = (&x.segment, &y.segment);
+    p.a.x.min(p.b.x) - q.a.x.max(q.b.x) > gap
+        || q.a.x.min(q.b.x) - p.a.x.max(p.b.x) > gap
+        || p.a.y.min(p.b.y) - q.a.y.max(q.b.y) > gap
+        || q.a.y.min(q.b.y) - p.a.y.max(p.b.y) > gap
+}
+
 /// A capsule's bounding circle: its segment's midpoint, half its length plus its radius.
 #[inline]
 fn bounding_circle(x: &Capsule) -> (Vector, f64) {
@@ -1133,6 +1151,39 @@ pub fn plate_stack(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The boxes' cull only passes over pairs the distance puts further apart: for
+    /// capsules scattered over a 0.1 m square (lengths to 0.1 m, radii to 5 mm), wherever
+    /// [`boxes_apart`] says their centre lines' boxes lie more than `gap` apart, the
+    /// capsules' distance (parry's contact query, the independent construction) exceeds
+    /// `gap` less the radii; and the cull does pass over some.
+    #[test]
+    fn capsules_whose_boxes_lie_apart_are_that_far_apart() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut apart, mut near) = (0, 0);
+        for _ in 0..20_000 {
+            let mut capsule = || {
+                let a = Vector::new(0.1 * next(), 0.1 * next());
+                let (len, angle) = (0.1 * next(), std::f64::consts::TAU * next());
+                Capsule::new(a, a + len * Vector::new(angle.cos(), angle.sin()), 0.005 * next())
+            };
+            let (x, y) = (capsule(), capsule());
+            let gap = x.radius + y.radius + 0.002 * next();
+            if boxes_apart(&x, &y, gap) {
+                let id = Pose::IDENTITY;
+                let d = query::distance(&id, &x, &id, &y).expect("capsules").distance;
+                assert!(d > gap - x.radius - y.radius, "{x:?}, {y:?}: {d} against {gap}");
+                apart += 1;
+            } else {
+                near += 1;
+            }
+        }
+        assert!(apart > 0 && near > 0, "{apart} apart, {near} near");
+    }
 
     /// A layout with more parts than [`Layout::intrusion_walk`] places on the stack
     /// takes the heap, with the same figures: the rook's layout with its parts repeated
