@@ -57,7 +57,7 @@
 //! For the leg-level searches, which solve a leg at every hip of the stroke for each of
 //! thousands of candidates, [`LegLinkage::solve_directions_upto`] solves it in
 //! directions: each four-bar's input direction is turned from the joint that drives it
-//! and each joint's from its output rocker, and [`pose_from_units`] makes the pose from
+//! and each joint's from its output rocker, and [`LinkageDirections::pose`] makes the pose from
 //! them, without the sine and cosine of each angle (the same legs to rounding).
 
 use crate::fourbar::FourBarPose;
@@ -766,6 +766,19 @@ pub struct WorldPose {
 mod topology_tests {
     use super::*;
 
+    /// Both templates' legs, as the analysis makes them.
+    fn template_legs() -> Vec<(&'static str, LegLinkage)> {
+        ["rook", "rook-initial"]
+            .map(|name| {
+                let text = crate::templates::template(name).expect("the template");
+                let design = crate::design::Design::from_toml_str(text, name).expect("the design");
+                let an =
+                    crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
+                (name, an.linkage)
+            })
+            .into()
+    }
+
     #[test]
     fn solve_pins_is_solve_where_the_parts_are() {
         // LegLinkage::solve_pins against LegLinkage::solve on both templates' legs, to the
@@ -775,12 +788,7 @@ mod topology_tests {
         let (mut solved, mut not) = (0, 0);
         // Hips where the first n four-bars already fail, n = 1, 2: the split is None there.
         let mut upstream_fails = [0; 3];
-        for name in ["rook", "rook-initial"] {
-            let text = crate::templates::template(name).expect("the template");
-            let design = crate::design::Design::from_toml_str(text, name).expect("the design");
-            let an =
-                crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-            let leg = &an.linkage;
+        for (name, leg) in &template_legs() {
             let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
             for k in 0..=4000 {
                 let hip = from - 3.0 + (to - from + 6.0) * k as f64 / 4000.0;
@@ -819,15 +827,10 @@ mod topology_tests {
         // `None` at the same hips (but within 1e-9 rad of where a four-bar stops
         // assembling), the joint angles within 1e-12 rad, each joint's direction within
         // 1e-12 of the unit vector at its angle, and the pose from the directions
-        // (pose_from_units) within 1e-12 m of pose's; split after its first n four-bars,
+        // (LinkageDirections::pose) within 1e-12 m of pose's; split after its first n four-bars,
         // the same bits as whole.
         let (mut compared, mut none) = (0, 0);
-        for name in ["rook", "rook-initial"] {
-            let text = crate::templates::template(name).expect("the template");
-            let design = crate::design::Design::from_toml_str(text, name).expect("the design");
-            let an =
-                crate::pipeline::analyse(&design, &crate::pipeline::Options::default()).expect("its leg");
-            let leg = &an.linkage;
+        for (name, leg) in &template_legs() {
             let turns = leg.direction_turns();
             let (from, to) = (leg.gear.crouch.hip_rad, leg.gear.extended.hip_rad);
             for k in 0..=4000 {
@@ -864,8 +867,7 @@ mod topology_tests {
                         "{name}, hip {hip}, pins {i}"
                     );
                 }
-                let (x, y) =
-                    (pose(&leg.segments, &angles.posture), pose_from_units(&leg.segments, p, &dirs.units));
+                let (x, y) = (pose(&leg.segments, &angles.posture), dirs.pose(&leg.segments));
                 for (q, r) in [(x.ankle, y.ankle), (x.knee, y.knee), (x.hip, y.hip), (x.cg, y.cg)] {
                     assert!((q - r).norm() < 1e-12, "{name}, hip {hip}: {q:?} against {r:?}");
                 }
@@ -971,22 +973,25 @@ pub struct LinkageDirections {
     pub units: JointUnits,
 }
 
-/// [`pose`] of a posture from its joints' directions: the same joint angles and, to
-/// rounding, the same points, with the segments' directions turned from the joints'
-/// rather than taken as the sine and cosine of each sum.
-pub fn pose_from_units(s: &Segments, p: &Posture, u: &JointUnits) -> LegPose {
-    let dir = directions(p);
-    // foot = θ_tmt, shin = foot − θ_ankle, thigh = shin + θ_knee, body = thigh − θ_hip.
-    let foot = u[3];
-    let shin = turn(foot, u[2], -1.0);
-    let thigh = turn(shin, u[1], 1.0);
-    let body = turn(thigh, u[0], -1.0);
-    let tmt = Point2::origin();
-    let ankle = tmt + s.foot_m * foot;
-    let knee = ankle + s.shin_m * shin;
-    let hip = knee + s.thigh_m * thigh;
-    let cg = hip + s.hip_cg_m * body;
-    LegPose { dir, toe_tip: Point2::new(s.toe_m, 0.0), tmt, ankle, knee, hip, cg }
+impl LinkageDirections {
+    /// [`pose`] of its posture from its joints' directions: the same joint angles and, to
+    /// rounding, the same points, with the segments' directions turned from the joints'
+    /// rather than taken as the sine and cosine of each sum.
+    pub fn pose(&self, s: &Segments) -> LegPose {
+        let (p, u) = (&self.pins.posture, &self.units);
+        let dir = directions(p);
+        // foot = θ_tmt, shin = foot − θ_ankle, thigh = shin + θ_knee, body = thigh − θ_hip.
+        let foot = u[3];
+        let shin = turn(foot, u[2], -1.0);
+        let thigh = turn(shin, u[1], 1.0);
+        let body = turn(thigh, u[0], -1.0);
+        let tmt = Point2::origin();
+        let ankle = tmt + s.foot_m * foot;
+        let knee = ankle + s.shin_m * shin;
+        let hip = knee + s.thigh_m * thigh;
+        let cg = hip + s.hip_cg_m * body;
+        LegPose { dir, toe_tip: Point2::new(s.toe_m, 0.0), tmt, ankle, knee, hip, cg }
+    }
 }
 
 /// Solves the four-bars `made` in series at a hip angle, starting from the crouch, and

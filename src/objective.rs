@@ -327,7 +327,7 @@ impl Stroke {
         for (i, j) in crate::kinematics::Joint::DRIVEN.into_iter().enumerate() {
             m.joints_rad[i] = (posture.get(j) - self.ideal[k].get(j)).abs();
         }
-        let p = body.then(|| crate::kinematics::pose_from_units(segments, posture, &st.units));
+        let p = body.then(|| st.pose(segments));
         if let Some(p) = &p {
             m.cg_m = (p.cg - self.gear_cg[k]).norm();
             m.pitch_rad = wrap_pi(p.dir.body_rad - self.gear_body[k]).abs();
@@ -346,8 +346,7 @@ fn placed_at(
     h: f64,
 ) -> Option<crate::interference::LegGeometry> {
     let st = leg.solve_directions_upto(h, crate::kinematics::unit(h), turns, 3)?;
-    let p = crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units);
-    Some(geometry_of_pose(leg, p, &st.pins, h))
+    Some(geometry_of_pose(leg, st.pose(&leg.segments), &st.pins, h))
 }
 
 /// The leg solved at each hip of a [`Stroke`] as far as its first `n` four-bars
@@ -760,9 +759,7 @@ impl<'a> Problem<'a> {
                     && at[k]
                 {
                     // The pose the body's figures made, when they made it: the same bits.
-                    let p = p.copied().unwrap_or_else(|| {
-                        crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units)
-                    });
+                    let p = p.copied().unwrap_or_else(|| st.pose(&leg.segments));
                     let g = geometry_of_pose(&leg, p, &st.pins, self.stroke.hips[k]);
                     match layout.intrusion_beyond(&g, *margin, self.allowed_at(k)) {
                         Some(d) => {
@@ -856,9 +853,8 @@ impl<'a> Problem<'a> {
             let st = leg.solve_directions_upto(h, self.stroke.hip_units[k], &turns, 3)?;
             let d = match shared {
                 Some(((layout, _, margin), at)) if at[k] => {
-                    let p = crate::kinematics::pose_from_units(&leg.segments, &st.pins.posture, &st.units);
                     layout.intrusion_beyond(
-                        &geometry_of_pose(&leg, p, &st.pins, h),
+                        &geometry_of_pose(&leg, st.pose(&leg.segments), &st.pins, h),
                         *margin,
                         self.allowed_at(k),
                     )? / self.d_ref_m
