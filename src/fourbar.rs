@@ -121,7 +121,7 @@ pub struct PinsAt {
 /// What the pins at one input are made of: v = A − O_out, cos β, the pins and the
 /// output rocker's direction.
 #[derive(Debug, Clone, Copy)]
-struct Placed {
+struct Placement {
     v: Vector2<f64>,
     cos_beta: f64,
     a_pin: Point2<f64>,
@@ -129,7 +129,7 @@ struct Placed {
     dir: Vector2<f64>,
 }
 
-impl Placed {
+impl Placement {
     /// ψ = atan2(v) + σ·acos(cos β), as [`FourBar::output_angle`] makes it.
     #[inline]
     fn psi_rad(&self, branch: Branch) -> f64 {
@@ -240,7 +240,7 @@ impl FourBar {
 
     /// [`FourBar::placed_at`] at the angle, as output_angle takes its sine and cosine.
     #[inline]
-    fn placed(&self, phi_rad: f64, branch: Branch) -> Option<Placed> {
+    fn placed(&self, phi_rad: f64, branch: Branch) -> Option<Placement> {
         let (s, c) = phi_rad.sin_cos();
         self.placed_at(c, s, branch)
     }
@@ -248,7 +248,7 @@ impl FourBar {
     /// What [`FourBar::pins`] is made of, at (cos φ, sin φ); `None` where `solve` is
     /// `None`.
     #[inline]
-    fn placed_at(&self, c: f64, s: f64, branch: Branch) -> Option<Placed> {
+    fn placed_at(&self, c: f64, s: f64, branch: Branch) -> Option<Placement> {
         if !self.is_valid() {
             return None;
         }
@@ -263,7 +263,13 @@ impl FourBar {
         let (ux, uy) = (vx / r, vy / r);
         let dir = Vector2::new(ux * cos_beta - uy * sin_beta, uy * cos_beta + ux * sin_beta);
         let a_pin = Point2::new(self.a_m * c, self.a_m * s);
-        Some(Placed { v: Vector2::new(vx, vy), cos_beta, a_pin, b_pin: self.o_out() + self.b_m * dir, dir })
+        Some(Placement {
+            v: Vector2::new(vx, vy),
+            cos_beta,
+            a_pin,
+            b_pin: self.o_out() + self.b_m * dir,
+            dir,
+        })
     }
 
     /// Transmission angle μ ∈ [0, π] at input φ, or `None` where it does not assemble.
@@ -379,6 +385,15 @@ impl FourBar {
 mod tests {
     use super::*;
 
+    /// Four-bars of Grashof's classes, which place the assembly limits differently: a
+    /// change point, a crank-rocker, two triple rockers.
+    const GRASHOF_BARS: [FourBar; 4] = [
+        FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 },
+        FourBar { a_m: 0.02, b_m: 0.045, c_m: 0.05, d_m: 0.055 },
+        FourBar { a_m: 0.05, b_m: 0.03, c_m: 0.04, d_m: 0.045 },
+        FourBar { a_m: 0.04, b_m: 0.05, c_m: 0.02, d_m: 0.035 },
+    ];
+
     #[test]
     fn closes_the_loop() {
         let f = FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 };
@@ -400,15 +415,10 @@ mod tests {
         // O_out + b·(cos ψ, sin ψ) (the independent construction), and pins_at from
         // (cos φ, sin φ) against pins from φ: ψ the same angle (pins_at's may be another
         // turn of it), the pins within 1e-15 m, the rocker's direction a unit vector along
-        // B − O_out; pin_points pins' own bits; all `None` alike. Four-bars of Grashof's
-        // classes, a scan of φ over the whole turn on both branches.
-        let bars = [
-            FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 },
-            FourBar { a_m: 0.02, b_m: 0.045, c_m: 0.05, d_m: 0.055 },
-            FourBar { a_m: 0.05, b_m: 0.03, c_m: 0.04, d_m: 0.045 },
-        ];
+        // B − O_out; pin_points pins' own bits; all `None` alike. GRASHOF_BARS, a scan of
+        // φ over the whole turn on both branches.
         let (mut placed, mut none) = (0, 0);
-        for f in bars {
+        for f in GRASHOF_BARS {
             for br in [Branch::Plus, Branch::Minus] {
                 for k in 0..720 {
                     let phi = -PI + 2.0 * PI * k as f64 / 720.0;
@@ -439,16 +449,9 @@ mod tests {
         // FourBar::ratio_exists against FourBar::ratio_at on the pose solve gives, at every
         // point of a scan of φ and at points bisected to 10⁻¹⁵ rad of the assembly limits
         // (where the coupler lies along the rocker and ratio_at's own test is taken), with
-        // ψ as solved and a turn on. Four-bars: a change point, a crank-rocker, two triple
-        // rockers (Grashof's classes, which place the limits differently).
-        let bars = [
-            FourBar { a_m: 0.03, b_m: 0.04, c_m: 0.06, d_m: 0.05 },
-            FourBar { a_m: 0.02, b_m: 0.045, c_m: 0.05, d_m: 0.055 },
-            FourBar { a_m: 0.05, b_m: 0.03, c_m: 0.04, d_m: 0.045 },
-            FourBar { a_m: 0.04, b_m: 0.05, c_m: 0.02, d_m: 0.035 },
-        ];
+        // ψ as solved and a turn on. Four-bars: GRASHOF_BARS.
         let (mut near, mut points) = (0, 0);
-        for f in bars {
+        for f in GRASHOF_BARS {
             for br in [Branch::Plus, Branch::Minus] {
                 let n = 2000;
                 let phi_at = |k: usize| -std::f64::consts::PI + std::f64::consts::TAU * k as f64 / n as f64;
