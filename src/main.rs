@@ -62,8 +62,8 @@ struct RunArgs {
     /// Print nothing on stdout.
     #[arg(long, short, conflicts_with = "json")]
     quiet: bool,
-    /// How hard the search works: quick takes about three quarters of the time (a third to
-    /// two fifths with a leg-level `[linkage] objective`) for a leg that may be a little
+    /// How hard the search works: quick takes about 0.85 of the time of a rook run (a third
+    /// to a half with a leg-level `[linkage] objective`) for a leg that may be a little
     /// worse (the report says so); full is what to fabricate from.
     #[arg(long, value_enum, default_value_t = EffortArg::Full)]
     effort: EffortArg,

@@ -629,8 +629,8 @@ impl SearchSettings {
     /// polish (on 48 samples, for the best coarse optimum only, its Nelder–Mead run of
     /// 150 evaluations) and half the coarse evaluations (compared after 100, within half a
     /// grid step: its runs move less far before they are compared). It keeps the grid and the starts,
-    /// which find the basins clear of interference. About three quarters of the time of a
-    /// whole run (the checks and the files are the same work, and the full search's
+    /// which find the basins clear of interference. About 0.85 of the time of a whole
+    /// rook run (docs/studies.md: the checks and the files are the same work, and the full search's
     /// polish by linear programming is cheap already); its legs are real legs,
     /// verified like any other, but the full search may find a better one.
     pub fn quick() -> SearchSettings {
