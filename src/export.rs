@@ -6,6 +6,7 @@
 pub mod chrono;
 pub mod collision;
 pub mod cut;
+pub mod decimal;
 pub mod dxf;
 pub mod front;
 pub mod mjcf;
@@ -158,10 +159,9 @@ fn run_csv(
         // made most of the file's time): the same text as `format!("{x}")`.
         let mut buf = String::new();
         let mut field = |w: &mut csv::Writer<Vec<u8>>, x: Option<f64>| {
-            use std::fmt::Write as _;
             buf.clear();
             if let Some(x) = x {
-                let _ = write!(buf, "{x}");
+                decimal::push_shortest(&mut buf, x);
             }
             w.write_field(&buf)
         };

@@ -17,6 +17,7 @@
 //! Entry point: [`assembly_step`].
 
 use super::cut::{CutPart, bulge_arc};
+use super::decimal::NineDecimals as Num;
 use crate::frames::frame;
 use crate::kinematics::WorldPose;
 use crate::pipeline::Analysis;
@@ -24,9 +25,11 @@ use cavalier_contours::polyline::PlineSource;
 use nalgebra::{Vector2, Vector3};
 use std::fmt::Write as _;
 
-/// A STEP file being written: its entities, numbered from 1.
+/// A STEP file being written: its text so far, and how many entities it has (numbered
+/// from 1, each written as it is added).
 struct Step {
-    lines: Vec<String>,
+    out: String,
+    count: usize,
 }
 
 /// One edge of a ring in the leg's sagittal plane (x, z), mm: to the next vertex, along a
@@ -37,52 +40,46 @@ struct Seg {
     arc: Option<(Vector2<f64>, f64, bool)>,
 }
 
-fn num(x: f64) -> String {
-    let v = if x.abs() < 1e-12 { 0.0 } else { x };
-    let s = format!("{v:.9}");
-    let s = s.trim_end_matches('0');
-    if s.ends_with('.') { format!("{s}0") } else { s.to_string() }
-}
-
 impl Step {
-    fn add(&mut self, e: String) -> usize {
-        self.lines.push(e);
-        self.lines.len()
+    fn add(&mut self, e: std::fmt::Arguments) -> usize {
+        self.count += 1;
+        let _ = writeln!(self.out, "#{}={e};", self.count);
+        self.count
     }
 
     fn point(&mut self, p: Vector3<f64>) -> usize {
-        self.add(format!("CARTESIAN_POINT('',({},{},{}))", num(p.x), num(p.y), num(p.z)))
+        self.add(format_args!("CARTESIAN_POINT('',({},{},{}))", Num(p.x), Num(p.y), Num(p.z)))
     }
 
     fn dir(&mut self, d: Vector3<f64>) -> usize {
         let d = d.normalize();
-        self.add(format!("DIRECTION('',({},{},{}))", num(d.x), num(d.y), num(d.z)))
+        self.add(format_args!("DIRECTION('',({},{},{}))", Num(d.x), Num(d.y), Num(d.z)))
     }
 
     fn axis(&mut self, at: Vector3<f64>, z: Vector3<f64>, x: Vector3<f64>) -> usize {
         let (p, a, r) = (self.point(at), self.dir(z), self.dir(x));
-        self.add(format!("AXIS2_PLACEMENT_3D('',#{p},#{a},#{r})"))
+        self.add(format_args!("AXIS2_PLACEMENT_3D('',#{p},#{a},#{r})"))
     }
 
     fn vertex(&mut self, p: Vector3<f64>) -> usize {
         let q = self.point(p);
-        self.add(format!("VERTEX_POINT('',#{q})"))
+        self.add(format_args!("VERTEX_POINT('',#{q})"))
     }
 
     fn line_edge(&mut self, a: (usize, Vector3<f64>), b: (usize, Vector3<f64>)) -> usize {
         let d = b.1 - a.1;
         let (p, u) = (self.point(a.1), self.dir(d));
-        let v = self.add(format!("VECTOR('',#{u},{})", num(d.norm())));
-        let l = self.add(format!("LINE('',#{p},#{v})"));
-        self.add(format!("EDGE_CURVE('',#{},#{},#{l},.T.)", a.0, b.0))
+        let v = self.add(format_args!("VECTOR('',#{u},{})", Num(d.norm())));
+        let l = self.add(format_args!("LINE('',#{p},#{v})"));
+        self.add(format_args!("EDGE_CURVE('',#{},#{},#{l},.T.)", a.0, b.0))
     }
 
     fn arc_edge(&mut self, a: usize, b: usize, centre: Vector3<f64>, radius: f64, ccw: bool) -> usize {
         // A circle runs counter-clockwise about its axis: about −y, that is from x toward
         // z, counter-clockwise in the (x, z) plane.
         let ax = self.axis(centre, Vector3::new(0.0, if ccw { -1.0 } else { 1.0 }, 0.0), Vector3::x());
-        let c = self.add(format!("CIRCLE('',#{ax},{})", num(radius)));
-        self.add(format!("EDGE_CURVE('',#{a},#{b},#{c},.T.)"))
+        let c = self.add(format_args!("CIRCLE('',#{ax},{})", Num(radius)));
+        self.add(format_args!("EDGE_CURVE('',#{a},#{b},#{c},.T.)"))
     }
 
     fn face(&mut self, loops: &[Vec<(usize, bool)>], surface: usize, same_sense: bool) -> usize {
@@ -91,17 +88,17 @@ impl Step {
             let oriented: Vec<String> = l
                 .iter()
                 .map(|&(e, fwd)| {
-                    let o =
-                        self.add(format!("ORIENTED_EDGE('',*,*,#{e},{})", if fwd { ".T." } else { ".F." }));
+                    let o = self
+                        .add(format_args!("ORIENTED_EDGE('',*,*,#{e},{})", if fwd { ".T." } else { ".F." }));
                     format!("#{o}")
                 })
                 .collect();
-            let el = self.add(format!("EDGE_LOOP('',({}))", oriented.join(",")));
+            let el = self.add(format_args!("EDGE_LOOP('',({}))", oriented.join(",")));
             let kind = if k == 0 { "FACE_OUTER_BOUND" } else { "FACE_BOUND" };
-            bounds.push(format!("#{}", self.add(format!("{kind}('',#{el},.T.)"))));
+            bounds.push(format!("#{}", self.add(format_args!("{kind}('',#{el},.T.)"))));
         }
         let s = if same_sense { ".T." } else { ".F." };
-        self.add(format!("ADVANCED_FACE('',({}),#{surface},{s})", bounds.join(",")))
+        self.add(format_args!("ADVANCED_FACE('',({}),#{surface},{s})", bounds.join(",")))
     }
 
     /// A prism: `rings` (the outer ring first, each with the material on its left in
@@ -145,7 +142,7 @@ impl Step {
                     }
                     Some((c, r, ccw)) => {
                         let ax = self.axis(at(c, y0), Vector3::y(), Vector3::x());
-                        let cyl = self.add(format!("CYLINDRICAL_SURFACE('',#{ax},{})", num(r)));
+                        let cyl = self.add(format_args!("CYLINDRICAL_SURFACE('',#{ax},{})", Num(r)));
                         // Material inside the circle (a counter-clockwise arc): the outward
                         // normal is the cylinder's own.
                         (cyl, ccw)
@@ -161,13 +158,13 @@ impl Step {
         let pt = self.plane(Vector3::new(0.0, y1, 0.0), Vector3::y(), Vector3::x());
         faces.push(self.face(&top_loops, pt, true));
         let list: Vec<String> = faces.iter().map(|f| format!("#{f}")).collect();
-        let shell = self.add(format!("CLOSED_SHELL('',({}))", list.join(",")));
-        self.add(format!("MANIFOLD_SOLID_BREP('{name}',#{shell})"))
+        let shell = self.add(format_args!("CLOSED_SHELL('',({}))", list.join(",")));
+        self.add(format_args!("MANIFOLD_SOLID_BREP('{name}',#{shell})"))
     }
 
     fn plane(&mut self, at: Vector3<f64>, normal: Vector3<f64>, x: Vector3<f64>) -> usize {
         let ax = self.axis(at, normal, x);
-        self.add(format!("PLANE('',#{ax})"))
+        self.add(format_args!("PLANE('',#{ax})"))
     }
 }
 
@@ -206,7 +203,17 @@ pub fn assembly_step(an: &Analysis, cut: &[CutPart], w: &WorldPose, posture: &st
     let fab = &an.design.fabrication;
     let t_mm = fab.thickness_m * 1e3;
     let hole_mm = (fab.pin_diameter_m + fab.pin_fit_m) * 1e3;
-    let mut s = Step { lines: Vec::new() };
+    let name = format!("{} at the {posture}", an.design.name);
+    let mut s = Step { out: String::with_capacity(1 << 18), count: 0 };
+    s.out.push_str("ISO-10303-21;\nHEADER;\n");
+    let _ = writeln!(s.out, "FILE_DESCRIPTION(('{name}: every plate a solid, mm'),'2;1');");
+    let _ = writeln!(
+        s.out,
+        "FILE_NAME('{}_{posture}.step','',(''),(''),'synth {}','synth','');",
+        an.design.name,
+        env!("CARGO_PKG_VERSION")
+    );
+    s.out.push_str("FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));\nENDSEC;\nDATA;\n");
     let mut solids = Vec::new();
     for (p, plate) in cut.iter().zip(&an.stack.plates) {
         let fr = frame(plate.rigid, w);
@@ -215,44 +222,30 @@ pub fn assembly_step(an: &Analysis, cut: &[CutPart], w: &WorldPose, posture: &st
         solids.push(s.prism(&plate.name, &rings(p, &place, hole_mm), y - t_mm / 2.0, y + t_mm / 2.0));
     }
     // The units (mm, radians, steradians), the context and the product around the solids.
-    let mm = s.add("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.))".into());
-    let rad = s.add("(NAMED_UNIT(*)PLANE_ANGLE_UNIT()SI_UNIT($,.RADIAN.))".into());
-    let sr = s.add("(NAMED_UNIT(*)SI_UNIT($,.STERADIAN.)SOLID_ANGLE_UNIT())".into());
-    let unc = s.add(format!(
+    let mm = s.add(format_args!("(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.))"));
+    let rad = s.add(format_args!("(NAMED_UNIT(*)PLANE_ANGLE_UNIT()SI_UNIT($,.RADIAN.))"));
+    let sr = s.add(format_args!("(NAMED_UNIT(*)SI_UNIT($,.STERADIAN.)SOLID_ANGLE_UNIT())"));
+    let unc = s.add(format_args!(
         "UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-06),#{mm},'distance_accuracy_value','')"
     ));
-    let ctx = s.add(format!(
+    let ctx = s.add(format_args!(
         "(GEOMETRIC_REPRESENTATION_CONTEXT(3)GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((#{unc}))GLOBAL_UNIT_ASSIGNED_CONTEXT((#{mm},#{rad},#{sr}))REPRESENTATION_CONTEXT('',''))"
     ));
     let origin = s.axis(Vector3::zeros(), Vector3::z(), Vector3::x());
     let items: Vec<String> = solids.iter().map(|k| format!("#{k}")).chain([format!("#{origin}")]).collect();
     let rep =
-        s.add(format!("ADVANCED_BREP_SHAPE_REPRESENTATION('{}',({}),#{ctx})", posture, items.join(",")));
-    let app = s.add("APPLICATION_CONTEXT('automotive design')".into());
-    s.add(format!(
+        s.add(format_args!("ADVANCED_BREP_SHAPE_REPRESENTATION('{}',({}),#{ctx})", posture, items.join(",")));
+    let app = s.add(format_args!("APPLICATION_CONTEXT('automotive design')"));
+    s.add(format_args!(
         "APPLICATION_PROTOCOL_DEFINITION('international standard','automotive_design',2000,#{app})"
     ));
-    let pctx = s.add(format!("PRODUCT_CONTEXT('',#{app},'mechanical')"));
-    let name = format!("{} at the {posture}", an.design.name);
-    let prod = s.add(format!("PRODUCT('{0}','{0}','',(#{pctx}))", name));
-    let pdf = s.add(format!("PRODUCT_DEFINITION_FORMATION('','',#{prod})"));
-    let pdctx = s.add(format!("PRODUCT_DEFINITION_CONTEXT('part definition',#{app},'design')"));
-    let pd = s.add(format!("PRODUCT_DEFINITION('design','',#{pdf},#{pdctx})"));
-    let pds = s.add(format!("PRODUCT_DEFINITION_SHAPE('','',#{pd})"));
-    s.add(format!("SHAPE_DEFINITION_REPRESENTATION(#{pds},#{rep})"));
-    let mut out = String::new();
-    out.push_str("ISO-10303-21;\nHEADER;\n");
-    let _ = writeln!(out, "FILE_DESCRIPTION(('{name}: every plate a solid, mm'),'2;1');");
-    let _ = writeln!(
-        out,
-        "FILE_NAME('{}_{posture}.step','',(''),(''),'synth {}','synth','');",
-        an.design.name,
-        env!("CARGO_PKG_VERSION")
-    );
-    out.push_str("FILE_SCHEMA(('AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }'));\nENDSEC;\nDATA;\n");
-    for (i, l) in s.lines.iter().enumerate() {
-        let _ = writeln!(out, "#{}={l};", i + 1);
-    }
-    out.push_str("ENDSEC;\nEND-ISO-10303-21;\n");
-    out
+    let pctx = s.add(format_args!("PRODUCT_CONTEXT('',#{app},'mechanical')"));
+    let prod = s.add(format_args!("PRODUCT('{0}','{0}','',(#{pctx}))", name));
+    let pdf = s.add(format_args!("PRODUCT_DEFINITION_FORMATION('','',#{prod})"));
+    let pdctx = s.add(format_args!("PRODUCT_DEFINITION_CONTEXT('part definition',#{app},'design')"));
+    let pd = s.add(format_args!("PRODUCT_DEFINITION('design','',#{pdf},#{pdctx})"));
+    let pds = s.add(format_args!("PRODUCT_DEFINITION_SHAPE('','',#{pd})"));
+    s.add(format_args!("SHAPE_DEFINITION_REPRESENTATION(#{pds},#{rep})"));
+    s.out.push_str("ENDSEC;\nEND-ISO-10303-21;\n");
+    s.out
 }
