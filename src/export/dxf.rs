@@ -134,6 +134,7 @@ fn cross(d: &mut Drawing, c: Vector2<f64>, r: f64) {
 /// Gives the symbol tables' head records a handle each and fixes the header's dates and
 /// GUIDs (see the module doc).
 fn tidy(text: &str) -> String {
+    use std::borrow::Cow;
     let lines: Vec<&str> = text.lines().collect();
     let mut max = 0u64;
     for pair in lines.chunks(2) {
@@ -144,13 +145,14 @@ fn tidy(text: &str) -> String {
             max = max.max(h);
         }
     }
-    let mut out = Vec::with_capacity(lines.len() + 64);
+    // The lines borrowed from `text` but for the few made here.
+    let mut out: Vec<Cow<str>> = Vec::with_capacity(lines.len() + 64);
     let mut next = max + 1;
     let mut i = 0;
     while i + 1 < lines.len() {
         let (code, value) = (lines[i], lines[i + 1]);
-        out.push(code.to_string());
-        out.push(value.to_string());
+        out.push(code.into());
+        out.push(value.into());
         // "0 TABLE" then "2 NAME": the head's handle and owner go after the name.
         if code.trim() == "0"
             && value.trim() == "TABLE"
@@ -158,10 +160,10 @@ fn tidy(text: &str) -> String {
             && lines[i + 2].trim() == "2"
             && lines[i + 4].trim() != "5"
         {
-            out.push(lines[i + 2].to_string());
-            out.push(lines[i + 3].to_string());
+            out.push(lines[i + 2].into());
+            out.push(lines[i + 3].into());
             out.push("  5".into());
-            out.push(format!("{next:X}"));
+            out.push(format!("{next:X}").into());
             out.push("330".into());
             out.push("0".into());
             next += 1;
@@ -171,7 +173,7 @@ fn tidy(text: &str) -> String {
         i += 2;
     }
     if i < lines.len() {
-        out.push(lines[i].to_string());
+        out.push(lines[i].into());
     }
     // Header values that would differ between runs: the dates (fixed at 2000-01-01, as a
     // Julian day) and the GUIDs (fixed), so that a design gives the same bytes.
@@ -183,21 +185,22 @@ fn tidy(text: &str) -> String {
             _ => None,
         };
         if let Some(v) = fixed {
-            out[k + 2] = v.to_string();
+            out[k + 2] = v.into();
         }
     }
-    // $HANDSEED past every handle.
-    let mut text = out.join("\r\n");
-    if let Some(at) = text.find("$HANDSEED") {
-        let rest = &text[at..];
-        let mut it = rest.splitn(4, "\r\n");
-        let (_, code, seed) = (it.next(), it.next(), it.next());
-        if let (Some(code), Some(seed)) = (code, seed) {
-            let old = format!("$HANDSEED\r\n{code}\r\n{seed}");
-            text = text.replacen(&old, &format!("$HANDSEED\r\n{code}\r\n{next:X}"), 1);
-        }
+    // $HANDSEED past every handle: the value two lines after the first line that ends
+    // in it.
+    if let Some(k) = out.iter().position(|l| l.ends_with("$HANDSEED"))
+        && k + 2 < out.len()
+    {
+        out[k + 2] = format!("{next:X}").into();
     }
-    text + "\r\n"
+    let mut text = String::with_capacity(text.len() + 256);
+    for l in &out {
+        text.push_str(l);
+        text.push_str("\r\n");
+    }
+    text
 }
 
 fn save(d: &Drawing) -> Result<String, ExportError> {
