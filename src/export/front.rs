@@ -254,5 +254,5 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64, note: Option<&str>) ->
         g = g.add(lg);
         doc = doc.add(g);
     }
-    doc.to_string() + "\n"
+    super::svg::finish(doc)
 }

@@ -173,7 +173,5 @@ pub fn stack_svg(an: &Analysis) -> String {
         TEXT,
         "Each row: the pin (grey) with its e-clips (black), plates (buff), washers (dark grey), spacers (blue).",
     ));
-    let mut s = doc.to_string();
-    s.push('\n');
-    s
+    super::svg::finish(doc)
 }

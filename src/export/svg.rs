@@ -100,10 +100,75 @@ pub fn flag_fails(svg_text: String, fails: Option<&str>) -> String {
     format!("{head}{}{bg}\n{note}\n{}", &body[..close], &body[close..])
 }
 
+/// A drawing's text and a line end.
 pub(crate) fn finish(doc: Document) -> String {
-    let mut s = doc.to_string();
+    let mut s = document_text(&doc);
     s.push('\n');
     s
+}
+
+/// A document's text: the `svg` crate's own (`doc.to_string()`), written into one buffer
+/// without a formatter and five Strings an attribute (its escaping's replaces). Each
+/// element as the crate writes it: its attributes by name, escaped (&, <, >, " and ');
+/// then its children,
+/// each on a line of its own unless it is bare text in an element that is not bareable;
+/// text, comments and the like by their own `Display`.
+pub(crate) fn document_text(doc: &Document) -> String {
+    let mut out = String::with_capacity(1 << 16);
+    write_node(&mut out, doc);
+    out
+}
+
+fn write_node(out: &mut String, node: &dyn svg::Node) {
+    use std::fmt::Write as _;
+    let (Some(attributes), Some(children)) = (node.get_attributes(), node.get_children()) else {
+        let _ = write!(out, "{node}");
+        return;
+    };
+    // A bareable element (text, say) is written in the formatter's alternate form, in
+    // which no child counts as bare.
+    let alternate = node.is_bareable();
+    let name = node.get_name();
+    out.push('<');
+    out.push_str(name);
+    let mut sorted: Vec<_> = attributes.iter().collect();
+    sorted.sort_by_key(|pair| pair.0.as_str());
+    for (key, value) in sorted {
+        out.push(' ');
+        out.push_str(key);
+        out.push_str("=\"");
+        for c in value.chars() {
+            match c {
+                '&' => out.push_str("&amp;"),
+                '<' => out.push_str("&lt;"),
+                '>' => out.push_str("&gt;"),
+                '"' => out.push_str("&quot;"),
+
+                '\'' => out.push_str("&apos;"),
+                c => out.push(c),
+            }
+        }
+        out.push('"');
+    }
+    if children.is_empty() {
+        out.push_str("/>");
+        return;
+    }
+    out.push('>');
+    let mut bare = false;
+    for child in children {
+        bare = child.is_bare() && !alternate;
+        if !bare {
+            out.push('\n');
+        }
+        write_node(out, child.as_ref());
+    }
+    if !bare {
+        out.push('\n');
+    }
+    out.push_str("</");
+    out.push_str(name);
+    out.push('>');
 }
 
 /// Maps the leg frame (m, z up) to the sheet (mm, y down).
@@ -903,4 +968,34 @@ pub fn error_plot(an: &Analysis) -> String {
         format!("{}: the linkage against its gear model over the stroke", d.name),
     ));
     finish(doc)
+}
+
+#[cfg(test)]
+mod document_tests {
+    use svg::Document;
+    use svg::node::element::{Circle, Group, Line, Text, Title};
+    use svg::node::{Comment, Text as TextNode};
+
+    /// The `svg` crate's own text of a document (its `Display`) is what
+    /// [`super::document_text`] must write: every escape of an attribute, bare text in
+    /// a text element and beside elements, comments, empty and nested elements.
+    #[test]
+    fn a_documents_text_is_the_svg_crates() {
+        let doc = Document::new()
+            .set("viewBox", (0, 0, 10.5, 20))
+            .set("data-key", "the robot's \"weight\" & <mass>")
+            .add(Comment::new("a comment"))
+            .add(Title::new("a title & <more>"))
+            .add(
+                Group::new()
+                    .set("class", "series")
+                    .add(Line::new().set("x1", 0.25).set("y1", -1e-7).set("x2", 3).set("y2", 4))
+                    .add(Circle::new())
+                    .add(TextNode::new("bare text & <b>"))
+                    .add(Group::new().add(Group::new())),
+            )
+            .add(Text::new("text in a bareable element").set("x", 1).add(TextNode::new(" and more")))
+            .add(TextNode::new("last"));
+        assert_eq!(super::document_text(&doc), doc.to_string());
+    }
 }

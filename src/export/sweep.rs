@@ -238,9 +238,7 @@ fn sample_svg(vary: &[Vary], points: &[Point], max_error_deg: f64) -> String {
             "dark blue: passes; magenta: fails a check; grey (on the axis): unusable; dashed: max_error {max_error_deg:.2}°"
         ),
     ));
-    let mut s = doc.to_string();
-    s.push('\n');
-    s
+    super::svg::finish(doc)
 }
 
 fn grid_svg(vary: &[Vary], points: &[Point], bounds: Bounds) -> String {
@@ -339,9 +337,7 @@ fn line_svg(v: &Vary, points: &[Point], bounds: Bounds) -> String {
             2.6,
             "magenta dots on an axis: points that fail a check (the reason is in sweep.csv)".into(),
         ));
-    let mut s = doc.to_string();
-    s.push('\n');
-    s
+    super::svg::finish(doc)
 }
 
 /// Two keys: the worst joint error as a heat map with its colour bar; failing cells
@@ -577,9 +573,7 @@ fn heat_svg(vary: &[Vary], points: &[Point], bounds: Bounds) -> String {
                 .set("fill", "#888"),
         )
         .add(t(gx0 + 5.5, ky + 9.6, 2.5, "grey: unusable design".into()));
-    let mut s = doc.to_string();
-    s.push('\n');
-    s
+    super::svg::finish(doc)
 }
 
 #[cfg(test)]
