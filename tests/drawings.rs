@@ -330,3 +330,24 @@ fn labels_cross_no_line_and_the_assembly_fits_a2() {
         }
     }
 }
+
+/// view.html's data block is written as it is made, not through serde_json's values:
+/// read back by serde_json, it is the text serde_json writes for what it read (its keys
+/// sorted, its numbers shortest, nothing between the items), for both templates, the
+/// rook-initial leg failing a check (its verdict a string) and the rook's passing (null).
+#[test]
+fn the_pages_data_is_the_text_serde_json_writes_for_it() {
+    for name in ["rook", "rook-initial"] {
+        let files = outputs(name);
+        let page = files.iter().find(|f| f.name == "view.html").unwrap();
+        let page = std::str::from_utf8(&page.bytes).unwrap();
+        let data = page.split("<script id=\"data\" type=\"application/json\">").nth(1).unwrap();
+        let data = data.split("</script>").next().unwrap().replace("<\\/", "</");
+        let value: serde_json::Value = serde_json::from_str(&data).unwrap();
+        assert_eq!(value.to_string(), data, "{name}");
+        let frames = value["stroke"]["frames"].as_array().unwrap();
+        assert_eq!(frames.len(), value["stroke"]["hip_deg"].as_array().unwrap().len(), "{name}");
+        assert!(value["jump"]["frames"].as_array().is_some_and(|f| !f.is_empty()), "{name}");
+        assert_eq!(value["verdict"].is_string(), name == "rook-initial", "{name}");
+    }
+}

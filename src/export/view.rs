@@ -21,7 +21,7 @@ use crate::jump::{Model, world_bars};
 use crate::kinematics::{Anchor, FOURBARS, WorldPose};
 use crate::parts::{PartKind, Parts};
 use crate::pipeline::Analysis;
-use serde_json::{Value, json};
+use std::fmt::Write as _;
 
 fn mm(x: f64) -> f64 {
     (x * 1e5).round() / 1e2
@@ -36,170 +36,315 @@ fn kind(k: PartKind) -> u8 {
     }
 }
 
-fn bars(parts: &Parts, w: &WorldPose) -> Value {
-    Value::Array(
-        parts
-            .parts
-            .iter()
-            .map(|p| {
-                let (a, b) = (p.a.at(w, parts.heel_m), p.b.at(w, parts.heel_m));
-                json!([mm(a.x), mm(a.y), mm(b.x), mm(b.y), kind(p.kind)])
-            })
-            .collect(),
-    )
+/// The page's data as JSON text, written as it is made: the text serde_json writes for
+/// the same values (`Value::to_string`: no spaces, the keys of each object in sorted
+/// order, numbers by `zmij`'s shortest digits, a number that is not finite as null,
+/// strings escaped as serde_json escapes them), without a tree of values first.
+struct Json {
+    s: String,
+    /// Whether the innermost array or object has an item yet.
+    started: Vec<bool>,
 }
 
-fn joints(w: &WorldPose, heel_m: f64) -> Value {
-    let p = |a: Anchor| {
+impl Json {
+    fn new() -> Json {
+        Json { s: String::with_capacity(1 << 18), started: Vec::new() }
+    }
+
+    /// The separator before an item, if one came before it.
+    fn item(&mut self) {
+        if let Some(st) = self.started.last_mut() {
+            if *st {
+                self.s.push(',');
+            }
+            *st = true;
+        }
+    }
+
+    fn open(&mut self, c: char) -> &mut Self {
+        self.item();
+        self.s.push(c);
+        self.started.push(false);
+        self
+    }
+
+    fn close(&mut self, c: char) -> &mut Self {
+        self.s.push(c);
+        self.started.pop();
+        self
+    }
+
+    fn arr(&mut self) -> &mut Self {
+        self.open('[')
+    }
+
+    fn end_arr(&mut self) -> &mut Self {
+        self.close(']')
+    }
+
+    fn obj(&mut self) -> &mut Self {
+        self.open('{')
+    }
+
+    fn end_obj(&mut self) -> &mut Self {
+        self.close('}')
+    }
+
+    /// An object's key: the keys must come in sorted order (serde_json's map is sorted).
+    fn key(&mut self, k: &str) -> &mut Self {
+        self.item();
+        self.quoted(k);
+        self.s.push(':');
+        // The value that follows is this item's, not one of its own.
+        if let Some(st) = self.started.last_mut() {
+            *st = false;
+        }
+        self
+    }
+
+    fn num(&mut self, x: f64) -> &mut Self {
+        self.item();
+        if x.is_finite() {
+            self.s.push_str(zmij::Buffer::new().format_finite(x));
+        } else {
+            self.s.push_str("null");
+        }
+        self
+    }
+
+    fn nums(&mut self, xs: &[f64]) -> &mut Self {
+        self.arr();
+        for &x in xs {
+            self.num(x);
+        }
+        self.end_arr()
+    }
+
+    fn int(&mut self, n: u8) -> &mut Self {
+        self.item();
+        let _ = write!(self.s, "{n}");
+        self
+    }
+
+    fn boolean(&mut self, b: bool) -> &mut Self {
+        self.item();
+        self.s.push_str(if b { "true" } else { "false" });
+        self
+    }
+
+    fn null(&mut self) -> &mut Self {
+        self.item();
+        self.s.push_str("null");
+        self
+    }
+
+    fn str(&mut self, v: &str) -> &mut Self {
+        self.item();
+        self.quoted(v);
+        self
+    }
+
+    /// serde_json's escapes: \" \\ \b \f \n \r \t, the other control characters as \u00xx.
+    fn quoted(&mut self, v: &str) {
+        self.s.push('"');
+        for c in v.chars() {
+            match c {
+                '"' => self.s.push_str("\\\""),
+                '\\' => self.s.push_str("\\\\"),
+                '\u{8}' => self.s.push_str("\\b"),
+                '\u{c}' => self.s.push_str("\\f"),
+                '\n' => self.s.push_str("\\n"),
+                '\r' => self.s.push_str("\\r"),
+                '\t' => self.s.push_str("\\t"),
+                c if (c as u32) < 0x20 => {
+                    let _ = write!(self.s, "\\u{:04x}", c as u32);
+                }
+                c => self.s.push(c),
+            }
+        }
+        self.s.push('"');
+    }
+}
+
+fn bars(j: &mut Json, parts: &Parts, w: &WorldPose) {
+    j.arr();
+    for p in &parts.parts {
+        let (a, b) = (p.a.at(w, parts.heel_m), p.b.at(w, parts.heel_m));
+        j.arr().num(mm(a.x)).num(mm(a.y)).num(mm(b.x)).num(mm(b.y)).int(kind(p.kind)).end_arr();
+    }
+    j.end_arr();
+}
+
+fn joints(j: &mut Json, w: &WorldPose, heel_m: f64) {
+    j.obj();
+    // Sorted: ankle, hip, knee, tmt.
+    for (name, a) in
+        [("ankle", Anchor::Ankle), ("hip", Anchor::Hip), ("knee", Anchor::Knee), ("tmt", Anchor::Tmt)]
+    {
         let q = a.at(w, heel_m);
-        json!([mm(q.x), mm(q.y)])
-    };
-    obj([
-        ("hip", p(Anchor::Hip)),
-        ("knee", p(Anchor::Knee)),
-        ("ankle", p(Anchor::Ankle)),
-        ("tmt", p(Anchor::Tmt)),
-    ])
-}
-
-/// An object of values moved in (`json!` would copy each interpolated value whole, and
-/// the page's frames are most of its making). The keys come out sorted either way.
-fn obj<const N: usize>(entries: [(&str, Value); N]) -> Value {
-    Value::Object(entries.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+        j.key(name).arr().num(mm(q.x)).num(mm(q.y)).end_arr();
+    }
+    j.end_obj();
 }
 
 /// The page for an analysis.
 pub fn view_html(an: &Analysis) -> String {
     let d = &an.design;
-    let l = &an.linkage;
     let (parts, gear_parts) = (&an.takeoff.layout, &an.takeoff.gear_layout);
-    let mut frames = Vec::new();
-    let mut hips = Vec::new();
+    let r = d.fabrication.link_width_m / 2.0;
     let path = &an.path;
+    let mut j = Json::new();
+    // The keys of every object in sorted order.
+    j.obj();
+    j.key("body").obj();
+    j.key("rx").num(mm(d.body.length_m / 2.0)).key("rz").num(mm(d.body.height_m / 2.0));
+    let shape = match d.body.shape {
+        crate::design::BodyShape::Ellipse => "ellipse",
+        crate::design::BodyShape::Box => "box",
+    };
+    j.key("shape").str(shape).end_obj();
+    j.key("fails_colour").str(super::svg::FAILS_COLOUR);
+    j.key("fourbars").arr();
+    for s in &FOURBARS {
+        j.str(s.label);
+    }
+    j.end_arr();
+    j.key("ground_z").num(mm(-r));
+    j.key("jump");
+    match an.jump.linkage_massed.as_ref() {
+        Ok(run) => jump_data(&mut j, an, run),
+        Err(_) => {
+            j.null();
+        }
+    }
+    j.key("max_error_deg").num(d.linkage.max_error_rad.to_degrees());
+    j.key("name").str(&d.name);
+    j.key("span").arr().num(mm(-d.segments.heel_m)).num(mm(d.segments.toe_m)).end_arr();
+    j.key("stroke").obj().key("frames").arr();
     for (k, (&h, w)) in path.hip_rad.iter().zip(&path.poses).enumerate() {
         let ideal = d.gear.posture_at(h);
         let gw = crate::takeoff::gear_pose(d, h);
+        j.obj();
+        j.key("bars");
+        bars(&mut j, parts, w);
+        let body_deg = (w.leg.dir.body_rad.to_degrees() * 100.0).round() / 100.0;
+        j.key("body").arr().num(mm(w.leg.cg.x)).num(mm(w.leg.cg.y)).num(body_deg).end_arr();
+        j.key("cg").arr().num(mm(w.leg.cg.x)).num(mm(w.leg.cg.y)).end_arr();
+        j.key("closest");
+        match &path.closest[k] {
+            Some((n, dist)) => {
+                j.arr().str(&n[0]).str(&n[1]).num(mm(*dist)).end_arr();
+            }
+            None => {
+                j.null();
+            }
+        }
         let err: Vec<f64> = crate::kinematics::Joint::DRIVEN
             .iter()
             .enumerate()
-            .map(|(i, j)| ((path.joints_rad[i][k] - ideal.get(*j)).to_degrees() * 1e3).round() / 1e3)
+            .map(|(i, jt)| ((path.joints_rad[i][k] - ideal.get(*jt)).to_degrees() * 1e3).round() / 1e3)
             .collect();
+        j.key("err").nums(&err);
+        j.key("gear");
+        bars(&mut j, gear_parts, &gw);
+        j.key("gear_cg").arr().num(mm(gw.leg.cg.x)).num(mm(gw.leg.cg.y)).end_arr();
+        j.key("joints");
+        joints(&mut j, w, d.segments.heel_m);
         let mu: Vec<f64> = path.mu_rad.iter().map(|m| (m[k].to_degrees() * 100.0).round() / 100.0).collect();
-        let closest =
-            path.closest[k].as_ref().map_or(Value::Null, |(n, dist)| json!([n[0], n[1], mm(*dist)]));
-        hips.push((h.to_degrees() * 1e4).round() / 1e4);
-        frames.push(obj([
-            ("bars", bars(parts, w)),
-            ("joints", joints(w, d.segments.heel_m)),
-            ("cg", json!([mm(w.leg.cg.x), mm(w.leg.cg.y)])),
-            (
-                "body",
-                json!([
-                    mm(w.leg.cg.x),
-                    mm(w.leg.cg.y),
-                    (w.leg.dir.body_rad.to_degrees() * 100.0).round() / 100.0
-                ]),
-            ),
-            ("gear", bars(gear_parts, &gw)),
-            ("gear_cg", json!([mm(gw.leg.cg.x), mm(gw.leg.cg.y)])),
-            ("err", json!(err)),
-            ("mu", json!(mu)),
-            ("closest", closest),
-        ]));
+        j.key("mu").nums(&mu);
+        j.end_obj();
     }
-    let r = d.fabrication.link_width_m / 2.0;
-    let jump = an.jump.linkage_massed.as_ref().ok().map(|run| {
-        let j = &run.jump;
-        let model = Model::Linkage(l);
-        let mut out = Vec::new();
-        let mut times = Vec::new();
-        let mut phases = Vec::new();
-        let n = j.samples.len();
-        // Every millisecond (and never more than about 800 frames), and the last (lift-off).
-        let stride = (n / 800).max(2);
-        for (i, s) in j.samples.iter().enumerate() {
-            if i % stride != 0 && i + 1 != n {
-                continue;
-            }
-            let Some(bs) = world_bars(d, model, parts, s) else { continue };
-            // The simulation's world has the floor at z = 0; the leg frame has it at −r.
-            let b: Vec<Value> = bs
-                .iter()
-                .zip(&parts.parts)
-                .map(|((_, a, b), p)| json!([mm(a.x), mm(a.y - r), mm(b.x), mm(b.y - r), kind(p.kind)]))
-                .collect();
-            let contacts: Vec<Value> =
-                [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)]
-                    .iter()
-                    .map(|(x, f)| {
-                        let p = s.toe_xz_m
-                            + nalgebra::Rotation2::new(s.tilt_rad) * nalgebra::Vector2::new(*x, 0.0);
-                        json!([mm(p.x), mm(p.y - r), *f > 1e-6])
-                    })
-                    .collect();
-            let body = crate::jump::world_point(d, model, s, Anchor::Cg);
-            let angle = s.tilt_rad.to_degrees()
-                + l.solve(s.hip_rad).map_or(0.0, |st| l.pose_world(&st).leg.dir.body_rad.to_degrees());
-            times.push((s.t_s * 1e6).round() / 1e3);
-            phases.push(j.phases.get(s.phase).map_or(String::new(), |p| p.0.clone()));
-            out.push(obj([
-                ("bars", Value::Array(b)),
-                ("cg", json!([mm(s.cg_m.x), mm(s.cg_m.y - r)])),
-                ("contacts", Value::Array(contacts)),
-                (
-                    "body",
-                    body.map_or(Value::Null, |p| {
-                        json!([mm(p.x), mm(p.y - r), (angle * 100.0).round() / 100.0])
-                    }),
-                ),
-                ("v", json!((s.cg_v_mps.norm() * 1e3).round() / 1e3)),
-            ]));
-        }
-        obj([
-            ("t_ms", json!(times)),
-            ("phase", json!(phases)),
-            ("frames", Value::Array(out)),
-            (
-                "liftoff",
-                if j.ending == crate::jump::Ending::LiftOff {
-                    json!({
-                        "v_mps": (j.speed_mps() * 1e3).round() / 1e3,
-                        "angle_deg": (j.angle_deg() * 100.0).round() / 100.0,
-                        "omega_radps": (j.omega_radps * 100.0).round() / 100.0,
-                        "vx": j.v_mps.x, "vz": j.v_mps.y,
-                        "t_ms": (j.liftoff_s * 1e6).round() / 1e3,
-                        "hip_deg": (j.hip_at_liftoff_rad.to_degrees() * 100.0).round() / 100.0,
-                    })
-                } else {
-                    Value::Null
-                },
-            ),
-            ("delay_s", json!(run.solved_delay_s.unwrap_or(j.delay_s))),
-        ])
-    });
-    let mut data = json!({
-        "name": d.name,
-        "fourbars": FOURBARS.iter().map(|s| s.label).collect::<Vec<_>>(),
-        "ground_z": mm(-r),
-        "span": [mm(-d.segments.heel_m), mm(d.segments.toe_m)],
-        "width": mm(d.fabrication.link_width_m),
-        "body": { "rx": mm(d.body.length_m / 2.0), "rz": mm(d.body.height_m / 2.0),
-                  "shape": match d.body.shape { crate::design::BodyShape::Ellipse => "ellipse", crate::design::BodyShape::Box => "box" } },
-        "max_error_deg": d.linkage.max_error_rad.to_degrees(),
-        "verdict": super::cut::fails_line(an),
-        "fails_colour": super::svg::FAILS_COLOUR,
-    });
-    if let Value::Object(m) = &mut data {
-        m.insert("stroke".into(), obj([("hip_deg", json!(hips)), ("frames", Value::Array(frames))]));
-        m.insert("jump".into(), jump.unwrap_or(Value::Null));
-    }
+    j.end_arr();
+    let hips: Vec<f64> = path.hip_rad.iter().map(|h| (h.to_degrees() * 1e4).round() / 1e4).collect();
+    j.key("hip_deg").nums(&hips).end_obj();
+    j.key("verdict");
+    match super::cut::fails_line(an) {
+        Some(v) => j.str(&v),
+        None => j.null(),
+    };
+    j.key("width").num(mm(d.fabrication.link_width_m));
+    j.end_obj();
     // `</` cannot end the data block early: JSON has no such sequence but a name could.
-    let data = data.to_string().replace("</", "<\\/");
+    let data = j.s.replace("</", "<\\/");
     PAGE.replace("{{NAME}}", &html_escape(&d.name))
         .replace("{{LINKAGE}}", crate::palette::LINKAGE)
         .replace("{{GEAR}}", crate::palette::GEAR)
         .replace("{{CG}}", crate::palette::CG)
         .replace("{{DATA}}", &data)
+}
+
+/// The simulated jump's frames: every millisecond (and never more than about 800
+/// frames), and the last (lift-off).
+fn jump_data(j: &mut Json, an: &Analysis, run: &crate::pipeline::JumpRun) {
+    let d = &an.design;
+    let l = &an.linkage;
+    let parts = &an.takeoff.layout;
+    let r = d.fabrication.link_width_m / 2.0;
+    let jp = &run.jump;
+    let model = Model::Linkage(l);
+    let n = jp.samples.len();
+    let stride = (n / 800).max(2);
+    let mut times = Vec::new();
+    let mut phases = Vec::new();
+    j.obj();
+    j.key("delay_s").num(run.solved_delay_s.unwrap_or(jp.delay_s));
+    j.key("frames").arr();
+    for (i, s) in jp.samples.iter().enumerate() {
+        if i % stride != 0 && i + 1 != n {
+            continue;
+        }
+        let Some(bs) = world_bars(d, model, parts, s) else { continue };
+        j.obj().key("bars").arr();
+        // The simulation's world has the floor at z = 0; the leg frame has it at −r.
+        for ((_, a, b), p) in bs.iter().zip(&parts.parts) {
+            j.arr().num(mm(a.x)).num(mm(a.y - r)).num(mm(b.x)).num(mm(b.y - r)).int(kind(p.kind)).end_arr();
+        }
+        j.end_arr();
+        let body = crate::jump::world_point(d, model, s, Anchor::Cg);
+        let angle = s.tilt_rad.to_degrees()
+            + l.solve(s.hip_rad).map_or(0.0, |st| l.pose_world(&st).leg.dir.body_rad.to_degrees());
+        j.key("body");
+        match body {
+            Some(p) => {
+                j.arr().num(mm(p.x)).num(mm(p.y - r)).num((angle * 100.0).round() / 100.0).end_arr();
+            }
+            None => {
+                j.null();
+            }
+        }
+        j.key("cg").arr().num(mm(s.cg_m.x)).num(mm(s.cg_m.y - r)).end_arr();
+        j.key("contacts").arr();
+        for (x, f) in [(-d.segments.heel_m, s.forces.heel_n), (d.segments.toe_m, s.forces.tip_n)] {
+            let p = s.toe_xz_m + nalgebra::Rotation2::new(s.tilt_rad) * nalgebra::Vector2::new(x, 0.0);
+            j.arr().num(mm(p.x)).num(mm(p.y - r)).boolean(f > 1e-6).end_arr();
+        }
+        j.end_arr();
+        j.key("v").num((s.cg_v_mps.norm() * 1e3).round() / 1e3);
+        j.end_obj();
+        times.push((s.t_s * 1e6).round() / 1e3);
+        phases.push(jp.phases.get(s.phase).map_or("", |p| p.0.as_str()));
+    }
+    j.end_arr();
+    j.key("liftoff");
+    if jp.ending == crate::jump::Ending::LiftOff {
+        j.obj();
+        j.key("angle_deg").num((jp.angle_deg() * 100.0).round() / 100.0);
+        j.key("hip_deg").num((jp.hip_at_liftoff_rad.to_degrees() * 100.0).round() / 100.0);
+        j.key("omega_radps").num((jp.omega_radps * 100.0).round() / 100.0);
+        j.key("t_ms").num((jp.liftoff_s * 1e6).round() / 1e3);
+        j.key("v_mps").num((jp.speed_mps() * 1e3).round() / 1e3);
+        j.key("vx").num(jp.v_mps.x).key("vz").num(jp.v_mps.y);
+        j.end_obj();
+    } else {
+        j.null();
+    }
+    j.key("phase").arr();
+    for p in phases {
+        j.str(p);
+    }
+    j.end_arr();
+    j.key("t_ms").nums(&times);
+    j.end_obj();
 }
 
 fn html_escape(s: &str) -> String {
