@@ -38,20 +38,10 @@ pub fn push_shortest(out: &mut String, x: f64) {
     }
 }
 
-/// `format!("{x}")` as a [`std::fmt::Display`], by [`push_shortest`].
-pub struct Shortest(pub f64);
-
-impl std::fmt::Display for Shortest {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let mut s = String::with_capacity(24);
-        push_shortest(&mut s, self.0);
-        f.write_str(&s)
-    }
-}
-
-/// A number to nine decimals (STEP's lengths and directions), the trailing zeros dropped (one kept after the point), and zero for |x| < 10⁻¹². The
-/// same text as `format!("{x:.9}")` so trimmed: the decimal is made exactly from the
-/// double's bits, rounded half to even as the standard formatter rounds.
+/// A number to nine decimals (STEP's lengths and directions), the trailing zeros dropped
+/// (one kept after the point), and zero for |x| < 10⁻¹². The same text as
+/// `format!("{x:.9}")` so trimmed: the decimal is made exactly from the double's bits,
+/// rounded half to even as the standard formatter rounds.
 pub struct NineDecimals(pub f64);
 
 impl std::fmt::Display for NineDecimals {
@@ -69,9 +59,10 @@ impl std::fmt::Display for NineDecimals {
     }
 }
 
-/// `v` to nine decimals, trimmed as [`NineDecimals`] writes it, into `buf`; `None` where the
-/// exact product v·10⁹ does not fit the integer arithmetic (a non-finite `v`, |v| ≥ 2³⁰,
-/// or |v| < 2⁻⁷⁰, which [`NineDecimals`] writes as zero first).
+/// `v` to nine decimals, trimmed as [`NineDecimals`] writes it, into `buf`; `None` where
+/// the exact product v·10⁹ does not fit the integer arithmetic: a non-finite `v`, |v| ≥
+/// 2³⁰, or |v| < 2⁻⁷⁴ (a shift of 127 bits or more; [`NineDecimals`] writes those as
+/// zero before it asks).
 fn nine_decimals(v: f64, buf: &mut [u8; 48]) -> Option<&str> {
     const SCALE: u128 = 1_000_000_000;
     if !v.is_finite() || v.abs() >= (1u64 << 30) as f64 {
@@ -82,12 +73,11 @@ fn nine_decimals(v: f64, buf: &mut [u8; 48]) -> Option<&str> {
     let (biased, fraction) = (((bits >> 52) & 0x7ff) as i32, bits & ((1u64 << 52) - 1));
     // v = m · 2^e exactly.
     let (m, e) = if biased == 0 { (fraction, -1074) } else { (fraction | (1u64 << 52), biased - 1075) };
-    // N = v · 10⁹ rounded half to even, exactly: m · 10⁹ < 2⁸³, and here e ≥ -122 or m = 0.
+    // N = v · 10⁹ rounded half to even, exactly: m · 10⁹ < 2⁸³, shifted right by k = −e
+    // bits (e ≤ −23 below 2³⁰).
     let product = m as u128 * SCALE;
     let n = if m == 0 {
         0
-    } else if e >= 0 {
-        product << e
     } else {
         let k = (-e) as u32;
         if k >= 127 {
@@ -134,7 +124,7 @@ fn nine_decimals(v: f64, buf: &mut [u8; 48]) -> Option<&str> {
 
 #[cfg(test)]
 mod tests {
-    use super::{NineDecimals as Num, Shortest};
+    use super::NineDecimals as Num;
 
     /// The standard formatter's nine decimals, trimmed as the file writes them: the text
     /// [`Num`] must make from the bits alone.
@@ -208,7 +198,6 @@ mod tests {
             let mut s = String::new();
             super::push_shortest(&mut s, v);
             assert_eq!(s, format!("{v}"), "{v:e}");
-            assert_eq!(Shortest(v).to_string(), s);
         }
     }
 }
