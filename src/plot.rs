@@ -10,10 +10,52 @@
 //!
 //! Entry points: [`Panel`], [`panels`], [`marker`], [`legend_box`], [`text`], [`arrow`].
 
-use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
 
 const FONT: &str = "DejaVu Sans, Arial, sans-serif";
+
+/// A path's data ("M x,y L x,y …"), written as it is made: the text the svg crate's
+/// `Data` gives for the same moves and lines (each number as the f32 `Data` keeps,
+/// written by [`crate::export::decimal::push_shortest_f32`]), without a command, a
+/// vector and Strings for every point.
+#[derive(Debug, Clone, Default)]
+pub struct PathText(String);
+
+impl PathText {
+    /// No commands yet.
+    pub fn new() -> PathText {
+        PathText(String::new())
+    }
+
+    /// An absolute move to `p`.
+    pub fn move_to(mut self, p: (f64, f64)) -> PathText {
+        self.command('M', p);
+        self
+    }
+
+    /// An absolute line to `p`.
+    pub fn line_to(mut self, p: (f64, f64)) -> PathText {
+        self.command('L', p);
+        self
+    }
+
+    fn command(&mut self, letter: char, (x, y): (f64, f64)) {
+        use crate::export::decimal::push_shortest_f32;
+        if !self.0.is_empty() {
+            self.0.push(' ');
+        }
+        self.0.push(letter);
+        push_shortest_f32(&mut self.0, x as f32);
+        self.0.push(',');
+        push_shortest_f32(&mut self.0, y as f32);
+    }
+}
+
+impl From<PathText> for svg::node::Value {
+    fn from(p: PathText) -> svg::node::Value {
+        p.0.into()
+    }
+}
 
 /// Rounds a coordinate for the file (0.1 µm is below anything that matters).
 pub fn r(x: f64) -> f64 {
@@ -417,7 +459,7 @@ pub fn panels(
         let markers = xs.len() <= MARKERS_UP_TO;
         for (si, (name, vals)) in panel.series.iter().enumerate() {
             let colour = colour_of(si);
-            let mut data = Data::new();
+            let mut data = PathText::new();
             let mut started = false;
             let mut sg = Group::new().set("class", "series").set("data-key", name.clone());
             for (x, v) in xs.iter().zip(vals) {
@@ -535,6 +577,36 @@ pub fn marker(at: (f64, f64), si: usize, colour: &str) -> svg::node::element::El
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`PathText`] is the svg crate's own `Data` text for the same moves and lines: an
+    /// empty path, and paths of random points (mm on a page, both signs, some rounded as
+    /// the drawings round them, some not) with breaks where a new move starts.
+    #[test]
+    fn a_paths_text_is_the_svg_crates() {
+        use svg::node::Value;
+        use svg::node::element::path::Data;
+        assert_eq!(Value::from(PathText::new()).to_string(), Value::from(Data::new()).to_string());
+        let mut seed = 0x1234_5678_9abc_def0u64;
+        let mut unit = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200 {
+            let (mut ours, mut theirs) = (PathText::new(), Data::new());
+            for k in 0..60 {
+                let p = (600.0 * unit() - 100.0, 400.0 * unit() - 50.0);
+                let p = if k % 3 == 0 { (r(p.0), r(p.1)) } else { p };
+                if k == 0 || unit() < 0.1 {
+                    (ours, theirs) = (ours.move_to(p), theirs.move_to(p));
+                } else {
+                    (ours, theirs) = (ours.line_to(p), theirs.line_to(p));
+                }
+            }
+            assert_eq!(Value::from(ours).to_string(), Value::from(theirs).to_string());
+        }
+    }
 
     #[test]
     fn ticks_are_round_and_inside() {

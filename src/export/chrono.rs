@@ -14,9 +14,8 @@ use crate::kinematics::Rigid;
 use crate::palette::{CG, GEAR, time_ramp};
 use crate::parts::Parts;
 use crate::pipeline::Analysis;
-use crate::plot::{arrow, line, r, text};
+use crate::plot::{PathText, arrow, line, r, text};
 use nalgebra::{Rotation2, Vector2};
-use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle};
 
 /// Poses drawn over the extension (the release and lift-off among them).
@@ -198,7 +197,7 @@ fn chronophotograph(d: &crate::design::Design, strips: &[Strip]) -> Option<(Grou
         }
         // The last frame: the Cg path up to it, and the lift-off velocity.
         let last = ts.len().saturating_sub(1);
-        let mut path = Data::new();
+        let mut path = PathText::new();
         for (kk, p) in jj.samples.iter().enumerate() {
             let q = to(p.cg_m, last);
             path = if kk == 0 { path.move_to((r(q.0), r(q.1))) } else { path.line_to((r(q.0), r(q.1))) };

@@ -24,15 +24,36 @@ use std::fmt::Write as _;
 pub fn push_shortest(out: &mut String, x: f64) {
     let mut buf = zmij::Buffer::new();
     let s = if x.is_finite() { buf.format_finite(x) } else { "e" };
-    let places = s.find('.').map_or(0, |dot| s.len() - dot - 1) as i64;
     // x = m · 2^(biased − 1075), m with its leading bit (a normal x).
     let bits = x.to_bits();
     let biased = ((bits >> 52) & 0x7ff) as i64;
     let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
-    let lowest_bit = biased - 1075 + i64::from(m.trailing_zeros());
+    lay_out(out, s, biased - 1075 + i64::from(m.trailing_zeros()), |o| {
+        let _ = write!(o, "{x}");
+    });
+}
+
+/// [`push_shortest`] of an f32 (`format!("{x}")` of it): the svg crate keeps a path's
+/// numbers as f32 and writes them so.
+pub fn push_shortest_f32(out: &mut String, x: f32) {
+    let mut buf = zmij::Buffer::new();
+    let s = if x.is_finite() { buf.format_finite(x) } else { "e" };
+    // x = m · 2^(biased − 150), m with its leading bit (a normal x).
+    let bits = x.to_bits();
+    let biased = i64::from((bits >> 23) & 0xff);
+    let m = (bits & ((1u32 << 23) - 1)) | (1u32 << 23);
+    lay_out(out, s, biased - 150 + i64::from(m.trailing_zeros()), |o| {
+        let _ = write!(o, "{x}");
+    });
+}
+
+/// `zmij`'s text `s` of a number whose lowest set bit is worth 2^`lowest_bit`, as the
+/// standard formatter writes it, or `standard` where they differ (see [`push_shortest`]).
+fn lay_out(out: &mut String, s: &str, lowest_bit: i64, standard: impl FnOnce(&mut String)) {
+    let places = s.find('.').map_or(0, |dot| s.len() - dot - 1) as i64;
     let halfway = !s.ends_with(".0") && lowest_bit == -places - 1;
     if s.contains('e') || halfway {
-        let _ = write!(out, "{x}");
+        standard(out);
     } else {
         out.push_str(s.strip_suffix(".0").unwrap_or(s));
     }
@@ -199,5 +220,41 @@ mod tests {
             super::push_shortest(&mut s, v);
             assert_eq!(s, format!("{v}"), "{v:e}");
         }
+    }
+
+    #[test]
+    fn the_shortest_text_of_an_f32_is_the_standard_formatters() {
+        // As for f64: random bit patterns of every finite f32, random f32 of the
+        // magnitudes the drawings write (2⁻¹⁵ to 2¹⁴, both signs), dyadic fractions, and
+        // exact halfway cases of the shortest digits (the formatter writes …0.13 where
+        // `zmij` writes …0.12; found among the dyadics).
+        let mut next = xorshift(0x853c_49e6_748f_ea9b);
+        let mut values: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-5, 1e9, f32::MAX, f32::MIN_POSITIVE];
+        values.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e-45]);
+        for i in 0..300_000 {
+            let v = f32::from_bits(next() as u32);
+            if v.is_finite() {
+                values.push(v);
+            }
+            let exponent = (next() % 30) as i32 - 15;
+            let mantissa = 1.0 + (next() >> 41) as f32 / (1u32 << 23) as f32;
+            values.push(if i % 2 == 0 { 1.0 } else { -1.0 } * mantissa * 2f32.powi(exponent));
+            values.push((next() % 100_000) as f32 / 2f32.powi(i % 12));
+        }
+        let mut halfway = 0;
+        for v in values {
+            let mut s = String::new();
+            super::push_shortest_f32(&mut s, v);
+            assert_eq!(s, format!("{v}"), "{v:e}");
+            let mut z = zmij::Buffer::new();
+            if v.is_finite()
+                && !z.format_finite(v).contains('e')
+                && z.format_finite(v).trim_end_matches(".0") != s
+            {
+                halfway += 1;
+            }
+        }
+        // The halfway cases are among them, so the test meets the case it guards.
+        assert!(halfway > 0);
     }
 }

@@ -9,9 +9,8 @@
 
 use crate::objective::{Front, dominated};
 use crate::palette::LIMIT;
-use crate::plot::{Frame, line, r, text};
+use crate::plot::{Frame, PathText, line, r, text};
 use svg::Document;
-use svg::node::element::path::Data;
 use svg::node::element::{Circle, Group, Path, Rectangle};
 
 /// Figures closer than this tie, °.
@@ -159,7 +158,7 @@ pub fn svg(front: &Front, name: &str, max_error_deg: f64, note: Option<&str>) ->
         let mut fr: Vec<(f64, f64)> =
             pts.iter().zip(front_on).filter(|(_, o)| **o).map(|(p, _)| *p).collect();
         fr.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut d = Data::new();
+        let mut d = PathText::new();
         for (k, p) in fr.iter().enumerate() {
             let q = (r(px(p.0)), r(py(p.1)));
             d = if k == 0 { d.move_to(q) } else { d.line_to(q) };
