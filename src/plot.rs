@@ -8,7 +8,8 @@
 //! dash and (when sparse) a marker of its own; the colours are [`crate::palette`]'s.
 //! Sizes are millimetres.
 //!
-//! Entry points: [`Panel`], [`panels`], [`marker`], [`legend_box`], [`text`], [`arrow`].
+//! Entry points: [`Panel`], [`panels`], [`marker`], [`legend_box`], [`text`], [`arrow`],
+//! [`PathText`] (a path's data as the svg crate writes it, made without its commands).
 
 use svg::node::element::{Circle, Group, Line, Path, Rectangle, Text};
 

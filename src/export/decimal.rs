@@ -1,14 +1,15 @@
 //! How the files write numbers: the standard formatter's text, made without its
 //! general machinery where the files write many (STEP's coordinates, the run CSVs'
-//! samples).
+//! samples, the plots' paths).
 //!
 //! - [`NineDecimals`]: `format!("{x:.9}")` with the trailing zeros dropped (one kept after
 //!   the point), zero below 10⁻¹²; the decimal made exactly from the double's bits.
 //! - [`push_shortest`]: `format!("{x}")`, the shortest text that reads back as `x`, from
 //!   the `zmij` crate's shortest digits (already built for serde_json), laid out as the
-//!   standard formatter lays them out.
+//!   standard formatter lays them out; [`push_shortest_f32`] the same of an f32 (the svg
+//!   crate's path numbers, [`crate::plot::PathText`]).
 //!
-//! Both are tested against the standard formatter on hundreds of thousands of doubles.
+//! Each is tested against the standard formatter on hundreds of thousands of numbers.
 
 use std::fmt::Write as _;
 
