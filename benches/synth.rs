@@ -1,7 +1,8 @@
 //! Benchmarks (`cargo bench`): four-bar position solves, one four-bar's full synthesis,
 //! the whole-stroke interference check, `synth templates/rook.toml` end to end as a
 //! process and a sweep (each at both efforts), the take-off simulation (one take-off; the hold for an
-//! angle), and the pins' loads over a take-off and a landing.
+//! angle), the pins' loads over a take-off and a landing, and every output file of an
+//! analysis made in memory.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -144,5 +145,27 @@ fn loads(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, position_solves, one_fourbar, interference_check, end_to_end, sweep, jump, loads);
+fn files(c: &mut Criterion) {
+    // Every output file of the rook's analysis, made and checked in memory (none
+    // written): the fixed cost each run pays after its search and analysis.
+    let an = analyse(&rook(), &Options::default()).unwrap();
+    let mut g = c.benchmark_group("files");
+    g.sample_size(30);
+    g.bench_function("every output of the rook's analysis, made in memory", |b| {
+        b.iter(|| black_box(synth::output_files(&an).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    position_solves,
+    one_fourbar,
+    interference_check,
+    end_to_end,
+    sweep,
+    jump,
+    loads,
+    files
+);
 criterion_main!(benches);
