@@ -587,13 +587,8 @@ mod tests {
         use svg::node::Value;
         use svg::node::element::path::Data;
         assert_eq!(Value::from(PathText::new()).to_string(), Value::from(Data::new()).to_string());
-        let mut seed = 0x1234_5678_9abc_def0u64;
-        let mut unit = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::study::SplitMix64(0x1234_5678_9abc_def0);
+        let mut unit = || rng.unit();
         for _ in 0..200 {
             let (mut ours, mut theirs) = (PathText::new(), Data::new());
             for k in 0..60 {

@@ -157,23 +157,20 @@ mod tests {
         if s.ends_with('.') { format!("{s}0") } else { s.to_string() }
     }
 
-    /// A xorshift generator from `seed` (the tests' doubles, the same every run).
-    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        }
+    /// The project's seeded generator ([`crate::study::SplitMix64`]) as a closure: the
+    /// tests' numbers, the same every run.
+    fn generator(seed: u64) -> impl FnMut() -> u64 {
+        let mut rng = crate::study::SplitMix64(seed);
+        move || rng.next_u64()
     }
 
     #[test]
     fn the_numbers_are_the_standard_formatters_nine_decimals() {
         // Doubles of every exponent the files meet (10⁻¹³ to 10⁹ mm), random mantissas
-        // (xorshift, a fixed seed), both signs; odd k/2^j for j ≥ 10, among them the exact
+        // (a fixed seed), both signs; odd k/2^j for j ≥ 10, among them the exact
         // ties of the tenth decimal (1/1024 = 0.0009765625 writes 0.000976562: half to
         // even); and the edges: zero, 10⁻¹², 2³⁰ and beyond, the non-finite.
-        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = generator(0x2545_f491_4f6c_dd1d);
         let mut values = vec![0.0, -0.0, 1e-12, -1e-12, 0.999_999_999_5, 1.0, (1u64 << 30) as f64, 1e300];
         values.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, 5e-324]);
         for _ in 0..200_000 {
@@ -199,7 +196,7 @@ mod tests {
         // Random bit patterns of every finite double (exponent form and all), and random
         // doubles of the magnitudes the files write (10⁻⁸ to 10⁸), both signs, with the
         // integers, the halves and the edges.
-        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut next = generator(0x9e37_79b9_7f4a_7c15);
         let mut values = vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-5, 9.999e-6, 1e16, 9.999e15, 1e300, 5e-324];
         // Exact ties of the shortest digits (the standard formatter writes …796.13).
         values.extend((0..2000).map(|i| 233115890514796.0 + 0.125 + 7.0 * i as f64));
@@ -229,7 +226,7 @@ mod tests {
         // magnitudes the drawings write (2⁻¹⁵ to 2¹⁴, both signs), dyadic fractions, and
         // exact halfway cases of the shortest digits (the formatter writes …0.13 where
         // `zmij` writes …0.12; found among the dyadics).
-        let mut next = xorshift(0x853c_49e6_748f_ea9b);
+        let mut next = generator(0x853c_49e6_748f_ea9b);
         let mut values: Vec<f32> = vec![0.0, -0.0, 1.0, -1.0, 0.5, 1e-5, 1e9, f32::MAX, f32::MIN_POSITIVE];
         values.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e-45]);
         for i in 0..300_000 {
