@@ -1233,11 +1233,27 @@ fn candidate_legs_from(
         Rungs::Every if steered_knee || adding => &[RUNG],
         _ => &[],
     };
-    for &share in rungs {
+    let link_rungs = rungs.iter().map(|&share| {
         let mut tighter = design.clone();
         for f in &mut tighter.fourbars {
             f.limits.max_link_m = (f.limits.max_link_m * share).max(f.limits.min_link_m);
         }
+        tighter
+    });
+    // A four-bar of ratio ±1 is exact as any parallelogram whose transmission stays
+    // within the bound: below the tightest such bound its exact options are a continuum
+    // (any horn, a range of crouch angles), and which of them leaves the next four-bar
+    // room is the search's luck. The design at that tightest bound holds the exact
+    // options of best transmission: its legs are candidates too.
+    let exact_rungs = if rung == Rungs::Every { exact_transmission_rungs(design) } else { Vec::new() };
+    let transmission_rungs = exact_rungs.into_iter().map(|mu_rad| {
+        let mut tighter = design.clone();
+        for f in &mut tighter.fourbars {
+            f.limits.min_transmission_rad = f.limits.min_transmission_rad.max(mu_rad);
+        }
+        tighter
+    });
+    for tighter in link_rungs.chain(transmission_rungs) {
         if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, rung.below(), share_tmt) {
             for (_, leg, _) in more {
                 let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
@@ -1247,6 +1263,25 @@ fn candidate_legs_from(
         }
     }
     Ok((own, legs))
+}
+
+/// The tightest transmission bounds, rad, at which a four-bar of the design whose output
+/// turns as far as its input (ratio ±1) is still exact, where the design's own bound is
+/// looser: a parallelogram's transmission angle is its output horn's angle to the ground,
+/// so its range is |Δψ| wide, and at best centred on a right angle, from π/2 − |Δψ|/2.
+/// Each value once, ascending.
+fn exact_transmission_rungs(design: &Design) -> Vec<f64> {
+    let mut out: Vec<f64> = design
+        .fourbars
+        .iter()
+        .filter(|f| (f.task.dpsi_rad.abs() - f.task.dphi_rad.abs()).abs() <= 1e-12 * f.task.dphi_rad.abs())
+        .map(|f| (std::f64::consts::FRAC_PI_2 - f.task.dpsi_rad.abs() / 2.0, f.limits.min_transmission_rad))
+        .filter(|&(mu, own)| mu > own && mu > 0.0)
+        .map(|(mu, _)| mu)
+        .collect();
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    out
 }
 
 /// Whether the tmt four-bar's own search against a pair is the same for every ankle
@@ -1728,5 +1763,32 @@ mod tests {
             shared_any |= a.1.iter().any(|l| tmt_shared_across_ankles(&d, &l.1[1].0.best, &hips));
         }
         assert!(shared_any, "the sharing never applied");
+    }
+
+    #[test]
+    fn the_transmission_rung_is_the_tightest_bound_a_parallelogram_meets() {
+        // The rook's knee and ankle turn as far as the hip (110°, ratio 1): below
+        // μ ≥ 35° they are exact as a continuum of parallelograms, at 40° (the template)
+        // no parallelogram meets the bound, and there is no rung.
+        let rook = crate::templates::template("rook").unwrap();
+        let d = Design::from_toml_str(rook, "rook.toml").unwrap();
+        assert!(exact_transmission_rungs(&d).is_empty());
+        let loose = rook.replace("min_transmission = 40", "min_transmission = 30");
+        let d = Design::from_toml_str(&loose, "rook-30.toml").unwrap();
+        let rungs = exact_transmission_rungs(&d);
+        assert_eq!(rungs.len(), 1, "{rungs:?}");
+        // An independent check: the parallelogram (a = b, c = d) whose input turns
+        // 110° from 35° keeps its exact transmission range (FourBar::transmission_range,
+        // from the cosine rule) at 35–145°, the rung and its mirror, and a crouch
+        // angle 1° either side breaks the rung.
+        let fb = crate::fourbar::FourBar { a_m: 0.04, b_m: 0.04, c_m: 0.053, d_m: 0.053 };
+        let stroke = 110f64.to_radians();
+        for (phi1_deg, within) in [(35.0, true), (34.0, false), (36.0, false)] {
+            let phi1 = f64::to_radians(phi1_deg);
+            let (lo, hi) = fb.transmission_range(phi1, phi1 + stroke).unwrap();
+            let meets = lo >= rungs[0] - 1e-12 && hi <= std::f64::consts::PI - rungs[0] + 1e-12;
+            assert_eq!(meets, within, "φ₁ {phi1_deg}°: μ {:.6}–{:.6}°", lo.to_degrees(), hi.to_degrees());
+        }
+        assert!((rungs[0].to_degrees() - 35.0).abs() < 1e-12);
     }
 }

@@ -7,10 +7,10 @@
 //!
 //! This is measured, not guaranteed (the candidate sets are local optima): on four
 //! designs generated from the rook (segment lengths within ±12 %, a fixed seed) the same
-//! grids are printed, and the steps where a looser bound gives a worse leg counted; at
-//! most [`WORSE_STEPS_AT_MOST`] of their 32 steps may (measured: 1, by 0.079°;
-//! each four-bar's own leg, `paired = false`, gives 6 of these 32 worse, by 0.009 to
-//! 2.49°, and none of the rook's 8). On no design may a looser bound give a leg with a
+//! grids are printed, and no step of their 32 may give a worse leg either (none has since
+//! the transmission rung of docs/synthesis.md; 1 did before it, gen-2's μ 35 → 30, 0.779
+//! → 0.858°; each four-bar's own leg, `paired = false`, gives 6 of these 32 worse, by 0.009
+//! to 2.49°, and none of the rook's 8). On no design may a looser bound give a leg with a
 //! joint past `max_error` that the tighter bound's leg keeps within it: a check the
 //! designer saw pass must not fail when the bound is eased (one of these steps once went
 //! from 3.376° to 9.906° against the 4° bound; the rung of docs/synthesis.md mends it).
@@ -22,11 +22,6 @@ use synth::design::Design;
 use synth::pipeline::{Options, analyse};
 
 const ROOK: &str = include_str!("../templates/rook.toml");
-
-/// How many steps of the generated designs' grids may give a worse leg (measured: 1,
-/// where it was 5 before a failing leg and a leg whose errors add tried the rungs; 6 when
-/// the bound was set).
-const WORSE_STEPS_AT_MOST: usize = 1;
 
 /// The rook with its segments scaled, at a bound, its leg made paired.
 fn variant(scales: &[(&str, f64)], max_link: f64, min_transmission: f64) -> String {
@@ -88,5 +83,12 @@ fn a_looser_bound_never_gives_a_worse_leg() {
     println!("generated designs, steps worse:\n{}", generated_worse.join("\n"));
     assert!(worse.is_empty(), "a looser bound gave the rook a worse leg:\n{}", worse.join("\n"));
     assert!(failing.is_empty(), "a looser bound gave more joints past max_error:\n{}", failing.join("\n"));
-    assert!(generated_worse.len() <= WORSE_STEPS_AT_MOST, "{} steps worse", generated_worse.len());
+    // No step of the generated designs' grids gives a worse leg either (1 did before the
+    // transmission rung, 5 before a failing leg and a leg whose errors add tried the
+    // rungs, and 6 when this test was first written with a bound on them).
+    assert!(
+        generated_worse.is_empty(),
+        "a looser bound gave a generated design a worse leg:\n{}",
+        generated_worse.join("\n")
+    );
 }
