@@ -1314,17 +1314,15 @@ impl<'a> Search<'a> {
             })
             .collect();
         let clear = |s: &Synthesised| self.clear(s);
-        // (ranking error, own structural error, where), or None past `stop` (or where it
-        // does not assemble).
-        let score = |s: &Synthesised, stop: f64| -> Option<(f64, f64, f64)> {
+        // (ranking error, and own structural error and where when they are known), or None
+        // past `stop` (or where it does not assemble). Against a schedule the ranking error
+        // is the series walk's, and the own structural error (another dense walk and its
+        // refinement) is made only for a candidate that is kept (`own`).
+        let score = |s: &Synthesised, stop: f64| -> Option<(f64, Option<(f64, f64)>)> {
             match self.schedule {
                 Some(sch) => {
                     let (rank, done) = sch.worst_error_until(s, n, stop)?;
-                    if !done {
-                        return None;
-                    }
-                    let (err, at) = structural_error(s, n)?;
-                    Some((rank, err, at))
+                    done.then_some((rank, None))
                 }
                 None => {
                     let (w, at, done) = s.worst_sampled_error_until(n, stop)?;
@@ -1332,16 +1330,19 @@ impl<'a> Search<'a> {
                         return None;
                     }
                     let (err, at) = structural_error_from(s, n, (w, at))?;
-                    Some((err, err, at))
+                    Some((err, Some((err, at))))
                 }
             }
         };
-        // (index, feasible, ranking error, own structural error, where, four-bar)
-        type Scored = (usize, bool, f64, f64, f64, Synthesised);
-        let first = built
-            .iter()
-            .filter(|(_, s, ok)| *ok && clear(s))
-            .find_map(|(i, s, _)| score(s, f64::INFINITY).map(|(r, e, at)| (*i, true, r, e, at, *s)));
+        // The own structural error of a scored candidate; `None` where it does not
+        // assemble over its own stroke (such a candidate is passed over, as if never scored).
+        let own = |s: &Synthesised, known: Option<(f64, f64)>| known.or_else(|| structural_error(s, n));
+        // (index, feasible, ranking error, own structural error and where if known, four-bar)
+        type Scored = (usize, bool, f64, Option<(f64, f64)>, Synthesised);
+        let first = built.iter().filter(|(_, s, ok)| *ok && clear(s)).find_map(|(i, s, _)| {
+            let (r, known) = score(s, f64::INFINITY)?;
+            own(s, known).map(|e| (*i, true, r, Some(e), *s))
+        });
         let mut scored: Vec<Scored> = match first {
             Some(first) => {
                 let (factor, plus) = ALTERNATIVES_WITHIN;
@@ -1351,8 +1352,8 @@ impl<'a> Search<'a> {
                     .par_iter()
                     .filter(|(i, _, ok)| *ok && *i > first.0)
                     .filter_map(|(i, s, _)| {
-                        let (r, e, at) = score(s, stop)?;
-                        clear(s).then_some((*i, true, r, e, at, *s))
+                        let (r, known) = score(s, stop)?;
+                        clear(s).then_some((*i, true, r, known, *s))
                     })
                     .collect();
                 std::iter::once(first).chain(rest).collect()
@@ -1361,23 +1362,31 @@ impl<'a> Search<'a> {
                 .par_iter()
                 .filter_map(|(i, s, ok)| {
                     let feasible = *ok && clear(s);
-                    score(s, f64::INFINITY).map(|(r, e, at)| (*i, feasible, r, e, at, *s))
+                    score(s, f64::INFINITY).map(|(r, known)| (*i, feasible, r, known, *s))
                 })
                 .collect(),
         };
         // Feasible first, then by error; ties keep their order (deterministic).
         scored.sort_by(|x, y| y.1.cmp(&x.1).then(x.2.total_cmp(&y.2)).then(x.0.cmp(&y.0)));
-        let (_, feasible, rank, err, at, best) = scored.first().cloned()?;
+        // The best is the first whose own structural error is made; the alternatives are
+        // those after it within the bar of its ranking error, each distinct from the best
+        // and from the alternatives before it, its own error made only for it.
+        let mut rest = scored.into_iter();
+        let (feasible, rank, (err, at), best) =
+            rest.by_ref().find_map(|(_, f, r, known, s)| own(&s, known).map(|e| (f, r, e, s)))?;
         // Distinct feasible optima: pins A₁ or B₁ apart by more than 5 % of d.
         let (factor, plus) = ALTERNATIVES_WITHIN;
         let mut alternatives: Vec<(f64, Synthesised)> = Vec::new();
-        for (_, f, e, _, _, s) in scored.iter().skip(1).filter(|x| x.2 <= rank * factor + plus) {
+        for (_, f, e, known, s) in rest.filter(|x| x.2 <= rank * factor + plus) {
             let distinct = |o: &Synthesised| {
                 (o.construction.a1 - s.construction.a1).norm() > 0.05 * self.task.d_m
                     || (o.construction.b1 - s.construction.b1).norm() > 0.05 * self.task.d_m
             };
-            if *f && distinct(&best) && alternatives.iter().all(|(_, o)| distinct(o)) {
-                alternatives.push((*e, *s));
+            if f && distinct(&best)
+                && alternatives.iter().all(|(_, o)| distinct(o))
+                && own(&s, known).is_some()
+            {
+                alternatives.push((e, s));
             }
         }
         Some(Outcome {
