@@ -1000,6 +1000,9 @@ enum Rungs {
     WhereRoomFails,
     /// Those, and the [`RUNG`] of a steered knee or of errors that add.
     Every,
+    /// No branch and bound at all: only the leg made from the tmt's end
+    /// ([`from_the_tmt_end`]), for the transmission rung's tighter design.
+    TmtEnd,
 }
 
 impl Rungs {
@@ -1008,7 +1011,7 @@ impl Rungs {
     fn below(self) -> Rungs {
         match self {
             Rungs::Every => Rungs::WhereRoomFails,
-            Rungs::WhereRoomFails | Rungs::None => Rungs::None,
+            Rungs::WhereRoomFails | Rungs::None | Rungs::TmtEnd => Rungs::None,
         }
     }
 }
@@ -1040,6 +1043,11 @@ fn candidate_legs(
     share_tmt: bool,
 ) -> Result<(Option<Leg>, Vec<Leg>), PipelineError> {
     let hips = search_hips(design, opts);
+    if rung == Rungs::TmtEnd {
+        let mut legs = Vec::new();
+        from_the_tmt_end(design, opts, &hips, &free_searches(design, opts, memo), &mut legs)?;
+        return Ok((None, legs));
+    }
     let first = first_searches(design, opts, memo, &hips)?;
     candidate_legs_from(design, opts, memo, rung, share_tmt, first)
 }
@@ -1210,6 +1218,9 @@ fn candidate_legs_from(
         }
     }
     let own = legs.first().cloned();
+    if rung != Rungs::None {
+        from_the_tmt_end(design, opts, &hips, &free, &mut legs)?;
+    }
     // A leg that fails here may pass with shorter links, when it is the room that fails
     // it: a looser bound's longer knee can leave the tmt no room the tighter bound's knee
     // leaves it (docs/synthesis.md). It is the room when the four-bars' unconstrained
@@ -1244,7 +1255,9 @@ fn candidate_legs_from(
     // within the bound: below the tightest such bound its exact options are a continuum
     // (any horn, a range of crouch angles), and which of them leaves the next four-bar
     // room is the search's luck. The design at that tightest bound holds the exact
-    // options of best transmission: its legs are candidates too.
+    // options of best transmission: its leg made from the tmt's end is a candidate too
+    // (its whole candidate sets cost 1.8–2.2× the time of the design's on the rook's μ ≥
+    // 30° designs, and gave no leg better than that one on any of them).
     let exact_rungs = if rung == Rungs::Every { exact_transmission_rungs(design) } else { Vec::new() };
     let transmission_rungs = exact_rungs.into_iter().map(|mu_rad| {
         let mut tighter = design.clone();
@@ -1253,8 +1266,11 @@ fn candidate_legs_from(
         }
         tighter
     });
-    for tighter in link_rungs.chain(transmission_rungs) {
-        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, rung.below(), share_tmt) {
+    // (The link rungs' tighter designs search their candidate sets; the transmission
+    // rung's only make the leg from the tmt's end.)
+    let tighter = link_rungs.map(|d| (d, rung.below())).chain(transmission_rungs.map(|d| (d, Rungs::TmtEnd)));
+    for (tighter, kind) in tighter {
+        if let Ok((_, more)) = candidate_legs(&tighter, opts, memo, kind, share_tmt) {
             for (_, leg, _) in more {
                 let outcomes: Vec<&Outcome> = leg.iter().map(|l| &l.0).collect();
                 // (Checked whole, if at all, for the tighter design: not kept.)
@@ -1263,6 +1279,70 @@ fn candidate_legs_from(
         }
     }
     Ok((own, legs))
+}
+
+/// The leg made the other way round: the tmt four-bar's own optimum first, the knee
+/// steered clear of it, then the ankle clear of both, added to `legs`. The tmt is then as
+/// good as it can be alone; where the knee's and the ankle's four-bars have room to give
+/// (a continuum of exact parallelograms, at ratio ±1 with room in the transmission
+/// bound), they give it without losing anything. The tmt is kept unsteered: where the
+/// sampled check, with its margin, marks it against the leg, the leg is checked whole at
+/// once. Tried where the best leg so far fails or is worse than the knee four-bar's own
+/// error, which bounds every leg's knee joint. Its horns are wherever the room was, as
+/// short as the limits let them be: where it would be the best leg, it is kept only if
+/// its parts survive its own jump and landing (the joints' ranking knows no loads; on the
+/// rook at μ ≥ 30° it once took a 12.6 mm ankle horn whose coupler's pull buckled the
+/// shin).
+fn from_the_tmt_end(
+    design: &Design,
+    opts: &Options,
+    hips: &[f64],
+    free: &[Option<Outcome>],
+    legs: &mut Vec<Leg>,
+) -> Result<(), PipelineError> {
+    let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
+    let best_tally = |legs: &[Leg]| legs.iter().map(|l| l.0).min_by(|x, y| x.cmp(y));
+    let knee_bound =
+        free[0].as_ref().map(|o| o.worst_error_rad * ALTERNATIVES_WITHIN.0 + ALTERNATIVES_WITHIN.1);
+    let (Some(tmt_free), Some(bound)) = (free[2].as_ref(), knee_bound) else { return Ok(()) };
+    if !design.linkage.interference_in_search
+        || design.linkage.in_series
+        || best_tally(legs).is_some_and(|b| b.bad == 0 && b.worst_joint_rad <= bound)
+    {
+        return Ok(());
+    }
+    let knee = make_fourbar(
+        design,
+        knee_spec,
+        &[None, None, Some(tmt_free.best)],
+        opts,
+        hips,
+        free[0].as_ref(),
+        false,
+    )?;
+    let made = [Some(knee.0.best), None, Some(tmt_free.best)];
+    let ankle = make_fourbar(design, ankle_spec, &made, opts, hips, free[1].as_ref(), false)?;
+    let made = [Some(knee.0.best), Some(ankle.0.best), None];
+    let clear = candidate_clear(design, tmt_spec, &made, &tmt_free.best, opts, hips);
+    let tmt = (Outcome { feasible: tmt_free.feasible && clear, ..tmt_free.clone() }, false);
+    let leg = Tally::of(design, &[&knee.0, &ankle.0, &tmt.0]);
+    let from = legs.len();
+    let before = best_tally(legs);
+    legs.push((leg, [knee, ankle, tmt], None));
+    check_unclear_whole(design, opts, &mut legs[from..], before);
+    if before.is_none_or(|b| legs[from].0.cmp(&b).is_lt()) {
+        let c =
+            legs[from].2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &legs[from].1));
+        let m = c.massed();
+        let sound = simulation_failure(&m.jump).is_none()
+            && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none());
+        if sound {
+            legs[from].2 = Some(Box::new(c));
+        } else {
+            legs.truncate(from);
+        }
+    }
+    Ok(())
 }
 
 /// The tightest transmission bounds, rad, at which a four-bar of the design whose output
@@ -1301,21 +1381,12 @@ fn tmt_shared_across_ankles(design: &Design, ankle: &Synthesised, hips: &[f64]) 
         })
 }
 
-/// The searches every leg of a design starts from: the unconstrained searches of the
-/// four-bars without a schedule, the knee four-bar (steered clear of the leg when it
-/// must be), and the ankle four-bar when it is made alone; (free searches, knee, ankle).
-fn first_searches(
-    design: &Design,
-    opts: &Options,
-    memo: Option<&FreeSearches>,
-    hips: &[f64],
-) -> Result<FirstSearches, PipelineError> {
-    let [knee_spec, ankle_spec, _] = &FOURBARS;
-    // The unconstrained searches of the four-bars without a schedule (the knee always,
-    // the others unless in series) depend on their four-bar alone: made once, side by
-    // side, up front.
+/// The unconstrained searches of the four-bars without a schedule (the knee always, the
+/// others unless in series): they depend on their four-bar alone, and are made once, side
+/// by side, up front (from `memo` where it holds them).
+fn free_searches(design: &Design, opts: &Options, memo: Option<&FreeSearches>) -> Vec<Option<Outcome>> {
     let in_series = design.linkage.in_series;
-    let free: Vec<Option<Outcome>> = FOURBARS
+    FOURBARS
         .par_iter()
         .map(|spec| {
             (!in_series || spec.upstream().is_empty())
@@ -1334,7 +1405,21 @@ fn first_searches(
                 })
                 .flatten()
         })
-        .collect();
+        .collect()
+}
+
+/// The searches every leg of a design starts from: the unconstrained searches of the
+/// four-bars without a schedule, the knee four-bar (steered clear of the leg when it
+/// must be), and the ankle four-bar when it is made alone; (free searches, knee, ankle).
+fn first_searches(
+    design: &Design,
+    opts: &Options,
+    memo: Option<&FreeSearches>,
+    hips: &[f64],
+) -> Result<FirstSearches, PipelineError> {
+    let [knee_spec, ankle_spec, _] = &FOURBARS;
+    let free = free_searches(design, opts, memo);
+    let in_series = design.linkage.in_series;
     // Made alone (not in series), the ankle four-bar meets the knee's parts only when they
     // share a layer: otherwise it is the same for every knee option, and is made beside
     // the knee.

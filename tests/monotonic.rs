@@ -92,3 +92,39 @@ fn a_looser_bound_never_gives_a_worse_leg() {
         generated_worse.join("\n")
     );
 }
+
+#[test]
+fn below_the_parallelograms_bound_the_rook_reaches_its_tmt_four_bars_own_optimum() {
+    // At μ ≥ 35° and 30° the rook's knee and ankle (ratio 1, 110° strokes) are exact as
+    // parallelograms, so the tmt joint sees the ideal input and no leg can be better than
+    // the tmt four-bar searched alone with nothing in its way (its own task and limits,
+    // no interference: an independent search of the library's). The leg made from the
+    // tmt's end (docs/synthesis.md) reaches it, clean over the whole stroke and with
+    // every part strong enough (before: 0.891° and 0.857°).
+    for mu in [35.0, 30.0] {
+        let text = variant(&[], 1.5, mu);
+        let d = Design::from_toml_str(&text, "d.toml").unwrap();
+        let an = analyse(&d, &Options::default()).unwrap();
+        let tmt = &d.fourbars[2];
+        let alone = synth::synthesis::synthesise(
+            &tmt.task,
+            &tmt.limits,
+            &synth::synthesis::SearchSettings::default(),
+            &|_, _| 0.0,
+        )
+        .unwrap();
+        let worst = an.verification.joints.iter().map(|j| j.worst_error_rad).fold(0.0, f64::max);
+        println!(
+            "μ {mu}: leg {:.4}°, the tmt alone {:.4}°",
+            worst.to_degrees(),
+            alone.worst_error_rad.to_degrees()
+        );
+        assert!(an.passed(), "μ {mu}: {:?}", an.failures());
+        assert!(
+            (worst - alone.worst_error_rad).abs().to_degrees() < 1e-3,
+            "μ {mu}: the leg's worst joint {:.4}° against the tmt alone {:.4}°",
+            worst.to_degrees(),
+            alone.worst_error_rad.to_degrees()
+        );
+    }
+}
