@@ -1289,7 +1289,7 @@ fn candidate_legs_from(
 /// sampled check, with its margin, marks it against the leg, the leg is checked whole at
 /// once. Tried where the best leg so far fails or is worse than the knee four-bar's own
 /// error, which bounds every leg's knee joint. Its horns are wherever the room was, as
-/// short as the limits let them be: where it would be the best leg, it is kept only if
+/// short as the limits let them be: it is kept only where it is the best leg so far and
 /// its parts survive its own jump and landing (the joints' ranking knows no loads; on the
 /// rook at μ ≥ 30° it once took a 12.6 mm ankle horn whose coupler's pull buckled the
 /// shin).
@@ -1330,17 +1330,20 @@ fn from_the_tmt_end(
     let before = best_tally(legs);
     legs.push((leg, [knee, ankle, tmt], None));
     check_unclear_whole(design, opts, &mut legs[from..], before);
-    if before.is_none_or(|b| legs[from].0.cmp(&b).is_lt()) {
-        let c =
-            legs[from].2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &legs[from].1));
-        let m = c.massed();
-        let sound = simulation_failure(&m.jump).is_none()
-            && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none());
-        if sound {
-            legs[from].2 = Some(Box::new(c));
-        } else {
-            legs.truncate(from);
-        }
+    // Kept only where it is the best leg so far: it is then the one to hold to its loads
+    // (a leg behind the best is no candidate the best does not already beat).
+    if before.is_some_and(|b| legs[from].0.cmp(&b).is_ge()) {
+        legs.truncate(from);
+        return Ok(());
+    }
+    let c = legs[from].2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &legs[from].1));
+    let m = c.massed();
+    let sound = simulation_failure(&m.jump).is_none()
+        && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none());
+    if sound {
+        legs[from].2 = Some(Box::new(c));
+    } else {
+        legs.truncate(from);
     }
     Ok(())
 }
