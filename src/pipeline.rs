@@ -180,11 +180,20 @@ impl JumpAnalysis {
 
 /// Simulates the take-off of gear model and linkage, massless and massed.
 pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
+    jump_analysis_with(design, linkage, None)
+}
+
+/// [`jump_analysis`] with the massed linkage's take-off and landing made already, when
+/// they are.
+fn jump_analysis_with(design: &Design, linkage: &LegLinkage, made: Option<MassedPair<'_>>) -> JumpAnalysis {
     use crate::jump::Model;
     let run = |model: Model, massed: bool| jump_run(design, model, massed);
     let lk = Model::Linkage(linkage);
     // The massed linkage's take-off and landing share its table.
-    let massed = || massed_runs(design, linkage);
+    let massed = || match made {
+        Some((jump, landing)) => (jump.clone(), landing.clone()),
+        None => massed_runs(design, linkage),
+    };
     // Five independent simulations, side by side.
     let ((gear, gear_massed), (linkage, (linkage_massed, landing))) = rayon::join(
         || rayon::join(|| run(Model::Gear, false), || run(Model::Gear, true)),
@@ -192,6 +201,9 @@ pub fn jump_analysis(design: &Design, linkage: &LegLinkage) -> JumpAnalysis {
     );
     JumpAnalysis { gear, gear_massed, linkage, linkage_massed, landing }
 }
+
+/// A massed take-off and landing, made already.
+type MassedPair<'a> = (&'a Result<JumpRun, JumpError>, &'a Result<crate::jump::landing::Landing, JumpError>);
 
 /// The massed linkage's take-off and landing, side by side on one table.
 pub fn massed_runs(
@@ -1336,11 +1348,9 @@ fn from_the_tmt_end(
         legs.truncate(from);
         return Ok(());
     }
-    let c = legs[from].2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &legs[from].1));
-    let m = c.massed();
-    let sound = simulation_failure(&m.jump).is_none()
-        && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none());
-    if sound {
+    let mut c =
+        legs[from].2.as_deref().cloned().unwrap_or_else(|| checked_whole(design, opts, &legs[from].1));
+    if c.held_to_its_loads() {
         legs[from].2 = Some(Box::new(c));
     } else {
         legs.truncate(from);
@@ -1572,8 +1582,21 @@ pub struct Candidate {
     verification: Verification,
     stack: Stack,
     interference: StrokeCheck,
+    /// Its massed take-off and landing and the loads and strength check from them, once
+    /// made ([`Candidate::held_to_its_loads`]): the analysis takes them from here.
+    massed: Option<Box<Massed>>,
     /// The leg's rank.
     pub rank: LegRank,
+}
+
+/// A leg's massed take-off and landing, and the pins' loads and the strength check from
+/// them ([`massed_runs`], [`loads_and_strength`]).
+#[derive(Debug, Clone)]
+struct Massed {
+    jump: Result<JumpRun, JumpError>,
+    landing: Result<crate::jump::landing::Landing, JumpError>,
+    loads: Option<crate::loads::PinLoads>,
+    strength: Option<crate::strength::Strength>,
 }
 
 impl Candidate {
@@ -1594,8 +1617,21 @@ impl Candidate {
             verification,
             stack,
             interference,
+            massed: None,
             rank,
         }
+    }
+
+    /// Whether every part survives the leg's own massed take-off and landing (and the
+    /// take-off does not fail), made once and kept for the analysis.
+    fn held_to_its_loads(&mut self) -> bool {
+        let m = self.massed.get_or_insert_with(|| {
+            let (jump, landing) = massed_runs(&self.design, &self.linkage);
+            let (loads, strength) = loads_and_strength(&self.design, &self.linkage, &jump, &landing);
+            Box::new(Massed { jump, landing, loads, strength })
+        });
+        simulation_failure(&m.jump).is_none()
+            && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none())
     }
 
     /// The leg of given four-bars (a neighbouring design's, say): each four-bar's
@@ -1646,6 +1682,13 @@ impl Candidate {
     /// strength check on their loads: what [`Analysis::jump`]`.linkage_massed`,
     /// `.landing` and [`Analysis::strength`] hold.
     pub fn massed(&self) -> MassedRuns {
+        if let Some(m) = &self.massed {
+            return MassedRuns {
+                jump: m.jump.clone(),
+                landing: m.landing.clone(),
+                strength: m.strength.clone(),
+            };
+        }
         let (jump, landing) = massed_runs(&self.design, &self.linkage);
         let (_, strength) = loads_and_strength(&self.design, &self.linkage, &jump, &landing);
         MassedRuns { jump, landing, strength }
@@ -1663,10 +1706,13 @@ impl Candidate {
                 let path = stroke_path(design, &linkage, &takeoff.layout, &plates);
                 (takeoff, (path, error_curves(design, &linkage)))
             },
-            || jump_analysis(design, &linkage),
+            || jump_analysis_with(design, &linkage, self.massed.as_deref().map(|m| (&m.jump, &m.landing))),
         );
         let bom = crate::bom::Bom::of(design, &self.stack, takeoff.spring_nm_per_rad);
-        let (loads, strength) = loads_and_strength(design, &linkage, &jump.linkage_massed, &jump.landing);
+        let (loads, strength) = match self.massed {
+            Some(m) => (m.loads, m.strength),
+            None => loads_and_strength(design, &linkage, &jump.linkage_massed, &jump.landing),
+        };
         Analysis {
             strength,
             loads,
