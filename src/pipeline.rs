@@ -1028,6 +1028,11 @@ impl Rungs {
     }
 }
 
+/// The best tally among legs, if any.
+fn best_tally(legs: &[Leg]) -> Option<Tally> {
+    legs.iter().map(|l| l.0).min_by(|x, y| x.cmp(y))
+}
+
 /// A knee option and an ankle option of the candidate sets: their tally, the two, and the
 /// knee option's index.
 type Pair = (Tally, [(Outcome, bool); 2], usize);
@@ -1112,7 +1117,6 @@ fn candidate_legs_from(
         .flat_map(|k| std::iter::once((k, false)).chain((!in_series).then_some((k, true))))
         .collect();
     let mut legs: Vec<Leg> = Vec::new();
-    let best_tally = |legs: &[Leg]| legs.iter().map(|l| l.0).min_by(|x, y| x.cmp(y));
     // The tmt four-bar's own options, made against a pair, meet the ankle's parts only
     // when they share a layer, and the ankle changes the search's scene only there and
     // where it fails to assemble (a sample dropped): otherwise they are those of every
@@ -1313,7 +1317,6 @@ fn from_the_tmt_end(
     legs: &mut Vec<Leg>,
 ) -> Result<(), PipelineError> {
     let [knee_spec, ankle_spec, tmt_spec] = &FOURBARS;
-    let best_tally = |legs: &[Leg]| legs.iter().map(|l| l.0).min_by(|x, y| x.cmp(y));
     let knee_bound =
         free[0].as_ref().map(|o| o.worst_error_rad * ALTERNATIVES_WITHIN.0 + ALTERNATIVES_WITHIN.1);
     let (Some(tmt_free), Some(bound)) = (free[2].as_ref(), knee_bound) else { return Ok(()) };
@@ -1599,6 +1602,14 @@ struct Massed {
     strength: Option<crate::strength::Strength>,
 }
 
+impl Massed {
+    fn of(design: &Design, linkage: &LegLinkage) -> Massed {
+        let (jump, landing) = massed_runs(design, linkage);
+        let (loads, strength) = loads_and_strength(design, linkage, &jump, &landing);
+        Massed { jump, landing, loads, strength }
+    }
+}
+
 impl Candidate {
     fn new(design: &Design, opts: &Options, outcomes: Vec<Outcome>, steered: [bool; 3]) -> Candidate {
         let linkage = LegLinkage {
@@ -1625,11 +1636,7 @@ impl Candidate {
     /// Whether every part survives the leg's own massed take-off and landing (and the
     /// take-off does not fail), made once and kept for the analysis.
     fn held_to_its_loads(&mut self) -> bool {
-        let m = self.massed.get_or_insert_with(|| {
-            let (jump, landing) = massed_runs(&self.design, &self.linkage);
-            let (loads, strength) = loads_and_strength(&self.design, &self.linkage, &jump, &landing);
-            Box::new(Massed { jump, landing, loads, strength })
-        });
+        let m = self.massed.get_or_insert_with(|| Box::new(Massed::of(&self.design, &self.linkage)));
         simulation_failure(&m.jump).is_none()
             && m.strength.as_ref().is_none_or(|s| s.failing().next().is_none())
     }
@@ -1682,16 +1689,15 @@ impl Candidate {
     /// strength check on their loads: what [`Analysis::jump`]`.linkage_massed`,
     /// `.landing` and [`Analysis::strength`] hold.
     pub fn massed(&self) -> MassedRuns {
-        if let Some(m) = &self.massed {
-            return MassedRuns {
-                jump: m.jump.clone(),
-                landing: m.landing.clone(),
-                strength: m.strength.clone(),
-            };
+        match self.massed.as_deref() {
+            Some(m) => {
+                MassedRuns { jump: m.jump.clone(), landing: m.landing.clone(), strength: m.strength.clone() }
+            }
+            None => {
+                let Massed { jump, landing, strength, .. } = Massed::of(&self.design, &self.linkage);
+                MassedRuns { jump, landing, strength }
+            }
         }
-        let (jump, landing) = massed_runs(&self.design, &self.linkage);
-        let (_, strength) = loads_and_strength(&self.design, &self.linkage, &jump, &landing);
-        MassedRuns { jump, landing, strength }
     }
 
     /// The whole analysis of the leg: the take-off estimates, the stroke path and the
